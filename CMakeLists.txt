@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.22)
+project(magcal VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Attitude-independent magnetometer calibration")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(MAGCAL_BUILD_TESTS "Build the unit and CLI tests" ON)
+option(MAGCAL_BUILD_BENCH "Build the benchmarks" ON)
+option(MAGCAL_BUILD_APPS "Build the magcal command line" ON)
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings for the project's own targets.
+add_library(magcal_warnings INTERFACE)
+target_compile_options(magcal_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+configure_file(cmake/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/magcal/version.h @ONLY)
+
+add_subdirectory(src)
+if(MAGCAL_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(MAGCAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MAGCAL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

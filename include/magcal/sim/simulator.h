@@ -1,0 +1,83 @@
+#pragma once
+// A RAX-like pass simulated with known truth (Springmann & Cutler 2012 describe the real one):
+// a small satellite tumbling with nutation in a low orbit, four body-mounted solar panels on the
+// ±x and ±y faces whose currents follow the sun and drop to zero in eclipse, and a magnetometer
+// with scale, non-orthogonality, hard-iron bias and a panel-current-induced bias, white noise and
+// quantisation.
+//
+// The orbit and the Earth's field are pluggable: by default a circular orbit and a tilted dipole
+// (good enough for calibration tests, whose truth is the field the simulator itself used).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "magcal/core/dataset.h"
+#include "magcal/core/sensor_model.h"
+
+namespace magcal::sim {
+
+/// Earth's field at a position and time: ECEF position (km), Unix UTC time (s) -> B in ECEF (nT).
+using FieldFunction =
+    std::function<Eigen::Vector3d(double unix_s, const Eigen::Vector3d& r_ecef_km)>;
+/// Spacecraft position at a Unix UTC time (s) -> ECEF position (km).
+using OrbitFunction = std::function<Eigen::Vector3d(double unix_s)>;
+
+/// Everything the simulation depends on. Defaults describe a RAX-like pass; every field may be
+/// overridden. Units are in the names.
+struct PassConfig {
+  std::uint64_t seed = 1;                 ///< random seed (noise, current noise)
+  double start_unix_s = 1291161600.0;     ///< 2010-12-01T00:00:00Z, RAX-1's first weeks
+  double duration_s = 9000.0;             ///< about 1.5 orbits at 650 km
+  double rate_hz = 1.0;                   ///< sample rate
+
+  // Default circular orbit (used when no OrbitFunction is given).
+  double altitude_km = 650.0;
+  double inclination_deg = 72.0;
+  double raan_deg = 30.0;
+  double arg_latitude0_deg = 0.0;
+
+  // Attitude: torque-free rigid body, so a non-principal spin nutates.
+  Eigen::Vector3d inertia_kg_m2 = Eigen::Vector3d(0.035, 0.040, 0.015);
+  Eigen::Vector3d body_rate0_deg_s = Eigen::Vector3d(2.0, -1.5, 5.0);
+
+  // Sun and panels. The sun direction is fixed in the inertial frame over a pass.
+  Eigen::Vector3d sun_eci = Eigen::Vector3d(0.6, 0.7, 0.39);  ///< normalised before use
+  double panel_current_max_A = 0.5;   ///< current of a panel facing the sun squarely
+  double panel_current_noise_A = 0.002;
+  std::vector<std::string> channel_names = {"i_px", "i_nx", "i_py", "i_ny"};
+
+  // Sensor.
+  SensorModel truth = DefaultTruth();
+  double noise_nT = 60.0;          ///< white noise, 1σ per axis
+  double quantization_nT = 128.0;  ///< output resolution (0 for none)
+
+  /// A RAX-like sensor: scales within ±5 %, angles within ±3°, bias of a few µT, S of 1–3 µT/A.
+  static SensorModel DefaultTruth();
+
+  /// True if the configuration is usable; otherwise false with the reason in `why`.
+  bool IsValid(std::string* why = nullptr) const;
+};
+
+/// The simulated data and its truth.
+struct SimulatedPass {
+  Dataset data;                  ///< raw field, panel currents, time, ref_nT = |B| (the truth)
+  SensorModel truth;             ///< the sensor model used
+  Eigen::Matrix3Xd b_sensor_nT;  ///< 3×N true field in the sensor (body) frame
+  Eigen::Matrix3Xd r_ecef_km;    ///< 3×N positions
+  std::vector<bool> in_eclipse;  ///< N flags
+  /// Per-axis noise floor of the magnitude residual, sqrt(noise² + quantization²/12) (nT).
+  double noise_floor_nT = 0.0;
+};
+
+/// Centred tilted dipole close to IGRF 2010's (|B| about 22–45 µT at 650 km): B in ECEF (nT).
+Eigen::Vector3d DipoleFieldEcef(double unix_s, const Eigen::Vector3d& r_ecef_km);
+
+/// Simulates a pass. `field` defaults to DipoleFieldEcef, `orbit` to the circular orbit of the
+/// config. Throws InputError if the config is not valid.
+SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field = {},
+                           const OrbitFunction& orbit = {});
+
+}  // namespace magcal::sim

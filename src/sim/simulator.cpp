@@ -1,0 +1,214 @@
+#include "magcal/sim/simulator.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "magcal/core/error.h"
+
+namespace magcal::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kEarthRadiusKm = 6371.2;          // geomagnetic reference radius
+constexpr double kEarthEquatorialKm = 6378.137;    // WGS84, for the eclipse cylinder
+constexpr double kMuKm3S2 = 398600.4418;           // Earth's gravitational parameter
+constexpr double kEarthRateRadS = 7.292115146706979e-5;
+
+// Greenwich sidereal angle, linear in time (adequate for the default synthetic orbit; the orbit
+// module's GMST is used when a TLE drives the simulation).
+double EarthRotationAngle(double unix_s) {
+  const double days_j2000 = unix_s / 86400.0 - 10957.5;  // J2000.0 = 2000-01-01T12:00Z
+  return std::fmod(4.894961212823756 + kEarthRateRadS * 86400.0 * days_j2000, 2 * kPi);
+}
+
+Eigen::Matrix3d EciToEcef(double unix_s) {
+  return Eigen::AngleAxisd(-EarthRotationAngle(unix_s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+struct RigidBody {
+  Eigen::Quaterniond q_inertial_from_body = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega_body_rad_s = Eigen::Vector3d::Zero();
+};
+
+// One RK4 step of Euler's torque-free equations and the quaternion kinematics.
+void Step(const Eigen::Vector3d& inertia, double dt, RigidBody* s) {
+  auto omega_dot = [&](const Eigen::Vector3d& w) -> Eigen::Vector3d {
+    const Eigen::Vector3d h = inertia.cwiseProduct(w);
+    return (-w.cross(h)).cwiseQuotient(inertia);
+  };
+  auto q_dot = [](const Eigen::Quaterniond& q, const Eigen::Vector3d& w) -> Eigen::Vector4d {
+    const Eigen::Quaterniond wq(0, w.x(), w.y(), w.z());
+    return 0.5 * (q * wq).coeffs();
+  };
+  const Eigen::Vector3d w0 = s->omega_body_rad_s;
+  const Eigen::Quaterniond q0 = s->q_inertial_from_body;
+  auto add = [](const Eigen::Quaterniond& q, const Eigen::Vector4d& d, double h) {
+    Eigen::Quaterniond r;
+    r.coeffs() = q.coeffs() + h * d;
+    return r;
+  };
+  const Eigen::Vector3d k1w = omega_dot(w0);
+  const Eigen::Vector4d k1q = q_dot(q0, w0);
+  const Eigen::Vector3d w1 = w0 + 0.5 * dt * k1w;
+  const Eigen::Quaterniond q1 = add(q0, k1q, 0.5 * dt);
+  const Eigen::Vector3d k2w = omega_dot(w1);
+  const Eigen::Vector4d k2q = q_dot(q1, w1);
+  const Eigen::Vector3d w2 = w0 + 0.5 * dt * k2w;
+  const Eigen::Quaterniond q2 = add(q0, k2q, 0.5 * dt);
+  const Eigen::Vector3d k3w = omega_dot(w2);
+  const Eigen::Vector4d k3q = q_dot(q2, w2);
+  const Eigen::Vector3d w3 = w0 + dt * k3w;
+  const Eigen::Quaterniond q3 = add(q0, k3q, dt);
+  const Eigen::Vector3d k4w = omega_dot(w3);
+  const Eigen::Vector4d k4q = q_dot(q3, w3);
+  s->omega_body_rad_s = w0 + dt / 6.0 * (k1w + 2 * k2w + 2 * k3w + k4w);
+  s->q_inertial_from_body.coeffs() = q0.coeffs() + dt / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q);
+  s->q_inertial_from_body.normalize();
+}
+
+}  // namespace
+
+SensorModel PassConfig::DefaultTruth() {
+  SensorModel m;
+  m.a = 1.032;
+  m.b = 0.968;
+  m.c = 1.021;
+  m.rho = 1.7 * kDeg;
+  m.phi = -2.3 * kDeg;
+  m.lambda = 2.6 * kDeg;
+  m.bias_nT = Eigen::Vector3d(2400.0, -3100.0, 1800.0);
+  m.s_nT_per_unit.resize(3, 4);
+  // Columns: i_px, i_nx, i_py, i_ny (nT/A), 1–3 µT/A in size, mixed signs.
+  m.s_nT_per_unit << 2100.0, -1400.0, 1200.0, -2800.0,  //
+      -1700.0, 2500.0, 2900.0, 1100.0,                   //
+      1300.0, -2200.0, -1600.0, 2400.0;
+  return m;
+}
+
+bool PassConfig::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (!(duration_s > 0 && std::isfinite(duration_s))) return fail("duration must be positive");
+  if (!(rate_hz > 0 && std::isfinite(rate_hz))) return fail("rate must be positive");
+  if (duration_s * rate_hz > 1e9) return fail("more than 10^9 samples requested");
+  if (!(altitude_km > 100)) return fail("altitude must exceed 100 km");
+  if (!(inertia_kg_m2.minCoeff() > 0)) return fail("inertia must be positive");
+  if (!(sun_eci.norm() > 0)) return fail("sun direction must be non-zero");
+  if (!(noise_nT >= 0 && quantization_nT >= 0)) return fail("noise and quantization must be >= 0");
+  if (static_cast<int>(channel_names.size()) != truth.num_channels()) {
+    return fail("truth has " + std::to_string(truth.num_channels()) + " channels but " +
+                std::to_string(channel_names.size()) + " channel names are given");
+  }
+  if (truth.num_channels() != 4) {
+    return fail("the panel model simulates exactly four channels (±x, ±y panels)");
+  }
+  std::string reason;
+  if (!truth.IsValid(&reason)) return fail("truth: " + reason);
+  return true;
+}
+
+Eigen::Vector3d DipoleFieldEcef(double /*unix_s*/, const Eigen::Vector3d& r_ecef_km) {
+  // Dipole moment from IGRF-2010's degree-1 terms (g10 = -29496.6, g11 = -1586.4,
+  // h11 = 4944.3 nT): B0 = sqrt(g10² + g11² + h11²), axis m = -(g11, h11, g10)/B0 in ECEF.
+  const Eigen::Vector3d g(-1586.4, 4944.3, -29496.6);
+  const double b0 = g.norm();
+  const Eigen::Vector3d m = g / b0;  // points to the geomagnetic south pole (northern hemisphere)
+  const double r = r_ecef_km.norm();
+  const Eigen::Vector3d rhat = r_ecef_km / r;
+  const double s = std::pow(kEarthRadiusKm / r, 3);
+  return -b0 * s * (3.0 * m.dot(rhat) * rhat - m);
+}
+
+SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
+                           const OrbitFunction& orbit) {
+  std::string why;
+  if (!config.IsValid(&why)) throw InputError("simulation config: " + why);
+
+  const Eigen::Index n = static_cast<Eigen::Index>(std::floor(config.duration_s * config.rate_hz));
+  const double dt = 1.0 / config.rate_hz;
+  const int k = config.truth.num_channels();
+
+  SimulatedPass out;
+  out.truth = config.truth;
+  out.data.source = "simulated RAX-like pass (seed " + std::to_string(config.seed) + ")";
+  out.data.time_s.resize(n);
+  out.data.raw_nT.resize(3, n);
+  out.data.aux.resize(k, n);
+  out.data.aux_names = config.channel_names;
+  out.data.ref_nT.resize(n);
+  out.b_sensor_nT.resize(3, n);
+  out.r_ecef_km.resize(3, n);
+  out.in_eclipse.assign(static_cast<std::size_t>(n), false);
+  out.noise_floor_nT = std::sqrt(config.noise_nT * config.noise_nT +
+                                 config.quantization_nT * config.quantization_nT / 12.0);
+
+  const FieldFunction field_fn = field ? field : FieldFunction(DipoleFieldEcef);
+  const double r_orbit = kEarthEquatorialKm + config.altitude_km;
+  const double mean_motion = std::sqrt(kMuKm3S2 / (r_orbit * r_orbit * r_orbit));
+  const Eigen::Matrix3d orbit_plane =
+      (Eigen::AngleAxisd(config.raan_deg * kDeg, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(config.inclination_deg * kDeg, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  auto position_ecef = [&](double t) -> Eigen::Vector3d {
+    if (orbit) return orbit(t);
+    const double u = config.arg_latitude0_deg * kDeg + mean_motion * (t - config.start_unix_s);
+    const Eigen::Vector3d r_eci = orbit_plane * Eigen::Vector3d(std::cos(u), std::sin(u), 0.0) * r_orbit;
+    return EciToEcef(t) * r_eci;
+  };
+
+  std::mt19937_64 rng(config.seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const Eigen::Vector3d sun_eci = config.sun_eci.normalized();
+  const Eigen::Vector3d panel_normals[4] = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(),
+                                            Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitY()};
+
+  RigidBody body;
+  body.omega_body_rad_s = config.body_rate0_deg_s * kDeg;
+  constexpr int kSubsteps = 10;
+  Eigen::VectorXd u(k);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = config.start_unix_s + static_cast<double>(i) * dt;
+    if (i > 0) {
+      for (int s = 0; s < kSubsteps; ++s) Step(config.inertia_kg_m2, dt / kSubsteps, &body);
+    }
+    const Eigen::Vector3d r_ecef = position_ecef(t);
+    const Eigen::Matrix3d ecef_from_eci = EciToEcef(t);
+    const Eigen::Vector3d r_eci = ecef_from_eci.transpose() * r_ecef;
+    const Eigen::Vector3d b_eci = ecef_from_eci.transpose() * field_fn(t, r_ecef);
+    const Eigen::Matrix3d body_from_eci = body.q_inertial_from_body.toRotationMatrix().transpose();
+    const Eigen::Vector3d b_body = body_from_eci * b_eci;
+
+    // Cylindrical shadow: behind the Earth and within its radius of the Earth–Sun line.
+    const double along = r_eci.dot(sun_eci);
+    const bool eclipse = along < 0 && (r_eci - along * sun_eci).norm() < kEarthEquatorialKm;
+    const Eigen::Vector3d sun_body = body_from_eci * sun_eci;
+    for (int ch = 0; ch < k; ++ch) {
+      const double cosine = eclipse ? 0.0 : std::max(0.0, panel_normals[ch].dot(sun_body));
+      const double current = config.panel_current_max_A * cosine +
+                             config.panel_current_noise_A * noise(rng);
+      u[ch] = std::max(0.0, current);
+    }
+
+    Eigen::Vector3d y = config.truth.Distort(b_body, u);
+    for (int r = 0; r < 3; ++r) {
+      y[r] += config.noise_nT * noise(rng);
+      if (config.quantization_nT > 0) {
+        y[r] = config.quantization_nT * std::round(y[r] / config.quantization_nT);
+      }
+    }
+    out.data.time_s[i] = t;
+    out.data.raw_nT.col(i) = y;
+    out.data.aux.col(i) = u;
+    out.data.ref_nT[i] = b_body.norm();
+    out.b_sensor_nT.col(i) = b_body;
+    out.r_ecef_km.col(i) = r_ecef;
+    out.in_eclipse[static_cast<std::size_t>(i)] = eclipse;
+  }
+  return out;
+}
+
+}  // namespace magcal::sim

@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# magcal_add_test(<name> SOURCES ... [LIBS ...]): one GoogleTest executable, its cases in CTest.
+function(magcal_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main magcal_warnings)
+  target_compile_definitions(${name} PRIVATE
+    MAGCAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    MAGCAL_CLI_PATH="$<TARGET_FILE:magcal_cli>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+foreach(m core sim estimation field orbit io realtime report cli consumer)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
+    add_subdirectory(${m})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+magcal_add_test(test_core SOURCES test_sensor_model.cpp test_time.cpp test_dataset.cpp LIBS magcal_core)

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs magcal's build and test dependencies from Debian 12's packages (run as root).
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake pkg-config
+  libeigen3-dev libceres-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3-sgp4            # ships the SGP4 verification set (SGP4-VER.TLE, tcppver.out)
+  libplplot-dev libcairo2-dev
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
