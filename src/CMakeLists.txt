@@ -1,6 +1,6 @@
 # One static library per module; `magcal::magcal` links them all.
-# Dependency order: core <- field, orbit, estimation <- sim, io <- realtime, report.
-set(MAGCAL_MODULES core field orbit estimation sim io realtime report)
+# Dependency order: core <- geo <- field, orbit; estimation <- sim, io <- realtime, report.
+set(MAGCAL_MODULES core geo field orbit estimation sim io realtime report)
 set(MAGCAL_PRESENT_MODULES "")
 foreach(m IN LISTS MAGCAL_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)

@@ -12,7 +12,7 @@ function(magcal_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(m core sim estimation field orbit io realtime report cli consumer)
+foreach(m core geo sim estimation field orbit io realtime report cli consumer)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
     add_subdirectory(${m})
   endif()
