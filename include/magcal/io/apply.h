@@ -1,0 +1,49 @@
+#pragma once
+// Applying a calibration to a CSV stream, row by row in constant memory: every input column is
+// kept and bx_cal_nT, by_cal_nT, bz_cal_nT, b_cal_nT (the calibrated field and its magnitude, nT)
+// are appended.
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "magcal/io/atomic_file.h"
+#include "magcal/io/calibration_json.h"
+#include "magcal/io/csv_reader.h"
+
+namespace magcal::io {
+
+struct ApplyOptions {
+  /// Model level to apply: "" = the file's selected level, else bias, bias-scale, constant, full.
+  std::string level;
+  /// Field columns x,y,z; empty = detect (as DatasetOptions).
+  std::vector<std::string> field_columns;
+  /// Field unit; "" = the columns' unit suffix, else the unit recorded in the calibration.
+  std::string units;
+  double counts_scale_nT = 0.0;
+  /// The CSV columns holding the calibration's channels, in its order; empty = its names.
+  std::vector<std::string> aux_columns;
+  /// Telemetry CSV for channels the data file lacks (merged by time, never extrapolated; rows
+  /// without telemetry are dropped and counted). It is held in memory; the data is streamed.
+  std::string telemetry_file;
+  std::string time_column;
+  std::string telemetry_time_column;
+  double max_gap_s = 0.0;  ///< 0 = 3 × the median telemetry spacing
+  /// Digits after the point of the calibrated values (nT).
+  int decimals = 3;
+
+  bool IsValid(std::string* why = nullptr) const;
+};
+
+struct ApplySummary {
+  std::size_t rows_in = 0;
+  std::size_t rows_out = 0;
+  std::size_t rows_dropped = 0;       ///< rows without telemetry
+  std::vector<std::string> warnings;  ///< for stderr
+};
+
+/// Streams `in` to `out` (which the caller commits). Throws InputError for bad input.
+ApplySummary ApplyCalibration(const CalibrationFile& calibration, CsvReader& in,
+                              AtomicOutputFile& out, const ApplyOptions& options = {});
+
+}  // namespace magcal::io

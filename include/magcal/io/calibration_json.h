@@ -1,0 +1,73 @@
+#pragma once
+// The calibration file (docs/json-schema.md): one or more fitted model levels of one data set,
+// with the metadata a user needs to trust and reproduce it. Written by `magcal calibrate` and
+// `magcal simulate` (the truth), read by `apply`, `validate`, the real-time corrector and exports.
+//
+// Round trip: ReadCalibrationJson(WriteCalibrationJson(f)) reproduces every number bit for bit
+// (doubles are written in their shortest round-trip form; non-finite numbers as null -> NaN).
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "magcal/core/sensor_model.h"
+#include "magcal/estimation/calibrate.h"
+
+namespace magcal::io {
+
+/// Schema identifier written to and required in every file.
+inline constexpr std::string_view kCalibrationSchema = "magcal-calibration/1";
+
+/// Where the fitted data came from and how it was read.
+struct CalibrationMetadata {
+  /// "calibration" (a fit) or "truth" (the model a simulation used).
+  std::string kind = "calibration";
+  std::string magcal_version;  ///< set by the writer if empty
+  std::string created_utc;     ///< ISO 8601 UTC; set by the writer if empty
+  std::string input_file;      ///< the data file as the user named it (may be empty)
+  std::string input_sha256;    ///< lowercase hex SHA-256 of the data file (may be empty)
+  /// The telemetry channels, in the order of the S columns, and their units ("" if unknown).
+  std::vector<std::string> channel_names;
+  std::vector<std::string> channel_units;
+  /// The field columns the data came from (x, y, z), their unit as read ("nT", "uT", "mG", "G",
+  /// "counts") and the factor that converted them to nT. Parameters are always in nT.
+  std::vector<std::string> field_columns;
+  std::string field_unit = "nT";
+  double field_scale_to_nT = 1.0;
+  /// How the reference magnitude was obtained: "column", "constant", "unknown-constant",
+  /// "model", "simulated"; `reference_detail` names the column, model or TLE file.
+  std::string reference_source = "column";
+  std::string reference_detail;
+  double reference_constant_nT = 0.0;  ///< the constant, for reference_source "constant"
+};
+
+/// A calibration file: the metadata, every fitted level, and which level is the chosen one.
+struct CalibrationFile {
+  CalibrationMetadata meta;
+  std::vector<FitResult> levels;
+  int selected = 0;  ///< index into levels of the chosen (best) level
+
+  /// The chosen level; throws InputError if `levels` is empty or `selected` out of range.
+  const FitResult& Selected() const;
+  /// The level with the given model level, or nullptr.
+  const FitResult* Find(ModelLevel level) const;
+};
+
+/// A calibration file for a single known model (e.g. a simulation's truth): level full, zero σ,
+/// status converged.
+CalibrationFile MakeTruthFile(const SensorModel& model, const std::vector<std::string>& channels,
+                              const std::vector<std::string>& channel_units);
+
+/// The JSON text of a calibration file (2-space indented).
+std::string CalibrationToJsonText(const CalibrationFile& file);
+/// Parses JSON text; `source` names it in errors. Throws InputError on malformed JSON, a wrong
+/// schema, or missing or inconsistent fields (naming the JSON path, e.g. levels[1].sigma).
+CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string& source);
+
+/// Writes `file` to `path` atomically (a temporary beside it, renamed on success); "-" writes to
+/// stdout. Throws InputError if it cannot be written.
+void WriteCalibrationJson(const CalibrationFile& file, const std::string& path);
+/// Reads a calibration file ("-" reads stdin). Throws InputError naming the file on any problem.
+CalibrationFile ReadCalibrationJson(const std::string& path);
+
+}  // namespace magcal::io

@@ -1,0 +1,29 @@
+#pragma once
+// Which CSV columns hold the field and the time: the user's names, or detected from common ones.
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace magcal::io {
+
+/// Field column triples tried, in order, when the user names none (case-insensitive; a unit
+/// suffix such as _nT, _uT, _mG, _G, _counts may follow): bx,by,bz; mag_x,mag_y,mag_z;
+/// b_x,b_y,b_z; magx,magy,magz; mx,my,mz; x,y,z.
+const std::vector<std::array<std::string, 3>>& DefaultFieldColumnNames();
+/// Time columns tried, in order: unix_s, time_s, time, t, timestamp, time_utc, utc, datetime, date.
+const std::vector<std::string>& DefaultTimeColumnNames();
+
+/// The indices of the field columns in `header`: the three `requested` names if given (all three
+/// required), else the first default triple present. Throws InputError (naming `source` and the
+/// header) if none is found.
+std::array<int, 3> FindFieldColumns(const std::vector<std::string>& header,
+                                    const std::vector<std::string>& requested,
+                                    const std::string& source);
+/// The time column: `requested` if not empty (required), else the first default present, else -1.
+int FindTimeColumn(const std::vector<std::string>& header, const std::string& requested,
+                   const std::string& source);
+/// Index of `name` in `header` ignoring case and blanks; -1 if absent.
+int FindName(const std::vector<std::string>& header, const std::string& name);
+
+}  // namespace magcal::io

@@ -1,0 +1,166 @@
+#include "magcal/io/apply.h"
+
+#include <cmath>
+#include <memory>
+
+#include "magcal/core/error.h"
+#include "magcal/io/columns.h"
+#include "magcal/io/csv_writer.h"
+#include "magcal/io/dataset_reader.h"
+#include "magcal/io/telemetry.h"
+#include "magcal/io/units.h"
+
+namespace magcal::io {
+namespace {
+constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
+}
+
+bool ApplyOptions::IsValid(std::string* why) const {
+  if (decimals < 0 || decimals > 12) {
+    if (why) *why = "decimals must be in 0..12";
+    return false;
+  }
+  if (!(std::isfinite(max_gap_s) && max_gap_s >= 0)) {
+    if (why) *why = "--max-gap must be >= 0";
+    return false;
+  }
+  return true;
+}
+
+ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicOutputFile& out,
+                              const ApplyOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  const FitResult* level = &cal.Selected();
+  if (!options.level.empty()) {
+    level = nullptr;
+    for (int i = 0; i < 4; ++i) {
+      if (options.level == kLevelNames[i]) level = cal.Find(static_cast<ModelLevel>(i));
+    }
+    if (!level) {
+      throw InputError("the calibration has no level '" + options.level + "'", "--level");
+    }
+  }
+  if (!level->model.IsValid(&why)) {
+    throw InputError("the level '" + options.level + "' is not a valid sensor model: " + why);
+  }
+  const SensorModel& model = level->model;
+  const Eigen::Matrix3d a = model.Correction();
+  const int K = model.num_channels();
+
+  const auto& header = in.header();
+  const std::array<int, 3> fc = FindFieldColumns(header, options.field_columns, in.source());
+  std::vector<std::string> field_names;
+  for (int c : fc) field_names.push_back(header[static_cast<std::size_t>(c)]);
+  double scale = 1.0;
+  bool suffix = false;
+  for (const auto& n : field_names) suffix = suffix || UnitFromColumnName(n).has_value();
+  if (options.units.empty() && !suffix) {
+    scale = cal.meta.field_scale_to_nT;
+  } else {
+    DatasetOptions d;
+    d.units = options.units;
+    d.counts_scale_nT = options.counts_scale_nT;
+    std::string unit;
+    scale = ResolveFieldScale(d, field_names, in.source(), &unit);
+  }
+
+  // Channels: from this file, else from the telemetry file.
+  std::vector<std::string> names =
+      options.aux_columns.empty() ? cal.meta.channel_names : options.aux_columns;
+  if (static_cast<int>(names.size()) != K) {
+    throw InputError("the calibration has " + std::to_string(K) + " channels but " +
+                         std::to_string(names.size()) + " were named",
+                     "--aux");
+  }
+  std::vector<int> here(static_cast<std::size_t>(K), -1);
+  std::vector<std::string> far;
+  for (int k = 0; k < K; ++k) {
+    here[static_cast<std::size_t>(k)] = in.FindColumn(names[static_cast<std::size_t>(k)]);
+    if (here[static_cast<std::size_t>(k)] < 0) {
+      if (options.telemetry_file.empty()) {
+        in.RequireColumn(names[static_cast<std::size_t>(k)],
+                         "telemetry channel of the calibration");
+      }
+      far.push_back(names[static_cast<std::size_t>(k)]);
+    }
+  }
+  std::unique_ptr<TimeSeries> ts;
+  int tcol = -1;
+  double max_gap = 0;
+  if (!far.empty()) {
+    ts = std::make_unique<TimeSeries>(
+        ReadTimeSeries(options.telemetry_file, far, options.telemetry_time_column));
+    tcol = FindTimeColumn(header, options.time_column, in.source());
+    if (tcol < 0) throw InputError("no time column to merge the telemetry on", in.source());
+    max_gap = EffectiveMaxGap(*ts, options.max_gap_s);
+  }
+
+  ApplySummary sum;
+  std::string line = in.header_line_text();
+  for (const char* n : {"bx_cal_nT", "by_cal_nT", "bz_cal_nT", "b_cal_nT"}) {
+    line.push_back(',');
+    line.append(n);
+  }
+  line.push_back('\n');
+  out.Write(line);
+
+  Eigen::VectorXd u(K), uf(static_cast<Eigen::Index>(far.size()));
+  std::size_t hint = 0;
+  std::size_t outside = 0, gap = 0;
+  const Eigen::Vector3d bias = model.bias_nT;
+  std::string buf;
+  buf.reserve(1 << 16);
+  while (in.Next()) {
+    ++sum.rows_in;
+    Eigen::Vector3d raw(in.Number(fc[0]) * scale, in.Number(fc[1]) * scale,
+                        in.Number(fc[2]) * scale);
+    if (ts) {
+      const double t = in.TimeSeconds(tcol);
+      if (!InterpolateAt(*ts, t, max_gap, &hint, uf)) {
+        ++sum.rows_dropped;
+        if (t < ts->time_s.front() || t > ts->time_s.back())
+          ++outside;
+        else
+          ++gap;
+        continue;
+      }
+    }
+    for (int k = 0, f = 0; k < K; ++k) {
+      const int c = here[static_cast<std::size_t>(k)];
+      u[k] = c >= 0 ? in.Number(c) : uf[f++];
+    }
+    const Eigen::Vector3d b = a * (raw - bias - model.s_nT_per_unit * u);
+    buf.append(in.row_text());
+    for (int i = 0; i < 3; ++i) {
+      buf.push_back(',');
+      AppendNumber(&buf, b[i], options.decimals);
+    }
+    buf.push_back(',');
+    AppendNumber(&buf, b.norm(), options.decimals);
+    buf.push_back('\n');
+    ++sum.rows_out;
+    if (buf.size() > (1 << 16) - 512) {
+      out.Write(buf);
+      buf.clear();
+    }
+  }
+  out.Write(buf);
+  if (sum.rows_in == 0)
+    throw InputError("no data rows: the input has a header but no samples", in.source());
+  if (sum.rows_out == 0) {
+    throw InputError("no row has telemetry: all " + std::to_string(sum.rows_in) +
+                         " lie outside the telemetry's span or in its gaps (never extrapolated)",
+                     in.source());
+  }
+  if (sum.rows_dropped > 0) {
+    sum.warnings.push_back(
+        "dropped " + std::to_string(sum.rows_dropped) + " of " + std::to_string(sum.rows_in) +
+        " rows without telemetry: " + std::to_string(outside) + " outside its time span, " +
+        std::to_string(gap) + " in gaps longer than " + std::to_string(max_gap) +
+        " s (never extrapolated)");
+  }
+  return sum;
+}
+
+}  // namespace magcal::io

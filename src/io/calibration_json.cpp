@@ -1,0 +1,467 @@
+#include "magcal/io/calibration_json.h"
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <iterator>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "magcal/core/error.h"
+#include "magcal/core/time.h"
+#include "magcal/io/atomic_file.h"
+#include "magcal/version.h"
+
+namespace magcal::io {
+namespace {
+
+using nlohmann::json;
+
+// Enum names as written in the file. They equal calibrate.h's ToString() spellings; kept here so
+// that reading a file does not need the estimation library.
+constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
+constexpr const char* kStatusNames[] = {"converged", "max-iterations", "failed", "refused"};
+constexpr const char* kSeverityNames[] = {"info", "warning", "error"};
+constexpr const char* kReferenceNames[] = {"given", "unknown-constant"};
+
+template <typename E, std::size_t N>
+E ParseEnum(const std::string& s, const char* const (&names)[N], const std::string& where,
+            const std::string& source) {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (s == names[i]) return static_cast<E>(i);
+  }
+  std::string list;
+  for (std::size_t i = 0; i < N; ++i) list += std::string(i ? ", " : "") + names[i];
+  throw InputError(where + ": unknown value '" + s + "' (expected " + list + ")", source);
+}
+
+template <typename E, std::size_t N>
+std::string EnumName(E e, const char* const (&names)[N]) {
+  const auto i = static_cast<std::size_t>(e);
+  return i < N ? names[i] : "unknown";
+}
+
+json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json Vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(Num(v[i]));
+  return a;
+}
+
+json Mat(const Eigen::Ref<const Eigen::MatrixXd>& m) {
+  json a = json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) a.push_back(Vec(m.row(r).transpose()));
+  return a;
+}
+
+// Accessors with error messages naming the JSON path.
+struct Reader {
+  std::string source;
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& what) const {
+    throw InputError(path + ": " + what, source);
+  }
+  const json& At(const json& j, const std::string& key, const std::string& path) const {
+    if (!j.is_object()) Fail(path, "expected an object");
+    auto it = j.find(key);
+    if (it == j.end()) Fail(path + "." + key, "missing");
+    return *it;
+  }
+  double Double(const json& j, const std::string& path) const {
+    if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();
+    if (!j.is_number()) Fail(path, "expected a number");
+    return j.get<double>();
+  }
+  double Double(const json& j, const std::string& key, const std::string& path) const {
+    return Double(At(j, key, path), path + "." + key);
+  }
+  std::string String(const json& j, const std::string& key, const std::string& path) const {
+    const json& v = At(j, key, path);
+    if (!v.is_string()) Fail(path + "." + key, "expected a string");
+    return v.get<std::string>();
+  }
+  std::string OptString(const json& j, const std::string& key) const {
+    auto it = j.find(key);
+    return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+  }
+  Eigen::VectorXd Vector(const json& j, const std::string& path, Eigen::Index n = -1) const {
+    if (!j.is_array()) Fail(path, "expected an array");
+    if (n >= 0 && static_cast<Eigen::Index>(j.size()) != n) {
+      Fail(path, "expected " + std::to_string(n) + " numbers, found " + std::to_string(j.size()));
+    }
+    Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      v[static_cast<Eigen::Index>(i)] = Double(j[i], path + "[" + std::to_string(i) + "]");
+    }
+    return v;
+  }
+  Eigen::MatrixXd Matrix(const json& j, const std::string& path, Eigen::Index rows,
+                         Eigen::Index cols) const {
+    if (!j.is_array() || static_cast<Eigen::Index>(j.size()) != rows) {
+      Fail(path, "expected an array of " + std::to_string(rows) + " rows");
+    }
+    Eigen::MatrixXd m(rows, cols);
+    for (Eigen::Index r = 0; r < rows; ++r) {
+      m.row(r) = Vector(j[static_cast<std::size_t>(r)], path + "[" + std::to_string(r) + "]", cols)
+                     .transpose();
+    }
+    return m;
+  }
+  std::vector<std::string> Strings(const json& j, const std::string& path) const {
+    if (!j.is_array()) Fail(path, "expected an array of strings");
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (!j[i].is_string()) Fail(path + "[" + std::to_string(i) + "]", "expected a string");
+      out.push_back(j[i].get<std::string>());
+    }
+    return out;
+  }
+};
+
+double AngularAccuracyDeg(double rmse_nT, double field_nT) {
+  // The angle a magnitude error subtends at the field: rmse / |B| rad (small-angle), in degrees.
+  return rmse_nT / field_nT * 180.0 / 3.14159265358979323846;
+}
+
+json NamedParameters(const SensorModel& m, const Eigen::VectorXd& packed,
+                     const std::vector<std::string>& channels) {
+  // `packed` is either m.Pack() (values) or the σ of the packed vector.
+  json p;
+  p["a"] = Num(packed[param::kA]);
+  p["b"] = Num(packed[param::kB]);
+  p["c"] = Num(packed[param::kC]);
+  p["rho_rad"] = Num(packed[param::kRho]);
+  p["phi_rad"] = Num(packed[param::kPhi]);
+  p["lambda_rad"] = Num(packed[param::kLambda]);
+  p["bias_nT"] = Vec(packed.segment<3>(param::kBiasX));
+  json s = json::object();
+  for (int k = 0; k < m.num_channels(); ++k) {
+    s[channels[static_cast<std::size_t>(k)]] = Vec(packed.segment<3>(param::S(k, 0)));
+  }
+  p["s_nT_per_unit"] = s;
+  return p;
+}
+
+Eigen::VectorXd ReadNamed(const Reader& rd, const json& p, const std::string& path,
+                          const std::vector<std::string>& channels) {
+  const int k = static_cast<int>(channels.size());
+  Eigen::VectorXd v(NumParameters(k));
+  const char* names[] = {"a", "b", "c", "rho_rad", "phi_rad", "lambda_rad"};
+  for (int i = 0; i < 6; ++i) v[i] = rd.Double(p, names[i], path);
+  v.segment<3>(param::kBiasX) = rd.Vector(rd.At(p, "bias_nT", path), path + ".bias_nT", 3);
+  const json& s = rd.At(p, "s_nT_per_unit", path);
+  if (!s.is_object() || static_cast<int>(s.size()) != k) {
+    rd.Fail(path + ".s_nT_per_unit",
+            "expected an object with one entry per channel (" + std::to_string(k) + ")");
+  }
+  for (int c = 0; c < k; ++c) {
+    const auto& name = channels[static_cast<std::size_t>(c)];
+    v.segment<3>(param::S(c, 0)) =
+        rd.Vector(rd.At(s, name, path + ".s_nT_per_unit"), path + ".s_nT_per_unit." + name, 3);
+  }
+  return v;
+}
+
+json LevelToJson(const FitResult& r, bool selected) {
+  json j;
+  const Eigen::VectorXd packed = r.model.Pack();
+  const int np = r.model.num_parameters();
+  j["level"] = EnumName(r.level, kLevelNames);
+  j["selected"] = selected;
+  j["parameters"] = NamedParameters(r.model, packed, r.channel_names);
+  Eigen::VectorXd sigma = r.sigma.size() == np ? r.sigma : Eigen::VectorXd::Zero(np);
+  j["sigma"] = NamedParameters(r.model, sigma, r.channel_names);
+  const MatrixOffsetForm mo = r.model.ToMatrixOffset();
+  j["matrix_offset"] = {
+      {"a_matrix", Mat(mo.a_matrix)},
+      {"offset_nT", Vec(mo.offset_nT)},
+      {"s_nT_per_unit", Mat(mo.s_nT_per_unit)},
+      {"convention", "B_nT = a_matrix * (raw_nT - offset_nT - s_nT_per_unit * u)"}};
+  j["parameter_names"] = r.parameter_names.size() == static_cast<std::size_t>(np)
+                             ? r.parameter_names
+                             : SensorModel::ParameterNames(r.channel_names);
+  std::vector<bool> est = r.estimated;
+  if (est.size() != static_cast<std::size_t>(np)) est.assign(static_cast<std::size_t>(np), false);
+  j["estimated"] = est;
+  j["packed"] = Vec(packed);
+  j["packed_sigma"] = Vec(sigma);
+  const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(np, np);
+  j["covariance"] =
+      Mat(r.covariance.rows() == np && r.covariance.cols() == np ? r.covariance : zero);
+  j["correlation"] = Mat(r.correlation.rows() == np && r.correlation.cols() == np
+                             ? r.correlation
+                             : Eigen::MatrixXd::Identity(np, np));
+  j["reference"] = {{"mode", EnumName(r.reference, kReferenceNames)},
+                    {"estimated_nT", Num(r.reference_nT)},
+                    {"estimated_sigma_nT", Num(r.reference_sigma_nT)}};
+  j["metrics"] = {{"num_samples", r.num_samples},
+                  {"rmse_before_nT", Num(r.rmse_before_nT)},
+                  {"rmse_after_nT", Num(r.rmse_after_nT)},
+                  {"rmse_all_nT", Num(r.rmse_all_nT)},
+                  {"bic", Num(r.bic)},
+                  {"angular_accuracy_deg",
+                   {{"before_at_20000_nT", Num(AngularAccuracyDeg(r.rmse_before_nT, 20000.0))},
+                    {"before_at_50000_nT", Num(AngularAccuracyDeg(r.rmse_before_nT, 50000.0))},
+                    {"after_at_20000_nT", Num(AngularAccuracyDeg(r.rmse_after_nT, 20000.0))},
+                    {"after_at_50000_nT", Num(AngularAccuracyDeg(r.rmse_after_nT, 50000.0))}}}};
+  j["outliers"] = r.outliers;
+  json diags = json::array();
+  for (const auto& d : r.diagnostics) {
+    diags.push_back({{"severity", EnumName(d.severity, kSeverityNames)},
+                     {"code", d.code},
+                     {"message", d.message},
+                     {"value", Num(d.value)},
+                     {"threshold", Num(d.threshold)}});
+  }
+  j["diagnostics"] = diags;
+  j["summary"] = {{"status", EnumName(r.summary.status, kStatusNames)},
+                  {"message", r.summary.message},
+                  {"iterations", r.summary.iterations},
+                  {"initial_cost", Num(r.summary.initial_cost)},
+                  {"final_cost", Num(r.summary.final_cost)},
+                  {"time_s", Num(r.summary.time_s)}};
+  return j;
+}
+
+FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path,
+                        const std::vector<std::string>& channels) {
+  FitResult r;
+  r.level =
+      ParseEnum<ModelLevel>(rd.String(j, "level", path), kLevelNames, path + ".level", rd.source);
+  r.channel_names = channels;
+  const int np = NumParameters(static_cast<int>(channels.size()));
+  const Eigen::VectorXd packed =
+      ReadNamed(rd, rd.At(j, "parameters", path), path + ".parameters", channels);
+  r.model = SensorModel::Unpack(packed);
+  r.sigma = ReadNamed(rd, rd.At(j, "sigma", path), path + ".sigma", channels);
+  r.parameter_names = rd.Strings(rd.At(j, "parameter_names", path), path + ".parameter_names");
+  if (static_cast<int>(r.parameter_names.size()) != np) {
+    rd.Fail(path + ".parameter_names", "expected " + std::to_string(np) + " names");
+  }
+  const json& est = rd.At(j, "estimated", path);
+  if (!est.is_array() || static_cast<int>(est.size()) != np) {
+    rd.Fail(path + ".estimated", "expected " + std::to_string(np) + " booleans");
+  }
+  for (const auto& e : est) {
+    if (!e.is_boolean()) rd.Fail(path + ".estimated", "expected booleans");
+    r.estimated.push_back(e.get<bool>());
+  }
+  r.covariance = rd.Matrix(rd.At(j, "covariance", path), path + ".covariance", np, np);
+  r.correlation = rd.Matrix(rd.At(j, "correlation", path), path + ".correlation", np, np);
+  const json& ref = rd.At(j, "reference", path);
+  r.reference = ParseEnum<ReferenceMode>(rd.String(ref, "mode", path + ".reference"),
+                                         kReferenceNames, path + ".reference.mode", rd.source);
+  r.reference_nT = rd.Double(ref, "estimated_nT", path + ".reference");
+  r.reference_sigma_nT = rd.Double(ref, "estimated_sigma_nT", path + ".reference");
+  const json& m = rd.At(j, "metrics", path);
+  const json& ns = rd.At(m, "num_samples", path + ".metrics");
+  if (!ns.is_number_integer()) rd.Fail(path + ".metrics.num_samples", "expected an integer");
+  r.num_samples = ns.get<Eigen::Index>();
+  r.rmse_before_nT = rd.Double(m, "rmse_before_nT", path + ".metrics");
+  r.rmse_after_nT = rd.Double(m, "rmse_after_nT", path + ".metrics");
+  r.rmse_all_nT = rd.Double(m, "rmse_all_nT", path + ".metrics");
+  r.bic = rd.Double(m, "bic", path + ".metrics");
+  const json& out = rd.At(j, "outliers", path);
+  if (!out.is_array()) rd.Fail(path + ".outliers", "expected an array of sample indices");
+  for (const auto& o : out) {
+    if (!o.is_number_integer()) rd.Fail(path + ".outliers", "expected integers");
+    r.outliers.push_back(o.get<Eigen::Index>());
+  }
+  const json& diags = rd.At(j, "diagnostics", path);
+  if (!diags.is_array()) rd.Fail(path + ".diagnostics", "expected an array");
+  for (std::size_t i = 0; i < diags.size(); ++i) {
+    const std::string dp = path + ".diagnostics[" + std::to_string(i) + "]";
+    Diagnostic d;
+    d.severity = ParseEnum<DiagnosticSeverity>(rd.String(diags[i], "severity", dp), kSeverityNames,
+                                               dp + ".severity", rd.source);
+    d.code = rd.String(diags[i], "code", dp);
+    d.message = rd.String(diags[i], "message", dp);
+    d.value = rd.Double(diags[i], "value", dp);
+    d.threshold = rd.Double(diags[i], "threshold", dp);
+    r.diagnostics.push_back(std::move(d));
+  }
+  const json& s = rd.At(j, "summary", path);
+  r.summary.status = ParseEnum<FitStatus>(rd.String(s, "status", path + ".summary"), kStatusNames,
+                                          path + ".summary.status", rd.source);
+  r.summary.message = rd.String(s, "message", path + ".summary");
+  const json& it = rd.At(s, "iterations", path + ".summary");
+  if (!it.is_number_integer()) rd.Fail(path + ".summary.iterations", "expected an integer");
+  r.summary.iterations = it.get<int>();
+  r.summary.initial_cost = rd.Double(s, "initial_cost", path + ".summary");
+  r.summary.final_cost = rd.Double(s, "final_cost", path + ".summary");
+  r.summary.time_s = rd.Double(s, "time_s", path + ".summary");
+  return r;
+}
+
+std::string NowIso() {
+  const std::time_t now = std::time(nullptr);
+  return FormatIso8601Utc(static_cast<double>(now), 0);
+}
+
+}  // namespace
+
+const FitResult& CalibrationFile::Selected() const {
+  if (levels.empty()) throw InputError("the calibration file holds no model level");
+  if (selected < 0 || static_cast<std::size_t>(selected) >= levels.size()) {
+    throw InputError("the calibration file's selected level is out of range");
+  }
+  return levels[static_cast<std::size_t>(selected)];
+}
+
+const FitResult* CalibrationFile::Find(ModelLevel level) const {
+  for (const auto& l : levels) {
+    if (l.level == level) return &l;
+  }
+  return nullptr;
+}
+
+CalibrationFile MakeTruthFile(const SensorModel& model, const std::vector<std::string>& channels,
+                              const std::vector<std::string>& channel_units) {
+  CalibrationFile f;
+  f.meta.kind = "truth";
+  f.meta.channel_names = channels;
+  f.meta.channel_units = channel_units;
+  f.meta.reference_source = "simulated";
+  FitResult r;
+  r.level = ModelLevel::kFull;
+  r.model = model;
+  r.channel_names = channels;
+  r.parameter_names = SensorModel::ParameterNames(channels);
+  const int np = model.num_parameters();
+  r.estimated.assign(static_cast<std::size_t>(np), true);
+  r.covariance = Eigen::MatrixXd::Zero(np, np);
+  r.sigma = Eigen::VectorXd::Zero(np);
+  r.correlation = Eigen::MatrixXd::Identity(np, np);
+  r.summary.status = FitStatus::kConverged;
+  r.summary.message = "simulation truth (not a fit)";
+  f.levels.push_back(std::move(r));
+  f.selected = 0;
+  return f;
+}
+
+std::string CalibrationToJsonText(const CalibrationFile& file) {
+  const CalibrationMetadata& m = file.meta;
+  json j;
+  j["schema"] = std::string(kCalibrationSchema);
+  j["kind"] = m.kind;
+  j["magcal_version"] =
+      m.magcal_version.empty() ? std::string(MAGCAL_VERSION_STRING) : m.magcal_version;
+  j["created_utc"] = m.created_utc.empty() ? NowIso() : m.created_utc;
+  j["input"] = {{"file", m.input_file}, {"sha256", m.input_sha256}};
+  json ch = json::array();
+  for (std::size_t i = 0; i < m.channel_names.size(); ++i) {
+    ch.push_back({{"name", m.channel_names[i]},
+                  {"unit", i < m.channel_units.size() ? m.channel_units[i] : std::string()}});
+  }
+  j["channels"] = ch;
+  j["field"] = {{"columns", m.field_columns},
+                {"unit", m.field_unit},
+                {"scale_to_nT", Num(m.field_scale_to_nT)}};
+  j["reference"] = {{"source", m.reference_source},
+                    {"detail", m.reference_detail},
+                    {"constant_nT", Num(m.reference_constant_nT)}};
+  const std::string sel =
+      file.levels.empty() ? std::string() : EnumName(file.Selected().level, kLevelNames);
+  j["selected_level"] = sel;
+  json levels = json::array();
+  for (std::size_t i = 0; i < file.levels.size(); ++i) {
+    if (file.levels[i].channel_names != m.channel_names) {
+      throw InputError("internal: level " + std::to_string(i) +
+                       " has other channel names than the file's metadata");
+    }
+    levels.push_back(LevelToJson(file.levels[i], static_cast<int>(i) == file.selected));
+  }
+  j["levels"] = levels;
+  return j.dump(2) + "\n";
+}
+
+CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string& source) {
+  json j;
+  try {
+    j = json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    throw InputError(std::string("malformed JSON: ") + e.what(), source);
+  }
+  Reader rd{source};
+  if (!j.is_object()) rd.Fail("$", "expected a JSON object");
+  const std::string schema = rd.String(j, "schema", "$");
+  if (schema != kCalibrationSchema) {
+    rd.Fail("$.schema", "'" + schema + "' is not " + std::string(kCalibrationSchema) +
+                            " (not a magcal calibration file, or a newer version)");
+  }
+  CalibrationFile f;
+  CalibrationMetadata& m = f.meta;
+  m.kind = rd.String(j, "kind", "$");
+  m.magcal_version = rd.String(j, "magcal_version", "$");
+  m.created_utc = rd.String(j, "created_utc", "$");
+  const json& in = rd.At(j, "input", "$");
+  m.input_file = rd.String(in, "file", "$.input");
+  m.input_sha256 = rd.String(in, "sha256", "$.input");
+  const json& ch = rd.At(j, "channels", "$");
+  if (!ch.is_array()) rd.Fail("$.channels", "expected an array");
+  for (std::size_t i = 0; i < ch.size(); ++i) {
+    const std::string p = "$.channels[" + std::to_string(i) + "]";
+    m.channel_names.push_back(rd.String(ch[i], "name", p));
+    m.channel_units.push_back(rd.String(ch[i], "unit", p));
+  }
+  const json& fld = rd.At(j, "field", "$");
+  m.field_columns = rd.Strings(rd.At(fld, "columns", "$.field"), "$.field.columns");
+  m.field_unit = rd.String(fld, "unit", "$.field");
+  m.field_scale_to_nT = rd.Double(fld, "scale_to_nT", "$.field");
+  const json& ref = rd.At(j, "reference", "$");
+  m.reference_source = rd.String(ref, "source", "$.reference");
+  m.reference_detail = rd.String(ref, "detail", "$.reference");
+  m.reference_constant_nT = rd.Double(ref, "constant_nT", "$.reference");
+  const json& levels = rd.At(j, "levels", "$");
+  if (!levels.is_array() || levels.empty()) rd.Fail("$.levels", "expected a non-empty array");
+  int selected = -1;
+  for (std::size_t i = 0; i < levels.size(); ++i) {
+    const std::string p = "$.levels[" + std::to_string(i) + "]";
+    f.levels.push_back(LevelFromJson(rd, levels[i], p, m.channel_names));
+    const json& s = rd.At(levels[i], "selected", p);
+    if (!s.is_boolean()) rd.Fail(p + ".selected", "expected true or false");
+    if (s.get<bool>()) {
+      if (selected >= 0) rd.Fail(p + ".selected", "more than one level is selected");
+      selected = static_cast<int>(i);
+    }
+  }
+  if (selected < 0) rd.Fail("$.levels", "no level is marked selected");
+  f.selected = selected;
+  std::string why;
+  if (!f.Selected().model.IsValid(&why)) {
+    rd.Fail("$.levels[" + std::to_string(selected) + "].parameters",
+            "the selected level is not a valid sensor model: " + why);
+  }
+  const std::string sel = rd.String(j, "selected_level", "$");
+  if (sel != EnumName(f.levels[static_cast<std::size_t>(selected)].level, kLevelNames)) {
+    rd.Fail("$.selected_level", "'" + sel + "' disagrees with the level marked selected");
+  }
+  return f;
+}
+
+void WriteCalibrationJson(const CalibrationFile& file, const std::string& path) {
+  const std::string text = CalibrationToJsonText(file);
+  AtomicOutputFile out(path);
+  out.Write(text);
+  out.Commit();
+}
+
+CalibrationFile ReadCalibrationJson(const std::string& path) {
+  std::string text;
+  const std::string source = path == "-" ? "<stdin>" : path;
+  std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
+  if (!f) throw InputError("cannot open the calibration file", path);
+  char buf[1 << 16];
+  std::size_t got = 0;
+  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, got);
+  const bool err = std::ferror(f) != 0;
+  if (f != stdin) std::fclose(f);
+  if (err) throw InputError("read error", source);
+  if (text.empty()) throw InputError("the calibration file is empty", source);
+  return CalibrationFromJsonText(text, source);
+}
+
+}  // namespace magcal::io

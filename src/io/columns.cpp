@@ -1,0 +1,101 @@
+#include "magcal/io/columns.h"
+
+#include "magcal/core/error.h"
+#include "magcal/io/csv_reader.h"
+#include "magcal/io/units.h"
+
+namespace magcal::io {
+namespace {
+std::string HeaderList(const std::vector<std::string>& header) {
+  std::string s;
+  for (const auto& h : header) s += (s.empty() ? "" : ",") + h;
+  return s;
+}
+}  // namespace
+
+const std::vector<std::array<std::string, 3>>& DefaultFieldColumnNames() {
+  static const std::vector<std::array<std::string, 3>> kNames = {
+      {"bx", "by", "bz"},       {"mag_x", "mag_y", "mag_z"}, {"b_x", "b_y", "b_z"},
+      {"magx", "magy", "magz"}, {"mx", "my", "mz"},          {"x", "y", "z"}};
+  return kNames;
+}
+
+const std::vector<std::string>& DefaultTimeColumnNames() {
+  static const std::vector<std::string> kNames = {
+      "unix_s", "time_s", "time", "t", "timestamp", "time_utc", "utc", "datetime", "date"};
+  return kNames;
+}
+
+int FindName(const std::vector<std::string>& header, const std::string& name) {
+  const std::string want = NormalizeName(name);
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (NormalizeName(header[i]) == want) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+std::array<int, 3> FindFieldColumns(const std::vector<std::string>& header,
+                                    const std::vector<std::string>& requested,
+                                    const std::string& source) {
+  std::array<int, 3> idx{-1, -1, -1};
+  if (!requested.empty()) {
+    if (requested.size() != 3) {
+      throw InputError(
+          "expected three field columns (x,y,z), got " + std::to_string(requested.size()),
+          "--field-columns");
+    }
+    for (int k = 0; k < 3; ++k) {
+      idx[k] = FindName(header, requested[k]);
+      if (idx[k] < 0) {
+        throw InputError("missing column '" + requested[k] + "' (field " + "xyz"[k] +
+                             " axis); the header has: " + HeaderList(header),
+                         source, 0, requested[k]);
+      }
+    }
+    return idx;
+  }
+  // Compare with unit suffixes stripped, so bx_uT matches bx.
+  std::vector<std::string> bases;
+  bases.reserve(header.size());
+  for (const auto& h : header) bases.push_back(StripUnitSuffix(h));
+  for (const auto& triple : DefaultFieldColumnNames()) {
+    bool all = true;
+    for (int k = 0; k < 3 && all; ++k) {
+      idx[k] = -1;
+      for (std::size_t i = 0; i < bases.size(); ++i) {
+        if (bases[i] == triple[k]) {
+          idx[k] = static_cast<int>(i);
+          break;
+        }
+      }
+      all = idx[k] >= 0;
+    }
+    if (all) return idx;
+  }
+  throw InputError(
+      "missing field columns: none of bx,by,bz / mag_x,mag_y,mag_z / b_x,b_y,b_z / "
+      "magx,magy,magz / mx,my,mz / x,y,z (optionally with a unit suffix such as "
+      "_nT) is in the header (" +
+          HeaderList(header) + "); name them with --field-columns",
+      source);
+}
+
+int FindTimeColumn(const std::vector<std::string>& header, const std::string& requested,
+                   const std::string& source) {
+  if (!requested.empty()) {
+    const int i = FindName(header, requested);
+    if (i < 0) {
+      throw InputError(
+          "missing column '" + requested + "' (time); the header has: " + HeaderList(header),
+          source, 0, requested);
+    }
+    return i;
+  }
+  for (const auto& n : DefaultTimeColumnNames()) {
+    const int i = FindName(header, n);
+    if (i >= 0) return i;
+  }
+  return -1;
+}
+
+}  // namespace magcal::io

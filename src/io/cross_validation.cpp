@@ -1,0 +1,93 @@
+#include "magcal/io/cross_validation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "magcal/core/error.h"
+#include "magcal/io/csv_writer.h"
+
+namespace magcal::io {
+namespace {
+constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
+}
+
+double MagnitudeRmse(const SensorModel& model, const Dataset& data) {
+  const Eigen::Index n = data.size();
+  if (n == 0) return 0.0;
+  const Eigen::Matrix3d a = model.Correction();
+  Eigen::VectorXd mag(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Eigen::Vector3d c = model.bias_nT;
+    if (model.num_channels() > 0) c += model.s_nT_per_unit * data.aux.col(i);
+    mag[i] = (a * (data.raw_nT.col(i) - c)).norm();
+  }
+  const Eigen::VectorXd r = data.has_reference() ? Eigen::VectorXd(mag - data.ref_nT)
+                                                 : Eigen::VectorXd(mag.array() - mag.mean());
+  return std::sqrt(r.squaredNorm() / static_cast<double>(n));
+}
+
+CrossValidationTable CrossValidate(const CalibrationFile& cal, const std::vector<Dataset>& sets) {
+  CrossValidationTable t;
+  for (const auto& l : cal.levels) t.level_names.push_back(kLevelNames[static_cast<int>(l.level)]);
+  t.selected = cal.selected;
+  for (const auto& d : sets) {
+    if (d.aux_names != cal.meta.channel_names) {
+      throw InputError("the data set's channels differ from the calibration's", d.source);
+    }
+    CrossValidationRow row;
+    row.set = d.source;
+    row.num_samples = d.size();
+    row.rmse_before_nT = MagnitudeRmse(SensorModel::Identity(d.num_channels()), d);
+    for (const auto& l : cal.levels) row.rmse_after_nT.push_back(MagnitudeRmse(l.model, d));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+std::string CrossValidationTable::Format() const {
+  std::string s;
+  char buf[256];
+  std::size_t w = 8;
+  for (const auto& r : rows) w = std::max(w, r.set.size());
+  std::snprintf(buf, sizeof buf, "%-*s %9s %12s", static_cast<int>(w), "data set", "samples",
+                "before (nT)");
+  s += buf;
+  for (std::size_t i = 0; i < level_names.size(); ++i) {
+    const std::string h = level_names[i] + (static_cast<int>(i) == selected ? "*" : "") + " (nT)";
+    std::snprintf(buf, sizeof buf, " %16s", h.c_str());
+    s += buf;
+  }
+  s += "\n";
+  for (const auto& r : rows) {
+    std::snprintf(buf, sizeof buf, "%-*s %9lld %12.1f", static_cast<int>(w), r.set.c_str(),
+                  static_cast<long long>(r.num_samples), r.rmse_before_nT);
+    s += buf;
+    for (double v : r.rmse_after_nT) {
+      std::snprintf(buf, sizeof buf, " %16.1f", v);
+      s += buf;
+    }
+    s += "\n";
+  }
+  s += "RMSE of |B| - R after applying each level (* = the calibration's selected level).\n";
+  return s;
+}
+
+std::string CrossValidationTable::FormatCsv() const {
+  std::vector<std::string> h = {"set", "num_samples", "rmse_before_nT"};
+  for (const auto& l : level_names) h.push_back("rmse_after_" + l + "_nT");
+  std::string s = HeaderLine(h);
+  for (const auto& r : rows) {
+    AppendField(&s, r.set);
+    s += "," + std::to_string(r.num_samples) + ",";
+    AppendNumber(&s, r.rmse_before_nT, 3);
+    for (double v : r.rmse_after_nT) {
+      s += ",";
+      AppendNumber(&s, v, 3);
+    }
+    s += "\n";
+  }
+  return s;
+}
+
+}  // namespace magcal::io

@@ -1,0 +1,318 @@
+#include "magcal/io/dataset_reader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "magcal/core/error.h"
+#include "magcal/io/columns.h"
+#include "magcal/io/csv_reader.h"
+#include "magcal/io/reference_model.h"
+#include "magcal/io/sha256.h"
+#include "magcal/io/telemetry.h"
+#include "magcal/io/units.h"
+
+namespace magcal::io {
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+std::string Plural(std::size_t n, const char* word) {
+  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+}
+
+}  // namespace
+
+bool DatasetOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!field_columns.empty() && field_columns.size() != 3) {
+    return fail("--field-columns needs exactly three names (x,y,z)");
+  }
+  if (!units.empty()) {
+    try {
+      if (ParseFieldUnit(units) == FieldUnit::kCounts &&
+          !(std::isfinite(counts_scale_nT) && counts_scale_nT > 0)) {
+        return fail("--units counts needs --counts-scale (nT per count, > 0)");
+      }
+    } catch (const InputError& e) {
+      return fail(e.message());
+    }
+  }
+  if (!(std::isfinite(max_gap_s) && max_gap_s >= 0)) return fail("--max-gap must be >= 0");
+  switch (reference) {
+    case ReferenceSource::kColumn:
+      if (ref_column.empty()) return fail("a reference column needs its name (--ref-column)");
+      break;
+    case ReferenceSource::kConstant:
+      if (!(std::isfinite(ref_constant_nT) && ref_constant_nT > 0)) {
+        return fail("--ref-constant must be a positive field magnitude in nT");
+      }
+      break;
+    case ReferenceSource::kModel:
+      if (ref_model.empty()) return fail("--ref-model needs igrf, wmm or a coefficient file");
+      if (!position_columns.empty() && position_columns.size() != 3) {
+        return fail("--position-columns needs exactly three names");
+      }
+      break;
+    default:
+      break;
+  }
+  return true;
+}
+
+double ResolveFieldScale(const DatasetOptions& options, const std::vector<std::string>& field_names,
+                         const std::string& source, std::string* unit_name) {
+  std::optional<FieldUnit> from_names;
+  for (const auto& n : field_names) {
+    const auto u = UnitFromColumnName(n);
+    if (from_names && u && *u != *from_names) {
+      throw InputError("the field columns declare different units (" + field_names[0] + ", " +
+                           field_names[1] + ", " + field_names[2] + ")",
+                       source);
+    }
+    if (u) from_names = u;
+  }
+  FieldUnit unit = FieldUnit::kNanotesla;
+  if (!options.units.empty()) {
+    unit = ParseFieldUnit(options.units);
+    if (from_names && *from_names != unit) {
+      throw InputError("contradictory units: the column names say " +
+                           std::string(ToString(*from_names)) + " but --units " + options.units +
+                           " was given; drop --units or rename the columns",
+                       source);
+    }
+  } else if (from_names) {
+    unit = *from_names;
+  }
+  if (unit == FieldUnit::kCounts && !(options.counts_scale_nT > 0)) {
+    throw InputError(
+        "the field is in raw counts: give the scale with --counts-scale (nT per count)", source);
+  }
+  if (unit_name) *unit_name = std::string(ToString(unit));
+  return NanoteslaPerUnit(unit, options.counts_scale_nT);
+}
+
+LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  CsvReader reader(path);
+  const std::string& src = reader.source();
+  const auto& header = reader.header();
+
+  LoadedDataset out;
+  CalibrationMetadata& meta = out.meta;
+  meta.input_file = path == "-" ? "<stdin>" : path;
+
+  const std::array<int, 3> fc = FindFieldColumns(header, options.field_columns, src);
+  std::vector<std::string> field_names;
+  for (int c : fc) field_names.push_back(header[static_cast<std::size_t>(c)]);
+  meta.field_columns = field_names;
+  const double scale = ResolveFieldScale(options, field_names, src, &meta.field_unit);
+  meta.field_scale_to_nT = scale;
+
+  const bool need_time =
+      !options.telemetry_file.empty() || options.reference == ReferenceSource::kModel;
+  const int tcol = FindTimeColumn(header, options.time_column, src);
+  if (need_time && tcol < 0) {
+    throw InputError(
+        "no time column (tried unix_s, time_s, time, t, timestamp, time_utc, utc, "
+        "datetime, date): a telemetry merge or a field model needs one; name it "
+        "with --time-column",
+        src);
+  }
+
+  // Telemetry channels: in this file, else in the telemetry file.
+  std::vector<int> aux_here;         // column per channel in this file, -1 if elsewhere
+  std::vector<std::string> aux_far;  // channels read from the telemetry file
+  for (const auto& name : options.aux_columns) {
+    const int c = reader.FindColumn(name);
+    if (c < 0 && options.telemetry_file.empty()) reader.RequireColumn(name, "telemetry channel");
+    aux_here.push_back(c);
+    if (c < 0) aux_far.push_back(name);
+  }
+  int ref_col = -1;
+  double ref_scale = scale;
+  bool ref_far = false;
+  if (options.reference == ReferenceSource::kColumn) {
+    ref_col = reader.FindColumn(options.ref_column);
+    if (ref_col < 0 && options.telemetry_file.empty()) {
+      reader.RequireColumn(options.ref_column, "reference magnitude");
+    }
+    if (ref_col < 0) {
+      ref_far = true;
+      aux_far.push_back(options.ref_column);
+    }
+    if (auto u = UnitFromColumnName(options.ref_column))
+      ref_scale = NanoteslaPerUnit(*u, options.counts_scale_nT);
+    if (!(ref_scale > 0)) {
+      throw InputError("the reference column is in counts: name its unit (e.g. bref_nT)", src, 0,
+                       options.ref_column);
+    }
+  }
+
+  std::unique_ptr<PositionColumns> positions;
+  if (options.reference == ReferenceSource::kModel && options.tle_file.empty()) {
+    positions = std::make_unique<PositionColumns>(
+        FindPositionColumns(header, options.position_columns, src));
+  }
+
+  // One pass over the rows.
+  std::vector<double> raw, aux, ref, time, pos;
+  const std::size_t k_here = static_cast<std::size_t>(
+      std::count_if(aux_here.begin(), aux_here.end(), [](int c) { return c >= 0; }));
+  while (reader.Next()) {
+    for (int c : fc) raw.push_back(reader.Number(c) * scale);
+    for (int c : aux_here) {
+      if (c >= 0) aux.push_back(reader.Number(c));
+    }
+    if (ref_col >= 0) ref.push_back(reader.Number(ref_col) * ref_scale);
+    if (tcol >= 0) time.push_back(reader.TimeSeconds(tcol));
+    if (positions) {
+      for (int c : positions->index) pos.push_back(reader.Number(c));
+    }
+    out.lines.push_back(reader.line());
+  }
+  const std::size_t n = out.lines.size();
+  if (n == 0) {
+    throw InputError("no data rows: the file has a header but no samples", src);
+  }
+  (void)k_here;
+
+  // Plausibility of the unit, on the median magnitude as written in the file.
+  if (options.check_units) {
+    std::vector<double> mag(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      mag[i] = std::sqrt(raw[3 * i] * raw[3 * i] + raw[3 * i + 1] * raw[3 * i + 1] +
+                         raw[3 * i + 2] * raw[3 * i + 2]) /
+               scale;
+    }
+    CheckFieldMagnitude(Median(std::move(mag)), ParseFieldUnit(meta.field_unit),
+                        options.counts_scale_nT, src);
+  }
+
+  Dataset& d = out.data;
+  d.source = src;
+  d.raw_nT = Eigen::Map<Eigen::Matrix3Xd>(raw.data(), 3, static_cast<Eigen::Index>(n));
+  if (tcol >= 0) d.time_s = Eigen::Map<Eigen::VectorXd>(time.data(), static_cast<Eigen::Index>(n));
+  const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
+  d.aux.setZero(K, static_cast<Eigen::Index>(n));
+  for (const auto& name : options.aux_columns) {
+    const int c = reader.FindColumn(name);
+    d.aux_names.push_back(c >= 0 ? header[static_cast<std::size_t>(c)] : name);
+  }
+  {
+    Eigen::Index here = 0;
+    for (Eigen::Index k = 0; k < K; ++k) {
+      if (aux_here[static_cast<std::size_t>(k)] < 0) continue;
+      for (std::size_t i = 0; i < n; ++i) {
+        d.aux(k, static_cast<Eigen::Index>(i)) = aux[i * k_here + static_cast<std::size_t>(here)];
+      }
+      ++here;
+    }
+  }
+  if (ref_col >= 0)
+    d.ref_nT = Eigen::Map<Eigen::VectorXd>(ref.data(), static_cast<Eigen::Index>(n));
+
+  // Telemetry merge.
+  std::vector<bool> keep(n, true);
+  if (!options.telemetry_file.empty() && !aux_far.empty()) {
+    const TimeSeries ts =
+        ReadTimeSeries(options.telemetry_file, aux_far, options.telemetry_time_column);
+    MergeOptions mo;
+    mo.max_gap_s = options.max_gap_s;
+    const MergeResult mr = Interpolate(ts, d.time_s, mo);
+    Eigen::Index far = 0;
+    for (Eigen::Index k = 0; k < K; ++k) {
+      if (aux_here[static_cast<std::size_t>(k)] >= 0) continue;
+      d.aux.row(k) = mr.values.row(far);
+      d.aux_names[static_cast<std::size_t>(k)] = ts.names[static_cast<std::size_t>(far)];
+      ++far;
+    }
+    if (ref_far) d.ref_nT = mr.values.row(far).transpose() * ref_scale;
+    for (std::size_t i = 0; i < n; ++i) keep[i] = mr.valid[i];
+    const std::size_t dropped = mr.outside_span + mr.in_gap;
+    if (dropped == n) {
+      throw InputError("no sample remains after merging the telemetry from " + ts.source + ": " +
+                           Plural(mr.outside_span, "sample") +
+                           " lie outside the telemetry's time span and " +
+                           Plural(mr.in_gap, "sample") + " in gaps longer than " +
+                           std::to_string(mr.max_gap_used_s) +
+                           " s (telemetry is never extrapolated; check that both files use the "
+                           "same time base, or raise --max-gap)",
+                       src);
+    }
+    if (dropped > 0) {
+      out.warnings.push_back("dropped " + Plural(dropped, "sample") + " of " + std::to_string(n) +
+                             " without telemetry: " + std::to_string(mr.outside_span) +
+                             " outside the telemetry's time span, " + std::to_string(mr.in_gap) +
+                             " in " + Plural(mr.num_gaps, "gap") + " longer than " +
+                             std::to_string(mr.max_gap_used_s) + " s (never extrapolated)");
+    }
+  } else if (!aux_far.empty()) {
+    throw InputError("internal: telemetry channel without a telemetry file", src);
+  }
+
+  // Reference magnitude.
+  switch (options.reference) {
+    case ReferenceSource::kColumn:
+      meta.reference_source = "column";
+      meta.reference_detail = options.ref_column;
+      break;
+    case ReferenceSource::kConstant:
+      meta.reference_source = "constant";
+      meta.reference_constant_nT = options.ref_constant_nT;
+      d.ref_nT = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), options.ref_constant_nT);
+      break;
+    case ReferenceSource::kUnknownConstant:
+      meta.reference_source = "unknown-constant";
+      break;
+    case ReferenceSource::kModel: {
+      meta.reference_source = "model";
+      meta.reference_detail = options.ref_model;
+      if (!options.tle_file.empty()) meta.reference_detail += " along TLE " + options.tle_file;
+      Eigen::Map<Eigen::Matrix3Xd> p(pos.data(), 3, positions ? static_cast<Eigen::Index>(n) : 0);
+      d.ref_nT = ReferenceMagnitudes(options.ref_model, options.tle_file, positions.get(), p,
+                                     d.time_s, src);
+      break;
+    }
+    case ReferenceSource::kNone:
+      meta.reference_source = "none";
+      break;
+  }
+
+  // Drop samples without telemetry.
+  if (std::find(keep.begin(), keep.end(), false) != keep.end()) {
+    std::vector<Eigen::Index> idx;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (keep[i]) idx.push_back(static_cast<Eigen::Index>(i));
+    }
+    Dataset s;
+    s.source = d.source;
+    s.aux_names = d.aux_names;
+    s.raw_nT = d.raw_nT(Eigen::all, idx);
+    if (d.time_s.size()) s.time_s = d.time_s(idx);
+    s.aux = d.aux(Eigen::all, idx);
+    if (d.ref_nT.size()) s.ref_nT = d.ref_nT(idx);
+    std::vector<std::size_t> lines;
+    for (auto i : idx) lines.push_back(out.lines[static_cast<std::size_t>(i)]);
+    out.lines = std::move(lines);
+    d = std::move(s);
+  }
+
+  // Non-finite values were refused by the reader; this checks the assembled set (e.g. a model).
+  d.Validate();
+  meta.channel_names = d.aux_names;
+  meta.channel_units.assign(d.aux_names.size(), "");
+  if (options.compute_checksum && path != "-") meta.input_sha256 = Sha256HexOfFile(path);
+  return out;
+}
+
+}  // namespace magcal::io
