@@ -1,0 +1,12 @@
+# Reports: figures (Cairo, PNG and SVG) and summaries (Markdown, HTML) of a calibration.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+
+add_library(magcal_report
+  palette.cpp
+  ticks.cpp
+  figure.cpp
+  image_stats.cpp
+  coverage.cpp)
+add_library(magcal::report ALIAS magcal_report)
+target_link_libraries(magcal_report PUBLIC magcal_core PRIVATE PkgConfig::CAIRO magcal_warnings)
