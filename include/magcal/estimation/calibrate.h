@@ -87,17 +87,20 @@ enum class FitStatus {
   kFailed,         ///< numerical failure (singular normal matrix, non-finite cost, ...)
   kRefused,        ///< the data cannot support the requested model (see diagnostics)
 };
-std::string_view ToString(FitStatus status);  ///< "converged", "max-iterations", "failed", "refused"
+std::string_view ToString(
+    FitStatus status);  ///< "converged", "max-iterations", "failed", "refused"
 
 /// Outcome of the solver, Ceres-style.
 struct FitSummary {
   FitStatus status = FitStatus::kFailed;
-  std::string message;      ///< why the solver stopped, in words
+  std::string message;  ///< why the solver stopped, in words
   int iterations = 0;
   double initial_cost = 0;  ///< ½Σρ(r²) at the start of the refinement (nT²)
   double final_cost = 0;    ///< ½Σρ(r²) at the end (nT²)
   double time_s = 0;        ///< wall time of the whole fit
-  bool IsUsable() const { return status == FitStatus::kConverged || status == FitStatus::kMaxIterations; }
+  bool IsUsable() const {
+    return status == FitStatus::kConverged || status == FitStatus::kMaxIterations;
+  }
   /// A one-paragraph report of the solve.
   std::string BriefReport() const;
 };
@@ -113,13 +116,13 @@ struct FitResult {
   Eigen::VectorXd sigma;                     ///< 1σ of each packed parameter
   Eigen::MatrixXd correlation;               ///< correlation matrix (identity rows if fixed)
   ReferenceMode reference = ReferenceMode::kGiven;
-  double reference_nT = 0.0;     ///< estimated constant |B| (kUnknownConstant), else 0
+  double reference_nT = 0.0;  ///< estimated constant |B| (kUnknownConstant), else 0
   double reference_sigma_nT = 0.0;
   Eigen::Index num_samples = 0;
-  double rmse_before_nT = 0.0;   ///< RMS of |raw| − R (uncalibrated)
-  double rmse_after_nT = 0.0;    ///< RMS of |A(raw − c)| − R over the samples not flagged outliers
-  double rmse_all_nT = 0.0;      ///< the same over every sample
-  double bic = 0.0;              ///< Bayesian information criterion N·ln(RSS/N) + p·ln(N)
+  double rmse_before_nT = 0.0;  ///< RMS of |raw| − R (uncalibrated)
+  double rmse_after_nT = 0.0;  ///< RMS of |A(raw − c)| − R over the samples not flagged outliers
+  double rmse_all_nT = 0.0;    ///< the same over every sample
+  double bic = 0.0;            ///< Bayesian information criterion N·ln(RSS/N) + p·ln(N)
   std::vector<Eigen::Index> outliers;  ///< samples the robust loss down-weighted (0-based)
   std::vector<Diagnostic> diagnostics;
   FitSummary summary;

@@ -1,0 +1,55 @@
+#pragma once
+// Gauss–Newton normal equations of the magnitude residual, accumulated over chunks of samples
+// (never an N×p Jacobian), optionally on several threads. Internal to magcal_estimation.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "magcal/core/dataset.h"
+#include "magcal/core/sensor_model.h"
+#include "magcal/estimation/calibrate.h"
+
+namespace magcal::estimation_detail {
+
+/// Which samples take part in a fit: all of them, or alternating blocks (for hold-out RMSE).
+struct SampleSelection {
+  Eigen::Index block_length = 0;  ///< 0: every sample; else blocks of this many samples
+  int parity = 0;                 ///< with blocks: use the samples of blocks i with i % 2 == parity
+  bool Uses(Eigen::Index i) const {
+    return block_length == 0 || static_cast<int>((i / block_length) % 2) == parity;
+  }
+};
+
+/// The problem the normal equations are accumulated for.
+struct Problem {
+  const Dataset* data = nullptr;
+  /// Free parameters as indices into the extended vector [packed model (9 + 3K), R]; index
+  /// 9 + 3K is the unknown constant reference magnitude (kUnknownConstant only).
+  std::vector<int> free;
+  bool unknown_reference = false;
+  LossFunction loss = LossFunction::kSquared;
+  double loss_scale_nT = 1.0;  ///< s of the robust loss (unused for kSquared)
+  SampleSelection selection;
+  int num_threads = 1;
+};
+
+/// ½Σρ(r²), JᵀWJ and JᵀWr over the selected samples, W = ρ'(r²) (IRLS weights).
+struct NormalEquations {
+  Eigen::MatrixXd jtj;           ///< p×p, both triangles filled
+  Eigen::VectorXd jtr;           ///< p
+  double cost = 0.0;             ///< ½Σρ(r_i²) (nT²)
+  double sum_weight = 0.0;       ///< Σρ'
+  double sum_weighted_r2 = 0.0;  ///< Σρ'·r² (nT²)
+  Eigen::Index count = 0;        ///< samples used
+  bool finite = true;            ///< false if any residual was not finite
+};
+
+/// Robust loss ρ(s) of s = r² and its derivative ρ'(s) (Ceres convention: cost ½ρ(r²)).
+void EvaluateLoss(LossFunction loss, double scale_nT, double r2, double* rho, double* drho);
+
+/// Accumulates the normal equations at `model` (and reference magnitude `reference_nT` when
+/// the problem has an unknown reference). With `with_jacobian` false only the cost is computed.
+NormalEquations Accumulate(const Problem& problem, const SensorModel& model, double reference_nT,
+                           bool with_jacobian);
+
+}  // namespace magcal::estimation_detail
