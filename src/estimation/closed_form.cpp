@@ -104,92 +104,104 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
     out.message = "fewer samples than unknowns of the linear start";
     return out;
   }
-  // Two forms of the linear system (scaled units throughout):
-  //  * kIdentity (M = I, TWOSTEP): −2ỹᵀc̃ + β = R̃² − |ỹ|², β = |c̃|² (given R) or |c̃|² − R̃²
-  //    (unknown R) a free intercept, removed by centring the equations.
-  //  * otherwise: writing R̃_i² = R̄² + δ_i, the constraint is φᵢᵀθ + (β − R̄²) − δ_i = 0 with
-  //    β = b̃ᵀMb̃; dividing by κ = R̄² − β gives φᵢᵀθ' − ζ'δ_i = 1 (θ' = θ/κ, ζ' = 1/κ), linear and
-  //    well posed whether R varies or not (a free β would absorb a constant R and give M = 0).
-  //    κ is recovered afterwards from κ = R̄²/(1 + b̃ᵀM'b̃), exact for the true parameters.
-  //    Each equation is weighted by R̄²/R̃_i² (unknown R: 1).
-  double ref2_mean = 1.0;
-  Eigen::VectorXd delta = Eigen::VectorXd::Zero(ns);
-  if (!unknown_ref) {
-    ref2_mean = 0.0;
-    for (Eigen::Index r = 0; r < ns; ++r) {
-      const double ref = data.ref_nT[idx[static_cast<std::size_t>(r)]] / s_y;
-      delta[r] = ref * ref;
-      ref2_mean += ref * ref;
-    }
-    ref2_mean /= static_cast<double>(ns);
-    delta.array() -= ref2_mean;
-  }
+  // The linear system, in scaled units, one equation per sample with an intercept β:
+  //     φᵢᵀθ + β = tᵢ,  weighted by ωᵢ = (R̄²/R̃ᵢ²)² (unknown R: 1),
+  // the intercept removed by weighted centring (TWOSTEP), the centred normal matrix scaled to
+  // unit diagonal and solved by a truncated eigen-decomposition (the nuisance products SᵀMS can
+  // be exactly collinear, e.g. two panels never lit together: u₁u₂ ≡ 0).
+  //  * kIdentity (M = I): φ = −2ỹ, t = R̃² − |ỹ|² (unknown R: t = −|ỹ|², β = |c̃|² − R̃²).
+  //  * otherwise M is normalised to trace 1 (an affine constraint on M only, so no nuisance
+  //    term can absorb the scale): with M₂₂ = 1 − M₀₀ − M₁₁, φ = [ỹ₀² − ỹ₂², ỹ₁² − ỹ₂², 2ỹ₀ỹ₁,
+  //    2ỹ₀ỹ₂, 2ỹ₁ỹ₂, −2ỹ (Mb), −2ỹũ_k (MS), 2ũ_k (SᵀMb), ũ_kũ_l (SᵀMS), −R̃² (if R varies)],
+  //    t = −ỹ₂². The scale κ of M = κ·M_n then follows from a one-parameter least-squares fit of
+  //    κ·(ỹ − c̃)ᵀM_n(ỹ − c̃) to R̃², which holds whether R varies or not.
   const bool identity = form == MatrixForm::kIdentity;
-  const bool with_delta =
-      !identity && !unknown_ref && delta.cwiseAbs().maxCoeff() > 1e-9 * ref2_mean;
-  const int m_all = m + (with_delta ? 1 : 0);
+  Eigen::VectorXd ref2(ns);
+  double ref2_mean = 0.0;
+  for (Eigen::Index r = 0; r < ns; ++r) {
+    const double ref = unknown_ref ? 1.0 : data.ref_nT[idx[static_cast<std::size_t>(r)]] / s_y;
+    ref2[r] = ref * ref;
+    ref2_mean += ref * ref;
+  }
+  ref2_mean /= static_cast<double>(ns);
+  const bool with_zeta =
+      !identity && !unknown_ref && (ref2.maxCoeff() - ref2.minCoeff()) > 1e-9 * ref2_mean;
+  const int m_all = (identity ? 0 : (form == MatrixForm::kDiagonal ? 2 : 5)) + 3 + n_ms + n_smb +
+                    n_sms + (with_zeta ? 1 : 0);
+  (void)m;
   Eigen::MatrixXd x(ns, m_all);
-  Eigen::VectorXd t(ns);
+  Eigen::VectorXd t(ns), omega(ns);
   Eigen::VectorXd ut(k);
+  std::vector<Eigen::Vector3d> ys(static_cast<std::size_t>(ns));
+  Eigen::MatrixXd us(k, ns);
   for (Eigen::Index r = 0; r < ns; ++r) {
     const Eigen::Index i = idx[static_cast<std::size_t>(r)];
     const Eigen::Vector3d y = (data.raw_nT.col(i) - y_mean) / s_y;
     for (int c = 0; c < k; ++c) ut[c] = (data.aux(c, i) - u_mean[c]) / s_u[c];
-    const double ref2 = unknown_ref ? 1.0 : delta[r] + ref2_mean;
-    const double wgt = unknown_ref ? 1.0 : ref2_mean / ref2;
+    ys[static_cast<std::size_t>(r)] = y;
+    if (k > 0) us.col(r) = ut;
+    const double w = unknown_ref ? 1.0 : ref2_mean / ref2[r];
+    omega[r] = w * w;
     int col = 0;
     if (!identity) {
-      x(r, col++) = wgt * y[0] * y[0];
-      x(r, col++) = wgt * y[1] * y[1];
-      x(r, col++) = wgt * y[2] * y[2];
+      x(r, col++) = y[0] * y[0] - y[2] * y[2];
+      x(r, col++) = y[1] * y[1] - y[2] * y[2];
     }
     if (form == MatrixForm::kFull) {
-      x(r, col++) = wgt * 2 * y[0] * y[1];
-      x(r, col++) = wgt * 2 * y[0] * y[2];
-      x(r, col++) = wgt * 2 * y[1] * y[2];
+      x(r, col++) = 2 * y[0] * y[1];
+      x(r, col++) = 2 * y[0] * y[2];
+      x(r, col++) = 2 * y[1] * y[2];
     }
-    for (int a = 0; a < 3; ++a) x(r, col++) = wgt * -2 * y[a];
+    for (int a = 0; a < 3; ++a) x(r, col++) = -2 * y[a];
     if (with_s) {
       for (int c = 0; c < k; ++c) {
-        for (int a = 0; a < 3; ++a) x(r, col++) = wgt * -2 * y[a] * ut[c];
+        for (int a = 0; a < 3; ++a) x(r, col++) = -2 * y[a] * ut[c];
       }
-      for (int c = 0; c < k; ++c) x(r, col++) = wgt * 2 * ut[c];
+      for (int c = 0; c < k; ++c) x(r, col++) = 2 * ut[c];
       for (int c = 0; c < k; ++c) {
-        for (int l = c; l < k; ++l) x(r, col++) = wgt * (c == l ? 1.0 : 2.0) * ut[c] * ut[l];
+        for (int l = c; l < k; ++l) x(r, col++) = (c == l ? 1.0 : 2.0) * ut[c] * ut[l];
       }
     }
-    if (with_delta) x(r, col++) = wgt * -delta[r];
+    if (with_zeta) x(r, col++) = -ref2[r];
     if (identity) {
-      t[r] = wgt * ((unknown_ref ? 0.0 : ref2) - y.squaredNorm());
+      t[r] = (unknown_ref ? 0.0 : ref2[r]) - y.squaredNorm();
     } else {
-      t[r] = wgt;
+      t[r] = -y[2] * y[2];
     }
   }
-  Eigen::RowVectorXd x_mean = Eigen::RowVectorXd::Zero(m_all);
-  double t_mean = 0.0;
-  if (identity) {  // centring eliminates the intercept β
-    x_mean = x.colwise().mean();
-    t_mean = t.mean();
-    x.rowwise() -= x_mean;
-    t.array() -= t_mean;
-  }
+  // Weighted centring eliminates β.
+  const double omega_sum = omega.sum();
+  const Eigen::RowVectorXd x_mean = (omega.transpose() * x) / omega_sum;
+  const double t_mean = omega.dot(t) / omega_sum;
+  x.rowwise() -= x_mean;
+  t.array() -= t_mean;
+  const Eigen::VectorXd sqrt_omega = omega.cwiseSqrt();
+  x = sqrt_omega.asDiagonal() * x;
+  t = sqrt_omega.asDiagonal() * t;
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(m_all, m_all);
   g.selfadjointView<Eigen::Lower>().rankUpdate(x.transpose());
   g = g.selfadjointView<Eigen::Lower>();
   const Eigen::VectorXd rhs = x.transpose() * t;
   const Eigen::VectorXd d = g.diagonal().cwiseSqrt();
-  if (!(d.minCoeff() > 0)) {
+  if (!(d.head(identity ? 3 : m_all - n_smb - n_sms - (with_zeta ? 1 : 0)).minCoeff() > 0)) {
     out.message = "the linear start is singular (a column of the design never changes)";
     return out;
   }
-  const Eigen::VectorXd d_inv = d.cwiseInverse();
+  const Eigen::VectorXd d_inv = d.unaryExpr([](double v) { return v > 0 ? 1.0 / v : 0.0; });
   const Eigen::MatrixXd gs = d_inv.asDiagonal() * g * d_inv.asDiagonal();
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(gs);
-  if (ldlt.info() != Eigen::Success) {
-    out.message = "the linear start is singular";
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> geig(gs);
+  if (geig.info() != Eigen::Success) {
+    out.message = "the linear start could not be solved";
     return out;
   }
-  const Eigen::VectorXd theta = d_inv.asDiagonal() * ldlt.solve(d_inv.asDiagonal() * rhs);
+  const Eigen::VectorXd gev = geig.eigenvalues();
+  const double cutoff = 1e-12 * gev.maxCoeff();
+  Eigen::VectorXd gev_inv(m_all);
+  for (int j = 0; j < m_all; ++j) gev_inv[j] = gev[j] > cutoff ? 1.0 / gev[j] : 0.0;
+  const Eigen::VectorXd theta =
+      d_inv.asDiagonal() *
+      (geig.eigenvectors() *
+       (gev_inv.asDiagonal() * (geig.eigenvectors().transpose() * (d_inv.asDiagonal() * rhs))));
   if (!theta.allFinite()) {
     out.message = "the linear start is singular";
     return out;
@@ -202,7 +214,7 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
     mm.setZero();
     mm(0, 0) = theta[col++];
     mm(1, 1) = theta[col++];
-    mm(2, 2) = theta[col++];
+    mm(2, 2) = 1.0 - mm(0, 0) - mm(1, 1);
     if (form == MatrixForm::kFull) {
       mm(0, 1) = mm(1, 0) = theta[col++];
       mm(0, 2) = mm(2, 0) = theta[col++];
@@ -218,7 +230,7 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
   Eigen::Vector3d c0 = mb;
   Eigen::Matrix3Xd s_scaled = ms;
   if (!identity) {
-    // b̃ = M'⁻¹(M'b̃), S̃ = M'⁻¹(M'S̃) (the scale κ cancels), then M = κ·M'.
+    // b̃ = M_n⁻¹(M_n b̃), S̃ = M_n⁻¹(M_n S̃).
     Eigen::FullPivLU<Eigen::Matrix3d> lu(mm);
     if (!lu.isInvertible()) {
       out.message = "the linear start gave a singular matrix M";
@@ -226,12 +238,6 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
     }
     c0 = lu.solve(mb);
     if (with_s) s_scaled = lu.solve(ms);
-    const double denom = 1.0 + c0.dot(mm * c0);
-    if (!(std::abs(denom) > 1e-12)) {
-      out.message = "the linear start cannot fix the scale (data on one side of the sphere?)";
-      return out;
-    }
-    mm *= ref2_mean / denom;
   }
 
   // Positive definiteness of M (scaled units).
@@ -246,6 +252,22 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
     ev = ev.cwiseMax(1e-3 * ev.maxCoeff());
     mm = eig.eigenvectors() * ev.asDiagonal() * eig.eigenvectors().transpose();
     out.message = "the linear start's M was not positive definite; eigenvalues were clamped";
+  }
+  if (!identity) {
+    // Scale κ: minimise Σω(κ·qᵢ − R̃ᵢ²)² with qᵢ = z̃ᵢᵀM_n z̃ᵢ.
+    double num = 0.0, den = 0.0;
+    for (Eigen::Index r = 0; r < ns; ++r) {
+      Eigen::Vector3d z = ys[static_cast<std::size_t>(r)] - c0;
+      if (with_s) z -= s_scaled * us.col(r);
+      const double q = z.dot(mm * z);
+      num += omega[r] * q * ref2[r];
+      den += omega[r] * q * q;
+    }
+    if (!(den > 0 && num > 0)) {
+      out.message = "the linear start could not fix the scale of M";
+      return out;
+    }
+    mm *= num / den;
   }
 
   Eigen::Matrix3d a_scaled;
