@@ -234,6 +234,14 @@ Tle Tle::Parse(std::string_view line1_raw, std::string_view line2_raw, std::stri
     c1.Fail(19, 20, "epoch year: expected two digits, found " + c1.Quoted(19, 20));
   t.epoch_year = yy < 57 ? 2000 + yy : 1900 + yy;
   t.epoch_day_of_year = c1.Decimal(21, 32, "epoch day of year");
+  // The fraction of the day from its own digits (exact to 1e-16 d, not 179.x - 179).
+  double day_fraction = 0.0;
+  {
+    const std::string_view f = Trim(c1.Field(21, 32));
+    const std::size_t point = f.find('.');
+    if (point != std::string_view::npos)
+      day_fraction = std::strtod(("0" + std::string(f.substr(point))).c_str(), nullptr);
+  }
   const bool leap = (t.epoch_year % 4 == 0 && t.epoch_year % 100 != 0) || t.epoch_year % 400 == 0;
   if (!(t.epoch_day_of_year >= 1.0 && t.epoch_day_of_year < (leap ? 367.0 : 366.0)))
     c1.Fail(21, 32,
@@ -280,7 +288,7 @@ Tle Tle::Parse(std::string_view line1_raw, std::string_view line2_raw, std::stri
   const double jd_jan1 = 2440587.5 + static_cast<double>(DaysFromCivil(t.epoch_year, 1, 1));
   const double whole_days = std::floor(t.epoch_day_of_year);
   t.epoch_jd.day = jd_jan1 + (whole_days - 1.0);
-  t.epoch_jd.fraction = t.epoch_day_of_year - whole_days;
+  t.epoch_jd.fraction = day_fraction;
   t.epoch_unix_s = UnixFromJulianDate(t.epoch_jd);
   return t;
 }

@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
@@ -92,11 +92,10 @@ std::vector<double> Times(const Case& c) {
   return t;
 }
 
-TEST(Sgp4Verification, EveryCaseMatchesTcppver) {
-  if (!VerificationFilesPresent())
-    GTEST_SKIP() << "SGP4 verification set not found in " << kDir
-                 << " (install Debian's python3-sgp4, or configure with "
-                    "-DMAGCAL_SGP4_VERIFICATION_DIR)";
+using Invoke = std::function<Sgp4Result(const Sgp4&, double minutes)>;
+
+// Propagates every case over its span with `invoke` and compares with tcppver.out.
+void CheckAgainstReference(const Invoke& invoke) {
   const std::vector<Case> cases = ReadCases();
   const auto blocks = ReadReference();
   ASSERT_EQ(cases.size(), 33u);
@@ -109,9 +108,7 @@ TEST(Sgp4Verification, EveryCaseMatchesTcppver) {
     const Case& c = cases[k];
     const auto& [satnum, ref] = blocks[k];
     ASSERT_EQ(c.tle.satellite_number, satnum);
-    Sgp4Options opt;
-    if (std::getenv("SGP4_MODE_A")) opt.mode = Sgp4Mode::kAfspc;
-    const Sgp4 sgp4(c.tle, opt);
+    const Sgp4 sgp4(c.tle);  // WGS-72, improved mode: the verification set's conventions
     if (sgp4.init_status() != Sgp4Status::kOk) {
       // The reference program printed a stale line for a set that fails at the epoch.
       failures.emplace_back(satnum, static_cast<int>(sgp4.init_status()));
@@ -122,7 +119,7 @@ TEST(Sgp4Verification, EveryCaseMatchesTcppver) {
     ASSERT_LE(ref.size(), times.size()) << satnum;
     for (std::size_t i = 0; i < ref.size(); ++i) {
       ASSERT_NEAR(ref[i].t_min, times[i], 1e-6) << satnum;
-      const Sgp4Result s = sgp4.Propagate(times[i]);
+      const Sgp4Result s = invoke(sgp4, times[i]);
       ASSERT_EQ(s.status, Sgp4Status::kOk) << satnum << " t=" << times[i];
       for (int j = 0; j < 3; ++j) {
         EXPECT_NEAR(s.r_teme_km[j], ref[i].r[j], kTol)
@@ -133,16 +130,71 @@ TEST(Sgp4Verification, EveryCaseMatchesTcppver) {
       ++lines_checked;
     }
     if (ref.size() < times.size()) {
-      const Sgp4Result s = sgp4.Propagate(times[ref.size()]);
+      const Sgp4Result s = invoke(sgp4, times[ref.size()]);
       EXPECT_NE(s.status, Sgp4Status::kOk)
           << satnum << ": the reference stops before t=" << times[ref.size()];
       failures.emplace_back(satnum, static_cast<int>(s.status));
     }
   }
   EXPECT_EQ(lines_checked, 700 - 33 - 1);  // every data line but the stale one
-  std::ostringstream got;
-  for (auto [sat, code] : failures) got << sat << ":" << code << " ";
-  std::cout << "failures: " << got.str() << "\n";
+
+  // The sets that must fail, in file order, are those whose output stops early; their error
+  // codes are those python-sgp4's tests expect of the reference code on this file
+  // ([1, 1, 6, 6, 4, 3, 6]: 1 mean eccentricity, 6 decayed, 4 semi-latus rectum < 0, 3 perturbed
+  // eccentricity), and the numbers are the ones SGP4-VER.TLE's comments announce (e.g. 33333,
+  // "check error code 4").
+  const std::vector<std::pair<int, int>> expected = {{22312, 1}, {28350, 1}, {28872, 6}, {29141, 6},
+                                                     {33333, 4}, {33334, 3}, {20413, 6}};
+  EXPECT_EQ(failures, expected);
+}
+
+#define MAGCAL_REQUIRE_VERIFICATION_SET()                               \
+  if (!VerificationFilesPresent())                                      \
+  GTEST_SKIP() << "SGP4 verification set not found in " << kDir         \
+               << " (install Debian's python3-sgp4, or configure with " \
+                  "-DMAGCAL_SGP4_VERIFICATION_DIR)"
+
+TEST(Sgp4Verification, EveryCaseMatchesTcppverInMinutesSinceEpoch) {
+  MAGCAL_REQUIRE_VERIFICATION_SET();
+  CheckAgainstReference([](const Sgp4& s, double t) { return s.Propagate(t); });
+}
+
+TEST(Sgp4Verification, EveryCaseMatchesTcppverFromJulianDates) {
+  // The same from absolute times, as a user's timestamps arrive: epoch + t as a split Julian
+  // date (whole days into `day`; t - 1440 whole is exact).
+  MAGCAL_REQUIRE_VERIFICATION_SET();
+  CheckAgainstReference([](const Sgp4& s, double t) {
+    const double whole = std::floor(t / 1440.0);
+    const JulianDate jd{s.tle().epoch_jd.day + whole,
+                        s.tle().epoch_jd.fraction + (t - 1440.0 * whole) / 1440.0};
+    return s.PropagateJulian(jd);
+  });
+}
+
+TEST(Sgp4, StatusesAndDeepSpaceBranch) {
+  // Near-earth (period < 225 min) vs deep space, from the verification set's own comments.
+  const Sgp4 near(
+      Tle::Parse("1 06251U 62025E   06176.82412014  .00008885  00000-0  12808-3 0  3985",
+                 "2 06251  58.0579  54.0425 0030035 139.1568 221.1854 15.56387291  6774"));
+  EXPECT_FALSE(near.deep_space());
+  EXPECT_EQ(near.init_status(), Sgp4Status::kOk);
+  const Sgp4 deep(
+      Tle::Parse("1 08195U 75081A   06176.33215444  .00000099  00000-0  11873-3 0   813",
+                 "2 08195  64.1586 279.0717 6877146 264.7651  20.2257  2.00491383225656"));
+  EXPECT_TRUE(deep.deep_space());
+  // A propagation that fails yields NaN, never a plausible-looking vector.
+  TleParseOptions o;
+  o.verify_checksum = false;
+  const Sgp4 bad(Tle::Parse("1 33334U 78066F   06174.85818871  .00000620  00000-0  10000-3 0  6809",
+                            "2 33334  68.4714 236.1303 5602877 123.7484 302.5767  0.00001000 67521",
+                            "", o));
+  EXPECT_EQ(bad.init_status(), Sgp4Status::kPerturbedEccentricityOutOfRange);
+  const Sgp4Result r = bad.Propagate(10.0);
+  EXPECT_EQ(r.status, Sgp4Status::kPerturbedEccentricityOutOfRange);
+  EXPECT_TRUE(std::isnan(r.r_teme_km.x()));
+  EXPECT_STRNE(Sgp4StatusMessage(Sgp4Status::kDecayed), Sgp4StatusMessage(Sgp4Status::kOk));
+  // Any thread may share one propagator: Propagate is const and deterministic.
+  EXPECT_EQ(deep.Propagate(5000.0).r_teme_km, deep.Propagate(5000.0).r_teme_km);
 }
 
 }  // namespace
