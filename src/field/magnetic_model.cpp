@@ -158,6 +158,52 @@ MagneticModel::MagneticModel(ModelData data, Provenance provenance)
   if (!data_.IsValid(&why)) throw InputError("invalid model: " + why, provenance_.source);
   max_degree_ = data_.secular_variation.degree;
   for (const auto& e : data_.epochs) max_degree_ = std::max(max_degree_, e.degree);
+  // Segments: [e_i, e_i+1) interpolates linearly; after the last epoch, the secular variation
+  // if there is one, else the last interval's slope continues (and a single epoch without SV
+  // is a static model).
+  const auto& ey = data_.epochs_year;
+  const auto& ec = data_.epochs;
+  const bool has_sv = data_.secular_variation.EffectiveDegree() > 0;
+  auto add = [&](double t0, const GaussCoefficients& base, const GaussCoefficients* next, double dt,
+                 const GaussCoefficients* rate) {
+    Segment s;
+    s.t0 = t0;
+    s.degree = std::max(base.degree,
+                        next != nullptr ? next->degree : (rate != nullptr ? rate->degree : 0));
+    const int np = NumPacked(s.degree);
+    s.g.assign(np, 0.0);
+    s.h.assign(np, 0.0);
+    s.g_slope.assign(np, 0.0);
+    s.h_slope.assign(np, 0.0);
+    for (int n = 1; n <= s.degree; ++n) {
+      for (int m = 0; m <= n; ++m) {
+        const int k = PackedIndex(n, m);
+        s.g[k] = base.G(n, m);
+        s.h[k] = base.H(n, m);
+        if (next != nullptr) {
+          s.g_slope[k] = (next->G(n, m) - base.G(n, m)) / dt;
+          s.h_slope[k] = (next->H(n, m) - base.H(n, m)) / dt;
+        } else if (rate != nullptr) {
+          s.g_slope[k] = rate->G(n, m);
+          s.h_slope[k] = rate->H(n, m);
+        }
+      }
+    }
+    segments_.push_back(std::move(s));
+  };
+  for (std::size_t i = 0; i + 1 < ey.size(); ++i)
+    add(ey[i], ec[i], &ec[i + 1], ey[i + 1] - ey[i], nullptr);
+  if (has_sv || ey.size() == 1) {
+    add(ey.back(), ec.back(), nullptr, 1.0, &data_.secular_variation);
+  } else {
+    // No SV: the last interval's slope continues past the last epoch (exact at the epoch).
+    const Segment& prev = segments_.back();
+    GaussCoefficients slope;
+    slope.degree = prev.degree;
+    slope.g = prev.g_slope;
+    slope.h = prev.h_slope;
+    add(ey.back(), ec.back(), nullptr, 1.0, &slope);
+  }
 }
 
 MagneticModel MagneticModel::Builtin(std::string_view name) {
@@ -236,53 +282,32 @@ void MagneticModel::CheckDate(double year, DatePolicy policy, const std::string&
   }
 }
 
+const MagneticModel::Segment& MagneticModel::SegmentAt(double t) const {
+  // The last segment whose t0 <= t; the first one for earlier dates (extrapolation).
+  std::size_t lo = 0, hi = segments_.size();
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (segments_[mid].t0 <= t) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return segments_[lo];
+}
+
 int MagneticModel::CoefficientsAt(double t, double* g, double* h, double* gd, double* hd) const {
   if (!std::isfinite(t)) throw InputError("the date is not finite", {}, 0, "date");
-  const auto& ey = data_.epochs_year;
-  const std::size_t ne = ey.size();
-  const GaussCoefficients* a = nullptr;   // base coefficients
-  const GaussCoefficients* b = nullptr;   // next epoch (interpolation), or null
-  const GaussCoefficients* sv = nullptr;  // rate (extrapolation), or null
-  double t0 = 0.0, dt = 1.0;
-  if (ne == 1 || (t >= ey.back() && data_.secular_variation.degree > 0)) {
-    a = &data_.epochs.back();
-    sv = &data_.secular_variation;
-    t0 = ey.back();
-  } else {
-    // Interval [ey[i], ey[i+1]] containing t (the first or last one when outside).
-    std::size_t i = std::upper_bound(ey.begin(), ey.end(), t) - ey.begin();
-    i = std::clamp<std::size_t>(i, 1, ne - 1) - 1;
-    a = &data_.epochs[i];
-    b = &data_.epochs[i + 1];
-    t0 = ey[i];
-    dt = ey[i + 1] - ey[i];
-  }
-  const int degree = std::max(a->degree, b != nullptr ? b->degree : sv->degree);
-  const int np = NumPacked(degree);
-  const double w = t - t0;
+  const Segment& s = SegmentAt(t);
+  const double w = t - s.t0;
+  const int np = NumPacked(s.degree);
   for (int k = 0; k < np; ++k) {
-    const double ga = k < int(a->g.size()) ? a->g[k] : 0.0;
-    const double ha = k < int(a->h.size()) ? a->h[k] : 0.0;
-    double gr, hr;
-    if (b != nullptr) {
-      const double gb = k < int(b->g.size()) ? b->g[k] : 0.0;
-      const double hb = k < int(b->h.size()) ? b->h[k] : 0.0;
-      gr = (gb - ga) / dt;
-      hr = (hb - ha) / dt;
-      // Interpolate as a + frac (b - a), exact at both epochs.
-      const double frac = w / dt;
-      g[k] = ga + frac * (gb - ga);
-      h[k] = ha + frac * (hb - ha);
-    } else {
-      gr = k < int(sv->g.size()) ? sv->g[k] : 0.0;
-      hr = k < int(sv->h.size()) ? sv->h[k] : 0.0;
-      g[k] = ga + w * gr;
-      h[k] = ha + w * hr;
-    }
-    if (gd != nullptr) gd[k] = gr;
-    if (hd != nullptr) hd[k] = hr;
+    g[k] = s.g[k] + w * s.g_slope[k];
+    h[k] = s.h[k] + w * s.h_slope[k];
   }
-  return degree;
+  if (gd != nullptr) std::copy(s.g_slope.begin(), s.g_slope.end(), gd);
+  if (hd != nullptr) std::copy(s.h_slope.begin(), s.h_slope.end(), hd);
+  return s.degree;
 }
 
 FieldElements MagneticModel::Evaluate(double year, const geo::Geodetic& p) const {

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "magcal/field/field_elements.h"
 #include "magcal/field/gauss_coefficients.h"
@@ -95,9 +96,19 @@ class MagneticModel {
                                 const Eigen::VectorXd& height_km) const;
 
  private:
+  // One piece of the piecewise-linear time dependence: c(t) = base + (t - t0) * slope, for
+  // t in [t0, next segment's t0); padded to a common degree so interpolation is one loop.
+  struct Segment {
+    double t0 = 0.0;
+    int degree = 0;
+    std::vector<double> g, h, g_slope, h_slope;  // NumPacked(degree) each
+  };
+  const Segment& SegmentAt(double decimal_year) const;
+
   ModelData data_;
   Provenance provenance_;
   int max_degree_ = 0;
+  std::vector<Segment> segments_;  // increasing t0; the first also serves t < t0
 };
 
 }  // namespace magcal::field
