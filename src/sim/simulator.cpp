@@ -4,7 +4,14 @@
 #include <cmath>
 #include <random>
 
+#include <memory>
+
 #include "magcal/core/error.h"
+#include "magcal/core/time.h"
+#include "magcal/field/magnetic_model.h"
+#include "magcal/orbit/frames.h"
+#include "magcal/orbit/sgp4.h"
+#include "magcal/orbit/tle.h"
 
 namespace magcal::sim {
 namespace {
@@ -14,18 +21,9 @@ constexpr double kDeg = kPi / 180.0;
 constexpr double kEarthRadiusKm = 6371.2;          // geomagnetic reference radius
 constexpr double kEarthEquatorialKm = 6378.137;    // WGS84, for the eclipse cylinder
 constexpr double kMuKm3S2 = 398600.4418;           // Earth's gravitational parameter
-constexpr double kEarthRateRadS = 7.292115146706979e-5;
 
-// Greenwich sidereal angle, linear in time (adequate for the default synthetic orbit; the orbit
-// module's GMST is used when a TLE drives the simulation).
-double EarthRotationAngle(double unix_s) {
-  const double days_j2000 = unix_s / 86400.0 - 10957.5;  // J2000.0 = 2000-01-01T12:00Z
-  return std::fmod(4.894961212823756 + kEarthRateRadS * 86400.0 * days_j2000, 2 * kPi);
-}
-
-Eigen::Matrix3d EciToEcef(double unix_s) {
-  return Eigen::AngleAxisd(-EarthRotationAngle(unix_s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
+// The inertial frame of the simulation is TEME; ECEF follows from GMST (orbit module).
+Eigen::Matrix3d EciToEcef(double unix_s) { return orbit::EcefFromTeme(JulianDateFromUnix(unix_s)); }
 
 struct RigidBody {
   Eigen::Quaterniond q_inertial_from_body = Eigen::Quaterniond::Identity();
@@ -123,6 +121,31 @@ Eigen::Vector3d DipoleFieldEcef(double /*unix_s*/, const Eigen::Vector3d& r_ecef
   return -b0 * s * (3.0 * m.dot(rhat) * rhat - m);
 }
 
+FieldFunction MakeFieldFunction(const std::string& field_model) {
+  if (field_model == "dipole") return FieldFunction(DipoleFieldEcef);
+  auto model =
+      std::make_shared<const field::MagneticModel>(field::MagneticModel::BuiltinOrFile(field_model));
+  return [model](double unix_s, const Eigen::Vector3d& r_ecef_km) {
+    return model->FieldEcef(DecimalYearFromUnix(unix_s), r_ecef_km);
+  };
+}
+
+OrbitFunction MakeTleOrbit(const std::string& line1, const std::string& line2) {
+  auto sgp4 = std::make_shared<const orbit::Sgp4>(orbit::Tle::Parse(line1, line2));
+  if (sgp4->init_status() != orbit::Sgp4Status::kOk) {
+    throw InputError(std::string("TLE cannot be propagated: ") +
+                     orbit::Sgp4StatusMessage(sgp4->init_status()));
+  }
+  return [sgp4](double unix_s) -> Eigen::Vector3d {
+    const orbit::Sgp4Result r = sgp4->PropagateUnix(unix_s);
+    if (!r.ok()) {
+      throw InputError("SGP4 failed at " + FormatIso8601Utc(unix_s) + ": " +
+                       orbit::Sgp4StatusMessage(r.status));
+    }
+    return EciToEcef(unix_s) * r.r_teme_km;
+  };
+}
+
 SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
                            const OrbitFunction& orbit) {
   std::string why;
@@ -146,7 +169,10 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
   out.noise_floor_nT = std::sqrt(config.noise_nT * config.noise_nT +
                                  config.quantization_nT * config.quantization_nT / 12.0);
 
-  const FieldFunction field_fn = field ? field : FieldFunction(DipoleFieldEcef);
+  const FieldFunction field_fn = field ? field : MakeFieldFunction(config.field_model);
+  const bool use_tle = !config.tle_line1.empty() || !config.tle_line2.empty();
+  const OrbitFunction orbit_fn =
+      orbit ? orbit : (use_tle ? MakeTleOrbit(config.tle_line1, config.tle_line2) : OrbitFunction());
   const double r_orbit = kEarthEquatorialKm + config.altitude_km;
   const double mean_motion = std::sqrt(kMuKm3S2 / (r_orbit * r_orbit * r_orbit));
   const Eigen::Matrix3d orbit_plane =
@@ -154,7 +180,7 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
        Eigen::AngleAxisd(config.inclination_deg * kDeg, Eigen::Vector3d::UnitX()))
           .toRotationMatrix();
   auto position_ecef = [&](double t) -> Eigen::Vector3d {
-    if (orbit) return orbit(t);
+    if (orbit_fn) return orbit_fn(t);
     const double u = config.arg_latitude0_deg * kDeg + mean_motion * (t - config.start_unix_s);
     const Eigen::Vector3d r_eci = orbit_plane * Eigen::Vector3d(std::cos(u), std::sin(u), 0.0) * r_orbit;
     return EciToEcef(t) * r_eci;

@@ -1,1 +1,1 @@
-magcal_add_test(test_sim SOURCES test_simulator.cpp LIBS magcal_sim)
+magcal_add_test(test_sim SOURCES test_simulator.cpp LIBS magcal_sim magcal_field magcal_geo)

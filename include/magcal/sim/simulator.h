@@ -5,8 +5,10 @@
 // with scale, non-orthogonality, hard-iron bias and a panel-current-induced bias, white noise and
 // quantisation.
 //
-// The orbit and the Earth's field are pluggable: by default a circular orbit and a tilted dipole
-// (good enough for calibration tests, whose truth is the field the simulator itself used).
+// By default the satellite flies an SGP4 orbit from a RAX-like TLE through IGRF-14. The orbit and
+// the field are pluggable: a circular orbit (no TLE), a tilted dipole ("dipole"), any built-in or
+// file-loaded model, or caller-supplied functions. The inertial frame is TEME; the Earth turns
+// with GMST (IAU-82), as in the orbit module.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -33,7 +35,16 @@ struct PassConfig {
   double duration_s = 9000.0;             ///< about 1.5 orbits at 650 km
   double rate_hz = 1.0;                   ///< sample rate
 
-  // Default circular orbit (used when no OrbitFunction is given).
+  /// Orbit: a TLE (two lines) propagated with SGP4. Both empty: the circular orbit below.
+  /// The default is a synthetic RAX-like element set (catalogue number 99999, epoch
+  /// 2010-12-01: 72° inclination, about 650–720 km, period about 98.5 min).
+  std::string tle_line1 = "1 99999U 10062X   10335.00000000  .00000100  00000-0  20000-4 0  9993";
+  std::string tle_line2 = "2 99999  71.9900  30.0000 0050000  90.0000   0.0000 14.62600000    10";
+  /// Field: "igrf14", "wmm2025", a coefficient file path (see field::MagneticModel), or
+  /// "dipole" (DipoleFieldEcef).
+  std::string field_model = "igrf14";
+
+  // Circular orbit (used when both TLE lines are empty and no OrbitFunction is given).
   double altitude_km = 650.0;
   double inclination_deg = 72.0;
   double raan_deg = 30.0;
@@ -75,8 +86,14 @@ struct SimulatedPass {
 /// Centred tilted dipole close to IGRF 2010's (|B| about 22–45 µT at 650 km): B in ECEF (nT).
 Eigen::Vector3d DipoleFieldEcef(double unix_s, const Eigen::Vector3d& r_ecef_km);
 
-/// Simulates a pass. `field` defaults to DipoleFieldEcef, `orbit` to the circular orbit of the
-/// config. Throws InputError if the config is not valid.
+/// B in ECEF (nT) from the model named as PassConfig::field_model names it.
+FieldFunction MakeFieldFunction(const std::string& field_model);
+/// ECEF position (km) from SGP4 on a TLE (throws InputError on a bad TLE, and at a time where
+/// propagation fails).
+OrbitFunction MakeTleOrbit(const std::string& line1, const std::string& line2);
+
+/// Simulates a pass. `field` and `orbit` override the config's field_model and TLE when given.
+/// Throws InputError if the config is not valid.
 SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field = {},
                            const OrbitFunction& orbit = {});
 
