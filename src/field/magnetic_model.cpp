@@ -350,11 +350,28 @@ double MagneticModel::Potential(double year, const geo::GeocentricSpherical& p) 
 
 Eigen::Matrix3Xd MagneticModel::FieldEcefMany(const Eigen::VectorXd& year,
                                               const Eigen::Matrix3Xd& r_ecef_km) const {
-  if (year.size() != r_ecef_km.cols()) {
-    throw InputError("FieldEcefMany: " + std::to_string(year.size()) + " dates for " +
-                     std::to_string(r_ecef_km.cols()) + " positions");
-  }
   Eigen::Matrix3Xd out(3, r_ecef_km.cols());
+  FieldEcefInto(year, r_ecef_km, out);
+  return out;
+}
+
+Eigen::Matrix3Xd MagneticModel::FieldNedMany(const Eigen::VectorXd& year,
+                                             const Eigen::VectorXd& lat_rad,
+                                             const Eigen::VectorXd& lon_rad,
+                                             const Eigen::VectorXd& height_km) const {
+  Eigen::Matrix3Xd out(3, year.size());
+  FieldNedInto(year, lat_rad, lon_rad, height_km, out);
+  return out;
+}
+
+void MagneticModel::FieldEcefInto(const Eigen::Ref<const Eigen::VectorXd>& year,
+                                  const Eigen::Ref<const Eigen::Matrix3Xd>& r_ecef_km,
+                                  Eigen::Ref<Eigen::Matrix3Xd> out) const {
+  if (year.size() != r_ecef_km.cols() || out.cols() != r_ecef_km.cols()) {
+    throw InputError("FieldEcef: " + std::to_string(year.size()) + " dates, " +
+                     std::to_string(r_ecef_km.cols()) + " positions and " +
+                     std::to_string(out.cols()) + " outputs");
+  }
   Scratch w;
   for (Eigen::Index i = 0; i < r_ecef_km.cols(); ++i) {
     SynthesisPoint s;
@@ -372,19 +389,18 @@ Eigen::Matrix3Xd MagneticModel::FieldEcefMany(const Eigen::VectorXd& year,
     SynthesizeNed(w.main(), nullptr, data_.reference_radius_km, s, &b, nullptr);
     out.col(i) = NedToEcef(s, b);
   }
-  return out;
 }
 
-Eigen::Matrix3Xd MagneticModel::FieldNedMany(const Eigen::VectorXd& year,
-                                             const Eigen::VectorXd& lat_rad,
-                                             const Eigen::VectorXd& lon_rad,
-                                             const Eigen::VectorXd& height_km) const {
+void MagneticModel::FieldNedInto(const Eigen::Ref<const Eigen::VectorXd>& year,
+                                 const Eigen::Ref<const Eigen::VectorXd>& lat_rad,
+                                 const Eigen::Ref<const Eigen::VectorXd>& lon_rad,
+                                 const Eigen::Ref<const Eigen::VectorXd>& height_km,
+                                 Eigen::Ref<Eigen::Matrix3Xd> out) const {
   const Eigen::Index n = year.size();
-  if (lat_rad.size() != n || lon_rad.size() != n || height_km.size() != n) {
+  if (lat_rad.size() != n || lon_rad.size() != n || height_km.size() != n || out.cols() != n) {
     throw InputError(
-        "FieldNedMany: the date, latitude, longitude and height arrays differ in size");
+        "FieldNed: the date, latitude, longitude, height and output arrays differ in size");
   }
-  Eigen::Matrix3Xd out(3, n);
   Scratch w;
   for (Eigen::Index i = 0; i < n; ++i) {
     SynthesisPoint s;
@@ -403,7 +419,6 @@ Eigen::Matrix3Xd MagneticModel::FieldNedMany(const Eigen::VectorXd& year,
     SynthesizeNed(w.main(), nullptr, data_.reference_radius_km, s, &b, nullptr);
     out.col(i) = Rotate(b, cpsi, spsi);
   }
-  return out;
 }
 
 }  // namespace magcal::field

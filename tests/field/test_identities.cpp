@@ -243,6 +243,36 @@ TEST(Reference, MagnitudeAlongATrack) {
   }
 }
 
+TEST(Batch, VectorisedCallsEqualThePointwiseOnes) {
+  const MagneticModel igrf = MagneticModel::Builtin("igrf14");
+  const std::vector<geo::Geodetic> pts = SamplePoints();
+  const Eigen::Index n = static_cast<Eigen::Index>(pts.size());
+  Eigen::VectorXd year(n), lat(n), lon(n), h(n);
+  Eigen::Matrix3Xd r(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    year[i] = 1990.0 + 0.3 * (i % 100);  // dates change and repeat
+    lat[i] = pts[i].lat_rad;
+    lon[i] = pts[i].lon_rad;
+    h[i] = pts[i].height_km;
+    r.col(i) = geo::GeodeticToEcef(pts[i]);
+  }
+  const Eigen::Matrix3Xd ned = igrf.FieldNedMany(year, lat, lon, h);
+  const Eigen::Matrix3Xd ecef = igrf.FieldEcefMany(year, r);
+  // Into a block of a larger matrix: the other columns are untouched.
+  Eigen::Matrix3Xd big = Eigen::Matrix3Xd::Constant(3, n + 4, -1.0);
+  igrf.FieldEcefInto(year, r, big.middleCols(2, n));
+  EXPECT_TRUE((big.leftCols(2).array() == -1.0).all());
+  EXPECT_TRUE((big.rightCols(2).array() == -1.0).all());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const FieldElements e = igrf.Evaluate(year[i], pts[i]);
+    EXPECT_LT((ned.col(i) - e.b_ned_nT()).norm(), 1e-9 * e.f_nT) << i;
+    EXPECT_LT((ecef.col(i) - igrf.FieldEcef(year[i], r.col(i))).norm(), 1e-9 * e.f_nT) << i;
+    EXPECT_EQ(big.col(i + 2), ecef.col(i));
+  }
+  Eigen::Matrix3Xd wrong(3, n - 1);
+  EXPECT_THROW(igrf.FieldEcefInto(year, r, wrong), InputError);
+}
+
 TEST(Md5, Rfc1321TestSuite) {
   // RFC 1321, appendix A.5.
   EXPECT_EQ(Md5Hex(""), "d41d8cd98f00b204e9800998ecf8427e");

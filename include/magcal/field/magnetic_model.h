@@ -94,6 +94,17 @@ class MagneticModel {
   Eigen::Matrix3Xd FieldNedMany(const Eigen::VectorXd& decimal_year, const Eigen::VectorXd& lat_rad,
                                 const Eigen::VectorXd& lon_rad,
                                 const Eigen::VectorXd& height_km) const;
+  /// As FieldEcefMany, into caller storage (3xN, may be a block of a larger matrix): no
+  /// allocation at all, for chunked or real-time use.
+  void FieldEcefInto(const Eigen::Ref<const Eigen::VectorXd>& decimal_year,
+                     const Eigen::Ref<const Eigen::Matrix3Xd>& r_ecef_km,
+                     Eigen::Ref<Eigen::Matrix3Xd> b_ecef_nT) const;
+  /// As FieldNedMany, into caller storage (3xN).
+  void FieldNedInto(const Eigen::Ref<const Eigen::VectorXd>& decimal_year,
+                    const Eigen::Ref<const Eigen::VectorXd>& lat_rad,
+                    const Eigen::Ref<const Eigen::VectorXd>& lon_rad,
+                    const Eigen::Ref<const Eigen::VectorXd>& height_km,
+                    Eigen::Ref<Eigen::Matrix3Xd> b_ned_nT) const;
 
  private:
   // One piece of the piecewise-linear time dependence: c(t) = base + (t - t0) * slope, for
