@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "closed_form_detail.h"
@@ -20,8 +21,9 @@ namespace estimation_detail {
 namespace {
 
 constexpr double kHalfPi = 1.5707963267948966;
-/// Samples used for the robust σ (MAD) of the residuals: a deterministic stride subsample.
-constexpr Eigen::Index kRobustSigmaSamples = 100000;
+/// Samples used for the robust σ (MAD) of the residuals and for the direction coverage: a
+/// deterministic stride subsample (1 % precision on σ; the 72 coverage cells need far fewer).
+constexpr Eigen::Index kRobustSigmaSamples = 20000;
 
 bool EstimatesScale(ModelLevel level) { return level != ModelLevel::kBias; }
 
@@ -481,6 +483,36 @@ void CheckInputs(const Dataset& data, const FitOptions& options) {
   }
 }
 
+/// Two-fold hold-out RMSE over alternating blocks (see FitResult::holdout_rmse_nT); NaN if a fold
+/// cannot be fitted.
+double HoldoutRmse(const Dataset& data, const FitOptions& options) {
+  constexpr int kBlocks = 10;
+  const Eigen::Index n = data.size();
+  estimation_detail::SampleSelection sel;
+  sel.block_length = std::max<Eigen::Index>(1, (n + kBlocks - 1) / kBlocks);
+  double ss = 0.0;
+  Eigen::Index count = 0;
+  const bool unknown_ref = options.reference == ReferenceMode::kUnknownConstant;
+  const int k = data.num_channels();
+  for (int parity = 0; parity < 2; ++parity) {
+    sel.parity = parity;
+    const FitResult fold = estimation_detail::FitImpl(data, options, sel);
+    if (!fold.summary.IsUsable()) return std::numeric_limits<double>::quiet_NaN();
+    const MagnitudeResidual res(fold.model);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (sel.Uses(i)) continue;  // evaluate on the other fold
+      const double ref = unknown_ref ? fold.reference_nT : data.ref_nT[i];
+      const double r = res.Evaluate(data.raw_nT.col(i).data(),
+                                    k > 0 ? data.aux.col(i).data() : nullptr, ref, nullptr);
+      if (!std::isfinite(r)) continue;
+      ss += r * r;
+      ++count;
+    }
+  }
+  return count > 0 ? std::sqrt(ss / static_cast<double>(count))
+                   : std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace
 
 FitResult Calibrate(const Dataset& data, const FitOptions& options) {
@@ -496,6 +528,7 @@ std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions&
     FitOptions o = options;
     o.level = level;
     out.push_back(estimation_detail::FitImpl(data, o, {}));
+    out.back().holdout_rmse_nT = HoldoutRmse(data, o);
     if (level == options.level) break;
   }
   return out;

@@ -54,7 +54,11 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
   const Eigen::Index n = data.size();
   Eigen::Index n_sel = 0;
   for (Eigen::Index i = 0; i < n; ++i) n_sel += selection.Uses(i) ? 1 : 0;
-  const Eigen::Index stride = std::max<Eigen::Index>(1, (n_sel + max_samples - 1) / max_samples);
+  // At least kClosedFormSamplesPerUnknown samples per unknown of the linear system.
+  const int n_unknowns = 9 + (level == ModelLevel::kFull ? 4 * k + k * (k + 1) / 2 : 0);
+  const Eigen::Index target =
+      std::max<Eigen::Index>(max_samples, kClosedFormSamplesPerUnknown * n_unknowns);
+  const Eigen::Index stride = std::max<Eigen::Index>(1, (n_sel + target - 1) / target);
   std::vector<Eigen::Index> idx;
   idx.reserve(static_cast<std::size_t>(n_sel / stride + 1));
   for (Eigen::Index i = 0, c = 0; i < n; ++i) {
@@ -176,8 +180,8 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
   x.rowwise() -= x_mean;
   t.array() -= t_mean;
   const Eigen::VectorXd sqrt_omega = omega.cwiseSqrt();
-  x = sqrt_omega.asDiagonal() * x;
-  t = sqrt_omega.asDiagonal() * t;
+  x.array().colwise() *= sqrt_omega.array();
+  t.array() *= sqrt_omega.array();
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(m_all, m_all);
   g.selfadjointView<Eigen::Lower>().rankUpdate(x.transpose());
   g = g.selfadjointView<Eigen::Lower>();

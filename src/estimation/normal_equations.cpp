@@ -41,76 +41,143 @@ namespace {
 // Rows per blocked rank update: the block (p × kBlock) stays in L1/L2 cache.
 constexpr int kBlock = 256;
 
-void AccumulateRange(const Problem& pb, const MagnitudeResidual& residual, double reference_nT,
+// One block of up to kBlock samples at a time, vectorised across samples: the residuals and the
+// Jacobian columns are array expressions over the block (structure of arrays), the normal
+// equations a blocked rank update JᵀWJ += BᵀB of the kBlock×p block B.
+void AccumulateRange(const Problem& pb, const SensorModel& model, double reference_nT,
                      bool with_jacobian, Eigen::Index begin, Eigen::Index end,
                      NormalEquations* out) {
+  using Eigen::ArrayXd;
   const Dataset& d = *pb.data;
   const int k = d.num_channels();
-  const int p_ext = NumParameters(k) + 1;
   const int p = static_cast<int>(pb.free.size());
   const bool has_ref = d.has_reference() && !pb.unknown_reference;
-  const double* raw = d.raw_nT.data();
-  const double* aux = k > 0 ? d.aux.data() : nullptr;
-  const double* ref = has_ref ? d.ref_nT.data() : nullptr;
+  const Eigen::Matrix3d a_mat = model.Correction();
+  const Eigen::Matrix3d a_t = a_mat.transpose();
+  const double sr = std::sin(model.rho), cr = std::cos(model.rho);
+  const double sp = std::sin(model.phi), cp = std::cos(model.phi);
+  const double sl = std::sin(model.lambda), cl = std::cos(model.lambda);
+  const Eigen::Matrix3Xd& s_mat = model.s_nT_per_unit;
 
   NormalEquations& ne = *out;
   ne.jtj.setZero(p, p);
   ne.jtr.setZero(p);
-  Eigen::MatrixXd block(p, kBlock);  // one column per sample: contiguous writes
-  Eigen::VectorXd wr(kBlock);
-  std::vector<double> jac(static_cast<std::size_t>(p_ext), 0.0);
-  jac[static_cast<std::size_t>(p_ext - 1)] = -1.0;  // ∂r/∂R
-  int fill = 0;
-  auto flush = [&]() {
-    if (fill == 0) return;
-    auto b = block.leftCols(fill);
-    ne.jtj.selfadjointView<Eigen::Lower>().rankUpdate(b);
-    ne.jtr.noalias() += b * wr.head(fill);
-    fill = 0;
-  };
-  for (Eigen::Index i = begin; i < end; ++i) {
-    if (!pb.selection.Uses(i)) continue;
-    const double r_i = has_ref ? ref[i] : reference_nT;
-    const double* u = aux ? aux + static_cast<std::ptrdiff_t>(k) * i : nullptr;
-    const double r = residual.Evaluate(raw + 3 * i, u, r_i, with_jacobian ? jac.data() : nullptr);
-    if (!std::isfinite(r)) {
-      ne.finite = false;
-      continue;
+  Eigen::MatrixXd block(kBlock, p);  // one column per parameter: contiguous
+  Eigen::MatrixXd zt(kBlock, 3), vt(kBlock, 3), wt(kBlock, 3);
+  ArrayXd norm(kBlock), r(kBlock), sw(kBlock), row1(kBlock), row2(kBlock);
+  for (Eigen::Index b0 = begin; b0 < end; b0 += kBlock) {
+    const int cnt = static_cast<int>(std::min<Eigen::Index>(kBlock, end - b0));
+    auto z = zt.topRows(cnt);
+    auto v = vt.topRows(cnt);
+    z = d.raw_nT.middleCols(b0, cnt).transpose();
+    z.rowwise() -= model.bias_nT.transpose();
+    if (k > 0) z.noalias() -= d.aux.middleCols(b0, cnt).transpose() * s_mat.transpose();
+    v.noalias() = z * a_t;  // rows: (A·z)ᵀ
+    norm.head(cnt) = v.rowwise().norm().array();
+    if (has_ref) {
+      r.head(cnt) = norm.head(cnt) - d.ref_nT.segment(b0, cnt).array();
+    } else {
+      r.head(cnt) = norm.head(cnt) - reference_nT;
     }
-    double rho, drho;
-    EvaluateLoss(pb.loss, pb.loss_scale_nT, r * r, &rho, &drho);
-    ne.cost += 0.5 * rho;
-    ne.sum_weight += drho;
-    ne.sum_weighted_r2 += drho * r * r;
-    ++ne.count;
+    // Loss, selection and non-finite residuals, per sample.
+    for (int j = 0; j < cnt; ++j) {
+      const double rj = r[j];
+      if (!pb.selection.Uses(b0 + j)) {
+        sw[j] = 0.0;
+        continue;
+      }
+      if (!std::isfinite(rj) || !(norm[j] > 0)) {
+        ne.finite = false;
+        sw[j] = 0.0;
+        norm[j] = 1.0;
+        continue;
+      }
+      double rho, drho;
+      if (pb.loss == LossFunction::kSquared) {
+        rho = rj * rj;
+        drho = 1.0;
+      } else {
+        EvaluateLoss(pb.loss, pb.loss_scale_nT, rj * rj, &rho, &drho);
+      }
+      ne.cost += 0.5 * rho;
+      ne.sum_weight += drho;
+      ne.sum_weighted_r2 += drho * rj * rj;
+      ++ne.count;
+      sw[j] = std::sqrt(drho);
+    }
     if (!with_jacobian) continue;
-    const double sw = std::sqrt(drho);
-    double* col = block.col(fill).data();
-    for (int j = 0; j < p; ++j) col[j] = sw * jac[static_cast<std::size_t>(pb.free[j])];
-    wr[fill] = sw * r;
-    if (++fill == kBlock) flush();
+    // n = v/|v|, w = Aᵀn; rows wᵀ = nᵀA.
+    auto w = wt.topRows(cnt);
+    w.noalias() = (v.array().colwise() / norm.head(cnt)).matrix() * a_mat;
+    const auto v0 = v.col(0).array(), v1 = v.col(1).array(), v2 = v.col(2).array();
+    const auto w0 = w.col(0).array(), w1 = w.col(1).array(), w2 = w.col(2).array();
+    const auto s = sw.head(cnt);
+    row1.head(cnt) = sr * v0 + cr * v1;
+    row2.head(cnt) = sl * v0 + sp * cl * v1 + cp * cl * v2;
+    for (int jj = 0; jj < p; ++jj) {
+      const int j = pb.free[static_cast<std::size_t>(jj)];
+      auto col = block.col(jj).head(cnt).array();
+      switch (j) {
+        case param::kA:
+          col = -s * w0 * v0;
+          break;
+        case param::kB:
+          col = -s * w1 * row1.head(cnt);
+          break;
+        case param::kC:
+          col = -s * w2 * row2.head(cnt);
+          break;
+        case param::kRho:
+          col = -s * w1 * (model.b * (cr * v0 - sr * v1));
+          break;
+        case param::kPhi:
+          col = -s * w2 * (model.c * (cp * cl * v1 - sp * cl * v2));
+          break;
+        case param::kLambda:
+          col = -s * w2 * (model.c * (cl * v0 - sp * sl * v1 - cp * sl * v2));
+          break;
+        case param::kBiasX:
+          col = -s * w0;
+          break;
+        case param::kBiasY:
+          col = -s * w1;
+          break;
+        case param::kBiasZ:
+          col = -s * w2;
+          break;
+        default:
+          if (j >= NumParameters(k)) {
+            col = -s;  // ∂r/∂R
+          } else {
+            const int ch = (j - param::kFirstS) / 3, axis = (j - param::kFirstS) % 3;
+            const auto u = d.aux.row(ch).segment(b0, cnt).transpose().array();
+            col = -s * w.col(axis).array() * u;
+          }
+      }
+    }
+    auto bl = block.topRows(cnt);
+    ne.jtj.selfadjointView<Eigen::Lower>().rankUpdate(bl.transpose());
+    ne.jtr.noalias() += bl.transpose() * (s * r.head(cnt)).matrix();
   }
-  flush();
 }
 
 }  // namespace
 
 NormalEquations Accumulate(const Problem& problem, const SensorModel& model, double reference_nT,
                            bool with_jacobian) {
-  const MagnitudeResidual residual(model);
   const Eigen::Index n = problem.data->size();
   const int threads = static_cast<int>(
       std::max<Eigen::Index>(1, std::min<Eigen::Index>(problem.num_threads, n / 4096 + 1)));
   std::vector<NormalEquations> parts(static_cast<std::size_t>(threads));
   if (threads == 1) {
-    AccumulateRange(problem, residual, reference_nT, with_jacobian, 0, n, &parts[0]);
+    AccumulateRange(problem, model, reference_nT, with_jacobian, 0, n, &parts[0]);
   } else {
     std::vector<std::thread> pool;
     pool.reserve(static_cast<std::size_t>(threads));
     for (int t = 0; t < threads; ++t) {
       const Eigen::Index begin = n * t / threads;
       const Eigen::Index end = n * (t + 1) / threads;
-      pool.emplace_back(AccumulateRange, std::cref(problem), std::cref(residual), reference_nT,
+      pool.emplace_back(AccumulateRange, std::cref(problem), std::cref(model), reference_nT,
                         with_jacobian, begin, end, &parts[static_cast<std::size_t>(t)]);
     }
     for (auto& th : pool) th.join();

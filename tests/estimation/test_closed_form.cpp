@@ -120,12 +120,12 @@ TEST(ClosedForm, BiasOnlyAndBiasScaleLevelsAreExactForTheirModels) {
 TEST(ClosedForm, SubsampleIsDeterministicAndBounded) {
   const sim::SimulatedPass pass = sim::SimulatePass(sim::PassConfig{});
   const ClosedFormResult a =
-      ClosedFormStart(pass.data, ModelLevel::kFull, ReferenceMode::kGiven, 1000);
+      ClosedFormStart(pass.data, ModelLevel::kFull, ReferenceMode::kGiven, 2000);
   const ClosedFormResult b =
-      ClosedFormStart(pass.data, ModelLevel::kFull, ReferenceMode::kGiven, 1000);
+      ClosedFormStart(pass.data, ModelLevel::kFull, ReferenceMode::kGiven, 2000);
   ASSERT_TRUE(a.ok);
-  EXPECT_LE(a.samples_used, 1000);
-  EXPECT_GE(a.samples_used, 900);
+  EXPECT_LE(a.samples_used, 2000);
+  EXPECT_GE(a.samples_used, 1500);
   EXPECT_EQ(a.model.Pack(), b.model.Pack());
 }
 

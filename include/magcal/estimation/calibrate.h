@@ -123,6 +123,10 @@ struct FitResult {
   double rmse_after_nT = 0.0;  ///< RMS of |A(raw − c)| − R over the samples not flagged outliers
   double rmse_all_nT = 0.0;    ///< the same over every sample
   double bic = 0.0;            ///< Bayesian information criterion N·ln(RSS/N) + p·ln(N)
+  /// Hold-out RMSE (nT), filled by CompareModelLevels (0 otherwise): the data are cut into 10
+  /// blocks of consecutive samples; the model is fitted on the even blocks and evaluated on the
+  /// odd ones, then the other way round, and the two RMSEs are combined (root mean square).
+  double holdout_rmse_nT = 0.0;
   std::vector<Eigen::Index> outliers;  ///< samples the robust loss down-weighted (0-based)
   std::vector<Diagnostic> diagnostics;
   FitSummary summary;

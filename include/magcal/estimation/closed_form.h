@@ -31,9 +31,11 @@
 
 namespace magcal {
 
-/// Deterministic subsample size of the closed-form start: every ⌈N / kClosedFormMaxSamples⌉-th
-/// sample is used (the refinement uses every sample).
-constexpr Eigen::Index kClosedFormMaxSamples = 20000;
+/// Deterministic subsample of the closed-form start: every ⌈N / n⌉-th sample is used, with
+/// n = max(max_samples, kClosedFormSamplesPerUnknown × the number of linear unknowns). The start
+/// only has to land in the basin of the refinement, which uses every sample.
+constexpr Eigen::Index kClosedFormMaxSamples = 5000;
+constexpr Eigen::Index kClosedFormSamplesPerUnknown = 40;
 
 struct ClosedFormResult {
   bool ok = false;          ///< false: the linear system was singular or the solution unusable
