@@ -7,6 +7,12 @@ add_library(magcal_report
   ticks.cpp
   figure.cpp
   image_stats.cpp
-  coverage.cpp)
+  coverage.cpp
+  analysis.cpp
+  figures.cpp
+  document.cpp
+  summary.cpp
+  report.cpp)
 add_library(magcal::report ALIAS magcal_report)
-target_link_libraries(magcal_report PUBLIC magcal_core PRIVATE PkgConfig::CAIRO magcal_warnings)
+target_link_libraries(magcal_report PUBLIC magcal_core magcal_estimation
+                      PRIVATE PkgConfig::CAIRO magcal_warnings)

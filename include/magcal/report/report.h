@@ -1,0 +1,46 @@
+#pragma once
+// A calibration report in a directory: the six figures (PNG and SVG) and the summary
+// (summary.md referencing the PNGs, summary.html with them embedded).
+//
+//   fig1_magnitude    |B| over time: uncalibrated, constant calibration, time-varying, reference
+//   fig2_error        magnitude error over time per model level, RMSE in the legend
+//   fig3_histogram    residual histogram with the fitted σ and the stated noise floor
+//   fig4_current_bias S·u(t) per sensor axis (when a level has S)
+//   fig5_coverage     direction coverage of the calibrated field (equal-area map)
+//   fig6_crossval     RMSE per data set and level (with two or more data sets)
+
+#include <string>
+#include <vector>
+
+#include "magcal/report/analysis.h"
+#include "magcal/report/figures.h"
+
+namespace magcal::report {
+
+/// Options of a report. Plain struct with documented defaults.
+struct ReportOptions {
+  /// Directory the report is written to; created (with parents) if missing.
+  std::string output_dir = "report";
+  bool write_png = true;  ///< PNGs are always written when an HTML or Markdown summary is
+  bool write_svg = true;
+  bool write_markdown = true;
+  bool write_html = true;
+  FigureSize figure_size;  ///< 1000 × 560 px
+  /// Histogram bins; 0 chooses ~2·N^(1/3), clamped to [10, 80].
+  int histogram_bins = 0;
+
+  bool IsValid(std::string* why = nullptr) const;
+};
+
+/// What was written.
+struct ReportSummary {
+  std::vector<std::string> files;     ///< every file written, full paths
+  std::vector<std::string> warnings;  ///< ReportWarnings(), also in the summary
+  ReportAnalysis analysis;            ///< the numbers behind it
+};
+
+/// Analyses `input` (see Analyze), renders the figures and writes the summaries. Throws
+/// InputError for invalid input or options, or a file that cannot be written.
+ReportSummary WriteReport(const ReportInput& input, const ReportOptions& options = {});
+
+}  // namespace magcal::report
