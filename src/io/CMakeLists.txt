@@ -11,9 +11,22 @@ add_library(magcal_io
   atomic_file.cpp
   sha256.cpp
   apply.cpp
-  cross_validation.cpp)
+  cross_validation.cpp
+  calibration_summary.cpp
+  simulated_csv.cpp
+  pass_config_json.cpp)
 add_library(magcal::io ALIAS magcal_io)
 # The io module uses calibrate.h's types (header only) but none of the estimation library's
 # functions, so that reading and applying a calibration does not need the fitting code.
-target_link_libraries(magcal_io PUBLIC magcal_core nlohmann_json::nlohmann_json
+target_link_libraries(magcal_io PUBLIC magcal_core magcal_sim magcal_geo nlohmann_json::nlohmann_json
                       PRIVATE OpenSSL::Crypto magcal_warnings)
+# Reference magnitudes from a geomagnetic model (and positions from a TLE) when those modules
+# are part of the build.
+if(TARGET magcal_field)
+  target_link_libraries(magcal_io PRIVATE magcal_field)
+  target_compile_definitions(magcal_io PRIVATE MAGCAL_IO_HAS_FIELD=1)
+  if(TARGET magcal_orbit)
+    target_link_libraries(magcal_io PRIVATE magcal_orbit)
+    target_compile_definitions(magcal_io PRIVATE MAGCAL_IO_HAS_ORBIT=1)
+  endif()
+endif()

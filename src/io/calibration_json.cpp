@@ -17,7 +17,7 @@
 namespace magcal::io {
 namespace {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;
 
 // Enum names as written in the file. They equal calibrate.h's ToString() spellings; kept here so
 // that reading a file does not need the estimation library.

@@ -1,5 +1,7 @@
 #include "magcal/io/reference_model.h"
 
+#include <cmath>
+
 #include "magcal/core/error.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/dataset_reader.h"
@@ -69,3 +71,65 @@ Eigen::VectorXd ReferenceMagnitudes(const std::string& model, const std::string&
 #endif
 
 }  // namespace magcal::io
+
+#if defined(MAGCAL_IO_HAS_FIELD)
+#include "magcal/field/magnetic_model.h"
+#include "magcal/field/reference.h"
+#if defined(MAGCAL_IO_HAS_ORBIT)
+#include "magcal/orbit/sgp4.h"
+#include "magcal/orbit/tle.h"
+#include "magcal/orbit/track.h"
+#endif
+
+namespace magcal::io {
+
+bool HasFieldModelSupport() { return true; }
+bool HasTleSupport() {
+#if defined(MAGCAL_IO_HAS_ORBIT)
+  return true;
+#else
+  return false;
+#endif
+}
+
+Eigen::VectorXd ReferenceMagnitudes(const std::string& model, const std::string& tle_file,
+                                    const PositionColumns* columns,
+                                    const Eigen::Ref<const Eigen::Matrix3Xd>& values,
+                                    const Eigen::Ref<const Eigen::VectorXd>& unix_s,
+                                    const std::string& source) {
+  if (unix_s.size() == 0) {
+    throw InputError("a field model needs the time of each sample (a time column)", source);
+  }
+  const field::MagneticModel m = field::MagneticModel::BuiltinOrFile(model);
+  const Eigen::VectorXd t = unix_s;
+  if (!tle_file.empty()) {
+#if defined(MAGCAL_IO_HAS_ORBIT)
+    const std::vector<orbit::Tle> sets = orbit::ReadTleFile(tle_file);
+    const orbit::Sgp4 sgp4(orbit::SelectTle(sets, "", tle_file));
+    const Eigen::Matrix3Xd r = orbit::PositionsEcefKm(sgp4, t);
+    return field::FieldMagnitudeAlong(m, t, r);
+#else
+    throw InputError("--tle: this build of magcal has no orbit module; give position columns",
+                     tle_file);
+#endif
+  }
+  if (!columns) throw InputError("internal: no position columns", source);
+  if (columns->kind == PositionColumns::Kind::kGeodetic) {
+    constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+    const Eigen::VectorXd lat = values.row(0).transpose() * kDegToRad;
+    const Eigen::VectorXd lon = values.row(1).transpose() * kDegToRad;
+    const Eigen::VectorXd h = values.row(2).transpose();
+    for (Eigen::Index i = 0; i < lat.size(); ++i) {
+      if (std::abs(lat[i]) > 3.14159265358979323846 / 2) {
+        throw InputError("sample " + std::to_string(i + 1) + ": latitude out of [-90, 90] deg",
+                         source, 0, columns->names[0]);
+      }
+    }
+    return field::FieldMagnitudeAlongGeodetic(m, t, lat, lon, h);
+  }
+  const Eigen::Matrix3Xd r = values;
+  return field::FieldMagnitudeAlong(m, t, r);
+}
+
+}  // namespace magcal::io
+#endif

@@ -1,0 +1,22 @@
+#pragma once
+// A simulated pass as the CSV `magcal simulate` writes: time (ISO 8601 UTC and Unix seconds),
+// raw field (nT), panel currents (A), reference magnitude (nT), eclipse flag, position (ECEF km
+// and WGS84 geodetic), and the true field in the sensor frame (nT).
+
+#include <string>
+#include <vector>
+
+#include "magcal/io/atomic_file.h"
+#include "magcal/sim/simulator.h"
+
+namespace magcal::io {
+
+/// The column names, in order: time_utc, unix_s, bx_nT, by_nT, bz_nT, <channels...>, bref_nT,
+/// in_eclipse, ecef_x_km, ecef_y_km, ecef_z_km, lat_deg, lon_deg, alt_km, bx_true_nT,
+/// by_true_nT, bz_true_nT.
+std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& channel_names);
+
+/// Writes the pass (numbers in their shortest round-trip form). Throws InputError on write errors.
+void WriteSimulatedCsv(const sim::SimulatedPass& pass, AtomicOutputFile& out);
+
+}  // namespace magcal::io

@@ -1,0 +1,161 @@
+#include "magcal/io/calibration_summary.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace magcal::io {
+namespace {
+
+constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
+constexpr const char* kStatusNames[] = {"converged", "max-iterations", "failed", "refused"};
+constexpr const char* kSeverityNames[] = {"info", "warning", "error"};
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+bool Usable(const FitResult& r) {
+  if (!(r.summary.status == FitStatus::kConverged ||
+        r.summary.status == FitStatus::kMaxIterations)) {
+    return false;
+  }
+  for (const auto& d : r.diagnostics) {
+    if (d.severity == DiagnosticSeverity::kError) return false;
+  }
+  return true;
+}
+
+int NumEstimated(const FitResult& r) {
+  int n = 0;
+  for (bool e : r.estimated) n += e ? 1 : 0;
+  return n;
+}
+
+std::string Fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+}  // namespace
+
+double AngularAccuracyDeg(double rmse_nT, double field_nT) {
+  if (!(field_nT > 0)) return std::numeric_limits<double>::quiet_NaN();
+  return rmse_nT / field_nT * kRadToDeg;
+}
+
+int SelectBestLevel(const std::vector<FitResult>& levels) {
+  int best = -1;
+  for (std::size_t i = 0; i < levels.size(); ++i) {
+    if (!Usable(levels[i])) continue;
+    if (best < 0 || levels[i].bic < levels[static_cast<std::size_t>(best)].bic) {
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+CalibrationFile MakeCalibrationFile(const CalibrationMetadata& meta, std::vector<FitResult> levels,
+                                    int selected) {
+  CalibrationFile f;
+  f.meta = meta;
+  if (selected < 0) selected = SelectBestLevel(levels);
+  f.selected = selected < 0 ? 0 : selected;
+  f.levels = std::move(levels);
+  return f;
+}
+
+std::string FormatAccuracyTable(const CalibrationFile& file) {
+  std::string s;
+  char buf[256];
+  s += "Resulting magnetometer accuracy (RMSE of |B| - R; angle = RMSE/|B|):\n";
+  std::snprintf(buf, sizeof buf, "  %-14s %6s %12s %14s %14s %14s  %s\n", "model", "params",
+                "RMSE (nT)", "at 20 uT (deg)", "at 50 uT (deg)", "BIC", "status");
+  s += buf;
+  if (!file.levels.empty()) {
+    const double before = file.levels.front().rmse_before_nT;
+    std::snprintf(buf, sizeof buf, "  %-14s %6d %12.1f %14.3f %14.3f %14s  %s\n", "uncalibrated", 0,
+                  before, AngularAccuracyDeg(before, 20000), AngularAccuracyDeg(before, 50000), "",
+                  "");
+    s += buf;
+  }
+  for (std::size_t i = 0; i < file.levels.size(); ++i) {
+    const FitResult& r = file.levels[i];
+    std::string name = kLevelNames[static_cast<int>(r.level)];
+    if (static_cast<int>(i) == file.selected) name += " *";
+    std::snprintf(buf, sizeof buf, "  %-14s %6d %12.1f %14.3f %14.3f %14.1f  %s\n", name.c_str(),
+                  NumEstimated(r), r.rmse_after_nT, AngularAccuracyDeg(r.rmse_after_nT, 20000),
+                  AngularAccuracyDeg(r.rmse_after_nT, 50000), r.bic,
+                  kStatusNames[static_cast<int>(r.summary.status)]);
+    s += buf;
+  }
+  s += "  (* = selected level)\n";
+  return s;
+}
+
+std::string FormatCalibrationSummary(const CalibrationFile& file) {
+  const CalibrationMetadata& m = file.meta;
+  std::string s;
+  char buf[512];
+  const Eigen::Index n = file.levels.empty() ? 0 : file.levels.front().num_samples;
+  s += "Data: " + (m.input_file.empty() ? std::string("<memory>") : m.input_file) + ", " +
+       std::to_string(n) + " samples, field " +
+       (m.field_columns.size() == 3
+            ? m.field_columns[0] + "," + m.field_columns[1] + "," + m.field_columns[2]
+            : std::string("?")) +
+       " in " + m.field_unit + "\n";
+  std::string ch;
+  for (const auto& c : m.channel_names) ch += (ch.empty() ? "" : ",") + c;
+  s += "Channels: " + (ch.empty() ? std::string("none") : ch) + "\n";
+  s += "Reference: " + m.reference_source;
+  if (!m.reference_detail.empty()) s += " " + m.reference_detail;
+  if (m.reference_source == "constant") s += " " + Fmt("%.1f", m.reference_constant_nT) + " nT";
+  s += "\n\n";
+  if (file.levels.empty()) return s + "No fit.\n";
+
+  const FitResult& r = file.Selected();
+  s += "Selected level: " + std::string(kLevelNames[static_cast<int>(r.level)]) + " (" +
+       kStatusNames[static_cast<int>(r.summary.status)] + ", " +
+       std::to_string(r.summary.iterations) + " iterations";
+  if (!r.summary.message.empty()) s += ": " + r.summary.message;
+  s += ")\n";
+  if (r.reference == ReferenceMode::kUnknownConstant) {
+    s += "Estimated constant |B|: " + Fmt("%.1f", r.reference_nT) + " +/- " +
+         Fmt("%.1f", r.reference_sigma_nT) + " nT\n";
+  }
+  s += "Parameters (+/- 1 sigma; angles in degrees):\n";
+  const Eigen::VectorXd p = r.model.Pack();
+  const std::vector<std::string> names =
+      r.parameter_names.size() == static_cast<std::size_t>(p.size())
+          ? r.parameter_names
+          : SensorModel::ParameterNames(r.channel_names);
+  for (Eigen::Index i = 0; i < p.size(); ++i) {
+    const bool angle = i >= param::kRho && i <= param::kLambda;
+    const double scale = angle ? kRadToDeg : 1.0;
+    std::string name = names[static_cast<std::size_t>(i)];
+    if (angle) name = name.substr(0, name.size() - 4) + "_deg";
+    const double sig = r.sigma.size() == p.size() ? r.sigma[i] * scale : 0.0;
+    const bool est = static_cast<std::size_t>(i) < r.estimated.size() &&
+                     r.estimated[static_cast<std::size_t>(i)];
+    if (i < param::kBiasX) {
+      std::snprintf(buf, sizeof buf, "  %-16s %14.6f %s %-12.6f%s\n", name.c_str(), p[i] * scale,
+                    est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
+    } else {
+      std::snprintf(buf, sizeof buf, "  %-16s %14.1f %s %-12.1f%s\n", name.c_str(), p[i],
+                    est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
+    }
+    s += buf;
+  }
+  s += "\n" + FormatAccuracyTable(file);
+  bool any = false;
+  for (const auto& l : file.levels) {
+    for (const auto& d : l.diagnostics) {
+      if (!any) s += "\nDiagnostics:\n";
+      any = true;
+      s += "  [" + std::string(kLevelNames[static_cast<int>(l.level)]) + "] " +
+           kSeverityNames[static_cast<int>(d.severity)] + " " + d.code + ": " + d.message + "\n";
+    }
+  }
+  if (!any) s += "\nDiagnostics: none\n";
+  return s;
+}
+
+}  // namespace magcal::io

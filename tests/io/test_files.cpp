@@ -1,0 +1,68 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "magcal/core/error.h"
+#include "magcal/io/atomic_file.h"
+#include "magcal/io/sha256.h"
+#include "test_util.h"
+
+namespace magcal::io {
+namespace {
+
+TEST(AtomicOutputFile, AppearsOnlyOnCommit) {
+  testing::TempDir dir;
+  const std::string p = dir.File("out.csv");
+  {
+    AtomicOutputFile f(p);
+    f.Write("half a ");
+    EXPECT_FALSE(std::filesystem::exists(p));
+    EXPECT_EQ(dir.Count(), 1);  // the temporary
+  }                             // destroyed without Commit: the temporary goes, no output appears
+  EXPECT_FALSE(std::filesystem::exists(p));
+  EXPECT_EQ(dir.Count(), 0);
+  {
+    AtomicOutputFile f(p);
+    f.Write("complete\n");
+    f.Commit();
+  }
+  EXPECT_EQ(testing::ReadAll(p), "complete\n");
+  EXPECT_EQ(dir.Count(), 1);
+}
+
+TEST(AtomicOutputFile, FailureLeavesAnExistingFileUntouched) {
+  testing::TempDir dir;
+  const std::string p = dir.Write("keep.json", "old\n");
+  try {
+    AtomicOutputFile f(p);
+    f.Write("new but failing");
+    throw InputError("simulated failure in the middle of writing");
+  } catch (const InputError&) {
+  }
+  EXPECT_EQ(testing::ReadAll(p), "old\n");
+  EXPECT_EQ(dir.Count(), 1);
+}
+
+TEST(AtomicOutputFile, UnwritableDirectory) {
+  EXPECT_THROW(AtomicOutputFile("/nonexistent/dir/out.csv"), InputError);
+}
+
+TEST(Sha256, PublishedTestVectors) {
+  // FIPS 180-2, Appendix B.1 ("abc") and the digest of the empty message.
+  Sha256 a;
+  a.Update("abc");
+  EXPECT_EQ(a.FinalHex(), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  Sha256 e;
+  EXPECT_EQ(e.FinalHex(), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  // FIPS 180-2, Appendix B.2, fed in two pieces.
+  Sha256 b;
+  b.Update("abcdbcdecdefdefgefghfghighijhijk");
+  b.Update("ijkljklmklmnlmnomnopnopq");
+  EXPECT_EQ(b.FinalHex(), "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  testing::TempDir dir;
+  EXPECT_EQ(Sha256HexOfFile(dir.Write("abc.txt", "abc")),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
+}  // namespace
+}  // namespace magcal::io
