@@ -138,6 +138,7 @@ void CoverageAccumulator::Add(const Eigen::Vector3d& field_nT) {
   const Eigen::Vector3d n = field_nT / norm;
   ++cells_[static_cast<std::size_t>(CoverageCell(n))];
   scatter_.noalias() += n * n.transpose();
+  sum_ += n;
   ++count_;
 }
 
@@ -147,7 +148,11 @@ DirectionCoverage CoverageAccumulator::Result() const {
   int hit = 0;
   for (long long v : cells_) hit += v > 0 ? 1 : 0;
   c.cell_fraction = hit / 72.0;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter_ / static_cast<double>(count_));
+  // Centred: a cone of directions (a spin about one axis) leaves n·e constant along the axis e,
+  // and a constant cannot be told from the bias along e.
+  const Eigen::Vector3d mean = sum_ / static_cast<double>(count_);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter_ / static_cast<double>(count_) -
+                                                     mean * mean.transpose());
   c.min_eigenvalue = std::max(0.0, eig.eigenvalues()[0]);
   c.least_covered_axis = eig.eigenvectors().col(0);
   return c;

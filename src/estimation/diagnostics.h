@@ -27,6 +27,7 @@ class CoverageAccumulator {
  private:
   std::vector<long long> cells_ = std::vector<long long>(72, 0);
   Eigen::Matrix3d scatter_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
   long long count_ = 0;
 };
 

@@ -1,2 +1,3 @@
-magcal_add_test(test_estimation SOURCES test_residual.cpp test_closed_form.cpp test_calibrate
-                    .cpp test_degenerate.cpp LIBS magcal_estimation magcal_sim)
+magcal_add_test(test_estimation
+  SOURCES test_residual.cpp test_closed_form.cpp test_calibrate.cpp test_degenerate.cpp
+  LIBS magcal_estimation magcal_sim)

@@ -18,9 +18,11 @@ namespace diagnostic_thresholds {
 /// Coverage: fraction of the 72 equal-area sky cells (6 bands equal in sin(latitude) × 12 sectors
 /// of 30° longitude) that the calibrated field direction visits. Below: warning.
 constexpr double kCoverageCellFractionWarn = 0.15;
-/// Coverage: smallest eigenvalue of the direction scatter (1/N)Σ n nᵀ of the calibrated field
-/// direction n (1/3 for a uniform sphere, 0 for directions in one plane). Below: error (the data
-/// cannot separate the axes' scales and biases); below kCoverageEigenWarn: warning.
+/// Coverage: smallest eigenvalue of the centred direction scatter (1/N)Σ(n − n̄)(n − n̄)ᵀ of the
+/// calibrated field direction n (1/3 for a uniform sphere; 0 for a small arc, for directions in
+/// one plane through n̄, or for a cone about one axis, where n·e never changes along some axis e
+/// and the bias along e cannot be told from the field). Below: error (the data cannot separate
+/// scale and bias along that axis); below kCoverageEigenWarn: warning.
 constexpr double kCoverageEigenError = 0.02;
 constexpr double kCoverageEigenWarn = 0.08;
 /// Channel excitation: standard deviation of a channel divided by its RMS (1 for a zero-mean
@@ -46,7 +48,7 @@ constexpr double kOutlierFractionWarn = 0.01;
 /// How well the calibrated field directions cover the sphere.
 struct DirectionCoverage {
   double cell_fraction = 0.0;   ///< fraction of the 72 equal-area cells visited
-  double min_eigenvalue = 0.0;  ///< smallest eigenvalue of (1/N)Σ n nᵀ (0 … 1/3)
+  double min_eigenvalue = 0.0;  ///< smallest eigenvalue of the centred scatter (0 … 1/3)
   Eigen::Vector3d least_covered_axis = Eigen::Vector3d::Zero();  ///< its eigenvector
 };
 
