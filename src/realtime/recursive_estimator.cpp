@@ -236,18 +236,18 @@ RecursivePrior RecursivePrior::Default(int num_channels, double bias_sigma_nT,
 }
 
 RecursivePrior RecursivePrior::FromCalibration(const SensorModel& model,
-                                               const Eigen::MatrixXd& covariance, double inflation,
-                                               double floor_variance) {
+                                               const Eigen::MatrixXd& covariance,
+                                               double inflation) {
   if (!(inflation >= 1) || !std::isfinite(inflation)) {
     throw InputError("prior inflation must be a finite number >= 1");
   }
-  if (!(floor_variance > 0)) throw InputError("prior floor variance must be positive");
   const int n = model.num_parameters();
   if (covariance.rows() != n || covariance.cols() != n) {
     throw InputError("the calibration's covariance is " + std::to_string(covariance.rows()) + "x" +
                      std::to_string(covariance.cols()) + " but the model has " + std::to_string(n) +
                      " parameters");
   }
+  const RecursivePrior fallback = Default(model.num_channels());
   RecursivePrior prior;
   prior.model = model;
   prior.covariance = inflation * 0.5 * (covariance + covariance.transpose());
@@ -255,7 +255,7 @@ RecursivePrior RecursivePrior::FromCalibration(const SensorModel& model,
     if (!(prior.covariance(i, i) > 0)) {
       prior.covariance.row(i).setZero();
       prior.covariance.col(i).setZero();
-      prior.covariance(i, i) = floor_variance;
+      prior.covariance(i, i) = fallback.covariance(i, i);
     }
   }
   return prior;

@@ -1,5 +1,6 @@
 magcal_add_test(test_realtime
   SOURCES test_corrector.cpp test_recursive_estimator.cpp test_export.cpp
+          test_track.cpp
   LIBS magcal_realtime magcal_sim nlohmann_json::nlohmann_json)
 # Its own binary: it replaces the global operator new/delete with counting versions.
 magcal_add_test(test_realtime_alloc

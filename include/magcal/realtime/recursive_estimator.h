@@ -62,10 +62,11 @@ struct RecursivePrior {
   static RecursivePrior Default(int num_channels, double bias_sigma_nT = 10000.0,
                                 double s_sigma_nT_per_unit = 5000.0);
   /// A previous calibration (e.g. a batch fit) with its covariance, inflated by `inflation`
-  /// (variance multiplier ≥ 1) to allow for change since it was made. A zero variance (a
-  /// parameter the fit held fixed) is replaced by `floor_variance` so the filter can move it.
+  /// (variance multiplier ≥ 1) to allow for change since it was made. A parameter with zero
+  /// variance (one the fit held fixed, e.g. S of a constant-level fit) gets the default prior's
+  /// variance instead, uncorrelated, so the filter can estimate it.
   static RecursivePrior FromCalibration(const SensorModel& model, const Eigen::MatrixXd& covariance,
-                                        double inflation = 1.0, double floor_variance = 1e-6);
+                                        double inflation = 1.0);
 
   /// True if sizes agree, the model is valid and the covariance is symmetric positive definite.
   bool IsValid(std::string* why = nullptr) const;
