@@ -25,7 +25,8 @@ inline SensorModel SyntheticTruth(int k) {
   m.bias_nT = Eigen::Vector3d(2400.0, -3100.0, 1800.0);
   m.s_nT_per_unit.resize(3, k);
   for (int c = 0; c < k; ++c) {
-    for (int a = 0; a < 3; ++a) m.s_nT_per_unit(a, c) = 1000.0 + 700.0 * ((3 * c + a) % 3) - 2000.0 * ((c + a) % 2);
+    for (int a = 0; a < 3; ++a)
+      m.s_nT_per_unit(a, c) = 1000.0 + 700.0 * ((3 * c + a) % 3) - 2000.0 * ((c + a) % 2);
   }
   return m;
 }
@@ -46,7 +47,8 @@ inline Dataset SyntheticData(Eigen::Index n, int k, std::uint64_t seed = 1) {
     const double t = static_cast<double>(i);
     // Tumble: direction from two incommensurate rotations.
     const double th = 0.0873 * t, ph = 0.0311 * t + 0.5 * std::sin(0.0013 * t);
-    const Eigen::Vector3d dir(std::cos(th) * std::cos(ph), std::sin(th) * std::cos(ph), std::sin(ph));
+    const Eigen::Vector3d dir(std::cos(th) * std::cos(ph), std::sin(th) * std::cos(ph),
+                              std::sin(ph));
     const double orbit = 2 * 3.14159265358979 * t / 5900.0;
     const double mag = 33500.0 + 11500.0 * std::sin(2 * orbit);
     const bool eclipse = std::cos(orbit) < -0.8;
