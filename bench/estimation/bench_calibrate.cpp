@@ -30,7 +30,7 @@ void BM_CalibrateRaxDay(benchmark::State& state) {
   for (auto _ : state) {
     const magcal::FitResult fit = Calibrate(data, o);
     rmse = fit.rmse_after_nT;
-    benchmark::DoNotOptimize(rmse);
+    benchmark::ClobberMemory();
   }
   state.counters["N"] = static_cast<double>(data.size());
   state.counters["rmse_nT"] = rmse;

@@ -77,7 +77,7 @@ void BM_MagcalFit(benchmark::State& state) {
   for (auto _ : state) {
     const magcal::FitResult fit = magcal::Calibrate(data, o);
     final_cost = fit.summary.final_cost;
-    benchmark::DoNotOptimize(final_cost);
+    benchmark::ClobberMemory();
   }
   state.counters["final_cost"] = final_cost;
 }
