@@ -7,6 +7,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-sgp4            # ships the SGP4 verification set (SGP4-VER.TLE, tcppver.out)
   libplplot-dev libcairo2-dev
+  libssl-dev              # libcrypto: SHA-256 of input files in calibration JSON
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -12,6 +12,10 @@ int main(int argc, char** argv) {
 
   // Registered subcommands (one line each; keep the order of a user's workflow).
   // MAGCAL_COMMANDS_BEGIN
+  magcal::cli::AddSimulateCommand(app);
+  magcal::cli::AddCalibrateCommand(app);
+  magcal::cli::AddApplyCommand(app);
+  magcal::cli::AddValidateCommand(app);  // also registers `demo` (apps/magcal/cli_common.h)
   // MAGCAL_COMMANDS_END
 
   try {

@@ -1,0 +1,171 @@
+#pragma once
+// Flag handling shared by the subcommands: the data-set flags (columns, units, telemetry,
+// reference), list parsing and failure reporting. Header-only: apps/magcal/CMakeLists.txt compiles
+// main.cpp and the cmd_*.cpp files only.
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "magcal/io/dataset_reader.h"
+
+namespace magcal::cli {
+
+// `demo` (cmd_demo.cpp). commands.h does not declare it yet, so AddValidateCommand registers it
+// right after `validate` (the last step of the workflow).
+void AddDemoCommand(CLI::App& app);
+
+/// Thrown by a command that could not do its job after it has printed why: main() turns it into
+/// exit code 1 (kExitFailure). Output files are never left behind (io::AtomicOutputFile).
+class CommandFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// "a,b,c" -> {"a","b","c"} (blanks trimmed; empty -> {}).
+std::vector<std::string> SplitList(const std::string& text);
+
+/// The flags that say how to read a data set, bound to a CLI11 subcommand.
+struct DatasetFlags {
+  std::string field_columns;
+  std::string units;
+  double counts_scale_nT = 0.0;
+  bool no_unit_check = false;
+  std::string time_column;
+  std::string aux;
+  std::string telemetry;
+  std::string telemetry_time_column;
+  double max_gap_s = 0.0;
+  // Reference (only when registered with reference flags).
+  std::string ref_column;
+  double ref_constant_nT = 0.0;
+  bool ref_unknown = false;
+  std::string ref_model;
+  std::string tle;
+  std::string position_columns;
+
+  /// Registers the flags on `cmd`; `reference` adds the --ref-* flags, `aux` the --aux flag.
+  void Register(CLI::App* cmd, bool reference, bool aux = true);
+  /// The DatasetOptions the flags describe. Throws CLI::ValidationError (exit 2) for
+  /// contradictory reference flags or a missing one when `require_reference`.
+  io::DatasetOptions Resolve(bool require_reference) const;
+};
+
+/// Prints each warning as "magcal: warning: ..." on stderr.
+void PrintWarnings(const std::vector<std::string>& warnings);
+
+// ---- implementation ----
+
+inline std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::string cur;
+  auto flush = [&] {
+    const auto b = cur.find_first_not_of(" \t");
+    const auto e = cur.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(cur.substr(b, e - b + 1));
+    cur.clear();
+  };
+  for (char c : text) {
+    if (c == ',') {
+      flush();
+    } else {
+      cur.push_back(c);
+    }
+  }
+  flush();
+  return out;
+}
+
+inline void DatasetFlags::Register(CLI::App* cmd, bool reference, bool with_aux) {
+  cmd->add_option("--field-columns", field_columns,
+                  "field columns x,y,z (default: detect bx,by,bz / mag_x,... / b_x,...)");
+  cmd->add_option("--units", units,
+                  "field unit: nT, uT, mG, G or counts (default: the columns' suffix, e.g. bx_uT, "
+                  "else nT)");
+  cmd->add_option("--counts-scale", counts_scale_nT, "nT per count, with --units counts");
+  cmd->add_flag("--no-unit-check", no_unit_check,
+                "accept a median |B| outside 1000..500000 nT (lab data)");
+  cmd->add_option(
+      "--time-column", time_column,
+      "time column, seconds or ISO 8601 UTC (default: detect unix_s, time_s, time, ...)");
+  if (with_aux) {
+    cmd->add_option("--aux", aux, "telemetry channels of the time-varying bias, e.g. i_px,i_nx");
+  }
+  cmd->add_option("--telemetry", telemetry,
+                  "second CSV with the --aux channels at another rate, merged by time");
+  cmd->add_option("--telemetry-time-column", telemetry_time_column,
+                  "time column of the telemetry CSV (default: detect)");
+  cmd->add_option("--max-gap", max_gap_s,
+                  "largest telemetry gap interpolated across, s (default 0: 3 x median spacing)");
+  if (!reference) return;
+  cmd->add_option("--ref-column", ref_column,
+                  "reference |B| column (unit from its suffix, e.g. bref_nT)");
+  cmd->add_option("--ref-constant", ref_constant_nT, "reference |B| constant (nT), e.g. 48500");
+  cmd->add_flag("--ref-unknown", ref_unknown,
+                "|B| constant but unknown (ground data): fit the shape, estimate |B|");
+  cmd->add_option("--ref-model", ref_model,
+                  "geomagnetic model: igrf, wmm or a coefficient file, at positions from columns "
+                  "or --tle");
+  cmd->add_option("--tle", tle,
+                  "TLE file: positions from SGP4 at each sample's time (--ref-model)");
+  cmd->add_option("--position-columns", position_columns,
+                  "lat_deg,lon_deg,alt_km or ECEF x,y,z km (default: detect)");
+}
+
+inline io::DatasetOptions DatasetFlags::Resolve(bool require_reference) const {
+  io::DatasetOptions o;
+  o.field_columns = SplitList(field_columns);
+  o.units = units;
+  o.counts_scale_nT = counts_scale_nT;
+  o.check_units = !no_unit_check;
+  o.time_column = time_column;
+  o.aux_columns = SplitList(aux);
+  o.telemetry_file = telemetry;
+  o.telemetry_time_column = telemetry_time_column;
+  o.max_gap_s = max_gap_s;
+  int n = 0;
+  if (!ref_column.empty()) {
+    o.reference = io::ReferenceSource::kColumn;
+    o.ref_column = ref_column;
+    ++n;
+  }
+  if (ref_constant_nT != 0.0) {
+    o.reference = io::ReferenceSource::kConstant;
+    o.ref_constant_nT = ref_constant_nT;
+    ++n;
+  }
+  if (ref_unknown) {
+    o.reference = io::ReferenceSource::kUnknownConstant;
+    ++n;
+  }
+  if (!ref_model.empty()) {
+    o.reference = io::ReferenceSource::kModel;
+    o.ref_model = ref_model;
+    o.tle_file = tle;
+    o.position_columns = SplitList(position_columns);
+    ++n;
+  } else if (!tle.empty()) {
+    throw CLI::ValidationError("--tle", "needs --ref-model (igrf, wmm or a coefficient file)");
+  }
+  if (n > 1) {
+    throw CLI::ValidationError("--ref-*",
+                               "give only one of --ref-column, --ref-constant, --ref-unknown, "
+                               "--ref-model");
+  }
+  if (n == 0 && require_reference) {
+    throw CLI::ValidationError("--ref-*",
+                               "no reference magnitude: give --ref-column NAME, --ref-constant "
+                               "NT, --ref-unknown, or --ref-model igrf|wmm|FILE");
+  }
+  std::string why;
+  if (!o.IsValid(&why)) throw CLI::ValidationError("options", why);
+  return o;
+}
+
+inline void PrintWarnings(const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::cerr << "magcal: warning: " << w << "\n";
+}
+
+}  // namespace magcal::cli

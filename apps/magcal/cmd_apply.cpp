@@ -1,0 +1,67 @@
+// magcal apply: calibration JSON + CSV -> calibrated CSV, streamed in constant memory.
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "magcal/io/apply.h"
+#include "magcal/io/atomic_file.h"
+#include "magcal/io/calibration_json.h"
+#include "magcal/io/csv_reader.h"
+
+namespace magcal::cli {
+namespace {
+
+struct ApplyFlags {
+  std::string calibration;
+  std::string input = "-";
+  std::string output = "-";
+  io::ApplyOptions opts;
+  std::string field_columns, aux;
+};
+
+void Run(ApplyFlags& f) {
+  f.opts.field_columns = SplitList(f.field_columns);
+  f.opts.aux_columns = SplitList(f.aux);
+  std::string why;
+  if (!f.opts.IsValid(&why)) throw CLI::ValidationError("options", why);
+  const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
+  io::CsvReader in(f.input);
+  io::AtomicOutputFile out(f.output);
+  const io::ApplySummary s = io::ApplyCalibration(cal, in, out, f.opts);
+  out.Commit();
+  PrintWarnings(s.warnings);
+}
+
+}  // namespace
+
+void AddApplyCommand(CLI::App& app) {
+  auto f = std::make_shared<ApplyFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "apply",
+      "Apply a calibration to a CSV: every column kept, bx_cal_nT,by_cal_nT,bz_cal_nT,"
+      "b_cal_nT appended (streams stdin to stdout)");
+  cmd->add_option("calibration", f->calibration, "calibration JSON")->required();
+  cmd->add_option("input", f->input, "data CSV (default '-': stdin)");
+  cmd->add_option("-o,--output", f->output, "calibrated CSV (default: stdout)");
+  cmd->add_option("--level", f->opts.level,
+                  "level to apply: bias, bias-scale, constant, full (default: the selected one)");
+  cmd->add_option("--field-columns", f->field_columns, "field columns x,y,z (default: detect)");
+  cmd->add_option("--units", f->opts.units,
+                  "field unit (default: the columns' suffix, else the calibration's)");
+  cmd->add_option("--counts-scale", f->opts.counts_scale_nT, "nT per count, with --units counts");
+  cmd->add_option(
+      "--aux", f->aux,
+      "the CSV columns of the calibration's channels, in its order (default: its names)");
+  cmd->add_option("--telemetry", f->opts.telemetry_file,
+                  "CSV with channels the data lacks, merged by time (held in memory)");
+  cmd->add_option("--time-column", f->opts.time_column, "time column (default: detect)");
+  cmd->add_option("--telemetry-time-column", f->opts.telemetry_time_column,
+                  "telemetry time column (default: detect)");
+  cmd->add_option("--max-gap", f->opts.max_gap_s,
+                  "largest telemetry gap interpolated across, s (0: 3 x median spacing)");
+  cmd->add_option("--decimals", f->opts.decimals, "digits after the point of the output, nT (3)");
+  cmd->callback([f] { Run(*f); });
+}
+
+}  // namespace magcal::cli

@@ -1,0 +1,111 @@
+// magcal calibrate: CSV -> fitted calibration (JSON) + a summary a person reads.
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "magcal/core/error.h"
+#include "magcal/estimation/calibrate.h"
+#include "magcal/io/calibration_json.h"
+#include "magcal/io/calibration_summary.h"
+#include "magcal/io/dataset_reader.h"
+
+namespace magcal::cli {
+namespace {
+
+struct CalibrateFlags {
+  std::string input;
+  std::string output;
+  std::string level;
+  std::string loss = "squared";
+  double loss_scale_nT = 0.0;
+  int max_iterations = 50;
+  int threads = 1;
+  DatasetFlags data;
+};
+
+void Run(const CalibrateFlags& f) {
+  io::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
+  FitOptions fit;
+  try {
+    fit.loss = ParseLossFunction(f.loss);
+  } catch (const InputError& e) {
+    throw CLI::ValidationError("--loss", e.message());
+  }
+  fit.loss_scale_nT = f.loss_scale_nT;
+  fit.max_iterations = f.max_iterations;
+  fit.num_threads = f.threads;
+  fit.reference = opts.reference == io::ReferenceSource::kUnknownConstant
+                      ? ReferenceMode::kUnknownConstant
+                      : ReferenceMode::kGiven;
+  std::string level = f.level;
+  if (level.empty()) level = opts.aux_columns.empty() ? "constant" : "full";
+  const bool all = level == "all";
+  if (!all) {
+    try {
+      fit.level = ParseModelLevel(level);
+    } catch (const InputError& e) {
+      throw CLI::ValidationError(
+          "--level", "'" + level + "': expected bias, bias-scale, constant, full or all");
+    }
+  } else {
+    fit.level = opts.aux_columns.empty() ? ModelLevel::kConstant : ModelLevel::kFull;
+  }
+  if (fit.level == ModelLevel::kFull && opts.aux_columns.empty()) {
+    throw CLI::ValidationError("--level", "full needs telemetry channels (--aux i_px,i_nx,...)");
+  }
+  std::string why;
+  if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
+
+  const io::LoadedDataset loaded = io::LoadDataset(f.input, opts);
+  PrintWarnings(loaded.warnings);
+
+  std::vector<FitResult> levels;
+  if (all) {
+    levels = CompareModelLevels(loaded.data, fit);
+  } else {
+    levels.push_back(Calibrate(loaded.data, fit));
+  }
+  io::CalibrationFile file = io::MakeCalibrationFile(loaded.meta, std::move(levels), all ? -1 : 0);
+  const bool json_to_stdout = f.output == "-";
+  std::ostream& human = json_to_stdout ? std::cerr : std::cout;
+  human << io::FormatCalibrationSummary(file);
+  human.flush();
+
+  const bool usable = io::SelectBestLevel(file.levels) >= 0;
+  if (!usable) {
+    const FitResult& r = file.Selected();
+    throw CommandFailure("the fit was " + std::string(ToString(r.summary.status)) +
+                         (r.HasErrors() ? " with errors (see the diagnostics above)" : "") +
+                         (f.output.empty() ? "" : "; nothing written to " + f.output));
+  }
+  if (!f.output.empty()) {
+    io::WriteCalibrationJson(file, f.output);
+    if (!json_to_stdout) std::cout << "\nCalibration written to " << f.output << "\n";
+  } else {
+    std::cerr << "magcal: note: no -o given, the calibration was not saved\n";
+  }
+}
+
+}  // namespace
+
+void AddCalibrateCommand(CLI::App& app) {
+  auto f = std::make_shared<CalibrateFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate",
+      "Fit a calibration from field magnitudes (no attitude needed) and write its JSON");
+  cmd->add_option("input", f->input, "data CSV ('-' for stdin)")->required();
+  cmd->add_option("-o,--output", f->output, "calibration JSON to write ('-' for stdout)");
+  cmd->add_option("--level", f->level,
+                  "bias, bias-scale, constant, full, or all (compare them; the best by BIC is "
+                  "selected). Default: full with --aux, else constant");
+  cmd->add_option("--loss", f->loss, "squared (default), huber or cauchy");
+  cmd->add_option("--loss-scale", f->loss_scale_nT,
+                  "robust loss scale, nT (default 0: 2.5 x robust sigma of the start)");
+  cmd->add_option("--max-iterations", f->max_iterations, "Levenberg-Marquardt iterations (50)");
+  cmd->add_option("--threads", f->threads, "threads for the normal equations (1)");
+  f->data.Register(cmd, /*reference=*/true);
+  cmd->callback([f] { Run(*f); });
+}
+
+}  // namespace magcal::cli

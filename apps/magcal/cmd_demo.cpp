@@ -1,0 +1,107 @@
+// magcal demo: the main job on the embedded default. Simulates a RAX-like pass, calibrates it
+// at every model level, prints the before/after table. Writes nothing unless -o DIR is given.
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "magcal/core/error.h"
+#include "magcal/estimation/calibrate.h"
+#include "magcal/io/atomic_file.h"
+#include "magcal/io/calibration_json.h"
+#include "magcal/io/calibration_summary.h"
+#include "magcal/io/simulated_csv.h"
+#include "magcal/sim/simulator.h"
+
+namespace magcal::cli {
+namespace {
+
+struct DemoFlags {
+  std::string output_dir;
+  std::uint64_t seed = 1;
+};
+
+void Run(const DemoFlags& f) {
+  sim::PassConfig config;
+  config.seed = f.seed;
+  const sim::SimulatedPass pass = sim::SimulatePass(config);
+  std::cout << "magcal demo: a simulated RAX-like pass (" << pass.data.size() << " samples at "
+            << config.rate_hz << " Hz, " << config.altitude_km << " km, tumbling; four panel "
+            << "currents; noise floor " << pass.noise_floor_nT << " nT per axis), seed "
+            << config.seed << "\n"
+            << "Calibrated from |B| alone against the simulated reference magnitude.\n\n";
+
+  FitOptions fit;
+  fit.level = ModelLevel::kFull;
+  std::vector<FitResult> levels = CompareModelLevels(pass.data, fit);
+
+  io::CalibrationMetadata meta;
+  meta.input_file = f.output_dir.empty() ? "<simulated>" : f.output_dir + "/pass.csv";
+  meta.channel_names = pass.data.aux_names;
+  meta.channel_units.assign(meta.channel_names.size(), "A");
+  meta.field_columns = {"bx_nT", "by_nT", "bz_nT"};
+  meta.reference_source = "column";
+  meta.reference_detail = "bref_nT";
+  const io::CalibrationFile file = io::MakeCalibrationFile(meta, std::move(levels));
+  std::cout << io::FormatAccuracyTable(file) << "\n";
+
+  // Truth against the selected fit, for the reader to judge.
+  const FitResult& best = file.Selected();
+  const Eigen::VectorXd p = best.model.Pack(), t = pass.truth.Pack();
+  std::cout << "Selected level '" << ToString(best.level) << "' against the simulation's truth:\n";
+  const auto names = SensorModel::ParameterNames(pass.data.aux_names);
+  char buf[200];
+  for (Eigen::Index i = 0; i < p.size(); ++i) {
+    std::snprintf(
+        buf, sizeof buf, "  %-16s fit %14.6g  truth %14.6g  (fit - truth)/sigma %6.2f\n",
+        names[static_cast<std::size_t>(i)].c_str(), p[i], t[i],
+        best.sigma.size() == p.size() && best.sigma[i] > 0 ? (p[i] - t[i]) / best.sigma[i] : 0.0);
+    std::cout << buf;
+  }
+  for (const auto& l : file.levels) {
+    for (const auto& d : l.diagnostics) {
+      std::cout << "  [" << ToString(l.level) << "] " << ToString(d.severity) << " " << d.code
+                << ": " << d.message << "\n";
+    }
+  }
+
+  if (!f.output_dir.empty()) {
+    if (::mkdir(f.output_dir.c_str(), 0777) != 0 && errno != EEXIST) {
+      throw InputError(std::string("cannot create the directory: ") + std::strerror(errno),
+                       f.output_dir);
+    }
+    io::AtomicOutputFile csv(f.output_dir + "/pass.csv");
+    io::WriteSimulatedCsv(pass, csv);
+    io::CalibrationFile truth =
+        io::MakeTruthFile(pass.truth, pass.data.aux_names, meta.channel_units);
+    truth.meta.field_columns = meta.field_columns;
+    io::AtomicOutputFile tj(f.output_dir + "/truth.json");
+    tj.Write(io::CalibrationToJsonText(truth));
+    io::AtomicOutputFile cj(f.output_dir + "/calibration.json");
+    cj.Write(io::CalibrationToJsonText(file));
+    csv.Commit();
+    tj.Commit();
+    cj.Commit();
+    std::cout << "\nWrote " << f.output_dir << "/pass.csv, truth.json, calibration.json\n";
+  }
+  if (io::SelectBestLevel(file.levels) < 0)
+    throw CommandFailure("no model level gave a usable fit");
+}
+
+}  // namespace
+
+void AddDemoCommand(CLI::App& app) {
+  auto f = std::make_shared<DemoFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "Simulate a RAX-like pass, calibrate it at every model level, print the table");
+  cmd->add_option("-o,--output-dir", f->output_dir,
+                  "also write pass.csv, truth.json and calibration.json here");
+  cmd->add_option("--seed", f->seed, "random seed (default 1)");
+  cmd->callback([f] { Run(*f); });
+}
+
+}  // namespace magcal::cli

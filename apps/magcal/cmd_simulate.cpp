@@ -1,0 +1,180 @@
+// magcal simulate: a RAX-like pass with known truth -> CSV + truth JSON.
+#include <functional>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "magcal/core/error.h"
+#include "magcal/core/time.h"
+#include "magcal/io/atomic_file.h"
+#include "magcal/io/calibration_json.h"
+#include "magcal/io/pass_config_json.h"
+#include "magcal/io/simulated_csv.h"
+#include "magcal/sim/simulator.h"
+
+namespace magcal::cli {
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+struct SimulateFlags {
+  std::string output = "-";
+  std::string truth_output;
+  std::string config_file;
+  bool print_config = false;
+  sim::PassConfig c;  // flag values (applied only if given)
+  std::string start_utc;
+  std::vector<double> inertia, rate0, sun, bias, scale, angles_deg;
+  std::string channels;
+  std::vector<std::pair<CLI::Option*, std::function<void(sim::PassConfig&)>>> setters;
+};
+
+Eigen::Vector3d V3(const std::vector<double>& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+
+void Run(SimulateFlags& f) {
+  sim::PassConfig config;
+  if (!f.config_file.empty()) config = io::ReadPassConfigJson(f.config_file, config);
+  for (auto& [opt, set] : f.setters) {
+    if (opt->count() > 0) set(config);
+  }
+  std::string why;
+  if (!config.IsValid(&why)) throw InputError("invalid simulation settings: " + why);
+  if (f.print_config) {
+    io::AtomicOutputFile out(f.output);
+    out.Write(io::PassConfigToJsonText(config));
+    out.Commit();
+    return;
+  }
+  const sim::SimulatedPass pass = sim::SimulatePass(config);
+
+  std::string truth_path = f.truth_output;
+  if (truth_path.empty() && f.output != "-") {
+    const std::string& o = f.output;
+    const bool csv = o.size() > 4 && o.compare(o.size() - 4, 4, ".csv") == 0;
+    truth_path = (csv ? o.substr(0, o.size() - 4) : o) + ".truth.json";
+  }
+  // Both files are complete before either appears.
+  io::AtomicOutputFile csv(f.output);
+  io::WriteSimulatedCsv(pass, csv);
+  std::unique_ptr<io::AtomicOutputFile> truth;
+  if (!truth_path.empty()) {
+    io::CalibrationFile tf = io::MakeTruthFile(
+        pass.truth, pass.data.aux_names, std::vector<std::string>(pass.data.aux_names.size(), "A"));
+    tf.meta.input_file = f.output == "-" ? "<stdout>" : f.output;
+    tf.meta.field_columns = {"bx_nT", "by_nT", "bz_nT"};
+    tf.meta.reference_detail = "bref_nT (simulated |B|, noise floor " +
+                               std::to_string(pass.noise_floor_nT) + " nT per axis)";
+    tf.levels[0].num_samples = pass.data.size();
+    truth = std::make_unique<io::AtomicOutputFile>(truth_path);
+    truth->Write(io::CalibrationToJsonText(tf));
+  }
+  csv.Commit();
+  if (truth) truth->Commit();
+  std::cerr << "magcal simulate: " << pass.data.size() << " samples, seed " << config.seed
+            << ", noise floor " << pass.noise_floor_nT << " nT per axis"
+            << (truth_path.empty() ? "" : "; truth in " + truth_path) << "\n";
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app) {
+  auto f = std::make_shared<SimulateFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Simulate a RAX-like pass (orbit, field, tumbling, panel currents, sensor errors)");
+  cmd->add_option("-o,--output", f->output, "CSV output file (default: stdout)");
+  cmd->add_option("--truth", f->truth_output,
+                  "truth JSON (calibration schema; default: OUTPUT with .truth.json)");
+  cmd->add_option("--config", f->config_file, "JSON of simulation settings (flags override it)")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--print-config", f->print_config,
+                "print the effective settings as JSON (for --config) and exit");
+  auto& s = f->setters;
+  auto& c = f->c;
+  s.emplace_back(cmd->add_option("--seed", c.seed, "random seed (default 1)"),
+                 [f](sim::PassConfig& p) { p.seed = f->c.seed; });
+  s.emplace_back(
+      cmd->add_option("--start", f->start_utc,
+                      "start time, ISO 8601 UTC or Unix s (default 2010-12-01T00:00:00Z)"),
+      [f](sim::PassConfig& p) {
+        try {
+          p.start_unix_s = ParseTimeSeconds(f->start_utc, "--start");
+        } catch (const InputError& e) {
+          throw CLI::ValidationError("--start", e.message());
+        }
+      });
+  s.emplace_back(cmd->add_option("--duration", c.duration_s, "duration, s (default 9000)"),
+                 [f](sim::PassConfig& p) { p.duration_s = f->c.duration_s; });
+  s.emplace_back(cmd->add_option("--rate", c.rate_hz, "sample rate, Hz (default 1)"),
+                 [f](sim::PassConfig& p) { p.rate_hz = f->c.rate_hz; });
+  s.emplace_back(
+      cmd->add_option("--altitude-km", c.altitude_km, "circular orbit altitude, km (650)"),
+      [f](sim::PassConfig& p) { p.altitude_km = f->c.altitude_km; });
+  s.emplace_back(cmd->add_option("--inclination-deg", c.inclination_deg, "inclination, deg (72)"),
+                 [f](sim::PassConfig& p) { p.inclination_deg = f->c.inclination_deg; });
+  s.emplace_back(cmd->add_option("--raan-deg", c.raan_deg, "right ascension of the node, deg (30)"),
+                 [f](sim::PassConfig& p) { p.raan_deg = f->c.raan_deg; });
+  s.emplace_back(cmd->add_option("--arg-latitude0-deg", c.arg_latitude0_deg,
+                                 "argument of latitude at the start, deg (0)"),
+                 [f](sim::PassConfig& p) { p.arg_latitude0_deg = f->c.arg_latitude0_deg; });
+  s.emplace_back(cmd->add_option("--inertia", f->inertia, "principal inertia Ixx,Iyy,Izz, kg m^2")
+                     ->delimiter(',')
+                     ->expected(3),
+                 [f](sim::PassConfig& p) { p.inertia_kg_m2 = V3(f->inertia); });
+  s.emplace_back(cmd->add_option("--body-rate-deg-s", f->rate0, "initial body rate x,y,z, deg/s")
+                     ->delimiter(',')
+                     ->expected(3),
+                 [f](sim::PassConfig& p) { p.body_rate0_deg_s = V3(f->rate0); });
+  s.emplace_back(cmd->add_option("--sun-eci", f->sun, "sun direction x,y,z (inertial)")
+                     ->delimiter(',')
+                     ->expected(3),
+                 [f](sim::PassConfig& p) { p.sun_eci = V3(f->sun); });
+  s.emplace_back(cmd->add_option("--panel-current-max", c.panel_current_max_A,
+                                 "panel current facing the sun, A (0.5)"),
+                 [f](sim::PassConfig& p) { p.panel_current_max_A = f->c.panel_current_max_A; });
+  s.emplace_back(cmd->add_option("--panel-current-noise", c.panel_current_noise_A,
+                                 "current noise 1 sigma, A (0.002)"),
+                 [f](sim::PassConfig& p) { p.panel_current_noise_A = f->c.panel_current_noise_A; });
+  s.emplace_back(
+      cmd->add_option("--noise-nT", c.noise_nT, "magnetometer white noise per axis, nT (60)"),
+      [f](sim::PassConfig& p) { p.noise_nT = f->c.noise_nT; });
+  s.emplace_back(cmd->add_option("--quantization-nT", c.quantization_nT,
+                                 "output resolution, nT (128; 0 for none)"),
+                 [f](sim::PassConfig& p) { p.quantization_nT = f->c.quantization_nT; });
+  s.emplace_back(cmd->add_option("--channels", f->channels,
+                                 "channel names (four panels; default i_px,i_nx,i_py,i_ny)"),
+                 [f](sim::PassConfig& p) {
+                   p.channel_names = SplitList(f->channels);
+                   if (p.channel_names.size() != static_cast<std::size_t>(p.truth.num_channels())) {
+                     throw CLI::ValidationError("--channels",
+                                                "needs as many names as the truth has "
+                                                "S columns (" +
+                                                    std::to_string(p.truth.num_channels()) + ")");
+                   }
+                 });
+  s.emplace_back(cmd->add_option("--bias-nT", f->bias, "truth hard-iron bias x,y,z, nT")
+                     ->delimiter(',')
+                     ->expected(3),
+                 [f](sim::PassConfig& p) { p.truth.bias_nT = V3(f->bias); });
+  s.emplace_back(cmd->add_option("--scale", f->scale, "truth scale factors a,b,c")
+                     ->delimiter(',')
+                     ->expected(3),
+                 [f](sim::PassConfig& p) {
+                   p.truth.a = f->scale[0];
+                   p.truth.b = f->scale[1];
+                   p.truth.c = f->scale[2];
+                 });
+  s.emplace_back(
+      cmd->add_option("--angles-deg", f->angles_deg, "truth non-orthogonality rho,phi,lambda, deg")
+          ->delimiter(',')
+          ->expected(3),
+      [f](sim::PassConfig& p) {
+        p.truth.rho = f->angles_deg[0] * kDegToRad;
+        p.truth.phi = f->angles_deg[1] * kDegToRad;
+        p.truth.lambda = f->angles_deg[2] * kDegToRad;
+      });
+  cmd->callback([f] { Run(*f); });
+}
+
+}  // namespace magcal::cli
