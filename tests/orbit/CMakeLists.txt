@@ -7,3 +7,7 @@ magcal_add_test(test_orbit
   LIBS magcal_orbit)
 target_compile_definitions(test_orbit PRIVATE
   MAGCAL_SGP4_VERIFICATION_DIR="${MAGCAL_SGP4_VERIFICATION_DIR}")
+if(TARGET magcal_cli)
+  magcal_add_test(test_orbit_cli SOURCES test_orbit_cli.cpp)
+  add_dependencies(test_orbit_cli magcal_cli)
+endif()
