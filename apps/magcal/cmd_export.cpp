@@ -1,0 +1,82 @@
+// magcal export: calibration JSON -> parameters for flight code (JSON, C header, PX4, ArduPilot).
+#include <iostream>
+#include <memory>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "magcal/core/error.h"
+#include "magcal/io/atomic_file.h"
+#include "magcal/io/calibration_json.h"
+#include "magcal/realtime/export.h"
+
+namespace magcal::cli {
+namespace {
+
+struct ExportFlags {
+  std::string calibration;
+  std::string output = "-";
+  std::string format = "json";
+  std::string level;
+  std::string comp_type = "current";
+  ExportOptions options;
+};
+
+void Run(ExportFlags& f) {
+  ExportFormat format;
+  try {
+    format = ParseExportFormat(f.format);
+    f.options.compensation_type = ParseCompensationType(f.comp_type);
+  } catch (const InputError& e) {
+    throw CLI::ValidationError(e.file(), e.message());
+  }
+  std::string why;
+  if (!f.options.IsValid(&why)) throw CLI::ValidationError("options", why);
+  const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
+  const FitResult* level = &cal.Selected();
+  if (!f.level.empty()) {
+    level = nullptr;
+    try {
+      level = cal.Find(ParseModelLevel(f.level));
+    } catch (const InputError& e) {
+      throw CLI::ValidationError("--level", e.message());
+    }
+    if (!level) throw InputError("the calibration has no level '" + f.level + "'", f.calibration);
+  }
+  if (f.options.source.empty()) f.options.source = f.calibration;
+  std::vector<std::string> names = level->channel_names;
+  if (names.empty()) names = cal.meta.channel_names;
+  const std::string text = ExportCalibration(level->model, names, format, f.options);
+  io::AtomicOutputFile out(f.output);
+  out.Write(text);
+  out.Commit();
+}
+
+}  // namespace
+
+void AddExportCommand(CLI::App& app) {
+  auto f = std::make_shared<ExportFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "export",
+      "Write a calibration's parameters for flight code: JSON, a C header, or PX4 / "
+      "ArduPilot parameter files");
+  cmd->add_option("calibration", f->calibration, "calibration JSON")->required();
+  cmd->add_option("--format", f->format, "json (default), c-header, px4 or ardupilot");
+  cmd->add_option("-o,--output", f->output, "file to write (default: stdout)");
+  cmd->add_option("--level", f->level,
+                  "level to export: bias, bias-scale, constant, full (default: the selected one)");
+  cmd->add_option("--prefix", f->options.symbol_prefix,
+                  "C header: prefix of every identifier (default magcal_cal)");
+  cmd->add_option("--instance", f->options.instance,
+                  "PX4 CAL_MAG<n> (0..3) / ArduPilot compass 0..2 (COMPASS_OFS, OFS2, OFS3); "
+                  "default 0");
+  cmd->add_option("--comp-channel", f->options.compensation_channel,
+                  "PX4 / ArduPilot: the one channel exported as current or throttle compensation "
+                  "(default: none)");
+  cmd->add_option("--comp-type", f->comp_type,
+                  "current (channel in A; default) or throttle (channel 0..1)");
+  cmd->add_option("--px4-battery", f->options.px4_battery_instance,
+                  "PX4: battery_status instance of the current, 0 or 1 (CAL_MAG_COMP_TYP 2 or 3)");
+  cmd->callback([f] { Run(*f); });
+}
+
+}  // namespace magcal::cli
