@@ -1,0 +1,343 @@
+// The magcal command line end to end: every subcommand, its failures (exit code, message, no
+// output file left behind), and simulate -> calibrate -> apply -> validate on seeded passes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "magcal/io/calibration_json.h"
+#include "magcal/io/csv_reader.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string templ = (fs::temp_directory_path() / "magcal_cli_XXXXXX").string();
+    dir_ = ::mkdtemp(templ.data());
+    work_ = dir_ / "work";
+    fs::create_directory(work_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  /// Runs `magcal ARGS` in the work directory; stdout and stderr are captured outside it.
+  Result Run(const std::string& args, const std::string& stdin_file = "") {
+    const std::string cmd = "cd '" + work_.string() + "' && '" MAGCAL_CLI_PATH "' " + args +
+                            (stdin_file.empty() ? " < /dev/null" : " < '" + stdin_file + "'") +
+                            " > '" + (dir_ / "stdout").string() + "' 2> '" +
+                            (dir_ / "stderr").string() + "'";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = ReadAll(dir_ / "stdout");
+    r.err = ReadAll(dir_ / "stderr");
+    return r;
+  }
+  std::string Write(const std::string& name, const std::string& text) {
+    std::ofstream(work_ / name, std::ios::binary) << text;
+    return (work_ / name).string();
+  }
+  std::string P(const std::string& name) const { return (work_ / name).string(); }
+  std::vector<std::string> Entries() const {
+    std::vector<std::string> v;
+    for (const auto& e : fs::directory_iterator(work_)) v.push_back(e.path().filename().string());
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+  /// A small valid data file: a bias-only sensor over a few directions at |B| = 48500 nT.
+  std::string GroundCsv(const std::string& name) {
+    std::string s = "time,bx,by,bz\n";
+    const double r = 48500;
+    for (int i = 0; i < 60; ++i) {
+      const double th = 0.37 * i, ph = 0.11 * i;
+      s += std::to_string(i) + "," + std::to_string(r * std::cos(th) * std::cos(ph) + 1500) + "," +
+           std::to_string(r * std::sin(th) * std::cos(ph) - 800) + "," +
+           std::to_string(r * std::sin(ph) + 300) + "\n";
+    }
+    return Write(name, s);
+  }
+
+  fs::path dir_, work_;
+};
+
+bool Has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+TEST_F(Cli, HelpAndVersion) {
+  for (const char* sub : {"simulate", "calibrate", "apply", "validate", "demo"}) {
+    const Result r = Run(std::string(sub) + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_TRUE(Has(r.out, "--help")) << sub << ": " << r.out;
+  }
+  const Result v = Run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_TRUE(Has(v.out, "magcal ")) << v.out;
+}
+
+TEST_F(Cli, UsageErrorsExitTwo) {
+  GroundCsv("g.csv");
+  Result r = Run("calibrate g.csv --ref-constant 48500 --no-such-flag -o cal.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(Has(r.err, "--no-such-flag")) << r.err;
+  r = Run("calibrate g.csv -o cal.json");  // no reference given
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(Has(r.err, "no reference magnitude")) << r.err;
+  r = Run("calibrate g.csv --ref-constant 48500 --ref-unknown -o cal.json");
+  EXPECT_EQ(r.code, 2);
+  r = Run("calibrate g.csv --ref-constant abc -o cal.json");  // malformed flag value
+  EXPECT_EQ(r.code, 2);
+  r = Run("calibrate g.csv --ref-constant 48500 --level everything -o cal.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(Has(r.err, "bias, bias-scale, constant, full or all")) << r.err;
+  r = Run("simulate --start yesterday -o p.csv");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Entries(), std::vector<std::string>{"g.csv"});
+}
+
+TEST_F(Cli, BadDataFailsWithPlaceAndLeavesNoOutput) {
+  struct Case {
+    const char* name;
+    std::string text;
+    std::vector<std::string> expect;
+    std::string flags;
+  };
+  const std::string ok_rows = "30000,100,200\n100,30000,-200\n-200,100,30000\n";
+  const std::vector<Case> cases = {
+      {"malformed.csv",
+       "bx,by,bz\n" + ok_rows + "30000,1x0,5\n",
+       {"malformed.csv:5:", "by (column 2)", "malformed number '1x0'"},
+       ""},
+      {"missing.csv", "bx,by,q\n1,2,3\n", {"missing.csv", "missing field columns"}, ""},
+      {"missing_aux.csv", "bx,by,bz\n" + ok_rows, {"missing column 'i_px'"}, "--aux i_px"},
+      {"nan.csv",
+       "bx,by,bz\n" + ok_rows + "30000,NaN,5\n",
+       {"nan.csv:5:", "by (column 2)", "not finite"},
+       ""},
+      {"unequal.csv",
+       "bx,by,bz\n" + ok_rows + "30000,5\n",
+       {"unequal.csv:5:", "2 fields", "header has 3"},
+       ""},
+      {"gauss.csv",
+       "bx,by,bz\n0.3,0.1,0.2\n0.1,0.3,-0.2\n-0.2,0.1,0.3\n",
+       {"gauss.csv", "almost certainly gauss", "--units G"},
+       "--units nT"},
+      {"contradiction.csv", "bx_uT,by_uT,bz_uT\n30,1,2\n", {"contradictory units"}, "--units nT"},
+      {"empty.csv", "", {"empty.csv", "empty"}, ""},
+      {"header_only.csv", "bx,by,bz\n", {"header_only.csv", "no data rows"}, ""},
+  };
+  for (const auto& c : cases) {
+    Write(c.name, c.text);
+    const Result r = Run(std::string("calibrate ") + c.name + " --ref-constant 48500 " + c.flags +
+                         " -o cal.json");
+    EXPECT_EQ(r.code, 1) << c.name << ": " << r.err;
+    for (const auto& e : c.expect) EXPECT_TRUE(Has(r.err, e)) << c.name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(P("cal.json"))) << c.name;
+  }
+  // Nothing but the inputs in the directory: no output, no temporary.
+  EXPECT_EQ(Entries().size(), cases.size());
+}
+
+TEST_F(Cli, ApplyAndValidateFailuresLeaveNoOutput) {
+  ASSERT_EQ(Run("simulate --seed 3 --duration 300 -o p.csv").code, 0);
+  ASSERT_EQ(Run("calibrate p.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT -o cal.json").code,
+            0);
+  // Copy the file with one more row whose bx_nT (third column) is not a number.
+  std::string text = ReadAll(P("p.csv"));
+  std::string last = text.substr(text.rfind('\n', text.size() - 2) + 1);
+  const std::size_t c2 = last.find(',', last.find(',') + 1);
+  const std::size_t c3 = last.find(',', c2 + 1);
+  text += last.substr(0, c2 + 1) + "1.2.3" + last.substr(c3);
+  Write("bad.csv", text);
+  Result r = Run("apply cal.json bad.csv -o out.csv");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(Has(r.err, "bad.csv:302:")) << r.err;  // header + 300 rows, then the bad one
+  EXPECT_TRUE(Has(r.err, "bx_nT (column 3)")) << r.err;
+  EXPECT_FALSE(fs::exists(P("out.csv")));
+  Write("cut.csv", "bx_nT,by_nT,bz_nT\n1,2,3\n");
+  r = Run("apply cal.json cut.csv -o out.csv");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(Has(r.err, "missing column 'i_px'")) << r.err;
+  EXPECT_FALSE(fs::exists(P("out.csv")));
+  Write("notjson.json", "{");
+  r = Run("apply notjson.json p.csv -o out.csv");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(Has(r.err, "malformed JSON")) << r.err;
+  r = Run("validate cal.json p.csv nope.csv -o table.txt");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(Has(r.err, "nope.csv")) << r.err;
+  EXPECT_FALSE(fs::exists(P("table.txt")));
+}
+
+TEST_F(Cli, SimulateWritesCsvAndTruthAndHonoursConfig) {
+  Write("cfg.json", "{\"duration_s\": 120, \"rate_hz\": 2, \"truth\": {\"bias_nT\": [1, 2, 3]}}");
+  const Result r = Run("simulate --config cfg.json --seed 9 -o pass.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const magcal::io::CalibrationFile t = magcal::io::ReadCalibrationJson(P("pass.truth.json"));
+  EXPECT_EQ(t.meta.kind, "truth");
+  EXPECT_EQ(t.Selected().model.bias_nT, Eigen::Vector3d(1, 2, 3));
+  magcal::io::CsvReader csv(P("pass.csv"));
+  for (const char* c : {"time_utc", "unix_s", "bx_nT", "i_px", "i_ny", "bref_nT", "ecef_x_km",
+                        "lat_deg", "alt_km", "bx_true_nT"}) {
+    EXPECT_GE(csv.FindColumn(c), 0) << c;
+  }
+  std::size_t n = 0;
+  while (csv.Next()) ++n;
+  EXPECT_EQ(n, 240u);  // 120 s at 2 Hz
+  // The same seed gives the same file; another seed does not.
+  ASSERT_EQ(Run("simulate --config cfg.json --seed 9 -o again.csv --truth again.json").code, 0);
+  EXPECT_EQ(ReadAll(P("pass.csv")), ReadAll(P("again.csv")));
+  ASSERT_EQ(Run("simulate --config cfg.json --seed 10 -o other.csv").code, 0);
+  EXPECT_NE(ReadAll(P("pass.csv")), ReadAll(P("other.csv")));
+  Write("typo.json", "{\"duraton_s\": 120}");
+  const Result bad = Run("simulate --config typo.json -o x.csv");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_TRUE(Has(bad.err, "unknown key 'duraton_s'")) << bad.err;
+  EXPECT_FALSE(fs::exists(P("x.csv")));
+  EXPECT_FALSE(fs::exists(P("x.truth.json")));
+}
+
+TEST_F(Cli, DemoPrintsTheTableAndWritesNothing) {
+  const Result r = Run("demo");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Has(r.out, "Resulting magnetometer accuracy")) << r.out;
+  for (const char* l : {"uncalibrated", "bias ", "bias-scale", "constant", "full"}) {
+    EXPECT_TRUE(Has(r.out, l)) << l;
+  }
+  EXPECT_TRUE(Entries().empty());
+  ASSERT_EQ(Run("demo -o out").code, 0);
+  EXPECT_TRUE(fs::exists(P("out/pass.csv")));
+  EXPECT_NO_THROW(magcal::io::ReadCalibrationJson(P("out/calibration.json")));
+}
+
+TEST_F(Cli, SimulateCalibrateApplyValidateOnThreePasses) {
+  for (int s = 1; s <= 3; ++s) {
+    const Result r = Run("simulate --seed " + std::to_string(s) + " --raan-deg " +
+                         std::to_string(30 + 40 * s) + " -o pass" + std::to_string(s) + ".csv");
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const Result cal = Run(
+      "calibrate pass1.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT --level all -o cal.json");
+  ASSERT_EQ(cal.code, 0) << cal.err;
+  EXPECT_TRUE(Has(cal.out, "Resulting magnetometer accuracy")) << cal.out;
+  EXPECT_TRUE(Has(cal.out, "at 20 uT")) << cal.out;
+  EXPECT_TRUE(Has(cal.out, "+/-")) << cal.out;
+  const magcal::io::CalibrationFile file = magcal::io::ReadCalibrationJson(P("cal.json"));
+  ASSERT_EQ(file.levels.size(), 4u);
+  EXPECT_EQ(file.Selected().level, magcal::ModelLevel::kFull);
+  EXPECT_EQ(file.meta.input_sha256.size(), 64u);
+
+  // apply streams stdin to stdout; its vectors match the simulated truth to the noise level.
+  const Result ap = Run("apply cal.json", P("pass2.csv"));
+  ASSERT_EQ(ap.code, 0) << ap.err;
+  std::ofstream(work_ / "cal2.csv", std::ios::binary) << ap.out;
+  magcal::io::CsvReader r(P("cal2.csv"));
+  const int cal_x = r.RequireColumn("bx_cal_nT"), true_x = r.RequireColumn("bx_true_nT");
+  const int cal_b = r.RequireColumn("b_cal_nT"), ref_b = r.RequireColumn("bref_nT");
+  double sum2 = 0, sum2_mag = 0;
+  std::size_t n = 0;
+  while (r.Next()) {
+    for (int k = 0; k < 3; ++k) {
+      const double d = r.Number(cal_x + k) - r.Number(true_x + k);
+      sum2 += d * d;
+    }
+    const double dm = r.Number(cal_b) - r.Number(ref_b);
+    sum2_mag += dm * dm;
+    ++n;
+  }
+  ASSERT_EQ(n, 9000u);
+  // The simulator's per-axis noise floor: sqrt(60² + 128²/12) = 70.5 nT. The calibrated vector's
+  // per-axis error is that noise through A (|A| ~ 1) plus the parameter error, small beside it.
+  const double floor_nT = std::sqrt(60.0 * 60.0 + 128.0 * 128.0 / 12.0);
+  const double per_axis = std::sqrt(sum2 / (3.0 * static_cast<double>(n)));
+  EXPECT_LT(per_axis, 1.15 * floor_nT);
+  EXPECT_GT(per_axis, 0.85 * floor_nT);
+  EXPECT_LT(std::sqrt(sum2_mag / static_cast<double>(n)), 1.15 * floor_nT);
+
+  // The cross-validation table: set 1's parameters on sets 2 and 3.
+  const Result v = Run("validate cal.json pass1.csv pass2.csv pass3.csv --format csv");
+  ASSERT_EQ(v.code, 0) << v.err;
+  std::ofstream(work_ / "cv.csv", std::ios::binary) << v.out;
+  magcal::io::CsvReader t(P("cv.csv"));
+  const int before = t.RequireColumn("rmse_before_nT"),
+            full = t.RequireColumn("rmse_after_full_nT");
+  const int bias = t.RequireColumn("rmse_after_bias_nT");
+  int rows = 0;
+  while (t.Next()) {
+    EXPECT_GT(t.Number(before), 1000.0);
+    EXPECT_LT(t.Number(full), 1.15 * floor_nT) << t.field(0);
+    EXPECT_GT(t.Number(bias), 2.0 * t.Number(full)) << t.field(0);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 3);
+  const Result text = Run("validate cal.json pass1.csv pass2.csv pass3.csv");
+  ASSERT_EQ(text.code, 0);
+  EXPECT_TRUE(Has(text.out, "pass3.csv")) << text.out;
+}
+
+TEST_F(Cli, TelemetryInASecondFileAndUnknownReference) {
+  ASSERT_EQ(Run("simulate --seed 4 --duration 1200 -o p.csv").code, 0);
+  // Split: field file without currents, telemetry file with the currents at every 5th second
+  // and missing the last 99 s (those samples are dropped, never extrapolated).
+  magcal::io::CsvReader r(P("p.csv"));
+  const int t = r.RequireColumn("unix_s");
+  std::string field = "unix_s,bx_nT,by_nT,bz_nT,bref_nT\n", tel = "time,i_px,i_nx,i_py,i_ny\n";
+  const int bx = r.RequireColumn("bx_nT"), ipx = r.RequireColumn("i_px");
+  const int ref = r.RequireColumn("bref_nT");
+  int i = 0;
+  while (r.Next()) {
+    field += std::string(r.field(t)) + "," + std::string(r.field(bx)) + "," +
+             std::string(r.field(bx + 1)) + "," + std::string(r.field(bx + 2)) + "," +
+             std::string(r.field(ref)) + "\n";
+    if (i % 5 == 0 && i <= 1100) {
+      tel += std::string(r.field(t));
+      for (int k = 0; k < 4; ++k) tel += "," + std::string(r.field(ipx + k));
+      tel += "\n";
+    }
+    ++i;
+  }
+  Write("f.csv", field);
+  Write("t.csv", tel);
+  const Result c =
+      Run("calibrate f.csv --aux i_px,i_nx,i_py,i_ny --telemetry t.csv "
+          "--ref-column bref_nT -o cal.json");
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_TRUE(Has(c.err, "warning: dropped 99 samples")) << c.err;
+  EXPECT_TRUE(Has(c.err, "never extrapolated")) << c.err;
+  const magcal::io::CalibrationFile f = magcal::io::ReadCalibrationJson(P("cal.json"));
+  EXPECT_EQ(f.Selected().num_samples, 1101);
+
+  // Ground-style data with an unknown constant field.
+  GroundCsv("g.csv");
+  const Result g = Run("calibrate g.csv --ref-unknown --level bias -o g.json");
+  ASSERT_EQ(g.code, 0) << g.err;
+  const magcal::io::CalibrationFile gf = magcal::io::ReadCalibrationJson(P("g.json"));
+  EXPECT_NEAR(gf.Selected().model.bias_nT.x(), 1500, 1.0);
+  EXPECT_NEAR(gf.Selected().model.bias_nT.y(), -800, 1.0);
+}
+
+}  // namespace
