@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "magcal/core/error.h"
 #include "magcal/orbit/sgp4.h"
 #include "magcal/orbit/tle.h"
 
@@ -195,6 +196,45 @@ TEST(Sgp4, StatusesAndDeepSpaceBranch) {
   EXPECT_STRNE(Sgp4StatusMessage(Sgp4Status::kDecayed), Sgp4StatusMessage(Sgp4Status::kOk));
   // Any thread may share one propagator: Propagate is const and deterministic.
   EXPECT_EQ(deep.Propagate(5000.0).r_teme_km, deep.Propagate(5000.0).r_teme_km);
+}
+
+}  // namespace
+}  // namespace magcal::orbit
+
+namespace magcal::orbit {
+namespace {
+
+TEST(Sgp4, AfspcModeDiffersOnlyWhereTheTheorySaysSo) {
+  // The two operation modes differ only in the epoch GMST (used by the deep-space resonance
+  // terms) and in a node wrap of the low-inclination Lyddane branch (deep space): near-earth sets
+  // must give identical results, resonant deep-space sets close ones (GMST formulas agree to
+  // ~1e-8 rad).
+  if (!VerificationFilesPresent()) GTEST_SKIP() << "SGP4 verification set not found in " << kDir;
+  Sgp4Options afspc;
+  afspc.mode = Sgp4Mode::kAfspc;
+  int near_checked = 0;
+  for (const Case& c : ReadCases()) {
+    const Sgp4 i(c.tle), a(c.tle, afspc);
+    if (i.init_status() != Sgp4Status::kOk) continue;
+    for (double t : Times(c)) {
+      const Sgp4Result ri = i.Propagate(t), ra = a.Propagate(t);
+      if (!ri.ok()) break;
+      if (!i.deep_space()) {
+        EXPECT_EQ(ri.r_teme_km, ra.r_teme_km) << c.tle.satellite_number;
+        ++near_checked;
+      } else if (c.tle.inclination_rad > 0.3 && t >= 0.0 && t <= 2880.0) {
+        EXPECT_LT((ri.r_teme_km - ra.r_teme_km).norm(), 1e-3) << c.tle.satellite_number;
+      }
+    }
+  }
+  EXPECT_GT(near_checked, 100);
+  std::string why;
+  EXPECT_TRUE(afspc.IsValid(&why));
+  Sgp4Options bad;
+  bad.gravity = static_cast<GravityModel>(42);
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_FALSE(why.empty());
+  EXPECT_THROW(Sgp4(ReadCases().front().tle, bad), InputError);
 }
 
 }  // namespace
