@@ -1,0 +1,1 @@
+magcal_add_bench(bench_realtime SOURCES bench_realtime.cpp LIBS magcal_realtime magcal_sim)
