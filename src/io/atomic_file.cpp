@@ -18,9 +18,33 @@ AtomicOutputFile::AtomicOutputFile(const std::string& path) : path_(path) {
     file_ = stdout;
     return;
   }
-  const std::size_t slash = path.rfind('/');
-  const std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
-  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  // An existing target that is not a regular file (a device such as /dev/null, a FIFO, a
+  // socket) is written in place: renaming over it would replace it. A symbolic link is resolved
+  // so that the file it points to is replaced, not the link.
+  std::string target = path;
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) {
+    char* real = ::realpath(path.c_str(), nullptr);
+    if (real) {
+      target = real;
+      std::free(real);
+    }
+  }
+  if (::stat(target.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) throw InputError("the output is a directory, expected a file", path);
+    if (!S_ISREG(st.st_mode)) {
+      file_ = std::fopen(target.c_str(), "wb");
+      if (!file_) {
+        throw InputError(std::string("cannot open the output: ") + std::strerror(errno), path);
+      }
+      direct_ = true;
+      return;
+    }
+  }
+  target_ = target;
+  const std::size_t slash = target.rfind('/');
+  const std::string dir = slash == std::string::npos ? std::string() : target.substr(0, slash + 1);
+  const std::string base = slash == std::string::npos ? target : target.substr(slash + 1);
   if (base.empty()) throw InputError("the output name is a directory, expected a file", path);
   std::string templ = dir + "." + base + ".tmp.XXXXXX";
   const int fd = ::mkstemp(templ.data());
@@ -57,16 +81,20 @@ void AtomicOutputFile::Write(std::string_view bytes) {
 
 void AtomicOutputFile::Commit() {
   if (done_) return;
-  if (stdout_) {
-    const bool ok = std::fflush(file_) == 0;
+  if (stdout_ || direct_) {
+    bool ok = std::fflush(file_) == 0;
+    if (direct_) ok = std::fclose(file_) == 0 && ok;
     done_ = true;
-    if (!ok) throw InputError(std::string("write error: ") + std::strerror(errno), "<stdout>");
+    if (!ok) {
+      throw InputError(std::string("write error: ") + std::strerror(errno),
+                       stdout_ ? "<stdout>" : path_);
+    }
     return;
   }
   const bool flushed = std::fflush(file_) == 0;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
-  if (!flushed || !closed || std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+  if (!flushed || !closed || std::rename(temp_path_.c_str(), target_.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     ::unlink(temp_path_.c_str());
     done_ = true;
@@ -80,6 +108,11 @@ void AtomicOutputFile::Abandon() {
   done_ = true;
   if (stdout_) {
     std::fflush(file_);
+    return;
+  }
+  if (direct_) {  // a device or FIFO: what was written cannot be taken back
+    std::fclose(file_);
+    file_ = nullptr;
     return;
   }
   if (file_) std::fclose(file_);

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
+#include <fstream>
+#include <thread>
 
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
@@ -41,6 +44,50 @@ TEST(AtomicOutputFile, FailureLeavesAnExistingFileUntouched) {
   }
   EXPECT_EQ(testing::ReadAll(p), "old\n");
   EXPECT_EQ(dir.Count(), 1);
+}
+
+TEST(AtomicOutputFile, NonRegularTargetIsWrittenInPlaceNotReplaced) {
+  // A FIFO stands for any device (/dev/null, a terminal): renaming a temporary over it would
+  // replace the device with a regular file.
+  testing::TempDir dir;
+  const std::string fifo = dir.File("pipe");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string got;
+  std::thread reader([&] {
+    std::ifstream in(fifo, std::ios::binary);
+    got.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  });
+  {
+    AtomicOutputFile f(fifo);
+    f.Write("through the pipe\n");
+    f.Commit();
+  }
+  reader.join();
+  EXPECT_EQ(got, "through the pipe\n");
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  EXPECT_EQ(dir.Count(), 1);
+}
+
+TEST(AtomicOutputFile, SymbolicLinkIsFollowedAndKept) {
+  testing::TempDir dir;
+  const std::string real = dir.Write("real.csv", "old\n");
+  const std::string link = dir.File("link.csv");
+  std::filesystem::create_symlink(real, link);
+  {
+    AtomicOutputFile f(link);
+    f.Write("new\n");
+    f.Commit();
+  }
+  EXPECT_TRUE(std::filesystem::is_symlink(link));
+  EXPECT_EQ(testing::ReadAll(real), "new\n");
+  EXPECT_EQ(dir.Count(), 2);
+}
+
+TEST(AtomicOutputFile, DirectoryTargetIsRefused) {
+  testing::TempDir dir;
+  EXPECT_THROW(AtomicOutputFile(dir.path().string()), InputError);
 }
 
 TEST(AtomicOutputFile, UnwritableDirectory) {

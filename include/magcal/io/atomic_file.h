@@ -2,6 +2,8 @@
 // An output file that appears only when complete: written to a temporary file beside the target
 // and renamed over it by Commit(). If Commit() is never reached (an error, an exception), the
 // destructor deletes the temporary, so a failing command never leaves a half-written file.
+// An existing target that is not a regular file (/dev/null, a FIFO) is written in place, and a
+// symbolic link is followed (the file it names is replaced, the link kept).
 
 #include <cstdio>
 #include <string>
@@ -31,9 +33,11 @@ class AtomicOutputFile {
 
  private:
   std::string path_;
+  std::string target_;  // path_ with a symbolic link resolved
   std::string temp_path_;
   std::FILE* file_ = nullptr;
   bool stdout_ = false;
+  bool direct_ = false;  // written in place (not a regular file)
   bool done_ = false;
 };
 
