@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   magcal::cli::AddCalibrateCommand(app);
   magcal::cli::AddApplyCommand(app);
   magcal::cli::AddValidateCommand(app);  // also registers `demo` (apps/magcal/cli_common.h)
+  magcal::cli::AddFieldCommand(app);
   magcal::cli::AddTrackCommand(app);
   magcal::cli::AddExportCommand(app);
   // MAGCAL_COMMANDS_END

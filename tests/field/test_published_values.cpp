@@ -81,6 +81,8 @@ TEST(PublishedValues, Igrf14BgsGeocentricPoints) {
     const geo::GeocentricSpherical p{r[3], (90.0 - r[1]) * kDeg, r[2] * kDeg};
     const FieldElements e = igrf.EvaluateGeocentric(r[0], p);
     SCOPED_TRACE(testing::Message() << "year " << r[0] << " colat " << r[1]);
+    // BGS's figures are truncated (not rounded) to 0.01 nT: e.g. 2010 X = 17529.48 where an
+    // independent arbitrary-precision evaluation gives 17529.48994. Hence within 0.01 nT.
     EXPECT_NEAR(e.x_nT, r[4], 0.01);
     EXPECT_NEAR(e.y_nT, r[5], 0.01);
     EXPECT_NEAR(e.z_nT, r[6], 0.01);
