@@ -7,10 +7,14 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
+#include "magcal/field/magnetic_model.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/calibration_json.h"
 #include "magcal/io/pass_config_json.h"
 #include "magcal/io/simulated_csv.h"
+#include "magcal/orbit/sgp4.h"
+#include "magcal/orbit/tle.h"
+#include "magcal/orbit/track.h"
 #include "magcal/sim/simulator.h"
 
 namespace magcal::cli {
@@ -27,6 +31,8 @@ struct SimulateFlags {
   std::string start_utc;
   std::vector<double> inertia, rate0, sun, bias, scale, angles_deg;
   std::string channels;
+  std::string field = "dipole";
+  std::string tle;
   std::vector<std::pair<CLI::Option*, std::function<void(sim::PassConfig&)>>> setters;
 };
 
@@ -46,7 +52,26 @@ void Run(SimulateFlags& f) {
     out.Commit();
     return;
   }
-  const sim::SimulatedPass pass = sim::SimulatePass(config);
+  // The Earth's field and the orbit: a tilted dipole and a circular orbit by default, or a
+  // geomagnetic model (IGRF-14, WMM2025, a coefficient file) and SGP4 from a TLE.
+  sim::FieldFunction field_fn;
+  std::unique_ptr<field::MagneticModel> model;
+  if (f.field != "dipole") {
+    model = std::make_unique<field::MagneticModel>(field::MagneticModel::BuiltinOrFile(f.field));
+    const field::MagneticModel* m = model.get();
+    field_fn = [m](double unix_s, const Eigen::Vector3d& r_ecef_km) {
+      return m->FieldEcef(DecimalYearFromUnix(unix_s), r_ecef_km);
+    };
+  }
+  sim::OrbitFunction orbit_fn;
+  std::unique_ptr<orbit::Sgp4> sgp4;
+  if (!f.tle.empty()) {
+    const std::vector<orbit::Tle> sets = orbit::ReadTleFile(f.tle);
+    sgp4 = std::make_unique<orbit::Sgp4>(orbit::SelectTle(sets, "", f.tle));
+    const orbit::Sgp4* s = sgp4.get();
+    orbit_fn = [s](double unix_s) { return orbit::TrackPointAt(*s, unix_s).r_ecef_km; };
+  }
+  const sim::SimulatedPass pass = sim::SimulatePass(config, field_fn, orbit_fn);
 
   std::string truth_path = f.truth_output;
   if (truth_path.empty() && f.output != "-") {
@@ -88,6 +113,12 @@ void AddSimulateCommand(CLI::App& app) {
                   "truth JSON (calibration schema; default: OUTPUT with .truth.json)");
   cmd->add_option("--config", f->config_file, "JSON of simulation settings (flags override it)")
       ->check(CLI::ExistingFile);
+  cmd->add_option(
+      "--field", f->field,
+      "Earth's field: dipole (default, tilted dipole), igrf, wmm or a coefficient file");
+  cmd->add_option("--tle", f->tle,
+                  "TLE file: SGP4 orbit instead of the circular one (use --start "
+                  "near its epoch)");
   cmd->add_flag("--print-config", f->print_config,
                 "print the effective settings as JSON (for --config) and exit");
   auto& s = f->setters;

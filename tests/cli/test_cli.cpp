@@ -340,4 +340,30 @@ TEST_F(Cli, TelemetryInASecondFileAndUnknownReference) {
   EXPECT_NEAR(gf.Selected().model.bias_nT.y(), -800, 1.0);
 }
 
+TEST_F(Cli, ReferenceFromIgrfAlongTleOrPositionColumns) {
+  // A pass simulated in IGRF-14 along an SGP4 orbit (the ISS element set of 2008-09-20), then
+  // calibrated with the reference magnitude computed by magcal itself: from the TLE, and from the
+  // CSV's geodetic position columns. Both must reach the noise floor.
+  const std::string tle = std::string(MAGCAL_TEST_DATA_DIR) + "/iss_2008.tle";
+  Result r = Run("simulate --field igrf --tle '" + tle +
+                 "' --start 2008-09-20T12:00:00Z --duration 6000 -o iss.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double floor_nT = std::sqrt(60.0 * 60.0 + 128.0 * 128.0 / 12.0);
+  for (const std::string how :
+       {"--tle '" + tle + "'", std::string("--position-columns lat_deg,lon_deg,alt_km")}) {
+    r = Run("calibrate iss.csv --aux i_px,i_nx,i_py,i_ny --ref-model igrf " + how + " -o c.json");
+    ASSERT_EQ(r.code, 0) << how << ": " << r.err;
+    const magcal::io::CalibrationFile f = magcal::io::ReadCalibrationJson(P("c.json"));
+    EXPECT_EQ(f.meta.reference_source, "model");
+    EXPECT_LT(f.Selected().rmse_after_nT, 1.15 * floor_nT) << how;
+    EXPECT_GT(f.Selected().rmse_before_nT, 1000.0) << how;
+    fs::remove(P("c.json"));
+  }
+  // WMM2025 does not cover 2008: refused, nothing written.
+  r = Run("calibrate iss.csv --aux i_px,i_nx,i_py,i_ny --ref-model wmm -o c.json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(Has(r.err, "validity")) << r.err;
+  EXPECT_FALSE(fs::exists(P("c.json")));
+}
+
 }  // namespace
