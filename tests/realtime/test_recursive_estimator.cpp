@@ -100,6 +100,26 @@ TEST(RecursiveEstimator, ConvergesToTheTruthFromAPreviousCalibration) {
   EXPECT_EQ(ekf.summary().num_accepted, pass.data.size());
 }
 
+TEST(RecursiveEstimator, IteratedUpdateConvergesFromAWiderPrior) {
+  // Three Gauss–Newton iterations per update (IEKF) from a prior three times wider than above.
+  sim::PassConfig cfg;
+  cfg.seed = 12;
+  cfg.duration_s = 3000;
+  const sim::SimulatedPass pass = sim::SimulatePass(cfg);
+  std::mt19937_64 rng(4);
+  RecursiveEstimatorOptions options;
+  options.sensor_noise_nT = pass.noise_floor_nT;
+  options.iterations = 3;
+  RecursiveEstimator ekf(PerturbedPrior(pass.truth, 0.3, &rng), options);
+  FeedPass(pass.data, &ekf);
+  const Eigen::VectorXd e = ekf.state() - pass.truth.Pack();
+  // Errors of tens of nT at most (the bias is a few µT); consistency is not asserted here.
+  EXPECT_LT(e.segment<3>(6).cwiseAbs().maxCoeff(), 100.0);
+  EXPECT_LT(e.head<3>().cwiseAbs().maxCoeff(), 2e-3);
+  EXPECT_NEAR(ekf.summary().mean_nis, 1.0, 0.15);
+  EXPECT_EQ(ekf.summary().num_accepted, pass.data.size());
+}
+
 TEST(RecursiveEstimator, CovarianceIsConsistentOverAMonteCarloSet) {
   // 40 short runs (2000 samples) with different noise seeds and prior draws. Σ NEES over the
   // runs is χ² with 40·21 degrees of freedom if the covariance is right; two-sided 99 % bounds.
