@@ -18,11 +18,13 @@ struct ApplyFlags {
   std::string output = "-";
   io::ApplyOptions opts;
   std::string field_columns, aux;
+  bool no_unit_check = false;
 };
 
 void Run(ApplyFlags& f) {
   f.opts.field_columns = SplitList(f.field_columns);
   f.opts.aux_columns = SplitList(f.aux);
+  f.opts.check_units = !f.no_unit_check;
   std::string why;
   if (!f.opts.IsValid(&why)) throw CLI::ValidationError("options", why);
   const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
@@ -60,6 +62,8 @@ void AddApplyCommand(CLI::App& app) {
                   "telemetry time column (default: detect)");
   cmd->add_option("--max-gap", f->opts.max_gap_s,
                   "largest telemetry gap interpolated across, s (0: 3 x median spacing)");
+  cmd->add_flag("--no-unit-check", f->no_unit_check,
+                "accept a median |B| (first 1000 rows) outside 1000..500000 nT");
   cmd->add_option("--decimals", f->opts.decimals, "digits after the point of the output, nT (3)");
   cmd->callback([f] { Run(*f); });
 }

@@ -1,5 +1,6 @@
 #include "magcal/io/apply.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -53,17 +54,30 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
   std::vector<std::string> field_names;
   for (int c : fc) field_names.push_back(header[static_cast<std::size_t>(c)]);
   double scale = 1.0;
+  FieldUnit unit = FieldUnit::kNanotesla;
   bool suffix = false;
   for (const auto& n : field_names) suffix = suffix || UnitFromColumnName(n).has_value();
   if (options.units.empty() && !suffix) {
     scale = cal.meta.field_scale_to_nT;
+    unit = ParseFieldUnit(cal.meta.field_unit, in.source());
   } else {
     DatasetOptions d;
     d.units = options.units;
     d.counts_scale_nT = options.counts_scale_nT;
-    std::string unit;
-    scale = ResolveFieldScale(d, field_names, in.source(), &unit);
+    std::string unit_name;
+    scale = ResolveFieldScale(d, field_names, in.source(), &unit_name);
+    unit = ParseFieldUnit(unit_name);
   }
+  // The unit check on the first rows' median |B| (in the file's unit).
+  constexpr std::size_t kCheckRows = 1000;
+  std::vector<double> first_mags;
+  auto check_units = [&] {
+    if (!options.check_units || first_mags.empty()) return;
+    auto mid = first_mags.begin() + static_cast<std::ptrdiff_t>(first_mags.size() / 2);
+    std::nth_element(first_mags.begin(), mid, first_mags.end());
+    CheckFieldMagnitude(*mid / scale, unit, scale, in.source());
+    first_mags.clear();
+  };
 
   // Channels: from this file, else from the telemetry file.
   std::vector<std::string> names =
@@ -115,6 +129,10 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
     ++sum.rows_in;
     Eigen::Vector3d raw(in.Number(fc[0]) * scale, in.Number(fc[1]) * scale,
                         in.Number(fc[2]) * scale);
+    if (sum.rows_in <= kCheckRows && options.check_units) {
+      first_mags.push_back(raw.norm());
+      if (sum.rows_in == kCheckRows) check_units();
+    }
     if (ts) {
       const double t = in.TimeSeconds(tcol);
       if (!InterpolateAt(*ts, t, max_gap, &hint, uf)) {
@@ -145,6 +163,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
       buf.clear();
     }
   }
+  check_units();  // fewer than kCheckRows rows
   out.Write(buf);
   if (sum.rows_in == 0)
     throw InputError("no data rows: the input has a header but no samples", in.source());

@@ -90,6 +90,60 @@ TEST(Apply, MissingChannelAndNoRows) {
   EXPECT_THROW(ApplyCalibration(truth, in2, out2), InputError);
 }
 
+TEST(Apply, ChannelsFromATelemetryFileAreInterpolatedNeverExtrapolated) {
+  testing::TempDir dir;
+  SensorModel m = SensorModel::Identity(1);
+  m.bias_nT = Eigen::Vector3d(100, -200, 300);
+  m.s_nT_per_unit.col(0) = Eigen::Vector3d(1000, 0, -500);  // nT per A
+  const CalibrationFile cal = MakeTruthFile(m, {"i_bat"}, {"A"});
+  // Field at t = 0..10 s; the current (2 A + 0.1 A/s · t) logged every 2 s from t = 2 to 8.
+  std::string field = "t,bx,by,bz\n";
+  for (int t = 0; t <= 10; ++t) field += std::to_string(t) + ",30000,20000,10000\n";
+  const std::string data = dir.Write("f.csv", field);
+  const std::string tel = dir.Write("tel.csv", "time,i_bat\n2,2.2\n4,2.4\n6,2.6\n8,2.8\n");
+  ApplyOptions o;
+  o.telemetry_file = tel;
+  const std::string out_path = dir.File("o.csv");
+  CsvReader in(data);
+  AtomicOutputFile out(out_path);
+  const ApplySummary s = ApplyCalibration(cal, in, out, o);
+  out.Commit();
+  EXPECT_EQ(s.rows_in, 11u);
+  EXPECT_EQ(s.rows_out, 7u);  // t = 2..8
+  EXPECT_EQ(s.rows_dropped, 4u);
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("4 outside"), std::string::npos) << s.warnings[0];
+  CsvReader r(out_path);
+  const int cx = r.RequireColumn("bx_cal_nT"), cz = r.RequireColumn("bz_cal_nT");
+  while (r.Next()) {
+    const double t = r.Number(0), u = 2.0 + 0.1 * t;
+    EXPECT_NEAR(r.Number(cx), 30000 - 100 - 1000 * u, 2e-3) << t;
+    EXPECT_NEAR(r.Number(cz), 10000 - 300 + 500 * u, 2e-3) << t;
+  }
+}
+
+TEST(Apply, ImplausibleUnitsAreRefusedAndTheOutputAbandoned) {
+  testing::TempDir dir;
+  const CalibrationFile cal = MakeTruthFile(SensorModel::Identity(0), {}, {});  // recorded in nT
+  const std::string p = dir.Write("g.csv", "bx,by,bz\n0.3,0.1,0.2\n0.1,0.3,-0.2\n-0.2,0.1,0.3\n");
+  const std::string out_path = dir.File("o.csv");
+  try {
+    CsvReader in(p);
+    AtomicOutputFile out(out_path);
+    ApplyCalibration(cal, in, out);
+    out.Commit();
+    FAIL() << "accepted gauss data as nT";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("almost certainly gauss"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(dir.Count(), 1);  // only the input
+  ApplyOptions o;
+  o.units = "G";
+  CsvReader in(p);
+  AtomicOutputFile out(out_path);
+  EXPECT_EQ(ApplyCalibration(cal, in, out, o).rows_out, 3u);
+}
+
 TEST(CrossValidation, TruthHasNoResidualOnNoiseFreeData) {
   const sim::SimulatedPass a = ShortPass(1, 0, 0), b = ShortPass(2, 0, 0);
   CalibrationFile f = MakeTruthFile(a.truth, a.data.aux_names, {});

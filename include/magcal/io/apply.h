@@ -31,6 +31,9 @@ struct ApplyOptions {
   double max_gap_s = 0.0;  ///< 0 = 3 × the median telemetry spacing
   /// Digits after the point of the calibrated values (nT).
   int decimals = 3;
+  /// Refuse a median raw |B| of the first 1000 rows outside the plausible range (units.h), as
+  /// the data-set loader does; the output is then abandoned.
+  bool check_units = true;
 
   bool IsValid(std::string* why = nullptr) const;
 };
