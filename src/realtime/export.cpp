@@ -290,15 +290,19 @@ std::string ExportCHeader(const SensorModel& model, const std::vector<std::strin
   os << "/* Hard-iron bias, sensor frame (nT). */\n";
   os << "static const double " << pre << "_bias_nT[3] = {" << Exact(p.bias_nT[0]) << ", "
      << Exact(p.bias_nT[1]) << ", " << Exact(p.bias_nT[2]) << "};\n";
-  os << "/* S channel by channel: s[3*k + axis] (nT per channel unit). */\n";
-  os << "static const double " << pre << "_s_nT_per_unit[" << (k > 0 ? 3 * k : 1) << "] = {";
-  if (k == 0) os << "0.0 /* no channels */";
-  for (int i = 0; i < k; ++i) {
-    os << "\n    " << Exact(p.s_nT_per_unit[3 * i]) << ", " << Exact(p.s_nT_per_unit[3 * i + 1])
-       << ", " << Exact(p.s_nT_per_unit[3 * i + 2]) << (i + 1 < k ? "," : "") << " /* "
-       << CommentSafe(names[i]) << " */";
+  if (k > 0) {
+    os << "/* S channel by channel: s[3*k + axis] (nT per channel unit). */\n";
+    os << "static const double " << pre << "_s_nT_per_unit[" << 3 * k << "] = {";
+    for (int i = 0; i < k; ++i) {
+      os << "\n    " << Exact(p.s_nT_per_unit[3 * i]) << ", " << Exact(p.s_nT_per_unit[3 * i + 1])
+         << ", " << Exact(p.s_nT_per_unit[3 * i + 2]) << (i + 1 < k ? "," : "") << " /* "
+         << CommentSafe(names[i]) << " */";
+    }
+    os << "};\n";
+  } else {
+    os << "/* No telemetry channels: no S. */\n";
   }
-  os << "};\n\n";
+  os << "\n";
   os << "/* Corrects one sample: raw_nT (3, nT), u (" << upper
      << "_NUM_CHANNELS values; may be NULL if\n * there are none) -> out_nT (3, nT). out_nT may "
         "alias raw_nT. */\n";

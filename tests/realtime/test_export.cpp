@@ -166,6 +166,15 @@ TEST(Export, JsonCarriesTheExactParameters) {
   EXPECT_EQ(j.at("parameters").at("rho_rad").get<double>(), m.rho);
 }
 
+TEST(Export, CHeaderWithoutChannelsHasNoS) {
+  // K = 0: no S array (an unused static const array would warn in C with -Wall).
+  const std::string h = ExportCHeader(
+      sim::PassConfig::DefaultTruth().Unpack(sim::PassConfig::DefaultTruth().Pack().head(9)), {});
+  EXPECT_EQ(h.find("_s_nT_per_unit"), std::string::npos);
+  EXPECT_NE(h.find("#define MAGCAL_CAL_NUM_CHANNELS 0"), std::string::npos);
+  EXPECT_NE(h.find("(void)u;"), std::string::npos);
+}
+
 TEST(Export, FormatNamesAndBadOptions) {
   for (auto f : {ExportFormat::kJson, ExportFormat::kCHeader, ExportFormat::kPx4,
                  ExportFormat::kArduPilot}) {
