@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   magcal::cli::AddFieldCommand(app);
   magcal::cli::AddTrackCommand(app);
   magcal::cli::AddExportCommand(app);
+  magcal::cli::AddReportCommand(app);
   // MAGCAL_COMMANDS_END
 
   try {

@@ -97,7 +97,11 @@ std::string Document::ToMarkdown() const {
       case Kind::kTable: {
         const Table& t = b.table;
         out += "|";
-        for (const auto& h : t.header) out += " " + MarkdownCell(h) + " |";
+        for (const auto& h : t.header) {
+          out += ' ';
+          out += MarkdownCell(h);
+          out += " |";
+        }
         out += "\n|";
         for (std::size_t c = 0; c < t.header.size(); ++c) {
           const bool right = c < t.numeric.size() && t.numeric[c];
@@ -106,7 +110,11 @@ std::string Document::ToMarkdown() const {
         out += "\n";
         for (const auto& row : t.rows) {
           out += "|";
-          for (const auto& cell : row) out += " " + MarkdownCell(cell) + " |";
+          for (const auto& cell : row) {
+            out += ' ';
+            out += MarkdownCell(cell);
+            out += " |";
+          }
           out += "\n";
         }
         out += "\n";

@@ -252,7 +252,9 @@ Figure CoverageFigure(const ReportInput& /*input*/, const ReportAnalysis& analys
     x.push_back(lon * kDeg);
     y.push_back(std::sin(lat));
   }
-  f.AddPoints(x, y, "field direction (every " + std::to_string(stride) + ". sample)",
+  f.AddPoints(x, y,
+              stride == 1 ? std::string("field direction")
+                          : "field direction (1 in " + std::to_string(stride) + " samples)",
               okabe_ito::kBlue, 1.4);
   return f;
 }

@@ -112,10 +112,12 @@ std::vector<std::string> ReportWarnings(const ReportInput& input, const ReportAn
   for (const DatasetEvaluation& ev : analysis.sets) {
     const double after = ev.rmse_nT[sel];
     if (after >= ev.rmse_raw_nT) {
-      out.push_back("On " + ev.name + " the calibration does not reduce the magnitude error (" +
-                    Fixed(ev.rmse_raw_nT, 1) + " nT uncalibrated, " + Fixed(after, 1) +
-                    " nT calibrated): this data set may come from another sensor or "
-                    "configuration, or its channels or units differ.");
+      out.push_back(
+          "On " + ev.name + " the calibration does not reduce the magnitude error (" +
+          Fixed(ev.rmse_raw_nT, 1) + " nT uncalibrated, " + Fixed(after, 1) +
+          " nT calibrated): the calibration does not carry over to this set (a fit the data "
+          "could not support, see the diagnostics; or another sensor, configuration, "
+          "channel or unit).");
     } else if (!ev.is_fit_set && fit_rmse > 0 && after > kThresholdHeldOutRatio * fit_rmse) {
       out.push_back("On " + ev.name + " the RMSE is " + Fixed(after / fit_rmse, 1) +
                     " times the fit's (" + Fixed(after, 1) + " vs " + Fixed(fit_rmse, 1) +
