@@ -120,7 +120,10 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
 
   const bool need_time =
       !options.telemetry_file.empty() || options.reference == ReferenceSource::kModel;
-  const int tcol = FindTimeColumn(header, options.time_column, src);
+  int tcol = FindTimeColumn(header, options.time_column, src);
+  // A detected time column nothing needs is optional: if a cell cannot be read as a time (e.g. a
+  // local-format "date"), the times are ignored with a warning instead of failing the read.
+  const bool time_optional = !need_time && options.time_column.empty();
   if (need_time && tcol < 0) {
     throw InputError(
         "no time column (tried unix_s, time_s, time, t, timestamp, time_utc, utc, "
@@ -174,7 +177,19 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
       if (c >= 0) aux.push_back(reader.Number(c));
     }
     if (ref_col >= 0) ref.push_back(reader.Number(ref_col) * ref_scale);
-    if (tcol >= 0) time.push_back(reader.TimeSeconds(tcol));
+    if (tcol >= 0) {
+      if (!time_optional) {
+        time.push_back(reader.TimeSeconds(tcol));
+      } else {
+        try {
+          time.push_back(reader.TimeSeconds(tcol));
+        } catch (const InputError& e) {
+          out.warnings.push_back("times ignored (not needed): " + std::string(e.what()));
+          tcol = -1;
+          time.clear();
+        }
+      }
+    }
     if (positions) {
       for (int c : positions->index) pos.push_back(reader.Number(c));
     }

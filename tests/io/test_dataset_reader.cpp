@@ -78,6 +78,21 @@ TEST(LoadDataset, HeaderWithoutRowsAndMissingColumns) {
   EXPECT_NE(w.find("missing column 'i_px'"), std::string::npos) << w;
 }
 
+TEST(LoadDataset, UnneededTimeColumnThatCannotBeReadIsIgnored) {
+  TempDir dir;
+  const std::string p =
+      dir.Write("d.csv", "date,bx,by,bz\n12/01/2010,30000,1,1\n12/02/2010,1,30000,1\n");
+  const LoadedDataset d = LoadDataset(p, {});
+  EXPECT_EQ(d.data.size(), 2);
+  EXPECT_EQ(d.data.time_s.size(), 0);
+  ASSERT_EQ(d.warnings.size(), 1u);
+  EXPECT_NE(d.warnings[0].find("date (column 1)"), std::string::npos) << d.warnings[0];
+  DatasetOptions o;
+  o.time_column = "date";  // asked for: an error
+  EXPECT_NE(What([&] { LoadDataset(p, o); }).find("malformed time '12/01/2010'"),
+            std::string::npos);
+}
+
 TEST(LoadDataset, ConstantReference) {
   TempDir dir;
   const std::string p = dir.Write("c.csv", "bx,by,bz\n30000,1,1\n1,30000,1\n");

@@ -34,6 +34,7 @@ struct DatasetOptions {
   /// Refuse a median |B| outside the plausible range (units.h). Turn off for lab data.
   bool check_units = true;
   /// Time column; "" detects unix_s, time_s, time, ... Required by a telemetry merge or a model.
+  /// A detected column nothing needs is optional: an unreadable cell drops the times (warning).
   std::string time_column;
   /// Telemetry channels by name, looked up in the data file, then in the telemetry file.
   std::vector<std::string> aux_columns;
