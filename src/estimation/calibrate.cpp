@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <thread>
 
 #include "closed_form_detail.h"
 #include "diagnostics.h"
@@ -377,30 +378,62 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   const Eigen::Matrix3d a_final = res.model.Correction();
   // Coverage on a deterministic subsample (the direction histogram needs no more).
   const Eigen::Index coverage_stride = std::max<Eigen::Index>(1, data.size() / kRobustSigmaSamples);
+  // One pass over the selected samples, split over the threads like the normal equations.
+  struct PassStats {
+    double ss_all = 0, ss_in = 0, ss_before = 0, ref_ss = 0;
+    Eigen::Index n_in = 0;
+    std::vector<Eigen::Index> outliers;
+    CoverageAccumulator coverage;
+  };
+  auto run = [&](Eigen::Index begin, Eigen::Index end, PassStats* st) {
+    for (Eigen::Index i = begin; i < end; ++i) {
+      if (!sel.Uses(i)) continue;
+      const double ref = unknown_ref ? res.reference_nT : data.ref_nT[i];
+      const double* u = k > 0 ? data.aux.col(i).data() : nullptr;
+      const double r = final_res.Evaluate(data.raw_nT.col(i).data(), u, ref, nullptr);
+      const double before = data.raw_nT.col(i).norm() - (unknown_ref ? mean_raw_norm : ref);
+      st->ss_before += before * before;
+      st->ref_ss += ref * ref;
+      if (!std::isfinite(r)) continue;
+      st->ss_all += r * r;
+      if (std::abs(r) > outlier_limit && outlier_limit > 0) {
+        st->outliers.push_back(i);
+      } else {
+        st->ss_in += r * r;
+        ++st->n_in;
+      }
+      if (i % coverage_stride == 0) {
+        Eigen::Vector3d z = data.raw_nT.col(i) - res.model.bias_nT;
+        for (int c = 0; c < k; ++c) z -= res.model.s_nT_per_unit.col(c) * u[c];
+        st->coverage.Add(a_final.triangularView<Eigen::Lower>() * z);
+      }
+    }
+  };
+  const Eigen::Index n_all = data.size();
+  const int n_threads = static_cast<int>(
+      std::max<Eigen::Index>(1, std::min<Eigen::Index>(opt.num_threads, n_all / 4096 + 1)));
+  std::vector<PassStats> parts(static_cast<std::size_t>(n_threads));
+  if (n_threads == 1) {
+    run(0, n_all, &parts[0]);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < n_threads; ++t) {
+      pool.emplace_back(run, n_all * t / n_threads, n_all * (t + 1) / n_threads,
+                        &parts[static_cast<std::size_t>(t)]);
+    }
+    for (auto& th : pool) th.join();
+  }
   CoverageAccumulator coverage;
   double ss_all = 0, ss_in = 0, ss_before = 0, ref_ss = 0;
   Eigen::Index n_in = 0;
-  for (Eigen::Index i = 0; i < data.size(); ++i) {
-    if (!sel.Uses(i)) continue;
-    const double ref = unknown_ref ? res.reference_nT : data.ref_nT[i];
-    const double* u = k > 0 ? data.aux.col(i).data() : nullptr;
-    const double r = final_res.Evaluate(data.raw_nT.col(i).data(), u, ref, nullptr);
-    const double before = data.raw_nT.col(i).norm() - (unknown_ref ? mean_raw_norm : ref);
-    ss_before += before * before;
-    ref_ss += ref * ref;
-    if (!std::isfinite(r)) continue;
-    ss_all += r * r;
-    if (std::abs(r) > outlier_limit && outlier_limit > 0) {
-      res.outliers.push_back(i);
-    } else {
-      ss_in += r * r;
-      ++n_in;
-    }
-    if (i % coverage_stride == 0) {
-      Eigen::Vector3d z = data.raw_nT.col(i) - res.model.bias_nT;
-      for (int c = 0; c < k; ++c) z -= res.model.s_nT_per_unit.col(c) * u[c];
-      coverage.Add(a_final.triangularView<Eigen::Lower>() * z);
-    }
+  for (const PassStats& st : parts) {  // in sample order: the outlier list stays sorted
+    ss_all += st.ss_all;
+    ss_in += st.ss_in;
+    ss_before += st.ss_before;
+    ref_ss += st.ref_ss;
+    n_in += st.n_in;
+    res.outliers.insert(res.outliers.end(), st.outliers.begin(), st.outliers.end());
+    coverage.Merge(st.coverage);
   }
   const double nn = static_cast<double>(std::max<Eigen::Index>(1, n_used));
   res.rmse_all_nT = std::sqrt(ss_all / nn);

@@ -142,6 +142,13 @@ void CoverageAccumulator::Add(const Eigen::Vector3d& field_nT) {
   ++count_;
 }
 
+void CoverageAccumulator::Merge(const CoverageAccumulator& other) {
+  for (std::size_t c = 0; c < cells_.size(); ++c) cells_[c] += other.cells_[c];
+  scatter_ += other.scatter_;
+  sum_ += other.sum_;
+  count_ += other.count_;
+}
+
 DirectionCoverage CoverageAccumulator::Result() const {
   DirectionCoverage c;
   if (count_ == 0) return c;

@@ -22,6 +22,7 @@ void CheckChannels(const ChannelStats& stats, const std::vector<std::string>& na
 class CoverageAccumulator {
  public:
   void Add(const Eigen::Vector3d& field_nT);
+  void Merge(const CoverageAccumulator& other);
   DirectionCoverage Result() const;
 
  private:
