@@ -29,8 +29,11 @@ ModelLevel ParseModelLevel(std::string_view name);
 
 /// Where the reference magnitude R comes from.
 enum class ReferenceMode {
-  kGiven,            ///< Dataset::ref_nT, per sample (a constant, a column, or a field model)
-  kUnknownConstant,  ///< R is constant but unknown (ground data): the shape is fitted, R estimated
+  kGiven,  ///< Dataset::ref_nT, per sample (a constant, a column, or a field model)
+  /// R is constant but unknown (ground data): the shape is fitted, R estimated. The overall scale
+  /// is unobservable; convention: the x scale factor a = 1 (not estimated, σ = 0) and
+  /// FitResult::reference_nT is |B| in raw x-axis units (see docs/estimation.md).
+  kUnknownConstant,
 };
 
 /// Robust loss applied to the residual r (nT); scale s = FitOptions::loss_scale_nT.
@@ -127,7 +130,9 @@ struct FitResult {
   /// blocks of consecutive samples; the model is fitted on the even blocks and evaluated on the
   /// odd ones, then the other way round, and the two RMSEs are combined (root mean square).
   double holdout_rmse_nT = 0.0;
-  std::vector<Eigen::Index> outliers;  ///< samples the robust loss down-weighted (0-based)
+  /// Samples (0-based) whose final |residual| exceeds FitOptions::outlier_threshold_sigma × the
+  /// robust σ (1.4826·MAD) of the final residuals, whatever the loss; sorted.
+  std::vector<Eigen::Index> outliers;
   std::vector<Diagnostic> diagnostics;
   FitSummary summary;
 
