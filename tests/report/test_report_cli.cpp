@@ -1,0 +1,88 @@
+// `magcal report` end to end: simulate, calibrate, report; exit codes and files.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "magcal/report/image_stats.h"
+#include "report_test_util.h"
+
+namespace magcal::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs the CLI with `args` in `dir`; stdout and stderr go to files there. Returns the exit code.
+int RunCli(const fs::path& dir, const std::string& args) {
+  const std::string cmd = "cd '" + dir.string() + "' && '" + MAGCAL_CLI_PATH + "' " + args +
+                          " > stdout.txt 2> stderr.txt";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class ReportCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(testing::TempDir("cli"));
+    ASSERT_EQ(RunCli(*dir_, "simulate --duration 3000 -o pass1.csv"), 0);
+    ASSERT_EQ(
+        RunCli(*dir_, "simulate --duration 3000 --seed 2 --body-rate-deg-s -3 2.5 1 -o pass2.csv"),
+        0);
+    ASSERT_EQ(
+        RunCli(*dir_,
+               "calibrate pass1.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT --level all "
+               "-o cal.json"),
+        0);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static fs::path* dir_;
+};
+fs::path* ReportCli::dir_ = nullptr;
+
+TEST_F(ReportCli, WritesTheReportOfTwoPasses) {
+  ASSERT_EQ(RunCli(*dir_, "report cal.json pass1.csv pass2.csv -o out --noise-floor 70.5"), 0)
+      << testing::ReadText(*dir_ / "stderr.txt");
+  for (const char* stem : {"fig1_magnitude", "fig2_error", "fig3_histogram", "fig4_current_bias",
+                           "fig5_coverage", "fig6_crossval"}) {
+    const fs::path png = *dir_ / "out" / (std::string(stem) + ".png");
+    ASSERT_TRUE(fs::exists(png)) << png;
+    EXPECT_TRUE(fs::exists(*dir_ / "out" / (std::string(stem) + ".svg"))) << stem;
+    const ImageStats s = ReadPngStats(png.string());
+    EXPECT_GT(s.distinct_colors, 30) << stem;
+    EXPECT_GT(s.non_background_fraction(), 0.02) << stem;
+  }
+  const std::string md = testing::ReadText(*dir_ / "out" / "summary.md");
+  const auto cv = testing::FindTable(md, "data set");
+  ASSERT_EQ(cv.size(), 3u);
+  EXPECT_EQ(cv[1][1], "fit");  // recognised by the file's SHA-256
+  EXPECT_EQ(cv[2][1], "held out");
+  // Every written file is listed on stdout.
+  const std::string out = testing::ReadText(*dir_ / "stdout.txt");
+  EXPECT_NE(out.find("summary.html"), std::string::npos);
+}
+
+TEST_F(ReportCli, AMissingChannelIsExitCodeOneNamingIt) {
+  // pass1.csv read without its i_py column: --aux names a channel the file lacks.
+  EXPECT_EQ(RunCli(*dir_, "report cal.json pass1.csv --aux i_px,i_nx,i_zz,i_ny -o bad"), 1);
+  EXPECT_NE(testing::ReadText(*dir_ / "stderr.txt").find("i_zz"), std::string::npos)
+      << testing::ReadText(*dir_ / "stderr.txt");
+}
+
+TEST_F(ReportCli, UsageErrorsAreExitCodeTwo) {
+  EXPECT_EQ(RunCli(*dir_, "report cal.json"), 2);  // no data set
+  EXPECT_EQ(RunCli(*dir_, "report cal.json pass1.csv --width"), 2);
+}
+
+TEST_F(ReportCli, AnUnreadableCalibrationIsExitCodeOne) {
+  EXPECT_EQ(RunCli(*dir_, "report missing.json pass1.csv -o x"), 1);
+  EXPECT_NE(testing::ReadText(*dir_ / "stderr.txt").find("missing.json"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace magcal::report
