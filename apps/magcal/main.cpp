@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   magcal::cli::AddApplyCommand(app);
   magcal::cli::AddValidateCommand(app);  // also registers `demo` (apps/magcal/cli_common.h)
   magcal::cli::AddFieldCommand(app);
+  magcal::cli::AddOrbitCommand(app);
   magcal::cli::AddTrackCommand(app);
   magcal::cli::AddExportCommand(app);
   magcal::cli::AddReportCommand(app);
