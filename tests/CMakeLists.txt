@@ -7,8 +7,10 @@ function(magcal_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main magcal_warnings)
   target_compile_definitions(${name} PRIVATE
-    MAGCAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    MAGCAL_CLI_PATH="$<TARGET_FILE:magcal_cli>")
+    MAGCAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  if(TARGET magcal_cli)
+    target_compile_definitions(${name} PRIVATE MAGCAL_CLI_PATH="$<TARGET_FILE:magcal_cli>")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
