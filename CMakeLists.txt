@@ -25,7 +25,10 @@ find_package(Threads REQUIRED)
 
 # Warnings for the project's own targets.
 add_library(magcal_warnings INTERFACE)
-target_compile_options(magcal_warnings INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_options(magcal_warnings INTERFACE -Wall -Wextra -Wpedantic
+  # GCC 12 reports false -Wrestrict positives inside std::string's operator+ at -O2 and above
+  # (GCC bug 105329); nothing in the project's code is concerned.
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
 
 configure_file(cmake/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/magcal/version.h @ONLY)
 

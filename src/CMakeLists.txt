@@ -24,11 +24,6 @@ install(FILES ${PROJECT_BINARY_DIR}/include/magcal/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/magcal)
 install(EXPORT magcalTargets NAMESPACE magcal::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/magcal)
-# Private dependencies of the static modules that a consumer must also find.
-set(MAGCAL_EXTRA_DEPENDENCIES "")
-foreach(dep IN LISTS MAGCAL_PACKAGE_DEPENDENCIES)
-  string(APPEND MAGCAL_EXTRA_DEPENDENCIES "find_dependency(${dep})\n")
-endforeach()
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/magcalConfig.cmake.in
   ${PROJECT_BINARY_DIR}/magcalConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/magcal)

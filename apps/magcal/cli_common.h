@@ -13,10 +13,6 @@
 
 namespace magcal::cli {
 
-// `demo` (cmd_demo.cpp). commands.h does not declare it yet, so AddValidateCommand registers it
-// right after `validate` (the last step of the workflow).
-void AddDemoCommand(CLI::App& app);
-
 /// Thrown by a command that could not do its job after it has printed why: main() turns it into
 /// exit code 1 (kExitFailure). Output files are never left behind (io::AtomicOutputFile).
 class CommandFailure : public std::runtime_error {

@@ -75,7 +75,6 @@ void AddValidateCommand(CLI::App& app) {
   cmd->add_option("--format", f->format, "text (default) or csv");
   f->data.Register(cmd, /*reference=*/true);
   cmd->callback([f] { Run(*f); });
-  AddDemoCommand(app);  // until commands.h declares it (see cli_common.h)
 }
 
 }  // namespace magcal::cli

@@ -15,6 +15,7 @@ void AddSimulateCommand(CLI::App& app);
 void AddCalibrateCommand(CLI::App& app);
 void AddApplyCommand(CLI::App& app);
 void AddValidateCommand(CLI::App& app);
+void AddDemoCommand(CLI::App& app);
 void AddFieldCommand(CLI::App& app);
 void AddOrbitCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);

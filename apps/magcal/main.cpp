@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   magcal::cli::AddSimulateCommand(app);
   magcal::cli::AddCalibrateCommand(app);
   magcal::cli::AddApplyCommand(app);
-  magcal::cli::AddValidateCommand(app);  // also registers `demo` (apps/magcal/cli_common.h)
+  magcal::cli::AddValidateCommand(app);
+  magcal::cli::AddDemoCommand(app);
   magcal::cli::AddFieldCommand(app);
   magcal::cli::AddOrbitCommand(app);
   magcal::cli::AddTrackCommand(app);

@@ -349,7 +349,7 @@ TEST_F(Cli, ReferenceFromIgrfAlongTleOrPositionColumns) {
                  "' --start 2008-09-20T12:00:00Z --duration 6000 -o iss.csv");
   ASSERT_EQ(r.code, 0) << r.err;
   const double floor_nT = std::sqrt(60.0 * 60.0 + 128.0 * 128.0 / 12.0);
-  for (const std::string how :
+  for (const std::string& how :
        {"--tle '" + tle + "'", std::string("--position-columns lat_deg,lon_deg,alt_km")}) {
     r = Run("calibrate iss.csv --aux i_px,i_nx,i_py,i_ny --ref-model igrf " + how + " -o c.json");
     ASSERT_EQ(r.code, 0) << how << ": " << r.err;

@@ -75,7 +75,9 @@ TEST(Telemetry, StreamingLookupMatchesBatch) {
     const MergeResult b = Interpolate(s, one, o);
     const bool ok = InterpolateAt(s, t, 2.5, &hint, v);
     ASSERT_EQ(ok, b.valid[0]) << t;
-    if (ok) EXPECT_NEAR(v[0], b.values(0, 0), 1e-12);
+    if (ok) {
+      EXPECT_NEAR(v[0], b.values(0, 0), 1e-12);
+    }
   }
 }
 
