@@ -2,12 +2,10 @@
 // given by flags, or at every row of a CSV (a Unix filter, like GeographicLib's MagneticField).
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <numbers>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -15,6 +13,8 @@
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/field/magnetic_model.h"
+#include "magcal/io/atomic_file.h"
+#include "magcal/io/csv_reader.h"
 
 namespace magcal::cli {
 namespace {
@@ -53,53 +53,18 @@ double ParseYear(const std::string& text, const std::string& context, std::size_
   }
 }
 
-double ParseCell(const std::string& text, const std::string& source, std::size_t line,
-                 const std::string& column) {
-  double v = 0.0;
-  std::size_t used = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v)) {
-    throw InputError("expected a number, found '" + text + "'", source, line, column);
-  }
-  return v;
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cur;
-  auto flush = [&] {
-    const auto b = cur.find_first_not_of(" \t\r");
-    const auto e = cur.find_last_not_of(" \t\r");
-    cells.push_back(b == std::string::npos ? std::string() : cur.substr(b, e - b + 1));
-    cur.clear();
-  };
-  for (char c : line) {
-    if (c == ',') {
-      flush();
-    } else {
-      cur.push_back(c);
-    }
-  }
-  flush();
-  return cells;
-}
-
 class Evaluator {
  public:
-  Evaluator(const field::MagneticModel& model, const FieldFlags& f, std::ostream& out)
+  Evaluator(const field::MagneticModel& model, const FieldFlags& f, io::AtomicOutputFile& out)
       : model_(model), f_(f), out_(out) {}
 
   // Prints the header once (before the first row, or at the end if there is none).
   void Header() {
     if (header_done_) return;
     header_done_ = true;
-    out_ << "year,lat_deg,lon_deg," << (f_.geocentric ? "r_km" : "alt_km")
-         << ",x_nT,y_nT,z_nT,f_nT,h_nT,d_deg,i_deg,xdot_nT_per_yr,ydot_nT_per_yr,zdot_nT_per_yr,"
-            "fdot_nT_per_yr,hdot_nT_per_yr,ddot_deg_per_yr,idot_deg_per_yr\n";
+    out_.Write(std::string("year,lat_deg,lon_deg,") + (f_.geocentric ? "r_km" : "alt_km") +
+               ",x_nT,y_nT,z_nT,f_nT,h_nT,d_deg,i_deg,xdot_nT_per_yr,ydot_nT_per_yr,"
+               "zdot_nT_per_yr,fdot_nT_per_yr,hdot_nT_per_yr,ddot_deg_per_yr,idot_deg_per_yr\n");
   }
 
   // One output row; `context` names the flag or file/line for messages.
@@ -131,7 +96,7 @@ class Evaluator {
                   e.ydot_nT_per_yr, e.zdot_nT_per_yr, e.fdot_nT_per_yr, e.hdot_nT_per_yr,
                   e.declination_dot_rad_per_yr / kDeg, e.inclination_dot_rad_per_yr / kDeg);
     Header();
-    out_ << buf;
+    out_.Write(buf);
   }
 
   long num_outside() const { return num_outside_; }
@@ -139,43 +104,29 @@ class Evaluator {
  private:
   const field::MagneticModel& model_;
   const FieldFlags& f_;
-  std::ostream& out_;
+  io::AtomicOutputFile& out_;
   long num_outside_ = 0;
   bool header_done_ = false;
 };
 
-int FindColumn(const std::vector<std::string>& header, std::initializer_list<const char*> names) {
+// Index of the first of `names` in the header (case-insensitive), or -1.
+int FindAny(const io::CsvReader& csv, std::initializer_list<const char*> names) {
   for (const char* n : names) {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == n) return static_cast<int>(i);
-    }
+    const int c = csv.FindColumn(n);
+    if (c >= 0) return c;
   }
   return -1;
 }
 
-void RunCsv(std::istream& in, const std::string& source, const FieldFlags& f, Evaluator& ev) {
-  std::string line;
-  std::size_t number = 0;
-  std::vector<std::string> header;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.find_first_not_of(" \t\r") != std::string::npos && line[0] != '#') break;
-  }
-  header = SplitCsv(line);
-  if (header.empty() || header[0].empty()) {
-    throw InputError(
-        "expected a header line naming the columns (year or time, lat_deg, "
-        "lon_deg, alt_km or r_km)",
-        source, number);
-  }
-  const int c_year = FindColumn(header, {"year", "decimal_year"});
-  const int c_time = FindColumn(header, {"time", "date", "time_utc", "t_unix_s", "unix_s"});
-  const int c_lat = FindColumn(header, {"lat_deg", "lat"});
-  const int c_lon = FindColumn(header, {"lon_deg", "lon"});
-  const int c_h = f.geocentric ? FindColumn(header, {"r_km", "radius_km"})
-                               : FindColumn(header, {"alt_km", "height_km", "h_km", "alt"});
+void RunCsv(io::CsvReader& csv, const FieldFlags& f, Evaluator& ev) {
+  const int c_year = FindAny(csv, {"year", "decimal_year"});
+  const int c_time = FindAny(csv, {"time", "date", "time_utc", "t_unix_s", "unix_s"});
+  const int c_lat = FindAny(csv, {"lat_deg", "lat"});
+  const int c_lon = FindAny(csv, {"lon_deg", "lon"});
+  const int c_h = f.geocentric ? FindAny(csv, {"r_km", "radius_km"})
+                               : FindAny(csv, {"alt_km", "height_km", "h_km", "alt"});
   auto missing = [&](const char* what) {
-    throw InputError(std::string("no ") + what + " column in the header", source, number);
+    throw InputError(std::string("no ") + what + " column in the header", csv.source(), csv.line());
   };
   if (c_lat < 0) missing("lat_deg");
   if (c_lon < 0) missing("lon_deg");
@@ -185,42 +136,31 @@ void RunCsv(std::istream& in, const std::string& source, const FieldFlags& f, Ev
     if (f.date.empty()) missing("year or time (or give --date)");
     fixed_year = ParseYear(f.date, "--date");
   }
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
-    const std::vector<std::string> cells = SplitCsv(line);
-    if (cells.size() != header.size()) {
-      throw InputError("expected " + std::to_string(header.size()) + " cells, found " +
-                           std::to_string(cells.size()),
-                       source, number);
-    }
+  while (csv.Next()) {
     double year;
     if (fixed_year) {
       year = *fixed_year;
     } else if (c_year >= 0) {
-      year = ParseYear(cells[c_year], source, number, header[c_year]);
+      year = ParseYear(std::string(csv.field(c_year)), csv.source(), csv.line(),
+                       csv.ColumnLabel(c_year));
     } else {
-      year = DecimalYearFromUnix(ParseTimeSeconds(cells[c_time], source));
+      year = DecimalYearFromUnix(csv.TimeSeconds(c_time));
     }
-    const double lat = ParseCell(cells[c_lat], source, number, header[c_lat]);
-    const double lon = ParseCell(cells[c_lon], source, number, header[c_lon]);
-    const double h = ParseCell(cells[c_h], source, number, header[c_h]);
+    const double lat = csv.Number(c_lat);
+    const double lon = csv.Number(c_lon);
+    const double h = csv.Number(c_h);
     try {
-      ev.Row(year, lat, lon, h, source + ":" + std::to_string(number));
+      ev.Row(year, lat, lon, h, csv.source() + ":" + std::to_string(csv.line()));
     } catch (const InputError& e) {
-      throw InputError(e.message(), source, number, e.column());
+      throw InputError(e.message(), csv.source(), csv.line(), e.column());
     }
   }
 }
 
 int Run(const FieldFlags& f) {
   const field::MagneticModel model = field::MagneticModel::BuiltinOrFile(f.model);
-  std::ofstream file;
-  if (f.output != "-") {
-    file.open(f.output);
-    if (!file) throw InputError("cannot write the output file", f.output);
-  }
-  std::ostream& out = f.output == "-" ? std::cout : file;
+  // Written to a temporary and renamed at the end: a failure leaves no half-written file.
+  io::AtomicOutputFile out(f.output);
   Evaluator ev(model, f, out);
   const bool point = f.lat_deg || f.lon_deg || f.alt_km || f.radius_km;
   if (point) {
@@ -235,16 +175,12 @@ int Run(const FieldFlags& f) {
     const double year = ParseYear(f.date, "--date");
     ev.Row(year, *f.lat_deg, *f.lon_deg, f.geocentric ? *f.radius_km : f.alt_km.value_or(0.0),
            "--date/--lat/--lon");
-  } else if (f.input == "-") {
-    RunCsv(std::cin, "<stdin>", f, ev);
   } else {
-    std::ifstream in(f.input);
-    if (!in) throw InputError("cannot open the input file", f.input);
-    RunCsv(in, f.input, f, ev);
+    io::CsvReader csv(f.input);  // "-" is stdin
+    RunCsv(csv, f, ev);
   }
-  ev.Header();  // an empty CSV still gets its header
-  out.flush();
-  if (!out) throw InputError("writing the output failed", f.output == "-" ? "<stdout>" : f.output);
+  ev.Header();  // a CSV without rows still gets its header
+  out.Commit();
   if (ev.num_outside() > 1) {
     std::cerr << "magcal: warning: " << ev.num_outside()
               << " rows are outside the model's validity\n";
