@@ -16,10 +16,10 @@ add_library(magcal_io
   simulated_csv.cpp
   pass_config_json.cpp)
 add_library(magcal::io ALIAS magcal_io)
-# The io module uses calibrate.h's types (header only) but none of the estimation library's
-# functions, so that reading and applying a calibration does not need the fitting code.
+# The io module uses calibrate.h's types (header only); `apply` corrects through the real-time
+# Corrector so that a calibrated stream equals flight code's output bit for bit.
 target_link_libraries(magcal_io PUBLIC magcal_core magcal_sim magcal_geo nlohmann_json::nlohmann_json
-                      PRIVATE OpenSSL::Crypto magcal_warnings)
+                      PRIVATE magcal_realtime OpenSSL::Crypto magcal_warnings)
 # Reference magnitudes from a geomagnetic model (and positions from a TLE) when those modules
 # are part of the build.
 if(TARGET magcal_field)

@@ -9,6 +9,7 @@
 #include "magcal/io/csv_writer.h"
 #include "magcal/io/dataset_reader.h"
 #include "magcal/io/telemetry.h"
+#include "magcal/realtime/corrector.h"
 #include "magcal/io/units.h"
 
 namespace magcal::io {
@@ -46,7 +47,9 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
     throw InputError("the level '" + options.level + "' is not a valid sensor model: " + why);
   }
   const SensorModel& model = level->model;
-  const Eigen::Matrix3d a = model.Correction();
+  // The same arithmetic as flight code: the allocation-free Corrector (and so the C API and the
+  // exported C header), bit for bit.
+  const Corrector corrector(model);
   const int K = model.num_channels();
 
   const auto& header = in.header();
@@ -122,7 +125,6 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
   Eigen::VectorXd u(K), uf(static_cast<Eigen::Index>(far.size()));
   std::size_t hint = 0;
   std::size_t outside = 0, gap = 0;
-  const Eigen::Vector3d bias = model.bias_nT;
   std::string buf;
   buf.reserve(1 << 16);
   while (in.Next()) {
@@ -148,7 +150,8 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
       const int c = here[static_cast<std::size_t>(k)];
       u[k] = c >= 0 ? in.Number(c) : uf[f++];
     }
-    const Eigen::Vector3d b = a * (raw - bias - model.s_nT_per_unit * u);
+    Eigen::Vector3d b;
+    corrector.Correct(raw.data(), u.data(), b.data());
     buf.append(in.row_text());
     for (int i = 0; i < 3; ++i) {
       buf.push_back(',');
