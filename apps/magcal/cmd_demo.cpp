@@ -30,8 +30,9 @@ void Run(const DemoFlags& f) {
   config.seed = f.seed;
   const sim::SimulatedPass pass = sim::SimulatePass(config);
   std::cout << "magcal demo: a simulated RAX-like pass (" << pass.data.size() << " samples at "
-            << config.rate_hz << " Hz, " << config.altitude_km << " km, tumbling; four panel "
-            << "currents; noise floor " << pass.noise_floor_nT << " nT per axis), seed "
+            << config.rate_hz << " Hz; SGP4 orbit from a RAX-like TLE through "
+            << config.field_model << "; tumbling; four panel currents with eclipse;"
+            << " noise floor " << pass.noise_floor_nT << " nT per axis), seed "
             << config.seed << "\n"
             << "Calibrated from |B| alone against the simulated reference magnitude.\n\n";
 
