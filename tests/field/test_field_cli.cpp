@@ -10,34 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "common/run_cli.h"
+
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string out;
-};
-
-// Runs `magcal <args>` through the shell, with `stdin_text` (if any) on its standard input;
-// stderr goes to stdout when `merge_stderr`.
-Result RunCli(const std::string& args, bool merge_stderr = false,
-              const std::string& stdin_text = {}) {
-  std::string input = "/dev/null";
-  if (!stdin_text.empty()) {
-    input = ::testing::TempDir() + "magcal_field_cli_stdin_" + std::to_string(::getpid()) + ".csv";
-    std::ofstream(input) << stdin_text;
-  }
-  const std::string cmd = std::string("'") + MAGCAL_CLI_PATH + "' " + args + " < '" + input + "'" +
-                          (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Result = magcal::testing::CliResult;
+using magcal::testing::RunCli;
 
 // The data rows of the output CSV, split into numbers; checks the header names x_nT etc.
 std::vector<std::vector<double>> Rows(const std::string& csv) {

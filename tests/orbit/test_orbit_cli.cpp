@@ -12,26 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "common/run_cli.h"
+
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string out;
-};
-
-Result RunCli(const std::string& args, bool merge_stderr = false) {
-  const std::string cmd = std::string("'") + MAGCAL_CLI_PATH + "' " + args + " < /dev/null" +
-                          (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Result = magcal::testing::CliResult;
+using magcal::testing::RunCli;
 
 std::string TempFile(const std::string& name, const std::string& text) {
   const std::string path =
