@@ -6,7 +6,7 @@ PACKAGES=(
   libeigen3-dev libceres-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-sgp4            # ships the SGP4 verification set (SGP4-VER.TLE, tcppver.out)
-  libplplot-dev libcairo2-dev
+  libcairo2-dev fonts-dejavu-core   # report figures (Cairo; DejaVu Sans for their text)
   libssl-dev              # libcrypto: SHA-256 of input files in calibration JSON
 )
 missing=()
