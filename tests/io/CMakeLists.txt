@@ -2,3 +2,6 @@ magcal_add_test(test_io
   SOURCES test_csv_reader.cpp test_units_columns.cpp test_telemetry.cpp test_dataset_reader.cpp
           test_calibration_json.cpp test_files.cpp test_apply_validate.cpp
   LIBS magcal_io magcal_sim Threads::Threads)
+magcal_add_test(test_logs
+  SOURCES test_ulog.cpp
+  LIBS magcal_io)
