@@ -3,5 +3,5 @@ magcal_add_test(test_io
           test_calibration_json.cpp test_files.cpp test_apply_validate.cpp
   LIBS magcal_io magcal_sim Threads::Threads)
 magcal_add_test(test_logs
-  SOURCES test_ulog.cpp
+  SOURCES test_ulog.cpp test_dataflash.cpp
   LIBS magcal_io)
