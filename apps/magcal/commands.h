@@ -21,5 +21,6 @@ void AddOrbitCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
 void AddTrackCommand(CLI::App& app);
 void AddReportCommand(CLI::App& app);
+void AddLogCommand(CLI::App& app);
 
 }  // namespace magcal::cli

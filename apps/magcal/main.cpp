@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   magcal::cli::AddTrackCommand(app);
   magcal::cli::AddExportCommand(app);
   magcal::cli::AddReportCommand(app);
+  magcal::cli::AddLogCommand(app);
   // MAGCAL_COMMANDS_END
 
   try {

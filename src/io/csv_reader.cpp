@@ -4,12 +4,27 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <span>
 
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
+#include "magcal/io/flight_log.h"
 
 namespace magcal::io {
 namespace {
+
+/// A flight log given where CSV is read: say what it is and how to read it, not "row has 1 field".
+void RefuseFlightLog(std::string_view first_line, const std::string& source) {
+  const auto* p = reinterpret_cast<const std::uint8_t*>(first_line.data());
+  const LogFormat format = DetectLogFormat(std::span<const std::uint8_t>(p, first_line.size()));
+  if (format == LogFormat::kUnknown) return;
+  throw InputError(std::string("this is a ") +
+                       (format == LogFormat::kULog ? "PX4 " : "ArduPilot ") +
+                       LogFormatName(format) +
+                       " flight log, not CSV: `magcal log FILE` lists what it holds and "
+                       "`magcal log FILE --csv TOPIC` writes a topic as CSV",
+                   source);
+}
 
 bool IsBlank(char c) { return c == ' ' || c == '\t'; }
 
@@ -89,6 +104,7 @@ void CsvReader::Init() {
   std::string_view text;
   bool any_byte = false;
   while (ReadLine(&text)) {
+    if (!any_byte) RefuseFlightLog(text, source_);
     any_byte = true;
     std::string_view t = Trim(text);
     if (physical_line_ == 1 && t.size() >= 3 && static_cast<unsigned char>(t[0]) == 0xEF &&
