@@ -1,21 +1,33 @@
-# One static library per module; `magcal::magcal` links them all.
-# Dependency order: core <- geo <- field, orbit; core <- estimation <- sim, io <- realtime, report.
-set(MAGCAL_MODULES core geo field orbit estimation sim io realtime report)
-set(MAGCAL_PRESENT_MODULES "")
+# One static library per module; `magcal::magcal` links them all. The dependency graph (each
+# module links only the ones named; none includes a header of a module that is not below it):
+#
+#   core                      sensor model, Dataset, errors, time
+#   geo        <- core        WGS84 geodesy
+#   field      <- geo         IGRF / WMM synthesis
+#   orbit      <- geo         TLE, SGP4/SDP4, frames
+#   estimation <- core        closed-form start, Levenberg-Marquardt, diagnostics, model levels
+#   sim        <- field orbit simulated passes with known truth
+#   io         <- core        bytes <-> tables: CSV, units, column names, atomic files, SHA-256
+#   realtime   <- estimation  Corrector, C API, flight export, recursive estimator
+#   report     <- estimation  figures and summaries
+#   workflow   <- io field orbit estimation sim realtime
+#                             the application layer the CLI and the Python module call
+#
+# tools/check_layers.cmake (run as the test `layering`) fails when a source includes a header of
+# a module it does not depend on.
+set(MAGCAL_MODULES core geo field orbit estimation sim io realtime report workflow)
 foreach(m IN LISTS MAGCAL_MODULES)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
-    add_subdirectory(${m})
-    list(APPEND MAGCAL_PRESENT_MODULES magcal_${m})
-  endif()
+  add_subdirectory(${m})
 endforeach()
+list(TRANSFORM MAGCAL_MODULES PREPEND magcal_ OUTPUT_VARIABLE MAGCAL_MODULE_TARGETS)
 
 add_library(magcal INTERFACE)
 add_library(magcal::magcal ALIAS magcal)
-target_link_libraries(magcal INTERFACE ${MAGCAL_PRESENT_MODULES})
+target_link_libraries(magcal INTERFACE ${MAGCAL_MODULE_TARGETS})
 
 # Installation and the CMake package (find_package(magcal)).
 include(CMakePackageConfigHelpers)
-install(TARGETS ${MAGCAL_PRESENT_MODULES} magcal magcal_warnings EXPORT magcalTargets
+install(TARGETS ${MAGCAL_MODULE_TARGETS} magcal magcal_warnings EXPORT magcalTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -31,3 +43,18 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/magcalConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/magcalConfig.cmake ${PROJECT_BINARY_DIR}/magcalConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/magcal)
+
+# The layering as CMake sees it, for tools/check_layers.cmake: "module:dep;dep;..." per line,
+# taken from each module's link libraries (PUBLIC and PRIVATE).
+set(_magcal_layers "")
+foreach(m IN LISTS MAGCAL_MODULES)
+  get_target_property(_libs magcal_${m} LINK_LIBRARIES)
+  set(_deps "")
+  foreach(l IN LISTS _libs)
+    if(l MATCHES "^magcal_([a-z]+)$" AND NOT l STREQUAL "magcal_warnings")
+      list(APPEND _deps ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+  string(APPEND _magcal_layers "${m}:${_deps}\n")
+endforeach()
+file(WRITE ${PROJECT_BINARY_DIR}/magcal_layers.txt "${_magcal_layers}")

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "magcal/io/dataset_reader.h"
+#include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::cli {
 
@@ -46,7 +46,7 @@ struct DatasetFlags {
   void Register(CLI::App* cmd, bool reference, bool aux = true);
   /// The DatasetOptions the flags describe. Throws CLI::ValidationError (exit 2) for
   /// contradictory reference flags or a missing one when `require_reference`.
-  io::DatasetOptions Resolve(bool require_reference) const;
+  workflow::DatasetOptions Resolve(bool require_reference) const;
 };
 
 /// Prints each warning as "magcal: warning: ..." on stderr.
@@ -110,8 +110,8 @@ inline void DatasetFlags::Register(CLI::App* cmd, bool reference, bool with_aux)
                   "lat_deg,lon_deg,alt_km or ECEF x,y,z km (default: detect)");
 }
 
-inline io::DatasetOptions DatasetFlags::Resolve(bool require_reference) const {
-  io::DatasetOptions o;
+inline workflow::DatasetOptions DatasetFlags::Resolve(bool require_reference) const {
+  workflow::DatasetOptions o;
   o.field_columns = SplitList(field_columns);
   o.units = units;
   o.counts_scale_nT = counts_scale_nT;
@@ -123,21 +123,21 @@ inline io::DatasetOptions DatasetFlags::Resolve(bool require_reference) const {
   o.max_gap_s = max_gap_s;
   int n = 0;
   if (!ref_column.empty()) {
-    o.reference = io::ReferenceSource::kColumn;
+    o.reference = workflow::ReferenceSource::kColumn;
     o.ref_column = ref_column;
     ++n;
   }
   if (ref_constant_nT != 0.0) {
-    o.reference = io::ReferenceSource::kConstant;
+    o.reference = workflow::ReferenceSource::kConstant;
     o.ref_constant_nT = ref_constant_nT;
     ++n;
   }
   if (ref_unknown) {
-    o.reference = io::ReferenceSource::kUnknownConstant;
+    o.reference = workflow::ReferenceSource::kUnknownConstant;
     ++n;
   }
   if (!ref_model.empty()) {
-    o.reference = io::ReferenceSource::kModel;
+    o.reference = workflow::ReferenceSource::kModel;
     o.ref_model = ref_model;
     o.tle_file = tle;
     o.position_columns = SplitList(position_columns);

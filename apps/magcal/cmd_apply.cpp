@@ -4,10 +4,10 @@
 
 #include "cli_common.h"
 #include "commands.h"
-#include "magcal/io/apply.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/calibration_json.h"
 #include "magcal/io/csv_reader.h"
+#include "magcal/workflow/apply.h"
+#include "magcal/workflow/calibration_json.h"
 
 namespace magcal::cli {
 namespace {
@@ -16,7 +16,7 @@ struct ApplyFlags {
   std::string calibration;
   std::string input = "-";
   std::string output = "-";
-  io::ApplyOptions opts;
+  workflow::ApplyOptions opts;
   std::string field_columns, aux;
   bool no_unit_check = false;
 };
@@ -27,10 +27,10 @@ void Run(ApplyFlags& f) {
   f.opts.check_units = !f.no_unit_check;
   std::string why;
   if (!f.opts.IsValid(&why)) throw CLI::ValidationError("options", why);
-  const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
+  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
   io::CsvReader in(f.input);
   io::AtomicOutputFile out(f.output);
-  const io::ApplySummary s = io::ApplyCalibration(cal, in, out, f.opts);
+  const workflow::ApplySummary s = workflow::ApplyCalibration(cal, in, out, f.opts);
   out.Commit();
   PrintWarnings(s.warnings);
 }

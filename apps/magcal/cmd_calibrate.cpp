@@ -6,9 +6,9 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/calibration_summary.h"
-#include "magcal/io/dataset_reader.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_summary.h"
+#include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::cli {
 namespace {
@@ -25,7 +25,7 @@ struct CalibrateFlags {
 };
 
 void Run(const CalibrateFlags& f) {
-  io::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
+  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
   FitOptions fit;
   try {
     fit.loss = ParseLossFunction(f.loss);
@@ -35,7 +35,7 @@ void Run(const CalibrateFlags& f) {
   fit.loss_scale_nT = f.loss_scale_nT;
   fit.max_iterations = f.max_iterations;
   fit.num_threads = f.threads;
-  fit.reference = opts.reference == io::ReferenceSource::kUnknownConstant
+  fit.reference = opts.reference == workflow::ReferenceSource::kUnknownConstant
                       ? ReferenceMode::kUnknownConstant
                       : ReferenceMode::kGiven;
   std::string level = f.level;
@@ -57,7 +57,7 @@ void Run(const CalibrateFlags& f) {
   std::string why;
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
 
-  const io::LoadedDataset loaded = io::LoadDataset(f.input, opts);
+  const workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
   PrintWarnings(loaded.warnings);
 
   std::vector<FitResult> levels;
@@ -66,13 +66,14 @@ void Run(const CalibrateFlags& f) {
   } else {
     levels.push_back(Calibrate(loaded.data, fit));
   }
-  io::CalibrationFile file = io::MakeCalibrationFile(loaded.meta, std::move(levels), all ? -1 : 0);
+  workflow::CalibrationFile file =
+      workflow::MakeCalibrationFile(loaded.meta, std::move(levels), all ? -1 : 0);
   const bool json_to_stdout = f.output == "-";
   std::ostream& human = json_to_stdout ? std::cerr : std::cout;
-  human << io::FormatCalibrationSummary(file);
+  human << workflow::FormatCalibrationSummary(file);
   human.flush();
 
-  const bool usable = io::SelectBestLevel(file.levels) >= 0;
+  const bool usable = SelectBestLevel(file.levels) >= 0;
   if (!usable) {
     const FitResult& r = file.Selected();
     throw CommandFailure("the fit was " + std::string(ToString(r.summary.status)) +
@@ -80,7 +81,7 @@ void Run(const CalibrateFlags& f) {
                          (f.output.empty() ? "" : "; nothing written to " + f.output));
   }
   if (!f.output.empty()) {
-    io::WriteCalibrationJson(file, f.output);
+    workflow::WriteCalibrationJson(file, f.output);
     if (!json_to_stdout) std::cout << "\nCalibration written to " << f.output << "\n";
   } else {
     std::cerr << "magcal: note: no -o given, the calibration was not saved\n";

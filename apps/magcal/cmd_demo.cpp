@@ -12,10 +12,10 @@
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/calibration_summary.h"
-#include "magcal/io/simulated_csv.h"
 #include "magcal/sim/simulator.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_summary.h"
+#include "magcal/workflow/simulated_csv.h"
 
 namespace magcal::cli {
 namespace {
@@ -32,23 +32,23 @@ void Run(const DemoFlags& f) {
   std::cout << "magcal demo: a simulated RAX-like pass (" << pass.data.size() << " samples at "
             << config.rate_hz << " Hz; SGP4 orbit from a RAX-like TLE through "
             << config.field_model << "; tumbling; four panel currents with eclipse;"
-            << " noise floor " << pass.noise_floor_nT << " nT per axis), seed "
-            << config.seed << "\n"
+            << " noise floor " << pass.noise_floor_nT << " nT per axis), seed " << config.seed
+            << "\n"
             << "Calibrated from |B| alone against the simulated reference magnitude.\n\n";
 
   FitOptions fit;
   fit.level = ModelLevel::kFull;
   std::vector<FitResult> levels = CompareModelLevels(pass.data, fit);
 
-  io::CalibrationMetadata meta;
+  workflow::CalibrationMetadata meta;
   meta.input_file = f.output_dir.empty() ? "<simulated>" : f.output_dir + "/pass.csv";
   meta.channel_names = pass.data.aux_names;
   meta.channel_units.assign(meta.channel_names.size(), "A");
   meta.field_columns = {"bx_nT", "by_nT", "bz_nT"};
   meta.reference_source = "column";
   meta.reference_detail = "bref_nT";
-  const io::CalibrationFile file = io::MakeCalibrationFile(meta, std::move(levels));
-  std::cout << io::FormatAccuracyTable(file) << "\n";
+  const workflow::CalibrationFile file = workflow::MakeCalibrationFile(meta, std::move(levels));
+  std::cout << workflow::FormatAccuracyTable(file) << "\n";
 
   // Truth against the selected fit, for the reader to judge.
   const FitResult& best = file.Selected();
@@ -76,21 +76,20 @@ void Run(const DemoFlags& f) {
                        f.output_dir);
     }
     io::AtomicOutputFile csv(f.output_dir + "/pass.csv");
-    io::WriteSimulatedCsv(pass, csv);
-    io::CalibrationFile truth =
-        io::MakeTruthFile(pass.truth, pass.data.aux_names, meta.channel_units);
+    workflow::WriteSimulatedCsv(pass, csv);
+    workflow::CalibrationFile truth =
+        workflow::MakeTruthFile(pass.truth, pass.data.aux_names, meta.channel_units);
     truth.meta.field_columns = meta.field_columns;
     io::AtomicOutputFile tj(f.output_dir + "/truth.json");
-    tj.Write(io::CalibrationToJsonText(truth));
+    tj.Write(workflow::CalibrationToJsonText(truth));
     io::AtomicOutputFile cj(f.output_dir + "/calibration.json");
-    cj.Write(io::CalibrationToJsonText(file));
+    cj.Write(workflow::CalibrationToJsonText(file));
     csv.Commit();
     tj.Commit();
     cj.Commit();
     std::cout << "\nWrote " << f.output_dir << "/pass.csv, truth.json, calibration.json\n";
   }
-  if (io::SelectBestLevel(file.levels) < 0)
-    throw CommandFailure("no model level gave a usable fit");
+  if (SelectBestLevel(file.levels) < 0) throw CommandFailure("no model level gave a usable fit");
 }
 
 }  // namespace

@@ -6,8 +6,8 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/calibration_json.h"
 #include "magcal/realtime/export.h"
+#include "magcal/workflow/calibration_json.h"
 
 namespace magcal::cli {
 namespace {
@@ -31,7 +31,7 @@ void Run(ExportFlags& f) {
   }
   std::string why;
   if (!f.options.IsValid(&why)) throw CLI::ValidationError("options", why);
-  const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
+  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
   const FitResult* level = &cal.Selected();
   if (!f.level.empty()) {
     level = nullptr;

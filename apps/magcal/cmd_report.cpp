@@ -7,9 +7,9 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "magcal/estimation/calibrate.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/dataset_reader.h"
 #include "magcal/report/report.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::cli {
 namespace {
@@ -28,18 +28,18 @@ struct ReportFlags {
 };
 
 // How to read the data sets: the flags, else what the calibration file recorded (as `validate`).
-io::DatasetOptions ReadOptions(const ReportFlags& f, const io::CalibrationFile& cal) {
-  io::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
-  if (opts.reference == io::ReferenceSource::kNone) {
+workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::CalibrationFile& cal) {
+  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
+  if (opts.reference == workflow::ReferenceSource::kNone) {
     const auto& m = cal.meta;
     if (m.reference_source == "column" && !m.reference_detail.empty()) {
-      opts.reference = io::ReferenceSource::kColumn;
+      opts.reference = workflow::ReferenceSource::kColumn;
       opts.ref_column = m.reference_detail;
     } else if (m.reference_source == "constant") {
-      opts.reference = io::ReferenceSource::kConstant;
+      opts.reference = workflow::ReferenceSource::kConstant;
       opts.ref_constant_nT = m.reference_constant_nT;
     } else if (m.reference_source == "unknown-constant") {
-      opts.reference = io::ReferenceSource::kUnknownConstant;
+      opts.reference = workflow::ReferenceSource::kUnknownConstant;
     } else {
       throw CLI::ValidationError("--ref-*", "the calibration's reference (" + m.reference_source +
                                                 ") cannot be reused: give --ref-column, "
@@ -57,7 +57,7 @@ io::DatasetOptions ReadOptions(const ReportFlags& f, const io::CalibrationFile& 
 
 // Fits the levels the file lacks on the first data set (--compare-levels), so figure 1 can show
 // the constant calibration beside the time-varying one.
-void AddMissingLevels(const io::CalibrationFile& cal, const Dataset& first,
+void AddMissingLevels(const workflow::CalibrationFile& cal, const Dataset& first,
                       report::ReportInput* in) {
   ModelLevel top = ModelLevel::kBias;
   for (const FitResult& l : in->levels) top = std::max(top, l.level);
@@ -83,8 +83,8 @@ void AddMissingLevels(const io::CalibrationFile& cal, const Dataset& first,
 }
 
 void Run(const ReportFlags& f) {
-  const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
-  const io::DatasetOptions opts = ReadOptions(f, cal);
+  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
+  const workflow::DatasetOptions opts = ReadOptions(f, cal);
 
   report::ReportInput in;
   in.levels = cal.levels;
@@ -93,7 +93,7 @@ void Run(const ReportFlags& f) {
   in.calibration_source = f.calibration;
   in.stated_noise_floor_nT = f.noise_floor_nT;
   for (const auto& path : f.inputs) {
-    io::LoadedDataset d = io::LoadDataset(path, opts);
+    workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
     PrintWarnings(d.warnings);
     d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
     const bool fitted = !cal.meta.input_sha256.empty()

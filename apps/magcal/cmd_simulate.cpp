@@ -9,13 +9,13 @@
 #include "magcal/core/time.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/pass_config_json.h"
-#include "magcal/io/simulated_csv.h"
 #include "magcal/orbit/sgp4.h"
 #include "magcal/orbit/tle.h"
 #include "magcal/orbit/track.h"
 #include "magcal/sim/simulator.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/pass_config_json.h"
+#include "magcal/workflow/simulated_csv.h"
 
 namespace magcal::cli {
 namespace {
@@ -40,7 +40,7 @@ Eigen::Vector3d V3(const std::vector<double>& v) { return Eigen::Vector3d(v[0], 
 
 void Run(SimulateFlags& f) {
   sim::PassConfig config;
-  if (!f.config_file.empty()) config = io::ReadPassConfigJson(f.config_file, config);
+  if (!f.config_file.empty()) config = workflow::ReadPassConfigJson(f.config_file, config);
   for (auto& [opt, set] : f.setters) {
     if (opt->count() > 0) set(config);
   }
@@ -48,7 +48,7 @@ void Run(SimulateFlags& f) {
   if (!config.IsValid(&why)) throw InputError("invalid simulation settings: " + why);
   if (f.print_config) {
     io::AtomicOutputFile out(f.output);
-    out.Write(io::PassConfigToJsonText(config));
+    out.Write(workflow::PassConfigToJsonText(config));
     out.Commit();
     return;
   }
@@ -81,10 +81,10 @@ void Run(SimulateFlags& f) {
   }
   // Both files are complete before either appears.
   io::AtomicOutputFile csv(f.output);
-  io::WriteSimulatedCsv(pass, csv);
+  workflow::WriteSimulatedCsv(pass, csv);
   std::unique_ptr<io::AtomicOutputFile> truth;
   if (!truth_path.empty()) {
-    io::CalibrationFile tf = io::MakeTruthFile(
+    workflow::CalibrationFile tf = workflow::MakeTruthFile(
         pass.truth, pass.data.aux_names, std::vector<std::string>(pass.data.aux_names.size(), "A"));
     tf.meta.input_file = f.output == "-" ? "<stdout>" : f.output;
     tf.meta.field_columns = {"bx_nT", "by_nT", "bz_nT"};
@@ -92,7 +92,7 @@ void Run(SimulateFlags& f) {
                                std::to_string(pass.noise_floor_nT) + " nT per axis)";
     tf.levels[0].num_samples = pass.data.size();
     truth = std::make_unique<io::AtomicOutputFile>(truth_path);
-    truth->Write(io::CalibrationToJsonText(tf));
+    truth->Write(workflow::CalibrationToJsonText(tf));
   }
   csv.Commit();
   if (truth) truth->Commit();

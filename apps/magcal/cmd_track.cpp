@@ -8,9 +8,9 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/dataset_reader.h"
 #include "magcal/realtime/track.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::cli {
 namespace {
@@ -31,14 +31,14 @@ void Run(TrackFlags& f) {
   f.options.output_interval_s = f.rate_hz > 0 ? 1.0 / f.rate_hz : 0.0;
   std::string why;
   if (!f.options.IsValid(&why)) throw CLI::ValidationError("options", why);
-  const io::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
-  if (opts.reference == io::ReferenceSource::kUnknownConstant) {
+  const workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
+  if (opts.reference == workflow::ReferenceSource::kUnknownConstant) {
     throw CLI::ValidationError("--ref-unknown",
                                "tracking needs a known reference magnitude per sample");
   }
   std::unique_ptr<RecursivePrior> prior;
   if (!f.prior.empty()) {
-    const io::CalibrationFile cal = io::ReadCalibrationJson(f.prior);
+    const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.prior);
     const FitResult& level = cal.Selected();
     prior = std::make_unique<RecursivePrior>();
     prior->model = level.model;
@@ -47,7 +47,7 @@ void Run(TrackFlags& f) {
       prior->covariance = RecursivePrior::Default(level.model.num_channels()).covariance;
     }
   }
-  const io::LoadedDataset loaded = io::LoadDataset(f.input, opts);
+  const workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
   PrintWarnings(loaded.warnings);
   io::AtomicOutputFile out(f.output);
   out.Write(TrackCsvHeader(loaded.data.aux_names));

@@ -5,8 +5,8 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/cross_validation.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/cross_validation.h"
 
 namespace magcal::cli {
 namespace {
@@ -23,18 +23,18 @@ void Run(const ValidateFlags& f) {
   if (f.format != "text" && f.format != "csv") {
     throw CLI::ValidationError("--format", "expected text or csv");
   }
-  const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
-  io::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
-  if (opts.reference == io::ReferenceSource::kNone) {
+  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
+  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
+  if (opts.reference == workflow::ReferenceSource::kNone) {
     // Without a reference flag, use the calibration's own reference column if it had one.
     if (cal.meta.reference_source == "column" && !cal.meta.reference_detail.empty()) {
-      opts.reference = io::ReferenceSource::kColumn;
+      opts.reference = workflow::ReferenceSource::kColumn;
       opts.ref_column = cal.meta.reference_detail;
     } else if (cal.meta.reference_source == "constant") {
-      opts.reference = io::ReferenceSource::kConstant;
+      opts.reference = workflow::ReferenceSource::kConstant;
       opts.ref_constant_nT = cal.meta.reference_constant_nT;
     } else if (cal.meta.reference_source == "unknown-constant") {
-      opts.reference = io::ReferenceSource::kUnknownConstant;
+      opts.reference = workflow::ReferenceSource::kUnknownConstant;
     } else {
       throw CLI::ValidationError("--ref-*", "the calibration's reference (" +
                                                 cal.meta.reference_source +
@@ -50,12 +50,12 @@ void Run(const ValidateFlags& f) {
   opts.compute_checksum = false;
   std::vector<Dataset> sets;
   for (const auto& path : f.inputs) {
-    io::LoadedDataset d = io::LoadDataset(path, opts);
+    workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
     PrintWarnings(d.warnings);
     d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
     sets.push_back(std::move(d.data));
   }
-  const io::CrossValidationTable t = io::CrossValidate(cal, sets);
+  const workflow::CrossValidationTable t = workflow::CrossValidate(cal, sets);
   io::AtomicOutputFile out(f.output);
   out.Write(f.format == "csv" ? t.FormatCsv() : t.Format());
   out.Commit();

@@ -1,1 +1,1 @@
-magcal_add_bench(bench_io SOURCES bench_csv.cpp LIBS magcal_io magcal_sim)
+magcal_add_bench(bench_io SOURCES bench_csv.cpp LIBS magcal_workflow)

@@ -8,13 +8,13 @@
 #include <filesystem>
 #include <string>
 
-#include "magcal/io/apply.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/calibration_json.h"
 #include "magcal/io/csv_reader.h"
-#include "magcal/io/dataset_reader.h"
-#include "magcal/io/simulated_csv.h"
 #include "magcal/sim/simulator.h"
+#include "magcal/workflow/apply.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/simulated_csv.h"
 
 namespace {
 
@@ -37,7 +37,7 @@ struct Fixture {
     const std::string one = dir + "/one.csv";
     {
       magcal::io::AtomicOutputFile out(one);
-      magcal::io::WriteSimulatedCsv(pass, out);
+      magcal::workflow::WriteSimulatedCsv(pass, out);
       out.Commit();
     }
     // Repeat the rows to ~50 MB so the figure is not a cache effect.
@@ -90,13 +90,13 @@ BENCHMARK(BM_CsvReaderAllCells)->Unit(benchmark::kMillisecond);
 // The calibration's read: field, four currents, reference, Unix time (8 of 22 columns).
 void BM_LoadDataset(benchmark::State& state) {
   Fixture& f = Data();
-  magcal::io::DatasetOptions o;
+  magcal::workflow::DatasetOptions o;
   o.aux_columns = f.channels;
-  o.reference = magcal::io::ReferenceSource::kColumn;
+  o.reference = magcal::workflow::ReferenceSource::kColumn;
   o.ref_column = "bref_nT";
   o.compute_checksum = false;
   for (auto _ : state) {
-    const magcal::io::LoadedDataset d = magcal::io::LoadDataset(f.csv, o);
+    const magcal::workflow::LoadedDataset d = magcal::workflow::LoadDataset(f.csv, o);
     benchmark::DoNotOptimize(d.data.raw_nT.data());
   }
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * f.bytes));
@@ -119,11 +119,12 @@ BENCHMARK(BM_CsvReaderSplitOnly)->Unit(benchmark::kMillisecond);
 // apply: read, correct, write every row (output to /dev/null).
 void BM_Apply(benchmark::State& state) {
   Fixture& f = Data();
-  const magcal::io::CalibrationFile cal = magcal::io::MakeTruthFile(f.truth, f.channels, {});
+  const magcal::workflow::CalibrationFile cal =
+      magcal::workflow::MakeTruthFile(f.truth, f.channels, {});
   for (auto _ : state) {
     magcal::io::CsvReader in(f.csv);
     magcal::io::AtomicOutputFile out(f.dir + "/applied.csv");
-    const auto s = magcal::io::ApplyCalibration(cal, in, out);
+    const auto s = magcal::workflow::ApplyCalibration(cal, in, out);
     out.Commit();
     benchmark::DoNotOptimize(s.rows_out);
   }

@@ -110,7 +110,7 @@ ReportAnalysis Analyze(const ReportInput& input) {
     ev.raw_magnitude_nT = data.raw_nT.colwise().norm().transpose();
 
     // The reference: the data's own; without one, each level is judged by the spread of its
-    // calibrated |B| about its mean (as io::MagnitudeRmse does, so `validate` agrees).
+    // calibrated |B| about its mean (as workflow::MagnitudeRmse does, so `validate` agrees).
     for (const FitResult& level : input.levels) {
       const Dataset d = ForLevel(data, level);
       Eigen::VectorXd r;

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "magcal/io/calibration_json.h"
 #include "magcal/io/csv_reader.h"
+#include "magcal/workflow/calibration_json.h"
 
 namespace {
 
@@ -197,7 +197,8 @@ TEST_F(Cli, SimulateWritesCsvAndTruthAndHonoursConfig) {
   Write("cfg.json", "{\"duration_s\": 120, \"rate_hz\": 2, \"truth\": {\"bias_nT\": [1, 2, 3]}}");
   const Result r = Run("simulate --config cfg.json --seed 9 -o pass.csv");
   ASSERT_EQ(r.code, 0) << r.err;
-  const magcal::io::CalibrationFile t = magcal::io::ReadCalibrationJson(P("pass.truth.json"));
+  const magcal::workflow::CalibrationFile t =
+      magcal::workflow::ReadCalibrationJson(P("pass.truth.json"));
   EXPECT_EQ(t.meta.kind, "truth");
   EXPECT_EQ(t.Selected().model.bias_nT, Eigen::Vector3d(1, 2, 3));
   magcal::io::CsvReader csv(P("pass.csv"));
@@ -231,7 +232,7 @@ TEST_F(Cli, DemoPrintsTheTableAndWritesNothing) {
   EXPECT_TRUE(Entries().empty());
   ASSERT_EQ(Run("demo -o out").code, 0);
   EXPECT_TRUE(fs::exists(P("out/pass.csv")));
-  EXPECT_NO_THROW(magcal::io::ReadCalibrationJson(P("out/calibration.json")));
+  EXPECT_NO_THROW(magcal::workflow::ReadCalibrationJson(P("out/calibration.json")));
 }
 
 TEST_F(Cli, SimulateCalibrateApplyValidateOnThreePasses) {
@@ -246,7 +247,8 @@ TEST_F(Cli, SimulateCalibrateApplyValidateOnThreePasses) {
   EXPECT_TRUE(Has(cal.out, "Resulting magnetometer accuracy")) << cal.out;
   EXPECT_TRUE(Has(cal.out, "at 20 uT")) << cal.out;
   EXPECT_TRUE(Has(cal.out, "+/-")) << cal.out;
-  const magcal::io::CalibrationFile file = magcal::io::ReadCalibrationJson(P("cal.json"));
+  const magcal::workflow::CalibrationFile file =
+      magcal::workflow::ReadCalibrationJson(P("cal.json"));
   ASSERT_EQ(file.levels.size(), 4u);
   EXPECT_EQ(file.Selected().level, magcal::ModelLevel::kFull);
   EXPECT_EQ(file.meta.input_sha256.size(), 64u);
@@ -328,14 +330,14 @@ TEST_F(Cli, TelemetryInASecondFileAndUnknownReference) {
   ASSERT_EQ(c.code, 0) << c.err;
   EXPECT_TRUE(Has(c.err, "warning: dropped 99 samples")) << c.err;
   EXPECT_TRUE(Has(c.err, "never extrapolated")) << c.err;
-  const magcal::io::CalibrationFile f = magcal::io::ReadCalibrationJson(P("cal.json"));
+  const magcal::workflow::CalibrationFile f = magcal::workflow::ReadCalibrationJson(P("cal.json"));
   EXPECT_EQ(f.Selected().num_samples, 1101);
 
   // Ground-style data with an unknown constant field.
   GroundCsv("g.csv");
   const Result g = Run("calibrate g.csv --ref-unknown --level bias -o g.json");
   ASSERT_EQ(g.code, 0) << g.err;
-  const magcal::io::CalibrationFile gf = magcal::io::ReadCalibrationJson(P("g.json"));
+  const magcal::workflow::CalibrationFile gf = magcal::workflow::ReadCalibrationJson(P("g.json"));
   EXPECT_NEAR(gf.Selected().model.bias_nT.x(), 1500, 1.0);
   EXPECT_NEAR(gf.Selected().model.bias_nT.y(), -800, 1.0);
 }
@@ -353,7 +355,7 @@ TEST_F(Cli, ReferenceFromIgrfAlongTleOrPositionColumns) {
        {"--tle '" + tle + "'", std::string("--position-columns lat_deg,lon_deg,alt_km")}) {
     r = Run("calibrate iss.csv --aux i_px,i_nx,i_py,i_ny --ref-model igrf " + how + " -o c.json");
     ASSERT_EQ(r.code, 0) << how << ": " << r.err;
-    const magcal::io::CalibrationFile f = magcal::io::ReadCalibrationJson(P("c.json"));
+    const magcal::workflow::CalibrationFile f = magcal::workflow::ReadCalibrationJson(P("c.json"));
     EXPECT_EQ(f.meta.reference_source, "model");
     EXPECT_LT(f.Selected().rmse_after_nT, 1.15 * floor_nT) << how;
     EXPECT_GT(f.Selected().rmse_before_nT, 1000.0) << how;

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <string>
 
+#include "common/temp_dir.h"
 #include "magcal/core/error.h"
 #include "magcal/io/csv_reader.h"
-#include "test_util.h"
 
 namespace magcal::io {
 namespace {

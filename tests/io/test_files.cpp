@@ -5,10 +5,10 @@
 #include <fstream>
 #include <thread>
 
+#include "common/temp_dir.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/sha256.h"
-#include "test_util.h"
 
 namespace magcal::io {
 namespace {

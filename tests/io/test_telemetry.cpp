@@ -2,9 +2,9 @@
 
 #include <cmath>
 
+#include "common/temp_dir.h"
 #include "magcal/core/error.h"
 #include "magcal/io/telemetry.h"
-#include "test_util.h"
 
 namespace magcal::io {
 namespace {

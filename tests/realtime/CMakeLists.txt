@@ -27,7 +27,7 @@ add_test(NAME realtime_c_header_matches_corrector
          COMMAND check_c_header ${MAGCAL_RT_GEN_DIR}/reference.txt)
 
 # The commands end to end (export, track) and apply == Corrector to the last printed digit.
-if(TARGET magcal_cli AND TARGET magcal_io)
-  magcal_add_test(test_realtime_cli SOURCES test_realtime_cli.cpp LIBS magcal_realtime magcal_io)
+if(TARGET magcal_cli)
+  magcal_add_test(test_realtime_cli SOURCES test_realtime_cli.cpp LIBS magcal_workflow)
   add_dependencies(test_realtime_cli magcal_cli)
 endif()

@@ -11,11 +11,11 @@
 #include <sstream>
 #include <string>
 
-#include "magcal/io/calibration_json.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/csv_writer.h"
 #include "magcal/realtime/corrector.h"
 #include "magcal/realtime/export.h"
+#include "magcal/workflow/calibration_json.h"
 
 namespace magcal {
 namespace {
@@ -54,7 +54,7 @@ class RealtimeCli : public ::testing::Test {
 TEST_F(RealtimeCli, ApplyEqualsTheCorrectorToTheLastPrintedDigit) {
   ASSERT_EQ(Run("simulate --duration 600 -o pass.csv"), 0) << Err();
   ASSERT_EQ(Run("apply pass.truth.json pass.csv -o applied.csv --decimals 6"), 0) << Err();
-  const io::CalibrationFile cal = io::ReadCalibrationJson(P("pass.truth.json"));
+  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(P("pass.truth.json"));
   const FitResult& level = cal.Selected();
   const Corrector corrector(level.model, cal.meta.channel_names);
   io::CsvReader in(P("applied.csv"));
@@ -91,7 +91,7 @@ TEST_F(RealtimeCli, ApplyEqualsTheCorrectorToTheLastPrintedDigit) {
 
 TEST_F(RealtimeCli, ExportWritesWhatTheLibraryWrites) {
   ASSERT_EQ(Run("simulate --duration 300 -o pass.csv"), 0) << Err();
-  const io::CalibrationFile cal = io::ReadCalibrationJson(P("pass.truth.json"));
+  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(P("pass.truth.json"));
   const FitResult& level = cal.Selected();
   ExportOptions options;
   options.source = "pass.truth.json";
@@ -134,7 +134,7 @@ TEST_F(RealtimeCli, TrackWritesEstimatesAtTheRequestedRate) {
   // One row at the end of the warm-up (sample 499), then every 100 s: samples 599, 699, ...,
   // 1499 (the last sample, which is always written).
   EXPECT_EQ(rows, 1 + 10);
-  const io::CalibrationFile truth = io::ReadCalibrationJson(P("pass.truth.json"));
+  const workflow::CalibrationFile truth = workflow::ReadCalibrationJson(P("pass.truth.json"));
   EXPECT_LT(std::abs(last_bias - truth.Selected().model.bias_nT.x()), 4.0 * last_sigma);
   EXPECT_NE(Err().find("warm-up fit of the first 500 samples"), std::string::npos);
   // With a prior from the truth file (zero covariance: the default prior's variances are used).

@@ -1,5 +1,6 @@
 // The report on real fits of simulated passes: the numbers in the summary are the calibration's,
-// the figures are not blank, cross-validation agrees with io::CrossValidate and with the truth.
+// the figures are not blank, cross-validation agrees with workflow::CrossValidate and with the
+// truth.
 
 #include <gtest/gtest.h>
 
@@ -10,12 +11,12 @@
 
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/cross_validation.h"
 #include "magcal/report/image_stats.h"
 #include "magcal/report/report.h"
 #include "magcal/report/summary.h"
 #include "magcal/sim/simulator.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/cross_validation.h"
 #include "report_test_util.h"
 
 namespace magcal::report {
@@ -208,11 +209,11 @@ TEST_F(ReportTest, ThreePassesCrossValidationAgreesWithIoAndTheTruth) {
     ExpectPngNotBlank(dir / (std::string(stem) + ".png"));
   }
   // An independent implementation of the same table.
-  io::CalibrationFile file;
+  workflow::CalibrationFile file;
   file.levels = in.levels;
   file.selected = in.selected;
   file.meta.channel_names = in.levels.back().channel_names;
-  const io::CrossValidationTable io_table = io::CrossValidate(file, in.datasets);
+  const workflow::CrossValidationTable io_table = workflow::CrossValidate(file, in.datasets);
   ASSERT_EQ(io_table.rows.size(), 3u);
   const auto& sets = summary.analysis.sets;
   for (std::size_t s = 0; s < 3; ++s) {

@@ -16,7 +16,7 @@ namespace magcal::report {
 /// A calibration to report on and the data to show it against.
 struct ReportInput {
   /// The fitted model levels of one calibration (any subset of bias, bias-scale, constant, full,
-  /// each at most once), e.g. io::CalibrationFile::levels. At least one.
+  /// each at most once), e.g. workflow::CalibrationFile::levels. At least one.
   std::vector<FitResult> levels;
   /// Index into `levels` of the chosen calibration.
   int selected = 0;

@@ -1,4 +1,4 @@
-#include "magcal/io/simulated_csv.h"
+#include "magcal/workflow/simulated_csv.h"
 
 #include <cmath>
 
@@ -6,7 +6,7 @@
 #include "magcal/geo/wgs84.h"
 #include "magcal/io/csv_writer.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 
 std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& channel_names) {
   std::vector<std::string> c = {"time_utc", "unix_s", "bx_nT", "by_nT", "bz_nT"};
@@ -18,9 +18,9 @@ std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& cha
   return c;
 }
 
-void WriteSimulatedCsv(const sim::SimulatedPass& pass, AtomicOutputFile& out) {
+void WriteSimulatedCsv(const sim::SimulatedPass& pass, io::AtomicOutputFile& out) {
   const Dataset& d = pass.data;
-  out.Write(HeaderLine(SimulatedCsvColumns(d.aux_names)));
+  out.Write(io::HeaderLine(SimulatedCsvColumns(d.aux_names)));
   constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
   std::string line;
   for (Eigen::Index i = 0; i < d.size(); ++i) {
@@ -28,17 +28,17 @@ void WriteSimulatedCsv(const sim::SimulatedPass& pass, AtomicOutputFile& out) {
     const double t = d.time_s.size() ? d.time_s[i] : static_cast<double>(i);
     line += FormatIso8601Utc(t, 3);
     line += ',';
-    AppendNumber(&line, t);
+    io::AppendNumber(&line, t);
     for (int k = 0; k < 3; ++k) {
       line += ',';
-      AppendNumber(&line, d.raw_nT(k, i));
+      io::AppendNumber(&line, d.raw_nT(k, i));
     }
     for (Eigen::Index k = 0; k < d.aux.rows(); ++k) {
       line += ',';
-      AppendNumber(&line, d.aux(k, i));
+      io::AppendNumber(&line, d.aux(k, i));
     }
     line += ',';
-    AppendNumber(&line, d.ref_nT.size() ? d.ref_nT[i] : std::nan(""));
+    io::AppendNumber(&line, d.ref_nT.size() ? d.ref_nT[i] : std::nan(""));
     line += ',';
     line += (static_cast<std::size_t>(i) < pass.in_eclipse.size() &&
              pass.in_eclipse[static_cast<std::size_t>(i)])
@@ -47,22 +47,22 @@ void WriteSimulatedCsv(const sim::SimulatedPass& pass, AtomicOutputFile& out) {
     const Eigen::Vector3d r = pass.r_ecef_km.col(i);
     for (int k = 0; k < 3; ++k) {
       line += ',';
-      AppendNumber(&line, r[k]);
+      io::AppendNumber(&line, r[k]);
     }
     const geo::Geodetic g = geo::EcefToGeodetic(r);
     line += ',';
-    AppendNumber(&line, g.lat_rad * kRadToDeg);
+    io::AppendNumber(&line, g.lat_rad * kRadToDeg);
     line += ',';
-    AppendNumber(&line, g.lon_rad * kRadToDeg);
+    io::AppendNumber(&line, g.lon_rad * kRadToDeg);
     line += ',';
-    AppendNumber(&line, g.height_km);
+    io::AppendNumber(&line, g.height_km);
     for (int k = 0; k < 3; ++k) {
       line += ',';
-      AppendNumber(&line, pass.b_sensor_nT(k, i));
+      io::AppendNumber(&line, pass.b_sensor_nT(k, i));
     }
     line += '\n';
     out.Write(line);
   }
 }
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

@@ -1,4 +1,4 @@
-#include "magcal/io/apply.h"
+#include "magcal/workflow/apply.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,12 +7,12 @@
 #include "magcal/core/error.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_writer.h"
-#include "magcal/io/dataset_reader.h"
 #include "magcal/io/telemetry.h"
-#include "magcal/realtime/corrector.h"
 #include "magcal/io/units.h"
+#include "magcal/realtime/corrector.h"
+#include "magcal/workflow/dataset_reader.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 namespace {
 constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
 }
@@ -29,8 +29,8 @@ bool ApplyOptions::IsValid(std::string* why) const {
   return true;
 }
 
-ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicOutputFile& out,
-                              const ApplyOptions& options) {
+ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
+                              io::AtomicOutputFile& out, const ApplyOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
   const FitResult* level = &cal.Selected();
@@ -53,23 +53,23 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
   const int K = model.num_channels();
 
   const auto& header = in.header();
-  const std::array<int, 3> fc = FindFieldColumns(header, options.field_columns, in.source());
+  const std::array<int, 3> fc = io::FindFieldColumns(header, options.field_columns, in.source());
   std::vector<std::string> field_names;
   for (int c : fc) field_names.push_back(header[static_cast<std::size_t>(c)]);
   double scale = 1.0;
-  FieldUnit unit = FieldUnit::kNanotesla;
+  io::FieldUnit unit = io::FieldUnit::kNanotesla;
   bool suffix = false;
-  for (const auto& n : field_names) suffix = suffix || UnitFromColumnName(n).has_value();
+  for (const auto& n : field_names) suffix = suffix || io::UnitFromColumnName(n).has_value();
   if (options.units.empty() && !suffix) {
     scale = cal.meta.field_scale_to_nT;
-    unit = ParseFieldUnit(cal.meta.field_unit, in.source());
+    unit = io::ParseFieldUnit(cal.meta.field_unit, in.source());
   } else {
     DatasetOptions d;
     d.units = options.units;
     d.counts_scale_nT = options.counts_scale_nT;
     std::string unit_name;
     scale = ResolveFieldScale(d, field_names, in.source(), &unit_name);
-    unit = ParseFieldUnit(unit_name);
+    unit = io::ParseFieldUnit(unit_name);
   }
   // The unit check on the first rows' median |B| (in the file's unit).
   constexpr std::size_t kCheckRows = 1000;
@@ -78,7 +78,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
     if (!options.check_units || first_mags.empty()) return;
     auto mid = first_mags.begin() + static_cast<std::ptrdiff_t>(first_mags.size() / 2);
     std::nth_element(first_mags.begin(), mid, first_mags.end());
-    CheckFieldMagnitude(*mid / scale, unit, scale, in.source());
+    io::CheckFieldMagnitude(*mid / scale, unit, scale, in.source());
     first_mags.clear();
   };
 
@@ -102,15 +102,15 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
       far.push_back(names[static_cast<std::size_t>(k)]);
     }
   }
-  std::unique_ptr<TimeSeries> ts;
+  std::unique_ptr<io::TimeSeries> ts;
   int tcol = -1;
   double max_gap = 0;
   if (!far.empty()) {
-    ts = std::make_unique<TimeSeries>(
-        ReadTimeSeries(options.telemetry_file, far, options.telemetry_time_column));
-    tcol = FindTimeColumn(header, options.time_column, in.source());
+    ts = std::make_unique<io::TimeSeries>(
+        io::ReadTimeSeries(options.telemetry_file, far, options.telemetry_time_column));
+    tcol = io::FindTimeColumn(header, options.time_column, in.source());
     if (tcol < 0) throw InputError("no time column to merge the telemetry on", in.source());
-    max_gap = EffectiveMaxGap(*ts, options.max_gap_s);
+    max_gap = io::EffectiveMaxGap(*ts, options.max_gap_s);
   }
 
   ApplySummary sum;
@@ -137,7 +137,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
     }
     if (ts) {
       const double t = in.TimeSeconds(tcol);
-      if (!InterpolateAt(*ts, t, max_gap, &hint, uf)) {
+      if (!io::InterpolateAt(*ts, t, max_gap, &hint, uf)) {
         ++sum.rows_dropped;
         if (t < ts->time_s.front() || t > ts->time_s.back())
           ++outside;
@@ -155,10 +155,10 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
     buf.append(in.row_text());
     for (int i = 0; i < 3; ++i) {
       buf.push_back(',');
-      AppendNumber(&buf, b[i], options.decimals);
+      io::AppendNumber(&buf, b[i], options.decimals);
     }
     buf.push_back(',');
-    AppendNumber(&buf, b.norm(), options.decimals);
+    io::AppendNumber(&buf, b.norm(), options.decimals);
     buf.push_back('\n');
     ++sum.rows_out;
     if (buf.size() > (1 << 16) - 512) {
@@ -185,4 +185,4 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
   return sum;
 }
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

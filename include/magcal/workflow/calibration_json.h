@@ -13,7 +13,7 @@
 #include "magcal/core/sensor_model.h"
 #include "magcal/estimation/calibrate.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 
 /// Schema identifier written to and required in every file.
 inline constexpr std::string_view kCalibrationSchema = "magcal-calibration/1";
@@ -70,4 +70,4 @@ void WriteCalibrationJson(const CalibrationFile& file, const std::string& path);
 /// Reads a calibration file ("-" reads stdin). Throws InputError naming the file on any problem.
 CalibrationFile ReadCalibrationJson(const std::string& path);
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

@@ -1,12 +1,17 @@
-#include "magcal/io/reference_model.h"
+#include "magcal/workflow/reference_model.h"
 
 #include <cmath>
 
 #include "magcal/core/error.h"
+#include "magcal/field/magnetic_model.h"
+#include "magcal/field/reference.h"
 #include "magcal/io/columns.h"
-#include "magcal/io/dataset_reader.h"
+#include "magcal/orbit/sgp4.h"
+#include "magcal/orbit/tle.h"
+#include "magcal/orbit/track.h"
+#include "magcal/workflow/dataset_reader.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 
 PositionColumns FindPositionColumns(const std::vector<std::string>& header,
                                     const std::vector<std::string>& requested,
@@ -15,7 +20,7 @@ PositionColumns FindPositionColumns(const std::vector<std::string>& header,
   auto try_names = [&](const std::array<std::string, 3>& names, PositionColumns::Kind kind,
                        bool required) {
     for (int k = 0; k < 3; ++k) {
-      pc.index[k] = FindName(header, names[k]);
+      pc.index[k] = io::FindName(header, names[k]);
       if (pc.index[k] < 0) {
         if (required) {
           throw InputError("missing position column '" + names[k] + "'", source, 0, names[k]);
@@ -53,45 +58,6 @@ PositionColumns FindPositionColumns(const std::vector<std::string>& header,
       source);
 }
 
-#if !defined(MAGCAL_IO_HAS_FIELD)
-bool HasFieldModelSupport() { return false; }
-bool HasTleSupport() { return false; }
-
-Eigen::VectorXd ReferenceMagnitudes(const std::string& model, const std::string& tle_file,
-                                    const PositionColumns*,
-                                    const Eigen::Ref<const Eigen::Matrix3Xd>&,
-                                    const Eigen::Ref<const Eigen::VectorXd>&,
-                                    const std::string& source) {
-  (void)tle_file;
-  throw InputError("--ref-model " + model +
-                       ": this build of magcal has no geomagnetic field module; use --ref-column, "
-                       "--ref-constant or --ref-unknown",
-                   source);
-}
-#endif
-
-}  // namespace magcal::io
-
-#if defined(MAGCAL_IO_HAS_FIELD)
-#include "magcal/field/magnetic_model.h"
-#include "magcal/field/reference.h"
-#if defined(MAGCAL_IO_HAS_ORBIT)
-#include "magcal/orbit/sgp4.h"
-#include "magcal/orbit/tle.h"
-#include "magcal/orbit/track.h"
-#endif
-
-namespace magcal::io {
-
-bool HasFieldModelSupport() { return true; }
-bool HasTleSupport() {
-#if defined(MAGCAL_IO_HAS_ORBIT)
-  return true;
-#else
-  return false;
-#endif
-}
-
 Eigen::VectorXd ReferenceMagnitudes(const std::string& model, const std::string& tle_file,
                                     const PositionColumns* columns,
                                     const Eigen::Ref<const Eigen::Matrix3Xd>& values,
@@ -103,15 +69,10 @@ Eigen::VectorXd ReferenceMagnitudes(const std::string& model, const std::string&
   const field::MagneticModel m = field::MagneticModel::BuiltinOrFile(model);
   const Eigen::VectorXd t = unix_s;
   if (!tle_file.empty()) {
-#if defined(MAGCAL_IO_HAS_ORBIT)
     const std::vector<orbit::Tle> sets = orbit::ReadTleFile(tle_file);
     const orbit::Sgp4 sgp4(orbit::SelectTle(sets, "", tle_file));
     const Eigen::Matrix3Xd r = orbit::PositionsEcefKm(sgp4, t);
     return field::FieldMagnitudeAlong(m, t, r);
-#else
-    throw InputError("--tle: this build of magcal has no orbit module; give position columns",
-                     tle_file);
-#endif
   }
   if (!columns) throw InputError("internal: no position columns", source);
   if (columns->kind == PositionColumns::Kind::kGeodetic) {
@@ -131,5 +92,4 @@ Eigen::VectorXd ReferenceMagnitudes(const std::string& model, const std::string&
   return field::FieldMagnitudeAlong(m, t, r);
 }
 
-}  // namespace magcal::io
-#endif
+}  // namespace magcal::workflow

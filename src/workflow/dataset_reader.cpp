@@ -1,4 +1,4 @@
-#include "magcal/io/dataset_reader.h"
+#include "magcal/workflow/dataset_reader.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,12 +7,12 @@
 #include "magcal/core/error.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
-#include "magcal/io/reference_model.h"
 #include "magcal/io/sha256.h"
 #include "magcal/io/telemetry.h"
 #include "magcal/io/units.h"
+#include "magcal/workflow/reference_model.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 namespace {
 
 double Median(std::vector<double> v) {
@@ -38,7 +38,7 @@ bool DatasetOptions::IsValid(std::string* why) const {
   }
   if (!units.empty()) {
     try {
-      if (ParseFieldUnit(units) == FieldUnit::kCounts &&
+      if (io::ParseFieldUnit(units) == io::FieldUnit::kCounts &&
           !(std::isfinite(counts_scale_nT) && counts_scale_nT > 0)) {
         return fail("--units counts needs --counts-scale (nT per count, > 0)");
       }
@@ -70,9 +70,9 @@ bool DatasetOptions::IsValid(std::string* why) const {
 
 double ResolveFieldScale(const DatasetOptions& options, const std::vector<std::string>& field_names,
                          const std::string& source, std::string* unit_name) {
-  std::optional<FieldUnit> from_names;
+  std::optional<io::FieldUnit> from_names;
   for (const auto& n : field_names) {
-    const auto u = UnitFromColumnName(n);
+    const auto u = io::UnitFromColumnName(n);
     if (from_names && u && *u != *from_names) {
       throw InputError("the field columns declare different units (" + field_names[0] + ", " +
                            field_names[1] + ", " + field_names[2] + ")",
@@ -80,9 +80,9 @@ double ResolveFieldScale(const DatasetOptions& options, const std::vector<std::s
     }
     if (u) from_names = u;
   }
-  FieldUnit unit = FieldUnit::kNanotesla;
+  io::FieldUnit unit = io::FieldUnit::kNanotesla;
   if (!options.units.empty()) {
-    unit = ParseFieldUnit(options.units);
+    unit = io::ParseFieldUnit(options.units);
     if (from_names && *from_names != unit) {
       throw InputError("contradictory units: the column names say " +
                            std::string(ToString(*from_names)) + " but --units " + options.units +
@@ -92,18 +92,18 @@ double ResolveFieldScale(const DatasetOptions& options, const std::vector<std::s
   } else if (from_names) {
     unit = *from_names;
   }
-  if (unit == FieldUnit::kCounts && !(options.counts_scale_nT > 0)) {
+  if (unit == io::FieldUnit::kCounts && !(options.counts_scale_nT > 0)) {
     throw InputError(
         "the field is in raw counts: give the scale with --counts-scale (nT per count)", source);
   }
   if (unit_name) *unit_name = std::string(ToString(unit));
-  return NanoteslaPerUnit(unit, options.counts_scale_nT);
+  return io::NanoteslaPerUnit(unit, options.counts_scale_nT);
 }
 
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  CsvReader reader(path);
+  io::CsvReader reader(path);
   const std::string& src = reader.source();
   const auto& header = reader.header();
 
@@ -111,7 +111,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   CalibrationMetadata& meta = out.meta;
   meta.input_file = path == "-" ? "<stdin>" : path;
 
-  const std::array<int, 3> fc = FindFieldColumns(header, options.field_columns, src);
+  const std::array<int, 3> fc = io::FindFieldColumns(header, options.field_columns, src);
   std::vector<std::string> field_names;
   for (int c : fc) field_names.push_back(header[static_cast<std::size_t>(c)]);
   meta.field_columns = field_names;
@@ -120,7 +120,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
 
   const bool need_time =
       !options.telemetry_file.empty() || options.reference == ReferenceSource::kModel;
-  int tcol = FindTimeColumn(header, options.time_column, src);
+  int tcol = io::FindTimeColumn(header, options.time_column, src);
   // A detected time column nothing needs is optional: if a cell cannot be read as a time (e.g. a
   // local-format "date"), the times are ignored with a warning instead of failing the read.
   const bool time_optional = !need_time && options.time_column.empty();
@@ -153,8 +153,8 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
       ref_far = true;
       aux_far.push_back(options.ref_column);
     }
-    if (auto u = UnitFromColumnName(options.ref_column))
-      ref_scale = NanoteslaPerUnit(*u, options.counts_scale_nT);
+    if (auto u = io::UnitFromColumnName(options.ref_column))
+      ref_scale = io::NanoteslaPerUnit(*u, options.counts_scale_nT);
     if (!(ref_scale > 0)) {
       throw InputError("the reference column is in counts: name its unit (e.g. bref_nT)", src, 0,
                        options.ref_column);
@@ -209,8 +209,8 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
                          raw[3 * i + 2] * raw[3 * i + 2]) /
                scale;
     }
-    CheckFieldMagnitude(Median(std::move(mag)), ParseFieldUnit(meta.field_unit),
-                        options.counts_scale_nT, src);
+    io::CheckFieldMagnitude(Median(std::move(mag)), io::ParseFieldUnit(meta.field_unit),
+                            options.counts_scale_nT, src);
   }
 
   Dataset& d = out.data;
@@ -239,11 +239,11 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   // Telemetry merge.
   std::vector<bool> keep(n, true);
   if (!options.telemetry_file.empty() && !aux_far.empty()) {
-    const TimeSeries ts =
-        ReadTimeSeries(options.telemetry_file, aux_far, options.telemetry_time_column);
-    MergeOptions mo;
+    const io::TimeSeries ts =
+        io::ReadTimeSeries(options.telemetry_file, aux_far, options.telemetry_time_column);
+    io::MergeOptions mo;
     mo.max_gap_s = options.max_gap_s;
-    const MergeResult mr = Interpolate(ts, d.time_s, mo);
+    const io::MergeResult mr = io::Interpolate(ts, d.time_s, mo);
     Eigen::Index far = 0;
     for (Eigen::Index k = 0; k < K; ++k) {
       if (aux_here[static_cast<std::size_t>(k)] >= 0) continue;
@@ -326,8 +326,8 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   d.Validate();
   meta.channel_names = d.aux_names;
   meta.channel_units.assign(d.aux_names.size(), "");
-  if (options.compute_checksum && path != "-") meta.input_sha256 = Sha256HexOfFile(path);
+  if (options.compute_checksum && path != "-") meta.input_sha256 = io::Sha256HexOfFile(path);
   return out;
 }
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

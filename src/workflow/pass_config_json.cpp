@@ -1,4 +1,4 @@
-#include "magcal/io/pass_config_json.h"
+#include "magcal/workflow/pass_config_json.h"
 
 #include <cmath>
 #include <fstream>
@@ -8,7 +8,7 @@
 
 #include "magcal/core/error.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 namespace {
 
 using nlohmann::json;
@@ -188,4 +188,4 @@ sim::PassConfig ReadPassConfigJson(const std::string& path, const sim::PassConfi
   return PassConfigFromJsonText(ss.str(), path, base);
 }
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

@@ -8,10 +8,10 @@
 #include <vector>
 
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/calibration_json.h"
 #include "magcal/io/csv_reader.h"
+#include "magcal/workflow/calibration_json.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 
 struct ApplyOptions {
   /// Model level to apply: "" = the file's selected level, else bias, bias-scale, constant, full.
@@ -46,7 +46,7 @@ struct ApplySummary {
 };
 
 /// Streams `in` to `out` (which the caller commits). Throws InputError for bad input.
-ApplySummary ApplyCalibration(const CalibrationFile& calibration, CsvReader& in,
-                              AtomicOutputFile& out, const ApplyOptions& options = {});
+ApplySummary ApplyCalibration(const CalibrationFile& calibration, io::CsvReader& in,
+                              io::AtomicOutputFile& out, const ApplyOptions& options = {});
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

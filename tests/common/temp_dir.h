@@ -1,5 +1,5 @@
 #pragma once
-// Temporary files for the io tests.
+// Temporary directories and files for the tests.
 #include <unistd.h>
 
 #include <filesystem>
@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-namespace magcal::io::testing {
+namespace magcal::testing {
 
 /// A fresh directory under the system temp dir, removed with its contents at destruction.
 class TempDir {
@@ -47,4 +47,4 @@ inline std::string ReadAll(const std::string& path) {
   return s.str();
 }
 
-}  // namespace magcal::io::testing
+}  // namespace magcal::testing

@@ -2,11 +2,11 @@
 
 #include <cmath>
 
+#include "common/temp_dir.h"
 #include "magcal/core/error.h"
-#include "magcal/io/dataset_reader.h"
-#include "test_util.h"
+#include "magcal/workflow/dataset_reader.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 namespace {
 
 using testing::TempDir;
@@ -143,4 +143,4 @@ TEST(LoadDataset, ReferenceModelWithoutPositionsIsRefusedClearly) {
 }
 
 }  // namespace
-}  // namespace magcal::io
+}  // namespace magcal::workflow

@@ -10,7 +10,7 @@
 
 #include "magcal/sim/simulator.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 
 /// The configuration as JSON text (2-space indented).
 std::string PassConfigToJsonText(const sim::PassConfig& config);
@@ -20,4 +20,4 @@ sim::PassConfig PassConfigFromJsonText(std::string_view text, const std::string&
 /// As above from a file.
 sim::PassConfig ReadPassConfigJson(const std::string& path, const sim::PassConfig& base = {});
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "magcal/core/dataset.h"
-#include "magcal/io/calibration_json.h"
+#include "magcal/workflow/calibration_json.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 
 struct CrossValidationRow {
   std::string set;  ///< the data set's source
@@ -39,4 +39,4 @@ double MagnitudeRmse(const SensorModel& model, const Dataset& data);
 CrossValidationTable CrossValidate(const CalibrationFile& calibration,
                                    const std::vector<Dataset>& sets);
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

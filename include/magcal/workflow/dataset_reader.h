@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "magcal/core/dataset.h"
-#include "magcal/io/calibration_json.h"
+#include "magcal/workflow/calibration_json.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 
 /// Where the reference magnitude R comes from.
 enum class ReferenceSource {
@@ -80,9 +80,4 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
 double ResolveFieldScale(const DatasetOptions& options, const std::vector<std::string>& field_names,
                          const std::string& source, std::string* unit_name);
 
-/// True if this build can compute reference magnitudes from a geomagnetic model (the field
-/// module is present), and from a TLE (the orbit module is present).
-bool HasFieldModelSupport();
-bool HasTleSupport();
-
-}  // namespace magcal::io
+}  // namespace magcal::workflow

@@ -2,17 +2,17 @@
 
 #include <cmath>
 
+#include "common/temp_dir.h"
 #include "magcal/core/error.h"
-#include "magcal/io/apply.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/cross_validation.h"
 #include "magcal/io/csv_reader.h"
-#include "magcal/io/dataset_reader.h"
-#include "magcal/io/simulated_csv.h"
 #include "magcal/sim/simulator.h"
-#include "test_util.h"
+#include "magcal/workflow/apply.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/cross_validation.h"
+#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/simulated_csv.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 namespace {
 
 sim::SimulatedPass ShortPass(std::uint64_t seed, double noise_nT, double quant_nT) {
@@ -29,7 +29,7 @@ TEST(SimulatedCsv, ReadsBackExactly) {
   testing::TempDir dir;
   const std::string p = dir.File("pass.csv");
   {
-    AtomicOutputFile out(p);
+    io::AtomicOutputFile out(p);
     WriteSimulatedCsv(pass, out);
     out.Commit();
   }
@@ -52,19 +52,19 @@ TEST(Apply, TruthModelRecoversTheTrueFieldToTheNoise) {
   testing::TempDir dir;
   const std::string in_path = dir.File("pass.csv");
   {
-    AtomicOutputFile out(in_path);
+    io::AtomicOutputFile out(in_path);
     WriteSimulatedCsv(pass, out);
     out.Commit();
   }
   const CalibrationFile truth = MakeTruthFile(pass.truth, pass.data.aux_names, {});
   const std::string out_path = dir.File("cal.csv");
-  CsvReader in(in_path);
-  AtomicOutputFile out(out_path);
+  io::CsvReader in(in_path);
+  io::AtomicOutputFile out(out_path);
   const ApplySummary s = ApplyCalibration(truth, in, out);
   out.Commit();
   EXPECT_EQ(s.rows_in, static_cast<std::size_t>(pass.data.size()));
   EXPECT_EQ(s.rows_out, s.rows_in);
-  CsvReader r(out_path);
+  io::CsvReader r(out_path);
   ASSERT_EQ(r.num_columns(), 4 + SimulatedCsvColumns(pass.data.aux_names).size());
   const int cx = r.RequireColumn("bx_cal_nT"), tx = r.RequireColumn("bx_true_nT");
   const int cb = r.RequireColumn("b_cal_nT"), rb = r.RequireColumn("bref_nT");
@@ -81,12 +81,12 @@ TEST(Apply, MissingChannelAndNoRows) {
   testing::TempDir dir;
   const CalibrationFile truth = MakeTruthFile(SensorModel::Identity(1), {"i_px"}, {});
   const std::string p = dir.Write("a.csv", "bx,by,bz\n1,2,3\n");
-  CsvReader in(p);
-  AtomicOutputFile out(dir.File("o.csv"));
+  io::CsvReader in(p);
+  io::AtomicOutputFile out(dir.File("o.csv"));
   EXPECT_THROW(ApplyCalibration(truth, in, out), InputError);
   const std::string e = dir.Write("e.csv", "bx,by,bz,i_px\n");
-  CsvReader in2(e);
-  AtomicOutputFile out2(dir.File("o2.csv"));
+  io::CsvReader in2(e);
+  io::AtomicOutputFile out2(dir.File("o2.csv"));
   EXPECT_THROW(ApplyCalibration(truth, in2, out2), InputError);
 }
 
@@ -104,8 +104,8 @@ TEST(Apply, ChannelsFromATelemetryFileAreInterpolatedNeverExtrapolated) {
   ApplyOptions o;
   o.telemetry_file = tel;
   const std::string out_path = dir.File("o.csv");
-  CsvReader in(data);
-  AtomicOutputFile out(out_path);
+  io::CsvReader in(data);
+  io::AtomicOutputFile out(out_path);
   const ApplySummary s = ApplyCalibration(cal, in, out, o);
   out.Commit();
   EXPECT_EQ(s.rows_in, 11u);
@@ -113,7 +113,7 @@ TEST(Apply, ChannelsFromATelemetryFileAreInterpolatedNeverExtrapolated) {
   EXPECT_EQ(s.rows_dropped, 4u);
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_NE(s.warnings[0].find("4 outside"), std::string::npos) << s.warnings[0];
-  CsvReader r(out_path);
+  io::CsvReader r(out_path);
   const int cx = r.RequireColumn("bx_cal_nT"), cz = r.RequireColumn("bz_cal_nT");
   while (r.Next()) {
     const double t = r.Number(0), u = 2.0 + 0.1 * t;
@@ -128,8 +128,8 @@ TEST(Apply, ImplausibleUnitsAreRefusedAndTheOutputAbandoned) {
   const std::string p = dir.Write("g.csv", "bx,by,bz\n0.3,0.1,0.2\n0.1,0.3,-0.2\n-0.2,0.1,0.3\n");
   const std::string out_path = dir.File("o.csv");
   try {
-    CsvReader in(p);
-    AtomicOutputFile out(out_path);
+    io::CsvReader in(p);
+    io::AtomicOutputFile out(out_path);
     ApplyCalibration(cal, in, out);
     out.Commit();
     FAIL() << "accepted gauss data as nT";
@@ -139,8 +139,8 @@ TEST(Apply, ImplausibleUnitsAreRefusedAndTheOutputAbandoned) {
   EXPECT_EQ(dir.Count(), 1);  // only the input
   ApplyOptions o;
   o.units = "G";
-  CsvReader in(p);
-  AtomicOutputFile out(out_path);
+  io::CsvReader in(p);
+  io::AtomicOutputFile out(out_path);
   EXPECT_EQ(ApplyCalibration(cal, in, out, o).rows_out, 3u);
 }
 
@@ -164,4 +164,4 @@ TEST(CrossValidation, TruthHasNoResidualOnNoiseFreeData) {
 }
 
 }  // namespace
-}  // namespace magcal::io
+}  // namespace magcal::workflow

@@ -1,4 +1,4 @@
-#include "magcal/io/cross_validation.h"
+#include "magcal/workflow/cross_validation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "magcal/core/error.h"
 #include "magcal/io/csv_writer.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 namespace {
 constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
 }
@@ -76,18 +76,18 @@ std::string CrossValidationTable::Format() const {
 std::string CrossValidationTable::FormatCsv() const {
   std::vector<std::string> h = {"set", "num_samples", "rmse_before_nT"};
   for (const auto& l : level_names) h.push_back("rmse_after_" + l + "_nT");
-  std::string s = HeaderLine(h);
+  std::string s = io::HeaderLine(h);
   for (const auto& r : rows) {
-    AppendField(&s, r.set);
+    io::AppendField(&s, r.set);
     s += "," + std::to_string(r.num_samples) + ",";
-    AppendNumber(&s, r.rmse_before_nT, 3);
+    io::AppendNumber(&s, r.rmse_before_nT, 3);
     for (double v : r.rmse_after_nT) {
       s += ",";
-      AppendNumber(&s, v, 3);
+      io::AppendNumber(&s, v, 3);
     }
     s += "\n";
   }
   return s;
 }
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

@@ -1,27 +1,18 @@
-#include "magcal/io/calibration_summary.h"
+#include "magcal/workflow/calibration_summary.h"
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
-namespace magcal::io {
+#include "magcal/estimation/model_selection.h"
+
+namespace magcal::workflow {
 namespace {
 
 constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
 constexpr const char* kStatusNames[] = {"converged", "max-iterations", "failed", "refused"};
 constexpr const char* kSeverityNames[] = {"info", "warning", "error"};
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
-bool Usable(const FitResult& r) {
-  if (!(r.summary.status == FitStatus::kConverged ||
-        r.summary.status == FitStatus::kMaxIterations)) {
-    return false;
-  }
-  for (const auto& d : r.diagnostics) {
-    if (d.severity == DiagnosticSeverity::kError) return false;
-  }
-  return true;
-}
 
 int NumEstimated(const FitResult& r) {
   int n = 0;
@@ -36,22 +27,6 @@ std::string Fmt(const char* f, double v) {
 }
 
 }  // namespace
-
-double AngularAccuracyDeg(double rmse_nT, double field_nT) {
-  if (!(field_nT > 0)) return std::numeric_limits<double>::quiet_NaN();
-  return rmse_nT / field_nT * kRadToDeg;
-}
-
-int SelectBestLevel(const std::vector<FitResult>& levels) {
-  int best = -1;
-  for (std::size_t i = 0; i < levels.size(); ++i) {
-    if (!Usable(levels[i])) continue;
-    if (best < 0 || levels[i].bic < levels[static_cast<std::size_t>(best)].bic) {
-      best = static_cast<int>(i);
-    }
-  }
-  return best;
-}
 
 CalibrationFile MakeCalibrationFile(const CalibrationMetadata& meta, std::vector<FitResult> levels,
                                     int selected) {
@@ -158,4 +133,4 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
   return s;
 }
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

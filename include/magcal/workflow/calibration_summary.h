@@ -4,21 +4,15 @@
 #include <string>
 #include <vector>
 
-#include "magcal/io/calibration_json.h"
+#include "magcal/estimation/model_selection.h"
+#include "magcal/workflow/calibration_json.h"
 
-namespace magcal::io {
-
-/// Index of the level to recommend: the lowest BIC among the usable fits (converged or at max
-/// iterations) with no error diagnostic; -1 if there is none.
-int SelectBestLevel(const std::vector<FitResult>& levels);
+namespace magcal::workflow {
 
 /// A calibration file of `levels` with `meta`; the selected level is `selected` if >= 0, else
-/// SelectBestLevel (or 0 if nothing is usable).
+/// SelectBestLevel in model_selection.h (or 0 if nothing is usable).
 CalibrationFile MakeCalibrationFile(const CalibrationMetadata& meta, std::vector<FitResult> levels,
                                     int selected = -1);
-
-/// The attitude accuracy a magnitude RMSE supports at a field of `field_nT`: rmse/|B| rad, in deg.
-double AngularAccuracyDeg(double rmse_nT, double field_nT);
 
 /// The summary `magcal calibrate` prints: data and reference, the selected level's status and
 /// parameters ± 1σ (angles in degrees), the accuracy table (RMSE and the angular accuracy at 20 µT
@@ -28,4 +22,4 @@ std::string FormatCalibrationSummary(const CalibrationFile& file);
 /// The accuracy table alone (the seed's "Resulting magnetometer accuracy").
 std::string FormatAccuracyTable(const CalibrationFile& file);
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

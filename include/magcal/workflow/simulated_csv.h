@@ -9,7 +9,7 @@
 #include "magcal/io/atomic_file.h"
 #include "magcal/sim/simulator.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 
 /// The column names, in order: time_utc, unix_s, bx_nT, by_nT, bz_nT, <channels...>, bref_nT,
 /// in_eclipse, ecef_x_km, ecef_y_km, ecef_z_km, lat_deg, lon_deg, alt_km, bx_true_nT,
@@ -17,6 +17,6 @@ namespace magcal::io {
 std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& channel_names);
 
 /// Writes the pass (numbers in their shortest round-trip form). Throws InputError on write errors.
-void WriteSimulatedCsv(const sim::SimulatedPass& pass, AtomicOutputFile& out);
+void WriteSimulatedCsv(const sim::SimulatedPass& pass, io::AtomicOutputFile& out);
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

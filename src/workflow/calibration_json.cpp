@@ -1,4 +1,4 @@
-#include "magcal/io/calibration_json.h"
+#include "magcal/workflow/calibration_json.h"
 
 #include <cmath>
 #include <cstdio>
@@ -14,7 +14,7 @@
 #include "magcal/io/atomic_file.h"
 #include "magcal/version.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 namespace {
 
 using json = nlohmann::ordered_json;
@@ -444,7 +444,7 @@ CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string
 
 void WriteCalibrationJson(const CalibrationFile& file, const std::string& path) {
   const std::string text = CalibrationToJsonText(file);
-  AtomicOutputFile out(path);
+  io::AtomicOutputFile out(path);
   out.Write(text);
   out.Commit();
 }
@@ -464,4 +464,4 @@ CalibrationFile ReadCalibrationJson(const std::string& path) {
   return CalibrationFromJsonText(text, source);
 }
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace magcal::io {
+namespace magcal::workflow {
 
 /// Which columns hold the position, and in which frame.
 struct PositionColumns {
@@ -37,4 +37,4 @@ Eigen::VectorXd ReferenceMagnitudes(const std::string& model, const std::string&
                                     const Eigen::Ref<const Eigen::VectorXd>& unix_s,
                                     const std::string& source);
 
-}  // namespace magcal::io
+}  // namespace magcal::workflow

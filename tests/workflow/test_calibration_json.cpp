@@ -6,12 +6,12 @@
 #include <limits>
 #include <random>
 
+#include "common/temp_dir.h"
 #include "magcal/core/error.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/calibration_summary.h"
-#include "test_util.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_summary.h"
 
-namespace magcal::io {
+namespace magcal::workflow {
 namespace {
 
 bool SameBits(double a, double b) {
@@ -198,4 +198,4 @@ TEST(CalibrationSummary, SelectsLowestBicAmongUsableFits) {
 }
 
 }  // namespace
-}  // namespace magcal::io
+}  // namespace magcal::workflow

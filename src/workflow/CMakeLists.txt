@@ -1,0 +1,18 @@
+# The application layer: composes io tables, reference magnitudes (field model o SGP4), fits,
+# cross-validation and apply into the jobs the CLI and the Python module run.
+add_library(magcal_workflow
+  dataset_reader.cpp
+  reference_model.cpp
+  calibration_json.cpp
+  calibration_summary.cpp
+  cross_validation.cpp
+  apply.cpp
+  simulated_csv.cpp
+  pass_config_json.cpp)
+add_library(magcal::workflow ALIAS magcal_workflow)
+# `apply` corrects through the real-time Corrector so that a calibrated stream equals flight
+# code's output bit for bit.
+target_link_libraries(magcal_workflow
+  PUBLIC magcal_io magcal_estimation magcal_sim magcal_field magcal_orbit magcal_geo magcal_core
+         nlohmann_json::nlohmann_json
+  PRIVATE magcal_realtime magcal_warnings)

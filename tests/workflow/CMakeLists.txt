@@ -1,0 +1,3 @@
+magcal_add_test(test_workflow
+  SOURCES test_dataset_reader.cpp test_calibration_json.cpp test_apply_validate.cpp
+  LIBS magcal_workflow magcal_sim Threads::Threads)

@@ -1,0 +1,75 @@
+# Fails when a module's source or header includes a header of a module it does not depend on.
+#
+#   cmake -DLAYERS=<file> -DROOT=<source dir> -P tools/check_layers.cmake
+#
+# LAYERS holds one line per module, "name:dep1;dep2;...", written at configure time from the
+# modules' target_link_libraries (src/CMakeLists.txt), so the CMake graph is the only statement of
+# the layering. A module may include its own headers and those of every module it reaches through
+# that graph. include/magcal/c belongs to realtime (the C API); magcal/version.h is generated and
+# free for all.
+cmake_minimum_required(VERSION 3.22)
+if(NOT DEFINED LAYERS OR NOT DEFINED ROOT)
+  message(FATAL_ERROR "usage: cmake -DLAYERS=<file> -DROOT=<dir> -P check_layers.cmake")
+endif()
+get_filename_component(ROOT "${ROOT}" ABSOLUTE)
+file(STRINGS "${LAYERS}" lines)
+set(modules "")
+foreach(line IN LISTS lines)
+  string(REPLACE ":" ";" parts "${line}")
+  list(GET parts 0 m)
+  list(REMOVE_AT parts 0)
+  list(APPEND modules ${m})
+  set(direct_${m} ${parts})
+endforeach()
+
+# Transitive closure of each module's dependencies (the graph is small: a fixed-point loop).
+foreach(m IN LISTS modules)
+  set(reach_${m} ${m} ${direct_${m}})
+  set(changed TRUE)
+  while(changed)
+    set(changed FALSE)
+    foreach(d IN LISTS reach_${m})
+      foreach(dd IN LISTS direct_${d})
+        if(NOT dd IN_LIST reach_${m})
+          list(APPEND reach_${m} ${dd})
+          set(changed TRUE)
+        endif()
+      endforeach()
+    endforeach()
+  endwhile()
+  if(realtime IN_LIST reach_${m})
+    list(APPEND reach_${m} c)
+  endif()
+endforeach()
+
+set(violations 0)
+foreach(m IN LISTS modules)
+  set(dirs "${ROOT}/src/${m}" "${ROOT}/include/magcal/${m}")
+  if(m STREQUAL "realtime")
+    list(APPEND dirs "${ROOT}/include/magcal/c")
+  endif()
+  foreach(dir IN LISTS dirs)
+    file(GLOB_RECURSE files "${dir}/*.h" "${dir}/*.cpp" "${dir}/*.c")
+    foreach(f IN LISTS files)
+      file(STRINGS "${f}" incs REGEX "^[ \t]*#[ \t]*include[ \t]+\"magcal/")
+      foreach(inc IN LISTS incs)
+        string(REGEX MATCH "\"magcal/([a-z_]+)/" hit "${inc}")
+        if(NOT hit)
+          continue()  # magcal/version.h and other top-level headers
+        endif()
+        set(target_module ${CMAKE_MATCH_1})
+        if(NOT target_module IN_LIST reach_${m})
+          file(RELATIVE_PATH rel "${ROOT}" "${f}")
+          message(SEND_ERROR "${rel}: module '${m}' includes magcal/${target_module}/ but does "
+                             "not depend on '${target_module}' (depends on: ${reach_${m}})")
+          math(EXPR violations "${violations} + 1")
+        endif()
+      endforeach()
+    endforeach()
+  endforeach()
+endforeach()
+if(violations GREATER 0)
+  message(FATAL_ERROR "${violations} layering violation(s)")
+endif()
+list(LENGTH modules n)
+message(STATUS "layering: ${n} modules, no include crosses the dependency graph")
