@@ -41,6 +41,10 @@ struct DatasetFlags {
   std::string ref_model;
   std::string tle;
   std::string position_columns;
+  // Flight logs.
+  std::string log_topic;
+  int log_instance = 0;
+  bool log_as_logged = false;
 
   /// Registers the flags on `cmd`; `reference` adds the --ref-* flags, `aux` the --aux flag.
   void Register(CLI::App* cmd, bool reference, bool aux = true);
@@ -51,6 +55,7 @@ struct DatasetFlags {
 
 /// Prints each warning as "magcal: warning: ..." on stderr.
 void PrintWarnings(const std::vector<std::string>& warnings);
+void PrintDatasetNotes(const workflow::LoadedDataset& d);
 
 // ---- implementation ----
 
@@ -95,6 +100,13 @@ inline void DatasetFlags::Register(CLI::App* cmd, bool reference, bool with_aux)
                   "time column of the telemetry CSV (default: detect)");
   cmd->add_option("--max-gap", max_gap_s,
                   "largest telemetry gap interpolated across, s (default 0: 3 x median spacing)");
+  cmd->add_option("--log-topic", log_topic,
+                  "flight log: magnetometer topic / message (default sensor_mag for PX4, MAG for "
+                  "ArduPilot; see docs/logs.md)");
+  cmd->add_option("--log-instance", log_instance,
+                  "flight log: magnetometer instance (ULog multi id, DataFlash I; default 0)");
+  cmd->add_flag("--log-as-logged", log_as_logged,
+                "ArduPilot log: keep MAG as logged (default: undo the COMPASS_* corrections)");
   if (!reference) return;
   cmd->add_option("--ref-column", ref_column,
                   "reference |B| column (unit from its suffix, e.g. bref_nT)");
@@ -121,6 +133,9 @@ inline workflow::DatasetOptions DatasetFlags::Resolve(bool require_reference) co
   o.telemetry_file = telemetry;
   o.telemetry_time_column = telemetry_time_column;
   o.max_gap_s = max_gap_s;
+  o.log_topic = log_topic;
+  o.log_instance = log_instance;
+  o.log_as_logged = log_as_logged;
   int n = 0;
   if (!ref_column.empty()) {
     o.reference = workflow::ReferenceSource::kColumn;
@@ -162,6 +177,13 @@ inline workflow::DatasetOptions DatasetFlags::Resolve(bool require_reference) co
 
 inline void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const auto& w : warnings) std::cerr << "magcal: warning: " << w << "\n";
+}
+
+/// Prints what a data set's reader says it read (a flight log's topic, samples, time span,
+/// telemetry and position sources) as "magcal: FILE: ..." on stderr, then its warnings.
+inline void PrintDatasetNotes(const workflow::LoadedDataset& d) {
+  for (const auto& n : d.notes) std::cerr << "magcal: " << d.meta.input_file << ": " << n << "\n";
+  PrintWarnings(d.warnings);
 }
 
 }  // namespace magcal::cli

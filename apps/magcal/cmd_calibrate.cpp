@@ -58,7 +58,7 @@ void Run(const CalibrateFlags& f) {
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
 
   const workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
-  PrintWarnings(loaded.warnings);
+  PrintDatasetNotes(loaded);
 
   std::vector<FitResult> levels;
   if (all) {

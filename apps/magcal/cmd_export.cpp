@@ -1,4 +1,5 @@
 // magcal export: calibration JSON -> parameters for flight code (JSON, C header, PX4, ArduPilot).
+#include <cstdio>
 #include <iostream>
 #include <memory>
 
@@ -6,8 +7,10 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/flight_log.h"
 #include "magcal/realtime/export.h"
 #include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/log_dataset.h"
 
 namespace magcal::cli {
 namespace {
@@ -18,8 +21,37 @@ struct ExportFlags {
   std::string format = "json";
   std::string level;
   std::string comp_type = "current";
+  std::string
+      log;  // flight log whose CAL_MAG*/COMPASS_* are compared ("" = the calibration's input)
   ExportOptions options;
 };
+
+/// PX4 / ArduPilot: the parameters the flight log says are in use beside the exported ones and
+/// the change, in the autopilot's units (PX4 gauss, ArduPilot milligauss). On stdout when the
+/// export goes to a file, else on stderr.
+void CompareWithLogParameters(const ExportFlags& f, const std::string& input_file,
+                              const std::string& text) {
+  std::string path = f.log;
+  if (path.empty()) {
+    if (input_file.empty() || io::DetectLogFile(input_file) == io::LogFormat::kUnknown) return;
+    path = input_file;
+  }
+  const io::FlightLog log = io::ReadFlightLog(path);
+  const auto rows = workflow::CompareWithLog(text, log);
+  std::FILE* out = f.output == "-" ? stderr : stdout;
+  std::fprintf(out, "in use per %s (values at the start of the log) beside the exported ones:\n",
+               path.c_str());
+  std::fprintf(out, "  %-20s %14s %14s %14s\n", "parameter", "in use", "exported", "change");
+  for (const auto& r : rows) {
+    if (r.in_log) {
+      std::fprintf(out, "  %-20s %14.6g %14.6g %+14.6g\n", r.name.c_str(), r.in_use, r.exported,
+                   r.exported - r.in_use);
+    } else {
+      std::fprintf(out, "  %-20s %14s %14.6g %14s\n", r.name.c_str(), "(not in log)", r.exported,
+                   "");
+    }
+  }
+}
 
 void Run(ExportFlags& f) {
   ExportFormat format;
@@ -49,6 +81,11 @@ void Run(ExportFlags& f) {
   io::AtomicOutputFile out(f.output);
   out.Write(text);
   out.Commit();
+  if (format == ExportFormat::kPx4 || format == ExportFormat::kArduPilot) {
+    CompareWithLogParameters(f, cal.meta.input_file, text);
+  } else if (!f.log.empty()) {
+    throw CLI::ValidationError("--log", "only with --format px4 or ardupilot");
+  }
 }
 
 }  // namespace
@@ -76,6 +113,9 @@ void AddExportCommand(CLI::App& app) {
                   "current (channel in A; default) or throttle (channel 0..1)");
   cmd->add_option("--px4-battery", f->options.px4_battery_instance,
                   "PX4: battery_status instance of the current, 0 or 1 (CAL_MAG_COMP_TYP 2 or 3)");
+  cmd->add_option("--log", f->log,
+                  "PX4 / ArduPilot: flight log whose CAL_MAG* / COMPASS_* parameters are printed "
+                  "beside the exported values (default: the calibration's input, if a log)");
   cmd->callback([f] { Run(*f); });
 }
 

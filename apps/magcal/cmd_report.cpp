@@ -94,7 +94,7 @@ void Run(const ReportFlags& f) {
   in.stated_noise_floor_nT = f.noise_floor_nT;
   for (const auto& path : f.inputs) {
     workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
-    PrintWarnings(d.warnings);
+    PrintDatasetNotes(d);
     d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
     const bool fitted = !cal.meta.input_sha256.empty()
                             ? d.meta.input_sha256 == cal.meta.input_sha256

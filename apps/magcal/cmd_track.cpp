@@ -48,7 +48,7 @@ void Run(TrackFlags& f) {
     }
   }
   const workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
-  PrintWarnings(loaded.warnings);
+  PrintDatasetNotes(loaded);
   io::AtomicOutputFile out(f.output);
   out.Write(TrackCsvHeader(loaded.data.aux_names));
   const TrackSummary s = TrackDataset(loaded.data, prior.get(), f.options,

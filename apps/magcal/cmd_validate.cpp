@@ -51,7 +51,7 @@ void Run(const ValidateFlags& f) {
   std::vector<Dataset> sets;
   for (const auto& path : f.inputs) {
     workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
-    PrintWarnings(d.warnings);
+    PrintDatasetNotes(d);
     d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
     sets.push_back(std::move(d.data));
   }

@@ -2,6 +2,7 @@
 # cross-validation and apply into the jobs the CLI and the Python module run.
 add_library(magcal_workflow
   dataset_reader.cpp
+  log_dataset.cpp
   reference_model.cpp
   calibration_json.cpp
   calibration_summary.cpp

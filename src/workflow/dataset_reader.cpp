@@ -7,9 +7,11 @@
 #include "magcal/core/error.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
+#include "magcal/io/flight_log.h"
 #include "magcal/io/sha256.h"
 #include "magcal/io/telemetry.h"
 #include "magcal/io/units.h"
+#include "magcal/workflow/log_dataset.h"
 #include "magcal/workflow/reference_model.h"
 
 namespace magcal::workflow {
@@ -47,6 +49,7 @@ bool DatasetOptions::IsValid(std::string* why) const {
     }
   }
   if (!(std::isfinite(max_gap_s) && max_gap_s >= 0)) return fail("--max-gap must be >= 0");
+  if (log_instance < 0) return fail("--log-instance must be >= 0");
   switch (reference) {
     case ReferenceSource::kColumn:
       if (ref_column.empty()) return fail("a reference column needs its name (--ref-column)");
@@ -103,6 +106,7 @@ double ResolveFieldScale(const DatasetOptions& options, const std::vector<std::s
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
+  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) return LoadLogDataset(path, options);
   io::CsvReader reader(path);
   const std::string& src = reader.source();
   const auto& header = reader.header();

@@ -11,6 +11,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "common/log_writers.h"
 #include "magcal/core/error.h"
 #include "magcal/io/dataflash.h"
 #include "magcal/io/flight_log.h"
@@ -20,144 +21,8 @@ namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 
-/// One field value for the generator: a raw number (cast to the field's stored type) or text.
-struct V {
-  V(double r) : raw(r) {}  // NOLINT: brace lists of numbers read best
-  template <std::size_t N>
-  V(const char (&t)[N]) : text(t) {}        // NOLINT
-  V(std::string t) : text(std::move(t)) {}  // NOLINT
-  double raw = 0.0;
-  std::string text;
-};
-
-/// Writes DataFlash messages from FMT descriptions, the way ArduPilot's logger lays them out.
-class DataFlashWriter {
- public:
-  DataFlashWriter() { Fmt(128, "FMT", "BBnNZ", "Type,Length,Name,Format,Columns"); }
-
-  static int Size(char c) {
-    switch (c) {
-      case 'b':
-      case 'B':
-      case 'M':
-        return 1;
-      case 'h':
-      case 'H':
-      case 'c':
-      case 'C':
-        return 2;
-      case 'i':
-      case 'I':
-      case 'f':
-      case 'e':
-      case 'E':
-      case 'L':
-      case 'n':
-        return 4;
-      case 'd':
-      case 'q':
-      case 'Q':
-        return 8;
-      case 'N':
-        return 16;
-      case 'a':
-      case 'Z':
-        return 64;
-    }
-    ADD_FAILURE() << "no size for " << c;
-    return 0;
-  }
-  static int Length(const std::string& format) {
-    int n = 3;
-    for (char c : format) n += Size(c);
-    return n;
-  }
-
-  void Fmt(std::uint8_t type, const std::string& name, const std::string& format,
-           const std::string& labels) {
-    formats_[type] = format;
-    Message(128,
-            {static_cast<double>(type), static_cast<double>(Length(format)), name, format, labels},
-            "BBnNZ");
-  }
-  void Message(std::uint8_t type, const std::vector<V>& values) {
-    Message(type, values, formats_.at(type));
-  }
-  Bytes& bytes() { return bytes_; }
-
- private:
-  template <typename T>
-  void Put(T v) {
-    std::uint8_t raw[sizeof(T)];
-    std::memcpy(raw, &v, sizeof(T));
-    bytes_.insert(bytes_.end(), raw, raw + sizeof(T));
-  }
-  void PutText(const std::string& s, int n) {
-    for (int i = 0; i < n; ++i) bytes_.push_back(i < static_cast<int>(s.size()) ? s[i] : 0);
-  }
-  void Message(std::uint8_t type, const std::vector<V>& values, const std::string& format) {
-    ASSERT_EQ(values.size(), format.size());
-    bytes_.push_back(0xA3);
-    bytes_.push_back(0x95);
-    bytes_.push_back(type);
-    for (std::size_t i = 0; i < format.size(); ++i) {
-      const double r = values[i].raw;
-      switch (format[i]) {
-        case 'b':
-          Put<std::int8_t>(static_cast<std::int8_t>(r));
-          break;
-        case 'B':
-        case 'M':
-          Put<std::uint8_t>(static_cast<std::uint8_t>(r));
-          break;
-        case 'h':
-        case 'c':
-          Put<std::int16_t>(static_cast<std::int16_t>(r));
-          break;
-        case 'H':
-        case 'C':
-          Put<std::uint16_t>(static_cast<std::uint16_t>(r));
-          break;
-        case 'i':
-        case 'e':
-        case 'L':
-          Put<std::int32_t>(static_cast<std::int32_t>(r));
-          break;
-        case 'I':
-        case 'E':
-          Put<std::uint32_t>(static_cast<std::uint32_t>(r));
-          break;
-        case 'q':
-          Put<std::int64_t>(static_cast<std::int64_t>(r));
-          break;
-        case 'Q':
-          Put<std::uint64_t>(static_cast<std::uint64_t>(r));
-          break;
-        case 'f':
-          Put<float>(static_cast<float>(r));
-          break;
-        case 'd':
-          Put<double>(r);
-          break;
-        case 'n':
-          PutText(values[i].text, 4);
-          break;
-        case 'N':
-          PutText(values[i].text, 16);
-          break;
-        case 'Z':
-          PutText(values[i].text, 64);
-          break;
-        case 'a':
-          for (int k = 0; k < 32; ++k) Put<std::int16_t>(static_cast<std::int16_t>(r + k));
-          break;
-      }
-    }
-  }
-
-  Bytes bytes_;
-  std::map<std::uint8_t, std::string> formats_;
-};
+using magcal::testing::DataFlashWriter;
+using magcal::testing::V;
 
 // Message definitions as ArduPilot 4.x logs them (LogStructure: name, format, labels, units,
 // multipliers), plus two test types that between them use every format character.

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/log_writers.h"
 #include "magcal/core/error.h"
 #include "magcal/io/flight_log.h"
 #include "magcal/io/ulog.h"
@@ -213,52 +214,7 @@ TEST(ULog, CorruptLogRefusedWithOffset) {
 
 // ---- logs built from the format ----
 
-class ULogWriter {
- public:
-  ULogWriter() {
-    const std::uint8_t magic[8] = {'U', 'L', 'o', 'g', 0x01, 0x12, 0x35, 0x01};
-    bytes_.assign(magic, magic + 8);
-    Put<std::uint64_t>(1000);
-  }
-  template <typename T>
-  void Put(T v) {
-    std::uint8_t raw[sizeof(T)];
-    std::memcpy(raw, &v, sizeof(T));
-    bytes_.insert(bytes_.end(), raw, raw + sizeof(T));
-  }
-  void PutText(const std::string& s) { bytes_.insert(bytes_.end(), s.begin(), s.end()); }
-  /// A message: header + body written by `body`.
-  template <typename F>
-  void Message(char type, F body) {
-    const std::size_t at = bytes_.size();
-    Put<std::uint16_t>(0);
-    Put<std::uint8_t>(static_cast<std::uint8_t>(type));
-    body();
-    const auto size = static_cast<std::uint16_t>(bytes_.size() - at - 3);
-    std::memcpy(&bytes_[at], &size, 2);
-  }
-  void Format(const std::string& text) {
-    Message('F', [&] { PutText(text); });
-  }
-  void KeyValue(char type, const std::string& key, const std::string& value, int flag = -1) {
-    Message(type, [&] {
-      if (flag >= 0) Put<std::uint8_t>(static_cast<std::uint8_t>(flag));
-      Put<std::uint8_t>(static_cast<std::uint8_t>(key.size()));
-      PutText(key);
-      PutText(value);
-    });
-  }
-  template <typename T>
-  static std::string Raw(T v) {
-    std::string s(sizeof(T), '\0');
-    std::memcpy(s.data(), &v, sizeof(T));
-    return s;
-  }
-  Bytes& bytes() { return bytes_; }
-
- private:
-  Bytes bytes_;
-};
+using magcal::testing::ULogWriter;
 
 /// A log with two instances of a topic with a nested type and padding, every info/parameter
 /// kind, strings, a dropout, a sync message and an unknown message type.

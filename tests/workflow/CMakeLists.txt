@@ -1,3 +1,8 @@
 magcal_add_test(test_workflow
   SOURCES test_dataset_reader.cpp test_calibration_json.cpp test_apply_validate.cpp
   LIBS magcal_workflow magcal_sim Threads::Threads)
+magcal_add_test(test_log_dataset
+  SOURCES test_log_dataset.cpp
+  LIBS magcal_workflow magcal_field)
+target_compile_definitions(test_log_dataset PRIVATE
+  MAGCAL_LOG_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/io/data/logs")

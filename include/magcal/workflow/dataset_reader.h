@@ -55,6 +55,17 @@ struct DatasetOptions {
   /// detects lat_deg,lon_deg,alt_km then ecef_x_km,ecef_y_km,ecef_z_km then x_km,y_km,z_km.
   std::vector<std::string> position_columns;
 
+  /// Flight logs (PX4 ULog, ArduPilot DataFlash; detected by content, see docs/logs.md): the
+  /// magnetometer topic or message; "" = sensor_mag (PX4, raw) or MAG (ArduPilot, with the
+  /// offsets in use undone). Telemetry channels (aux_columns) are then "topic.field" or
+  /// "topic[instance].field" (e.g. battery_status.current_a, BAT.Curr), or battery_current.
+  std::string log_topic;
+  /// The magnetometer's instance in the log (ULog multi_id, DataFlash I field; MAG2 is 1).
+  int log_instance = 0;
+  /// ArduPilot: keep MAG as logged (COMPASS_* offsets, scale, matrix and motor compensation
+  /// applied on board) instead of undoing them to get the raw field (default false: undo).
+  bool log_as_logged = false;
+
   /// Compute the SHA-256 of the data file for the calibration's metadata.
   bool compute_checksum = true;
 
@@ -66,8 +77,12 @@ struct LoadedDataset {
   Dataset data;                       ///< raw field in nT, aux, time, reference
   CalibrationMetadata meta;           ///< input file, checksum, columns, units, reference
   std::vector<std::string> warnings;  ///< e.g. samples dropped outside the telemetry span
-  /// 1-based file line of each sample (for messages about a sample).
+  /// 1-based file line of each sample (for messages about a sample); for a flight log, the
+  /// 1-based message number within the magnetometer topic.
   std::vector<std::size_t> lines;
+  /// What was read, for the data summary (a flight log: topic, instance, samples, time span,
+  /// where the telemetry and the position came from). Empty for CSV.
+  std::vector<std::string> notes;
 };
 
 /// Reads a data set. Throws InputError naming the file, line and column for malformed input,

@@ -1,0 +1,149 @@
+// LoadDataset on flight logs: the simulated recordings of tests/common/log_writers.h (PX4 ULog
+// and ArduPilot DataFlash, known truth) and the real PX4 logs of tests/io/data/logs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "common/log_writers.h"
+#include "magcal/core/error.h"
+#include "magcal/field/magnetic_model.h"
+#include "magcal/field/reference.h"
+#include "magcal/io/flight_log.h"
+#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/log_dataset.h"
+
+namespace magcal::workflow {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::LogTruth;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+/// |B| of IGRF at the truth's place and date: the independent reference.
+double IgrfField(const LogTruth& t) {
+  const field::MagneticModel m = field::MagneticModel::BuiltinOrFile("igrf");
+  Eigen::VectorXd ts(1), lat(1), lon(1), h(1);
+  ts << t.utc0_unix_s + 20.0;
+  lat << t.lat_deg * kDeg;
+  lon << t.lon_deg * kDeg;
+  h << t.alt_km;
+  return field::FieldMagnitudeAlongGeodetic(m, ts, lat, lon, h)[0];
+}
+
+std::string WriteTemp(const std::string& name, const testing::Bytes& b) {
+  const std::string path = (fs::path(::testing::TempDir()) / name).string();
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  return path;
+}
+
+DatasetOptions ModelOptions() {
+  DatasetOptions o;
+  o.reference = ReferenceSource::kModel;
+  o.ref_model = "igrf";
+  o.aux_columns = {"battery_current"};
+  return o;
+}
+
+void ExpectTruth(const LoadedDataset& d, const LogTruth& truth, double field_nT, double tol_nT) {
+  ASSERT_EQ(d.data.size(), truth.samples);
+  for (int i = 0; i < truth.samples; i += 37) {
+    const Eigen::Vector3d want = truth.RawNT(i, field_nT);
+    EXPECT_NEAR((d.data.raw_nT.col(i) - want).cwiseAbs().maxCoeff(), 0.0, tol_nT) << i;
+    EXPECT_NEAR(d.data.aux(0, i), LogTruth::CurrentA(LogTruth::BootS(i)), 0.005) << i;
+    EXPECT_NEAR(d.data.time_s[i], truth.utc0_unix_s + LogTruth::BootS(i), 1e-3);
+    EXPECT_NEAR(d.data.ref_nT[i], field_nT, 1.0);
+  }
+  EXPECT_EQ(d.lines.front(), 1u);
+  ASSERT_FALSE(d.notes.empty());
+}
+
+TEST(LogDataset, Px4SensorMagBatteryAndGnssFromTheLogAlone) {
+  const LogTruth truth;
+  const double f = IgrfField(truth);
+  const std::string path = WriteTemp("sim_px4.ulg", testing::SimulatedPx4Log(truth, f));
+  const LoadedDataset d = LoadDataset(path, ModelOptions());
+  ExpectTruth(d, truth, f, 0.05);  // float gauss
+  EXPECT_EQ(d.meta.field_unit, "G");
+  EXPECT_EQ(d.meta.field_columns[0], "sensor_mag[0].x");
+  EXPECT_EQ(d.meta.reference_source, "model");
+  EXPECT_NE(d.notes[0].find("sensor_mag[0]"), std::string::npos) << d.notes[0];
+}
+
+TEST(LogDataset, ArduPilotMagWithOffsetsUndoneByDefault) {
+  const LogTruth truth;
+  const double f = IgrfField(truth);
+  const std::string path = WriteTemp("sim_ap.bin", testing::SimulatedArduPilotLog(truth, f));
+  const LoadedDataset d = LoadDataset(path, ModelOptions());
+  ExpectTruth(d, truth, f, 50.1);  // integer milligauss: +/- 0.5 mG
+  EXPECT_EQ(d.meta.field_unit, "mG");
+  // As logged: the offsets in use (-bias) and the motor offset are still in.
+  DatasetOptions o = ModelOptions();
+  o.log_as_logged = true;
+  const LoadedDataset logged = LoadDataset(path, o);
+  const Eigen::Vector3d diff = logged.data.raw_nT.col(0) - d.data.raw_nT.col(0);
+  EXPECT_NEAR(diff.x(), -truth.bias_nT.x() + 300.0, 1e-6);
+  EXPECT_NEAR(diff.y(), -truth.bias_nT.y() - 200.0, 1e-6);
+}
+
+TEST(LogDataset, InstanceTopicAndChannelErrorsNameTheLog) {
+  const LogTruth truth;
+  const std::string path = WriteTemp("sim_px4b.ulg", testing::SimulatedPx4Log(truth, 48000.0));
+  DatasetOptions o;
+  o.reference = ReferenceSource::kUnknownConstant;
+  o.log_instance = 1;
+  EXPECT_THROW(LoadDataset(path, o), InputError);
+  o.log_instance = 0;
+  o.aux_columns = {"battery_status.no_such_field"};
+  EXPECT_THROW(LoadDataset(path, o), InputError);
+  o.aux_columns = {"battery_status[0].current_a"};
+  EXPECT_EQ(LoadDataset(path, o).data.num_channels(), 1);
+  o.telemetry_file = "power.csv";
+  EXPECT_THROW(LoadDataset(path, o), InputError);
+}
+
+TEST(LogDataset, RealLogsRawByDefaultCorrectedOnlyWhenAsked) {
+  const std::string dir = std::string(MAGCAL_LOG_DATA_DIR);
+  DatasetOptions o;
+  o.reference = ReferenceSource::kUnknownConstant;
+  // sample_log_small.ulg: sensor_mag 1 (first x 0.4262048900127411 G, the independent reading).
+  o.log_instance = 1;
+  o.aux_columns = {"battery_status[1].current_a"};
+  const LoadedDataset d = LoadDataset(dir + "/sample_log_small.ulg", o);
+  ASSERT_GE(d.data.size(), 1);
+  EXPECT_LE(d.data.size(), 6);
+  // sample.ulg holds only sensor_combined (corrected on board): refused by default, read on
+  // request.
+  o = DatasetOptions();
+  o.reference = ReferenceSource::kUnknownConstant;
+  try {
+    LoadDataset(dir + "/sample.ulg", o);
+    ADD_FAILURE() << "read a corrected field as raw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("already corrected on board"), std::string::npos);
+  }
+  o.log_topic = "sensor_combined";
+  const LoadedDataset c = LoadDataset(dir + "/sample.ulg", o);
+  EXPECT_EQ(c.data.size(), 17070);
+  EXPECT_NEAR(c.data.raw_nT(0, 0), 0.1216617226600647e5, 1e-6);
+  EXPECT_FALSE(c.warnings.empty());
+}
+
+TEST(LogDataset, ExportedParametersBesideTheLogs) {
+  const LogTruth truth;
+  const io::FlightLog log = io::ParseFlightLog(testing::SimulatedPx4Log(truth, 48000.0), "x");
+  const auto rows = CompareWithLog(
+      "# comment\n1\t1\tCAL_MAG0_XOFF\t0.12\t9\n1\t1\tCAL_MAG0_XSCALE\t1.01\t9\n", log);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_TRUE(rows[0].in_log);
+  EXPECT_FLOAT_EQ(rows[0].in_use, 0.1f);
+  EXPECT_EQ(rows[0].exported, 0.12);
+  EXPECT_FALSE(rows[1].in_log);
+}
+
+}  // namespace
+}  // namespace magcal::workflow
