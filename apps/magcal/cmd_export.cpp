@@ -63,6 +63,9 @@ void Run(ExportFlags& f) {
   }
   std::string why;
   if (!f.options.IsValid(&why)) throw CLI::ValidationError("options", why);
+  if (!f.log.empty() && format != ExportFormat::kPx4 && format != ExportFormat::kArduPilot) {
+    throw CLI::ValidationError("--log", "only with --format px4 or ardupilot");
+  }
   const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
   const FitResult* level = &cal.Selected();
   if (!f.level.empty()) {
@@ -83,8 +86,6 @@ void Run(ExportFlags& f) {
   out.Commit();
   if (format == ExportFormat::kPx4 || format == ExportFormat::kArduPilot) {
     CompareWithLogParameters(f, cal.meta.input_file, text);
-  } else if (!f.log.empty()) {
-    throw CLI::ValidationError("--log", "only with --format px4 or ardupilot");
   }
 }
 

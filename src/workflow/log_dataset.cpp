@@ -99,6 +99,15 @@ struct MagTable {
   std::string unit;  // "G" or "mG"
 };
 
+MagTable SelectMagnetometer(const FlightLog& log, const DatasetOptions& o);
+
+struct MagSamples;
+/// The name of field column `i` (0..2) of the magnetometer.
+template <typename M>
+std::string Column(const LogSeries& s, const M& m, int i) {
+  return s.columns[static_cast<std::size_t>(m.table.cols[static_cast<std::size_t>(i)])];
+}
+
 MagTable SelectMagnetometer(const FlightLog& log, const DatasetOptions& o) {
   MagTable m;
   std::string topic = o.log_topic;
@@ -338,59 +347,71 @@ Eigen::MatrixXd MergeOnto(const io::TimeSeries& ts, const Eigen::VectorXd& times
   return mr.values;
 }
 
-}  // namespace
+/// The magnetometer samples: raw field (the log's unit; ArduPilot corrections undone), boot
+/// times, and the rows of the topic they came from.
+struct MagSamples {
+  const LogSeries* series = nullptr;
+  MagTable table;
+  std::vector<std::size_t> rows;
+  Eigen::Matrix3Xd raw;
+  Eigen::VectorXd boot_s;
+  io::FieldUnit unit = io::FieldUnit::kGauss;
+  double scale_to_nT = 1.0;
+};
 
-LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& options) {
-  const FlightLog log = io::ReadFlightLog(path);
-  RefuseCsvOnlyOptions(options, log.name);
-  LoadedDataset out;
-  out.warnings = log.warnings;
-  const MagTable m = SelectMagnetometer(log, options);
-  const LogSeries& s = *m.series;
-  const std::vector<std::size_t> rows = IncreasingRows(s);
-  if (rows.size() < s.rows()) {
-    out.warnings.push_back(std::to_string(s.rows() - rows.size()) + " samples of " +
+MagSamples ReadMagnetometer(const FlightLog& log, const DatasetOptions& options,
+                            LoadedDataset& out) {
+  MagSamples m;
+  m.table = SelectMagnetometer(log, options);
+  const LogSeries& s = *m.table.series;
+  m.series = &s;
+  m.rows = IncreasingRows(s);
+  if (m.rows.size() < s.rows()) {
+    out.warnings.push_back(std::to_string(s.rows() - m.rows.size()) + " samples of " +
                            Label(s.name, s.instance) + " with a repeated or earlier time dropped");
   }
-  const std::size_t n = rows.size();
+  const auto n = static_cast<Eigen::Index>(m.rows.size());
   if (n == 0) throw InputError("no samples in " + Label(s.name, s.instance), log.name);
-  const io::FieldUnit unit = io::ParseFieldUnit(options.units.empty() ? m.unit : options.units);
-  const double scale = io::NanoteslaPerUnit(unit, options.counts_scale_nT);
-  Eigen::Matrix3Xd logged(3, static_cast<Eigen::Index>(n));
-  Eigen::VectorXd boot_s(static_cast<Eigen::Index>(n));
-  for (std::size_t j = 0; j < n; ++j) {
+  m.unit = io::ParseFieldUnit(options.units.empty() ? m.table.unit : options.units);
+  m.scale_to_nT = io::NanoteslaPerUnit(m.unit, options.counts_scale_nT);
+  Eigen::Matrix3Xd logged(3, n);
+  m.boot_s.resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const std::size_t r = m.rows[static_cast<std::size_t>(j)];
     for (int i = 0; i < 3; ++i) {
-      logged(i, static_cast<Eigen::Index>(j)) =
-          s.values[static_cast<std::size_t>(m.cols[i])][rows[j]];
+      logged(i, j) = s.values[static_cast<std::size_t>(m.table.cols[i])][r];
     }
-    boot_s[static_cast<Eigen::Index>(j)] = s.time_us[rows[j]] * 1e-6;
+    m.boot_s[j] = s.time_us[r] * 1e-6;
   }
-  out.notes.push_back("magnetometer: " + Label(s.name, s.instance) + " (" +
-                      s.columns[static_cast<std::size_t>(m.cols[0])] + ", " +
-                      s.columns[static_cast<std::size_t>(m.cols[1])] + ", " +
-                      s.columns[static_cast<std::size_t>(m.cols[2])] + ", " +
-                      std::string(io::ToString(unit)) + "), " + std::to_string(n) + " samples, " +
-                      Fixed(boot_s[0], 3) + " .. " +
-                      Fixed(boot_s[static_cast<Eigen::Index>(n) - 1], 3) + " s since boot");
+  out.notes.push_back("magnetometer: " + Label(s.name, s.instance) + " (" + Column(s, m, 0) + ", " +
+                      Column(s, m, 1) + ", " + Column(s, m, 2) + ", " +
+                      std::string(io::ToString(m.unit)) + "), " + std::to_string(n) + " samples, " +
+                      Fixed(m.boot_s[0], 3) + " .. " + Fixed(m.boot_s[n - 1], 3) + " s since boot");
   if (IsPx4(log) && (s.name == "vehicle_magnetometer" || s.name == "sensor_combined")) {
     out.warnings.push_back(s.name +
                            " is already corrected on board with CAL_MAG*: the fit is of "
                            "what remains, not of the sensor (sensor_mag is the raw field)");
   }
-  Eigen::Matrix3Xd raw = logged;
+  m.raw = logged;
   if (!IsPx4(log) && !options.log_as_logged && s.name.rfind("MAG", 0) == 0) {
-    raw = UndoArduPilot(log, m, logged, &out.notes);
+    m.raw = UndoArduPilot(log, m.table, logged, &out.notes);
   }
   if (options.check_units) {
-    std::vector<double> mag(n);
-    for (std::size_t j = 0; j < n; ++j) mag[j] = raw.col(static_cast<Eigen::Index>(j)).norm();
+    std::vector<double> mag(static_cast<std::size_t>(n));
+    for (Eigen::Index j = 0; j < n; ++j) mag[static_cast<std::size_t>(j)] = m.raw.col(j).norm();
     std::nth_element(mag.begin(), mag.begin() + n / 2, mag.end());
-    io::CheckFieldMagnitude(mag[n / 2], unit, options.counts_scale_nT, log.name);
+    io::CheckFieldMagnitude(mag[static_cast<std::size_t>(n / 2)], m.unit, options.counts_scale_nT,
+                            log.name);
   }
-  std::vector<bool> keep(n, true);
-  // Telemetry channels, each from its topic, merged onto the magnetometer's times.
-  const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
-  Eigen::MatrixXd aux(K, static_cast<Eigen::Index>(n));
+  return m;
+}
+
+/// Telemetry channels, each from its topic, merged onto the magnetometer's boot times (K×N).
+Eigen::MatrixXd MergeChannels(const FlightLog& log, const DatasetOptions& options,
+                              const Eigen::VectorXd& boot_s, std::vector<bool>& keep,
+                              LoadedDataset& out) {
+  const auto K = static_cast<Eigen::Index>(options.aux_columns.size());
+  Eigen::MatrixXd aux(K, boot_s.size());
   for (Eigen::Index k = 0; k < K; ++k) {
     const std::string& name = options.aux_columns[static_cast<std::size_t>(k)];
     const ChannelRef c = ParseChannel(log, name);
@@ -400,17 +421,26 @@ LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& opti
     aux.row(k) =
         MergeOnto(ts, boot_s, options.max_gap_s, keep, out.notes, "channel " + name).row(0);
   }
-  // GNSS: UTC for the times, position for a model.
+  return aux;
+}
+
+/// UTC times (boot times when the log has no GNSS UTC) and, for a model, positions (3×N).
+Eigen::VectorXd TimesAndPositions(const FlightLog& log, const DatasetOptions& options,
+                                  const Eigen::VectorXd& boot_s, std::vector<bool>& keep,
+                                  Eigen::Matrix3Xd* pos, LoadedDataset& out) {
   Eigen::VectorXd time_s = boot_s;
-  Eigen::Matrix3Xd pos;
   const bool model = options.reference == ReferenceSource::kModel;
-  if (model && options.tle_file.empty()) {
+  if (model && !options.tle_file.empty()) {
+    throw InputError("--tle with a flight log: its positions come from its GNSS (drop --tle)",
+                     log.name);
+  }
+  if (model) {
     const Gnss g = IsPx4(log) ? ReadPx4Gnss(log) : ReadArduPilotGnss(log);
     if (!g.utc_minus_boot_s) {
       throw InputError("a field model needs the date: the log's GNSS gave no UTC time", log.name);
     }
-    pos = MergeOnto(g.position, boot_s, options.max_gap_s, keep, out.notes,
-                    "position " + g.description);
+    *pos = MergeOnto(g.position, boot_s, options.max_gap_s, keep, out.notes,
+                     "position " + g.description);
     time_s.array() += *g.utc_minus_boot_s;
   } else if (IsPx4(log) || log.Find("GPS", 0)) {
     try {  // UTC if the log has it; boot time otherwise
@@ -419,14 +449,26 @@ LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& opti
     } catch (const InputError&) {
     }
   }
-  if (model && !options.tle_file.empty()) {
-    throw InputError("--tle with a flight log: its positions come from its GNSS (drop --tle)",
-                     log.name);
-  }
   out.notes.push_back(time_s[0] > 1e8 ? "times: UTC from the GNSS (unix seconds)"
                                       : "times: seconds since boot (no GNSS UTC in the log)");
-  // Keep the samples every merge covers.
-  std::vector<Eigen::Index> idx;
+  return time_s;
+}
+
+}  // namespace
+
+LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& options) {
+  const FlightLog log = io::ReadFlightLog(path);
+  RefuseCsvOnlyOptions(options, log.name);
+  LoadedDataset out;
+  out.warnings = log.warnings;
+  const MagSamples m = ReadMagnetometer(log, options, out);
+  const LogSeries& s = *m.series;
+  const auto n = static_cast<std::size_t>(m.boot_s.size());
+  std::vector<bool> keep(n, true);
+  const Eigen::MatrixXd aux = MergeChannels(log, options, m.boot_s, keep, out);
+  Eigen::Matrix3Xd pos;
+  const Eigen::VectorXd time_s = TimesAndPositions(log, options, m.boot_s, keep, &pos, out);
+  std::vector<Eigen::Index> idx;  // the samples every merge covers
   for (std::size_t j = 0; j < n; ++j) {
     if (keep[j]) idx.push_back(static_cast<Eigen::Index>(j));
   }
@@ -437,44 +479,36 @@ LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& opti
   if (idx.size() < n) {
     out.warnings.push_back("dropped " + std::to_string(n - idx.size()) + " of " +
                            std::to_string(n) +
-                           " samples without telemetry or GNSS (never "
-                           "extrapolated)");
+                           " samples without telemetry or GNSS (never extrapolated)");
   }
   Dataset& d = out.data;
   d.source = log.name;
-  d.raw_nT = raw(Eigen::all, idx) * scale;
+  d.raw_nT = m.raw(Eigen::all, idx) * m.scale_to_nT;
   d.time_s = time_s(idx);
   d.aux = aux(Eigen::all, idx);
   d.aux_names = options.aux_columns;
-  for (auto i : idx) out.lines.push_back(rows[static_cast<std::size_t>(i)] + 1);
+  for (auto i : idx) out.lines.push_back(m.rows[static_cast<std::size_t>(i)] + 1);
   CalibrationMetadata& meta = out.meta;
   meta.input_file = path;
-  meta.field_columns = {
-      Label(s.name, s.instance) + "." + s.columns[static_cast<std::size_t>(m.cols[0])],
-      Label(s.name, s.instance) + "." + s.columns[static_cast<std::size_t>(m.cols[1])],
-      Label(s.name, s.instance) + "." + s.columns[static_cast<std::size_t>(m.cols[2])]};
-  meta.field_unit = std::string(io::ToString(unit));
-  meta.field_scale_to_nT = scale;
-  switch (options.reference) {
-    case ReferenceSource::kConstant:
-      meta.reference_source = "constant";
-      meta.reference_constant_nT = options.ref_constant_nT;
-      d.ref_nT = Eigen::VectorXd::Constant(d.size(), options.ref_constant_nT);
-      break;
-    case ReferenceSource::kUnknownConstant:
-      meta.reference_source = "unknown-constant";
-      break;
-    case ReferenceSource::kModel: {
-      meta.reference_source = "model";
-      meta.reference_detail = options.ref_model + " at the log's GNSS positions";
-      PositionColumns pc;
-      pc.names = {"lat_deg", "lon_deg", "alt_km"};
-      const Eigen::Matrix3Xd p = pos(Eigen::all, idx);
-      d.ref_nT = ReferenceMagnitudes(options.ref_model, "", &pc, p, d.time_s, log.name);
-      break;
-    }
-    default:
-      meta.reference_source = "none";
+  for (int i = 0; i < 3; ++i) {
+    meta.field_columns.push_back(Label(s.name, s.instance) + "." + Column(s, m, i));
+  }
+  meta.field_unit = std::string(io::ToString(m.unit));
+  meta.field_scale_to_nT = m.scale_to_nT;
+  meta.reference_source = "none";
+  if (options.reference == ReferenceSource::kConstant) {
+    meta.reference_source = "constant";
+    meta.reference_constant_nT = options.ref_constant_nT;
+    d.ref_nT = Eigen::VectorXd::Constant(d.size(), options.ref_constant_nT);
+  } else if (options.reference == ReferenceSource::kUnknownConstant) {
+    meta.reference_source = "unknown-constant";
+  } else if (options.reference == ReferenceSource::kModel) {
+    meta.reference_source = "model";
+    meta.reference_detail = options.ref_model + " at the log's GNSS positions";
+    PositionColumns pc;
+    pc.names = {"lat_deg", "lon_deg", "alt_km"};
+    const Eigen::Matrix3Xd p = pos(Eigen::all, idx);
+    d.ref_nT = ReferenceMagnitudes(options.ref_model, "", &pc, p, d.time_s, log.name);
   }
   d.Validate();
   meta.channel_names = d.aux_names;

@@ -3,7 +3,7 @@ if(TARGET magcal_cli)
   add_dependencies(test_cli magcal_cli)
 endif()
 if(TARGET magcal_cli)
-  magcal_add_test(test_cli_log SOURCES test_cli_log.cpp LIBS magcal_io)
+  magcal_add_test(test_cli_log SOURCES test_cli_log.cpp LIBS magcal_workflow magcal_field)
   target_compile_definitions(test_cli_log PRIVATE
     MAGCAL_LOG_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/io/data/logs")
   add_dependencies(test_cli_log magcal_cli)

@@ -118,3 +118,108 @@ TEST(CliLog, CsvCommandsNameALogInsteadOfParsingIt) {
 }
 
 }  // namespace
+
+// ---- calibrate, report and export on logs (the simulated recordings, known truth) ----
+
+#include "common/log_writers.h"
+#include "magcal/field/magnetic_model.h"
+#include "magcal/field/reference.h"
+#include "magcal/workflow/calibration_json.h"
+
+namespace {
+
+using magcal::testing::LogTruth;
+
+double IgrfField(const LogTruth& t) {
+  const auto m = magcal::field::MagneticModel::BuiltinOrFile("igrf");
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  Eigen::VectorXd ts(1), lat(1), lon(1), h(1);
+  ts << t.utc0_unix_s + 20.0;
+  lat << t.lat_deg * kDeg;
+  lon << t.lon_deg * kDeg;
+  h << t.alt_km;
+  return magcal::field::FieldMagnitudeAlongGeodetic(m, ts, lat, lon, h)[0];
+}
+
+class CliLogJobs : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / ("magcal_cli_log_jobs_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Write(const std::string& name, const magcal::testing::Bytes& b) {
+    const std::string p = (dir_ / name).string();
+    std::ofstream(p, std::ios::binary)
+        .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+    return p;
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(CliLogJobs, Px4LogCalibrateReportExport) {
+  const LogTruth truth;
+  const std::string log =
+      Write("flight", magcal::testing::SimulatedPx4Log(truth, IgrfField(truth)));
+  const std::string cal = Path("cal.json");
+  auto r = RunCli("calibrate '" + log +
+                      "' --ref-model igrf --aux battery_current --level full -o '" + cal + "'",
+                  true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("magnetometer: sensor_mag[0]"), std::string::npos) << r.out;
+  const auto file = magcal::workflow::ReadCalibrationJson(cal);
+  const auto& p = file.Selected().model;
+  EXPECT_NEAR((p.bias_nT - truth.bias_nT).cwiseAbs().maxCoeff(), 0.0, 5.0) << p.bias_nT;
+  EXPECT_NEAR((p.s_nT_per_unit.col(0) - truth.s_nT_per_A).cwiseAbs().maxCoeff(), 0.0, 2.0);
+  r = RunCli("report '" + cal + "' '" + log + "' --ref-model igrf --aux battery_current -o '" +
+                 Path("report") + "'",
+             true);
+  EXPECT_EQ(r.status, 0) << r.out;
+  r = RunCli("export '" + cal + "' --format px4 --comp-channel battery_current -o '" +
+                 Path("px4.params") + "'",
+             true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("in use per " + log), std::string::npos) << r.out;
+  // CAL_MAG0_XOFF: 0.1 G in use per the log; the exported one is the fitted bias (0.12 G).
+  EXPECT_NE(r.out.find("CAL_MAG0_XOFF"), std::string::npos) << r.out;
+  std::istringstream lines(r.out);
+  for (std::string l; std::getline(lines, l);) {
+    std::istringstream w(l);
+    std::string name;
+    double in_use = 0, exported = 0;
+    if (w >> name >> in_use >> exported && name == "CAL_MAG0_XOFF") {
+      EXPECT_NEAR(in_use, 0.1, 1e-6);
+      EXPECT_NEAR(exported, truth.bias_nT.x() / 1e5, 1e-4);
+    }
+  }
+}
+
+TEST_F(CliLogJobs, ArduPilotLogCalibrateAndExportBesideCompassOffsets) {
+  const LogTruth truth;
+  const std::string log =
+      Write("00000042.BIN", magcal::testing::SimulatedArduPilotLog(truth, IgrfField(truth)));
+  const std::string cal = Path("cal.json");
+  auto r = RunCli("calibrate '" + log + "' --ref-model igrf --aux battery_current -o '" + cal + "'",
+                  true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto& p = magcal::workflow::ReadCalibrationJson(cal).Selected().model;
+  EXPECT_NEAR((p.bias_nT - truth.bias_nT).cwiseAbs().maxCoeff(), 0.0, 40.0) << p.bias_nT;
+  r = RunCli("export '" + cal + "' --format ardupilot", true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::istringstream lines(r.out);
+  bool seen = false;
+  for (std::string l; std::getline(lines, l);) {
+    std::istringstream w(l);
+    std::string name;
+    double in_use = 0, exported = 0;
+    if (w >> name >> in_use >> exported && name == "COMPASS_OFS_X") {
+      seen = true;
+      EXPECT_EQ(in_use, -120.0);  // the offsets the simulated vehicle used: -bias
+      EXPECT_NEAR(exported, -120.0, 0.5);
+    }
+  }
+  EXPECT_TRUE(seen) << r.out;
+}
+
+}  // namespace
