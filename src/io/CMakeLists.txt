@@ -1,6 +1,8 @@
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(magcal_io
   csv_reader.cpp
+  csv_cells.cpp
+  csv_columns.cpp
   csv_writer.cpp
   units.cpp
   columns.cpp

@@ -1,30 +1,22 @@
 #include "magcal/io/csv_reader.h"
 
 #include <cerrno>
-#include <charconv>
-#include <cmath>
 #include <cstring>
+#include <stdexcept>
 
+#include "csv_cells.h"
 #include "magcal/core/error.h"
-#include "magcal/core/time.h"
+#include "magcal/io/sha256.h"
 
 namespace magcal::io {
 namespace {
 
-bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+using csv_detail::IsBlank;
+using csv_detail::Trim;
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && IsBlank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && IsBlank(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-std::string Quoted(std::string_view s) {
-  constexpr std::size_t kMax = 40;
-  std::string t(s.substr(0, kMax));
-  if (s.size() > kMax) t += "...";
-  return "'" + t + "'";
-}
+// Reads smaller than this are hashed at once; larger ones on a thread of their own while the
+// bytes are parsed.
+constexpr std::size_t kAsyncHashBytes = std::size_t{1} << 20;
 
 }  // namespace
 
@@ -38,6 +30,9 @@ bool CsvOptions::IsValid(std::string* why) const {
   }
   if (comment == delimiter) return fail("comment character must differ from the delimiter");
   if (buffer_bytes < 64) return fail("buffer_bytes must be at least 64");
+  if (max_line_bytes < 1) return fail("max_line_bytes must be at least 1");
+  if (max_columns < 1) return fail("max_columns must be at least 1");
+  if (threads < 0) return fail("threads must be >= 0 (0: every hardware thread)");
   return true;
 }
 
@@ -48,15 +43,6 @@ std::string NormalizeName(std::string_view s) {
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
   }
   return out;
-}
-
-bool ParseFiniteDouble(std::string_view text, double* value) {
-  text = Trim(text);
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  if (text.empty()) return false;
-  const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, *value);
-  return ec == std::errc() && ptr == end && std::isfinite(*value);
 }
 
 CsvReader::CsvReader(const std::string& path, const CsvOptions& options) : options_(options) {
@@ -79,12 +65,14 @@ CsvReader::CsvReader(std::FILE* stream, std::string source, const CsvOptions& op
 }
 
 CsvReader::~CsvReader() {
+  JoinHash();
   if (owns_file_ && file_) std::fclose(file_);
 }
 
 void CsvReader::Init() {
   std::string why;
   if (!options_.IsValid(&why)) throw InputError("invalid CSV options: " + why, source_);
+  if (options_.compute_sha256) sha_ = std::make_unique<Sha256>();
   buffer_.resize(options_.buffer_bytes);
   std::string_view text;
   bool any_byte = false;
@@ -102,19 +90,7 @@ void CsvReader::Init() {
     Split(text, &fields_);
     header_.reserve(fields_.size());
     for (std::string_view f : fields_) header_.emplace_back(Trim(f));
-    for (std::size_t i = 0; i < header_.size(); ++i) {
-      if (header_[i].empty()) {
-        throw InputError("empty column name in the header (column " + std::to_string(i + 1) + ")",
-                         source_, line_);
-      }
-      for (std::size_t j = 0; j < i; ++j) {
-        if (NormalizeName(header_[i]) == NormalizeName(header_[j])) {
-          throw InputError("duplicate column name '" + header_[i] + "' (columns " +
-                               std::to_string(j + 1) + " and " + std::to_string(i + 1) + ")",
-                           source_, line_);
-        }
-      }
-    }
+    CheckHeader();
     fields_.clear();
     return;
   }
@@ -123,110 +99,99 @@ void CsvReader::Init() {
                    source_);
 }
 
-bool CsvReader::ReadLine(std::string_view* line) {
-  for (;;) {
-    const char* start = buffer_.data() + begin_;
-    const void* nl = std::memchr(start, '\n', end_ - begin_);
-    if (nl) {
-      const char* stop = static_cast<const char*>(nl);
-      std::size_t len = static_cast<std::size_t>(stop - start);
-      begin_ += len + 1;
-      if (len > 0 && start[len - 1] == '\r') --len;
-      *line = std::string_view(start, len);
-      ++physical_line_;
-      return true;
+void CsvReader::CheckHeader() {
+  index_.reserve(header_.size());
+  for (std::size_t i = 0; i < header_.size(); ++i) {
+    if (header_[i].empty()) {
+      throw InputError("empty column name in the header (column " + std::to_string(i + 1) + ")",
+                       source_, line_);
     }
-    if (eof_) {
-      if (begin_ == end_) return false;
-      std::size_t len = end_ - begin_;  // last line without a line end
-      begin_ = end_;
-      if (len > 0 && start[len - 1] == '\r') --len;
-      *line = std::string_view(start, len);
-      ++physical_line_;
-      return true;
-    }
-    // Move the partial line to the front, grow if it fills the buffer, and read more.
-    const std::size_t partial = end_ - begin_;
-    if (begin_ > 0) {
-      std::memmove(buffer_.data(), buffer_.data() + begin_, partial);
-      begin_ = 0;
-      end_ = partial;
-    }
-    if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
-    const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
-    end_ += got;
-    if (got == 0) {
-      if (std::ferror(file_)) {
-        throw InputError(std::string("read error: ") + std::strerror(errno), source_,
-                         physical_line_ + 1);
-      }
-      eof_ = true;
+    const auto [it, inserted] = index_.emplace(NormalizeName(header_[i]), static_cast<int>(i));
+    if (!inserted) {
+      throw InputError("duplicate column name " + csv_detail::Quoted(header_[i]) + " (columns " +
+                           std::to_string(it->second + 1) + " and " + std::to_string(i + 1) + ")",
+                       source_, line_);
     }
   }
 }
 
-void CsvReader::Split(std::string_view text, std::vector<std::string_view>* out) {
-  out->clear();
-  const char d = options_.delimiter;
-  std::size_t quoted = 0;
-  std::size_t pos = 0;
-  const std::size_t n = text.size();
+void CsvReader::JoinHash() {
+  if (hash_thread_.joinable()) hash_thread_.join();
+  if (hash_failed_) throw std::runtime_error("SHA-256: digest update failed");
+}
+
+bool CsvReader::Refill() {
+  JoinHash();
+  if (eof_) return false;
+  // Move the unread bytes to the front, grow if they fill the buffer, and read more.
+  const std::size_t partial = end_ - begin_;
+  if (begin_ > 0) {
+    std::memmove(buffer_.data(), buffer_.data() + begin_, partial);
+    begin_ = 0;
+    end_ = partial;
+  }
+  if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+  const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
+  if (got == 0) {
+    if (std::ferror(file_)) {
+      throw InputError(std::string("read error: ") + std::strerror(errno), source_,
+                       physical_line_ + 1);
+    }
+    eof_ = true;
+    return false;
+  }
+  const char* fresh = buffer_.data() + end_;
+  end_ += got;
+  bytes_read_ += got;
+  if (sha_) {
+    if (got < kAsyncHashBytes) {
+      sha_->Update({fresh, got});
+    } else {
+      hash_thread_ = std::thread([this, fresh, got] {
+        try {
+          sha_->Update({fresh, got});
+        } catch (...) {
+          hash_failed_ = true;
+        }
+      });
+    }
+  }
+  return true;
+}
+
+void CsvReader::ThrowLineTooLong() const {
+  throw InputError("line longer than " + std::to_string(options_.max_line_bytes) +
+                       " bytes (the limit, CsvOptions::max_line_bytes): not a CSV file of rows, "
+                       "or one without line ends",
+                   source_, physical_line_ + 1);
+}
+
+bool CsvReader::ReadLine(std::string_view* line) {
   for (;;) {
-    // Skip blanks before a possible opening quote.
-    std::size_t q = pos;
-    while (q < n && IsBlank(text[q])) ++q;
-    if (q < n && text[q] == '"') {
-      std::size_t i = q + 1;
-      bool escaped = false;
-      for (;;) {
-        if (i >= n) {
-          line_ = physical_line_;
-          throw InputError(
-              "unterminated quoted field (column " + std::to_string(out->size() + 1) + ")", source_,
-              line_);
-        }
-        if (text[i] == '"') {
-          if (i + 1 < n && text[i + 1] == '"') {
-            escaped = true;
-            i += 2;
-            continue;
-          }
-          break;
-        }
-        ++i;
-      }
-      std::string_view inner = text.substr(q + 1, i - q - 1);
-      if (escaped) {
-        if (unescaped_.size() <= quoted) unescaped_.resize(quoted + 1);
-        std::string& s = unescaped_[quoted++];
-        s.clear();
-        for (std::size_t k = 0; k < inner.size(); ++k) {
-          s.push_back(inner[k]);
-          if (inner[k] == '"') ++k;
-        }
-        inner = s;
-      }
-      out->push_back(inner);
-      std::size_t j = i + 1;
-      while (j < n && IsBlank(text[j])) ++j;
-      if (j == n) return;
-      if (text[j] != d) {
-        line_ = physical_line_;
-        throw InputError(
-            "unexpected text after a closing quote (column " + std::to_string(out->size()) + ")",
-            source_, line_);
-      }
-      pos = j + 1;
-      continue;
+    const char* start = buffer_.data() + begin_;
+    const void* nl = std::memchr(start, '\n', end_ - begin_);
+    if (nl || (eof_ && begin_ < end_)) {
+      const char* stop = nl ? static_cast<const char*>(nl) : buffer_.data() + end_;
+      std::size_t len = static_cast<std::size_t>(stop - start);
+      begin_ += nl ? len + 1 : len;
+      if (len > 0 && start[len - 1] == '\r') --len;
+      if (len > options_.max_line_bytes) ThrowLineTooLong();
+      *line = std::string_view(start, len);
+      ++physical_line_;
+      return true;
     }
-    const void* hit = std::memchr(text.data() + pos, d, n - pos);
-    if (!hit) {
-      out->push_back(text.substr(pos));
-      return;
-    }
-    const std::size_t at = static_cast<std::size_t>(static_cast<const char*>(hit) - text.data());
-    out->push_back(text.substr(pos, at - pos));
-    pos = at + 1;
+    if (eof_) return false;
+    if (end_ - begin_ > options_.max_line_bytes + 1) ThrowLineTooLong();
+    Refill();
+  }
+}
+
+void CsvReader::Split(std::string_view text, std::vector<std::string_view>* out) {
+  std::string error;
+  if (!csv_detail::SplitFields(text, options_.delimiter, options_.max_columns, out, &unescaped_,
+                               &error)) {
+    line_ = physical_line_;
+    throw InputError(error, source_, line_);
   }
 }
 
@@ -253,19 +218,35 @@ bool CsvReader::Next() {
   return false;
 }
 
-int CsvReader::FindColumn(std::string_view name) const {
-  const std::string want = NormalizeName(name);
-  for (std::size_t i = 0; i < header_.size(); ++i) {
-    if (NormalizeName(header_[i]) == want) return static_cast<int>(i);
+std::string CsvReader::Sha256Hex() {
+  if (!sha_) throw std::logic_error("CsvReader::Sha256Hex: CsvOptions::compute_sha256 is off");
+  if (sha_hex_.empty()) {
+    begin_ = end_;  // what is left is hashed, not parsed
+    while (Refill()) begin_ = end_;
+    JoinHash();
+    sha_hex_ = sha_->FinalHex();
+    fields_.clear();
+    row_text_ = {};
   }
-  return -1;
+  return sha_hex_;
+}
+
+int CsvReader::FindColumn(std::string_view name) const {
+  const auto it = index_.find(NormalizeName(name));
+  return it == index_.end() ? -1 : it->second;
 }
 
 int CsvReader::RequireColumn(std::string_view name, std::string_view purpose) const {
   const int c = FindColumn(name);
   if (c >= 0) return c;
   std::string list;
-  for (const auto& h : header_) list += (list.empty() ? "" : ",") + h;
+  for (const auto& h : header_) {
+    if (list.size() > 2000) {
+      list += ",... (" + std::to_string(header_.size()) + " columns)";
+      break;
+    }
+    list += (list.empty() ? "" : ",") + h;
+  }
   std::string msg = "missing column '" + std::string(name) + "'";
   if (!purpose.empty()) msg += " (" + std::string(purpose) + ")";
   msg += "; the header has: " + list;
@@ -285,42 +266,14 @@ double CsvReader::Number(int column) const {
   const std::string_view cell = field(column);
   double v = 0.0;
   if (ParseFiniteDouble(cell, &v)) return v;
-  const std::string_view t = Trim(cell);
-  if (t.empty()) Fail(column, "empty cell: expected a number");
-  std::string_view u = t;
-  if (!u.empty() && (u.front() == '+' || u.front() == '-')) u.remove_prefix(1);
-  const std::string lower = NormalizeName(u);
-  if (lower.rfind("nan", 0) == 0 || lower.rfind("inf", 0) == 0) {
-    Fail(column,
-         "value " + Quoted(t) + " is not finite (NaN or infinity): expected a finite number");
-  }
-  // from_chars succeeded on the text but the value is out of range, or the text is malformed.
-  double tmp = 0.0;
-  const char* end = t.data() + t.size();
-  std::string_view s = t;
-  if (s.front() == '+') s.remove_prefix(1);
-  auto [ptr, ec] = std::from_chars(s.data(), end, tmp);
-  if (ec == std::errc::result_out_of_range) {
-    Fail(column, "value " + Quoted(t) + " is out of the range of a double");
-  }
-  (void)ptr;
-  Fail(column, "malformed number " + Quoted(t) + ": expected a decimal number such as -1234.5");
+  Fail(column, csv_detail::NumberProblem(cell));
 }
 
 double CsvReader::TimeSeconds(int column) const {
-  const std::string_view cell = field(column);
   double v = 0.0;
-  if (ParseFiniteDouble(cell, &v)) return v;
-  const std::string_view t = Trim(cell);
-  if (t.empty()) Fail(column, "empty cell: expected a time (seconds or ISO 8601 UTC)");
-  try {
-    return ParseTimeSeconds(t, source_);
-  } catch (const InputError& e) {
-    Fail(column,
-         "malformed time " + Quoted(t) +
-             ": expected seconds or an ISO 8601 UTC instant such as 2010-12-01T00:00:00Z (" +
-             e.message() + ")");
-  }
+  std::string error;
+  if (csv_detail::ParseTimeCell(field(column), source_, &v, &error)) return v;
+  Fail(column, error);
 }
 
 }  // namespace magcal::io

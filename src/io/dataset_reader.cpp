@@ -8,7 +8,6 @@
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/reference_model.h"
-#include "magcal/io/sha256.h"
 #include "magcal/io/telemetry.h"
 #include "magcal/io/units.h"
 
@@ -103,7 +102,9 @@ double ResolveFieldScale(const DatasetOptions& options, const std::vector<std::s
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  CsvReader reader(path);
+  CsvOptions csv;
+  csv.compute_sha256 = options.compute_checksum;
+  CsvReader reader(path, csv);
   const std::string& src = reader.source();
   const auto& header = reader.header();
 
@@ -167,74 +168,85 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
         FindPositionColumns(header, options.position_columns, src));
   }
 
-  // One pass over the rows.
-  std::vector<double> raw, aux, ref, time, pos;
+  // One pass over the rows, converting only the columns this data set uses (in parallel).
   const std::size_t k_here = static_cast<std::size_t>(
       std::count_if(aux_here.begin(), aux_here.end(), [](int c) { return c >= 0; }));
-  while (reader.Next()) {
-    for (int c : fc) raw.push_back(reader.Number(c) * scale);
-    for (int c : aux_here) {
-      if (c >= 0) aux.push_back(reader.Number(c));
-    }
-    if (ref_col >= 0) ref.push_back(reader.Number(ref_col) * ref_scale);
-    if (tcol >= 0) {
-      if (!time_optional) {
-        time.push_back(reader.TimeSeconds(tcol));
-      } else {
-        try {
-          time.push_back(reader.TimeSeconds(tcol));
-        } catch (const InputError& e) {
-          out.warnings.push_back("times ignored (not needed): " + std::string(e.what()));
-          tcol = -1;
-          time.clear();
-        }
-      }
-    }
-    if (positions) {
-      for (int c : positions->index) pos.push_back(reader.Number(c));
-    }
-    out.lines.push_back(reader.line());
+  std::vector<CsvColumn> want;
+  for (int c : fc) want.push_back({c, false, scale, false});
+  for (int c : aux_here) {
+    if (c >= 0) want.push_back({c, false, 1.0, false});
   }
-  const std::size_t n = out.lines.size();
+  if (ref_col >= 0) want.push_back({ref_col, false, ref_scale, false});
+  const std::size_t time_at = want.size();
+  if (tcol >= 0) want.push_back({tcol, true, 1.0, time_optional});
+  const std::size_t pos_at = want.size();
+  if (positions) {
+    for (int c : positions->index) want.push_back({c, false, 1.0, false});
+  }
+  CsvColumns table = reader.ReadColumns(want);
+  if (options.compute_checksum) meta.input_sha256 = reader.Sha256Hex();
+  if (tcol >= 0 && !table.dropped[time_at].empty()) {
+    out.warnings.push_back("times ignored (not needed): " + table.dropped[time_at]);
+    tcol = -1;
+  }
+  const std::size_t n = table.rows;
   if (n == 0) {
     throw InputError("no data rows: the file has a header but no samples", src);
   }
-  (void)k_here;
+
+  // Into the final arrays, one block at a time (each freed once copied).
+  Dataset& d = out.data;
+  d.source = src;
+  const Eigen::Index N = static_cast<Eigen::Index>(n);
+  const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
+  d.raw_nT.resize(3, N);
+  d.aux.setZero(K, N);
+  if (ref_col >= 0) d.ref_nT.resize(N);
+  if (tcol >= 0) d.time_s.resize(N);
+  Eigen::Matrix3Xd pos(3, positions ? N : 0);
+  out.lines.resize(n);
+  std::vector<Eigen::Index> aux_row;  // row of d.aux for each column read here
+  for (Eigen::Index k = 0; k < K; ++k) {
+    if (aux_here[static_cast<std::size_t>(k)] >= 0) aux_row.push_back(k);
+  }
+  const std::size_t w = table.width;
+  Eigen::Index i = 0;
+  for (CsvBlock& b : table.blocks) {
+    for (std::size_t r = 0; r < b.rows; ++r, ++i) {
+      const double* v = b.values.data() + r * w;
+      d.raw_nT(0, i) = v[0];
+      d.raw_nT(1, i) = v[1];
+      d.raw_nT(2, i) = v[2];
+      for (std::size_t a = 0; a < k_here; ++a) d.aux(aux_row[a], i) = v[3 + a];
+      if (ref_col >= 0) d.ref_nT[i] = v[3 + k_here];
+      if (tcol >= 0) d.time_s[i] = v[time_at];
+      if (positions) {
+        pos(0, i) = v[pos_at];
+        pos(1, i) = v[pos_at + 1];
+        pos(2, i) = v[pos_at + 2];
+      }
+      out.lines[static_cast<std::size_t>(i)] = b.lines[r];
+    }
+    b = CsvBlock();
+  }
 
   // Plausibility of the unit, on the median magnitude as written in the file.
   if (options.check_units) {
     std::vector<double> mag(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      mag[i] = std::sqrt(raw[3 * i] * raw[3 * i] + raw[3 * i + 1] * raw[3 * i + 1] +
-                         raw[3 * i + 2] * raw[3 * i + 2]) /
+    for (std::size_t j = 0; j < n; ++j) {
+      const Eigen::Index c = static_cast<Eigen::Index>(j);
+      mag[j] = std::sqrt(d.raw_nT(0, c) * d.raw_nT(0, c) + d.raw_nT(1, c) * d.raw_nT(1, c) +
+                         d.raw_nT(2, c) * d.raw_nT(2, c)) /
                scale;
     }
     CheckFieldMagnitude(Median(std::move(mag)), ParseFieldUnit(meta.field_unit),
                         options.counts_scale_nT, src);
   }
 
-  Dataset& d = out.data;
-  d.source = src;
-  d.raw_nT = Eigen::Map<Eigen::Matrix3Xd>(raw.data(), 3, static_cast<Eigen::Index>(n));
-  if (tcol >= 0) d.time_s = Eigen::Map<Eigen::VectorXd>(time.data(), static_cast<Eigen::Index>(n));
-  const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
-  d.aux.setZero(K, static_cast<Eigen::Index>(n));
   for (const auto& name : options.aux_columns) {
     const int c = reader.FindColumn(name);
     d.aux_names.push_back(c >= 0 ? header[static_cast<std::size_t>(c)] : name);
   }
-  {
-    Eigen::Index here = 0;
-    for (Eigen::Index k = 0; k < K; ++k) {
-      if (aux_here[static_cast<std::size_t>(k)] < 0) continue;
-      for (std::size_t i = 0; i < n; ++i) {
-        d.aux(k, static_cast<Eigen::Index>(i)) = aux[i * k_here + static_cast<std::size_t>(here)];
-      }
-      ++here;
-    }
-  }
-  if (ref_col >= 0)
-    d.ref_nT = Eigen::Map<Eigen::VectorXd>(ref.data(), static_cast<Eigen::Index>(n));
 
   // Telemetry merge.
   std::vector<bool> keep(n, true);
@@ -293,8 +305,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
       meta.reference_source = "model";
       meta.reference_detail = options.ref_model;
       if (!options.tle_file.empty()) meta.reference_detail += " along TLE " + options.tle_file;
-      Eigen::Map<Eigen::Matrix3Xd> p(pos.data(), 3, positions ? static_cast<Eigen::Index>(n) : 0);
-      d.ref_nT = ReferenceMagnitudes(options.ref_model, options.tle_file, positions.get(), p,
+      d.ref_nT = ReferenceMagnitudes(options.ref_model, options.tle_file, positions.get(), pos,
                                      d.time_s, src);
       break;
     }
@@ -326,7 +337,6 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   d.Validate();
   meta.channel_names = d.aux_names;
   meta.channel_units.assign(d.aux_names.size(), "");
-  if (options.compute_checksum && path != "-") meta.input_sha256 = Sha256HexOfFile(path);
   return out;
 }
 

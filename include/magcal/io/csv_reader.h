@@ -1,27 +1,83 @@
 #pragma once
 // A streaming CSV reader for the files users have: a header row, columns chosen by name,
 // `#` comment lines and blank lines skipped, LF or CRLF line ends, optional double-quoted fields
-// ("" inside quotes is a literal quote; a quoted field may not span lines). One row at a time in
-// a fixed-size buffer, so a file of any length is read in constant memory.
+// ("" inside quotes is a literal quote; a quoted field may not span lines, so every line end
+// ends a row). The input is read in large blocks into a fixed-size buffer, so a file of any
+// length is read in constant memory; a pipe, FIFO or stdin reads like a file.
+//
+// Two ways to read the rows: one at a time (Next, field, Number), or all the remaining rows at
+// once (ReadColumns), which splits each block into chunks of whole lines parsed in parallel and
+// converts and stores only the requested columns.
+//
+// The SHA-256 of the bytes is computed on the same pass as they are read (Sha256Hex), so the
+// input is never opened twice.
+//
+// Limits (CsvOptions): a line longer than max_line_bytes or a header with more than max_columns
+// columns is refused with the limit named, so an input with no end (/dev/zero) cannot exhaust
+// memory.
 //
 // Every error is an InputError naming the file, the 1-based line, and the column by name and
 // number, with what was expected.
 
+#include <atomic>
 #include <cstddef>
 #include <cstdio>
+#include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
+#include <thread>
+#include <unordered_map>
 #include <vector>
 
 namespace magcal::io {
+
+class Sha256;
 
 /// Options of a CsvReader. Plain struct with documented defaults.
 struct CsvOptions {
   char delimiter = ',';  ///< field separator
   char comment = '#';    ///< a line whose first non-blank character is this is skipped
-  std::size_t buffer_bytes = 1 << 20;  ///< read-buffer size; grows if one line is longer
+  /// Read-block size, bytes: the input is read this much at a time (it grows up to
+  /// max_line_bytes only if one line is longer).
+  std::size_t buffer_bytes = std::size_t{8} << 20;
+  /// Longest line accepted, bytes (header or row, without its line end): 16 MiB. A longer line
+  /// is refused naming this limit.
+  std::size_t max_line_bytes = std::size_t{16} << 20;
+  /// Most columns accepted in the header: 1,048,576. More are refused naming this limit.
+  std::size_t max_columns = std::size_t{1} << 20;
+  /// Threads ReadColumns parses with; 0 = every hardware thread.
+  int threads = 0;
+  /// Compute the SHA-256 of the bytes as they are read (Sha256Hex).
+  bool compute_sha256 = true;
 
   bool IsValid(std::string* why = nullptr) const;
+};
+
+/// A column ReadColumns converts.
+struct CsvColumn {
+  int column = -1;        ///< index in the header
+  bool time = false;      ///< a time cell (CsvReader::TimeSeconds) instead of a number
+  double scale = 1.0;     ///< each value is multiplied by this (a unit conversion)
+  bool optional = false;  ///< a cell that cannot be read drops this column instead of throwing
+};
+
+/// Rows of converted columns, in the blocks they were read in (to be moved into their final
+/// arrays one block at a time, so the values are never held twice).
+struct CsvBlock {
+  std::size_t rows = 0;
+  std::vector<double> values;      ///< rows × width, row-major, in the order of the request
+  std::vector<std::size_t> lines;  ///< 1-based file line of each row
+};
+
+/// What ReadColumns returns.
+struct CsvColumns {
+  std::size_t width = 0;  ///< number of requested columns
+  std::size_t rows = 0;   ///< total rows over all blocks
+  std::vector<CsvBlock> blocks;
+  /// Per requested column: empty, or (an optional column that had an unreadable cell) the error
+  /// of its first such cell; the values of a dropped column are meaningless.
+  std::vector<std::string> dropped;
 };
 
 class CsvReader {
@@ -54,6 +110,18 @@ class CsvReader {
   /// has a different number of fields than the header or a quote is not closed.
   bool Next();
 
+  /// Reads every remaining row, converting only `columns` (in parallel on CsvOptions::threads).
+  /// Throws the InputError the first bad row (in file order) would give Next/Number/TimeSeconds.
+  /// `progress`, if given, is called after each block with the bytes read so far.
+  CsvColumns ReadColumns(const std::vector<CsvColumn>& columns,
+                         const std::function<void(std::size_t bytes)>* progress = nullptr);
+
+  /// Lowercase hex SHA-256 of every byte of the input (CsvOptions::compute_sha256 must be on).
+  /// Reads (without parsing) what has not been read yet; afterwards Next() returns false.
+  std::string Sha256Hex();
+  /// Bytes read from the input so far.
+  std::size_t bytes_read() const { return bytes_read_; }
+
   /// 1-based line number of the current row (or of the header before the first Next()).
   std::size_t line() const { return line_; }
   /// Number of data rows read so far.
@@ -63,7 +131,7 @@ class CsvReader {
   /// Field `column` of the current row (unquoted, not trimmed).
   std::string_view field(int column) const { return fields_[static_cast<std::size_t>(column)]; }
 
-  /// Field `column` parsed as a finite decimal number (std::from_chars; blanks around it allowed).
+  /// Field `column` parsed as a finite decimal number (fast_float; blanks around it allowed).
   /// Throws InputError naming the file, line and column for an empty cell, a malformed number,
   /// or NaN/inf.
   double Number(int column) const;
@@ -79,7 +147,11 @@ class CsvReader {
  private:
   void Init();
   bool ReadLine(std::string_view* line);  // next physical line, without line end; false at EOF
+  bool Refill();                          // reads more input after begin_; false at EOF
   void Split(std::string_view line, std::vector<std::string_view>* out);
+  void CheckHeader();
+  void JoinHash();
+  [[noreturn]] void ThrowLineTooLong() const;
 
   CsvOptions options_;
   std::string source_;
@@ -89,11 +161,17 @@ class CsvReader {
   std::vector<char> buffer_;
   std::size_t begin_ = 0;  // first unread byte in buffer_
   std::size_t end_ = 0;    // one past the last valid byte
+  std::size_t bytes_read_ = 0;
   std::size_t physical_line_ = 0;
   std::size_t line_ = 0;
   std::size_t rows_ = 0;
+  std::unique_ptr<Sha256> sha_;
+  std::thread hash_thread_;  // hashes the last block read while it is parsed
+  std::atomic<bool> hash_failed_{false};
+  std::string sha_hex_;
   std::string header_text_;
   std::vector<std::string> header_;
+  std::unordered_map<std::string, int> index_;  // normalized name -> column
   std::vector<std::string_view> fields_;
   std::vector<std::string> unescaped_;  // storage for quoted fields with "" escapes
   std::string_view row_text_;

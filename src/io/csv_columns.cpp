@@ -1,0 +1,227 @@
+// CsvReader::ReadColumns: every remaining row, only the requested columns converted, each block
+// of input split into chunks of whole lines parsed on several threads. A quoted field never
+// spans lines, so every line end ends a row and a chunk boundary at a line end is always a row
+// boundary; quotes, comments and blank lines are handled inside each chunk as by Next().
+#include <algorithm>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
+#include "csv_cells.h"
+#include "magcal/core/error.h"
+#include "magcal/io/csv_reader.h"
+
+namespace magcal::io {
+namespace {
+
+using csv_detail::IsBlank;
+
+// Input smaller than this is parsed on the calling thread only.
+constexpr std::size_t kMinParallelBytes = std::size_t{1} << 20;
+constexpr std::size_t kNoLine = std::numeric_limits<std::size_t>::max();
+
+struct ChunkError {
+  std::size_t line = kNoLine;  // chunk-relative, 1-based; kNoLine: none
+  int column = -1;
+  std::string message;
+};
+
+// What one chunk of lines gave.
+struct ChunkResult {
+  CsvBlock block;              // lines chunk-relative until the chunk is placed in the file
+  std::size_t physical_lines = 0;
+  ChunkError error;                  // the first bad row (parsing stops there)
+  std::vector<ChunkError> dropped;   // per requested column: its first unreadable optional cell
+};
+
+struct ChunkJob {
+  const char* begin;
+  const char* end;
+  const std::vector<CsvColumn>* columns;
+  std::size_t num_fields;  // the header's
+  const CsvOptions* options;
+  const std::string* source;
+};
+
+std::size_t CountLines(const char* p, const char* end) {
+  std::size_t n = 0;
+  while (p < end) {
+    const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(end - p));
+    ++n;
+    if (!nl) break;
+    p = static_cast<const char*>(nl) + 1;
+  }
+  return n;
+}
+
+void ParseChunk(const ChunkJob& job, ChunkResult* res) {
+  const std::vector<CsvColumn>& cols = *job.columns;
+  const std::size_t width = cols.size();
+  res->dropped.assign(width, ChunkError{});
+  const std::size_t upper = CountLines(job.begin, job.end);
+  res->block.values.reserve(upper * width);
+  res->block.lines.reserve(upper);
+  std::vector<std::string_view> fields;
+  std::vector<std::string> unescaped;
+  std::vector<bool> alive(width, true);
+  std::string error;
+  const char* p = job.begin;
+  std::size_t line = 0;
+  while (p < job.end) {
+    const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(job.end - p));
+    const char* stop = nl ? static_cast<const char*>(nl) : job.end;
+    std::string_view text(p, static_cast<std::size_t>(stop - p));
+    p = nl ? stop + 1 : job.end;
+    ++line;
+    if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+    if (text.size() > job.options->max_line_bytes) {
+      res->error = {line, -1,
+                    "line longer than " + std::to_string(job.options->max_line_bytes) +
+                        " bytes (the limit, CsvOptions::max_line_bytes)"};
+      break;
+    }
+    std::size_t i = 0;
+    while (i < text.size() && IsBlank(text[i])) ++i;
+    if (i == text.size() || text[i] == job.options->comment) continue;
+    if (!csv_detail::SplitFields(text, job.options->delimiter, job.options->max_columns, &fields,
+                                 &unescaped, &error)) {
+      res->error = {line, -1, error};
+      break;
+    }
+    if (fields.size() != job.num_fields) {
+      res->error = {line, -1,
+                    "row has " + std::to_string(fields.size()) + " fields, the header has " +
+                        std::to_string(job.num_fields) + " (unequal row length)"};
+      break;
+    }
+    bool bad = false;
+    for (std::size_t k = 0; k < width && !bad; ++k) {
+      const CsvColumn& c = cols[k];
+      const std::string_view cell = fields[static_cast<std::size_t>(c.column)];
+      double v = 0.0;
+      bool ok = true;
+      if (!alive[k]) {
+        v = 0.0;
+      } else if (c.time) {
+        ok = csv_detail::ParseTimeCell(cell, *job.source, &v, &error);
+      } else {
+        ok = ParseFiniteDouble(cell, &v);
+        if (!ok) error = csv_detail::NumberProblem(cell);
+      }
+      if (!ok) {
+        if (c.optional) {
+          res->dropped[k] = {line, c.column, error};
+          alive[k] = false;
+          v = 0.0;
+        } else {
+          res->error = {line, c.column, error};
+          bad = true;
+        }
+      }
+      res->block.values.push_back(v * c.scale);
+    }
+    if (bad) {
+      res->block.values.resize(res->block.lines.size() * width);
+      break;
+    }
+    res->block.lines.push_back(line);
+  }
+  res->block.rows = res->block.lines.size();
+  res->physical_lines = line;
+}
+
+// Chunk boundaries: `n` pieces of [begin, end) cut just after a line end.
+std::vector<const char*> Cut(const char* begin, const char* end, std::size_t n) {
+  std::vector<const char*> cuts{begin};
+  const std::size_t size = static_cast<std::size_t>(end - begin);
+  for (std::size_t i = 1; i < n; ++i) {
+    const char* target = begin + size * i / n;
+    if (target <= cuts.back()) continue;
+    const void* nl = std::memchr(target, '\n', static_cast<std::size_t>(end - target));
+    if (!nl) break;
+    const char* cut = static_cast<const char*>(nl) + 1;
+    if (cut >= end) break;
+    cuts.push_back(cut);
+  }
+  cuts.push_back(end);
+  return cuts;
+}
+
+}  // namespace
+
+CsvColumns CsvReader::ReadColumns(const std::vector<CsvColumn>& columns,
+                                  const std::function<void(std::size_t bytes)>* progress) {
+  for (const CsvColumn& c : columns) {
+    if (c.column < 0 || static_cast<std::size_t>(c.column) >= header_.size()) {
+      throw std::logic_error("CsvReader::ReadColumns: column index out of range");
+    }
+  }
+  CsvColumns out;
+  out.width = columns.size();
+  out.dropped.assign(columns.size(), std::string());
+  const std::size_t threads = options_.threads > 0
+                                  ? static_cast<std::size_t>(options_.threads)
+                                  : std::max(1u, std::thread::hardware_concurrency());
+  for (;;) {
+    // The complete lines in the buffer (at the end of the input, all that is left).
+    const char* start = buffer_.data() + begin_;
+    const char* stop = start;
+    if (eof_) {
+      stop = buffer_.data() + end_;
+    } else {
+      const void* last = memrchr(start, '\n', end_ - begin_);
+      if (!last) {
+        if (end_ - begin_ > options_.max_line_bytes + 1) ThrowLineTooLong();
+        Refill();
+        continue;
+      }
+      stop = static_cast<const char*>(last) + 1;
+    }
+    if (stop > start) {
+      const std::size_t bytes = static_cast<std::size_t>(stop - start);
+      const std::vector<const char*> cuts =
+          Cut(start, stop, bytes < kMinParallelBytes ? 1 : threads);
+      const std::size_t n = cuts.size() - 1;
+      std::vector<ChunkResult> results(n);
+      std::vector<std::thread> pool;
+      auto job = [&](std::size_t i) {
+        return ChunkJob{cuts[i], cuts[i + 1], &columns, header_.size(), &options_, &source_};
+      };
+      for (std::size_t i = 1; i < n; ++i) {
+        pool.emplace_back([&, i] { ParseChunk(job(i), &results[i]); });
+      }
+      ParseChunk(job(0), &results[0]);
+      for (auto& t : pool) t.join();
+      for (ChunkResult& r : results) {
+        const std::size_t base = physical_line_;
+        for (std::size_t k = 0; k < columns.size(); ++k) {
+          const ChunkError& d = r.dropped[k];
+          if (d.line != kNoLine && out.dropped[k].empty()) {
+            out.dropped[k] = InputError(d.message, source_, base + d.line, ColumnLabel(d.column)).what();
+          }
+        }
+        if (r.error.line != kNoLine) {
+          line_ = base + r.error.line;
+          throw InputError(r.error.message, source_, line_, ColumnLabel(r.error.column));
+        }
+        physical_line_ += r.physical_lines;
+        if (r.block.rows == 0) continue;
+        for (std::size_t& l : r.block.lines) l += base;
+        line_ = r.block.lines.back();
+        rows_ += r.block.rows;
+        out.rows += r.block.rows;
+        out.blocks.push_back(std::move(r.block));
+      }
+    }
+    begin_ += static_cast<std::size_t>(stop - start);
+    if (progress && *progress) (*progress)(bytes_read_);
+    if (eof_ && begin_ == end_) break;
+    Refill();
+  }
+  fields_.clear();
+  row_text_ = {};
+  return out;
+}
+
+}  // namespace magcal::io
