@@ -17,8 +17,6 @@ namespace {
 
 using csv_detail::IsBlank;
 
-// Input smaller than this is parsed on the calling thread only.
-constexpr std::size_t kMinParallelBytes = std::size_t{1} << 20;
 constexpr std::size_t kNoLine = std::numeric_limits<std::size_t>::max();
 
 struct ChunkError {
@@ -181,7 +179,7 @@ CsvColumns CsvReader::ReadColumns(const std::vector<CsvColumn>& columns,
     if (stop > start) {
       const std::size_t bytes = static_cast<std::size_t>(stop - start);
       const std::vector<const char*> cuts =
-          Cut(start, stop, bytes < kMinParallelBytes ? 1 : threads);
+          Cut(start, stop, bytes < options_.parallel_min_bytes ? 1 : threads);
       const std::size_t n = cuts.size() - 1;
       std::vector<ChunkResult> results(n);
       std::vector<std::thread> pool;

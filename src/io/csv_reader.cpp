@@ -65,7 +65,7 @@ CsvReader::CsvReader(std::FILE* stream, std::string source, const CsvOptions& op
 }
 
 CsvReader::~CsvReader() {
-  JoinHash();
+  if (hash_thread_.thread.joinable()) hash_thread_.thread.join();
   if (owns_file_ && file_) std::fclose(file_);
 }
 
@@ -116,7 +116,7 @@ void CsvReader::CheckHeader() {
 }
 
 void CsvReader::JoinHash() {
-  if (hash_thread_.joinable()) hash_thread_.join();
+  if (hash_thread_.thread.joinable()) hash_thread_.thread.join();
   if (hash_failed_) throw std::runtime_error("SHA-256: digest update failed");
 }
 
@@ -147,7 +147,7 @@ bool CsvReader::Refill() {
     if (got < kAsyncHashBytes) {
       sha_->Update({fresh, got});
     } else {
-      hash_thread_ = std::thread([this, fresh, got] {
+      hash_thread_.thread = std::thread([this, fresh, got] {
         try {
           sha_->Update({fresh, got});
         } catch (...) {

@@ -48,6 +48,8 @@ struct CsvOptions {
   std::size_t max_columns = std::size_t{1} << 20;
   /// Threads ReadColumns parses with; 0 = every hardware thread.
   int threads = 0;
+  /// ReadColumns parses a block smaller than this on the calling thread only (1 MiB).
+  std::size_t parallel_min_bytes = std::size_t{1} << 20;
   /// Compute the SHA-256 of the bytes as they are read (Sha256Hex).
   bool compute_sha256 = true;
 
@@ -166,7 +168,15 @@ class CsvReader {
   std::size_t line_ = 0;
   std::size_t rows_ = 0;
   std::unique_ptr<Sha256> sha_;
-  std::thread hash_thread_;  // hashes the last block read while it is parsed
+  // Hashes the last block read while it is parsed; joined before the buffer changes and at
+  // destruction (also when a constructor throws).
+  struct JoiningThread {
+    std::thread thread;
+    ~JoiningThread() {
+      if (thread.joinable()) thread.join();
+    }
+  };
+  JoiningThread hash_thread_;
   std::atomic<bool> hash_failed_{false};
   std::string sha_hex_;
   std::string header_text_;

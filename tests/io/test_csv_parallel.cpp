@@ -1,0 +1,252 @@
+// ReadColumns (chunks of lines parsed on several threads) against the row-at-a-time reader, the
+// SHA-256 computed on the read pass, FIFO input, and the documented limits.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "magcal/core/error.h"
+#include "magcal/io/csv_reader.h"
+#include "magcal/io/sha256.h"
+#include "test_util.h"
+
+namespace magcal::io {
+namespace {
+
+using testing::TempDir;
+
+// A file that puts quoted fields (with delimiters, '#' and "" inside), comment lines, blank
+// lines and CRLF line ends everywhere, so that chunk boundaries fall inside and next to them.
+std::string MessyCsv(int rows) {
+  std::string s = "# a comment before the header\r\nt, x ,label,y\n";
+  for (int i = 0; i < rows; ++i) {
+    if (i % 7 == 3) s += "# comment, with \"quotes\" and, delimiters\n";
+    if (i % 11 == 5) s += "   \n";
+    s += std::to_string(i) + ".5,";
+    s += (i % 3 == 0) ? "\" " + std::to_string(-i) + "e-1 \"" : std::to_string(-i) + "e-1";
+    s += ",\"a,b #" + std::to_string(i) + " \"\"q\"\"\",";
+    s += std::to_string(i % 13) + (i % 5 == 0 ? "\r\n" : "\n");
+  }
+  return s;
+}
+
+struct Rows {
+  std::vector<double> t, x, y;
+  std::vector<std::size_t> lines;
+};
+
+Rows ReadSequentially(const std::string& path) {
+  CsvReader r(path);
+  Rows out;
+  while (r.Next()) {
+    out.t.push_back(r.TimeSeconds(0));
+    out.x.push_back(r.Number(1) * 2.0);
+    out.y.push_back(r.Number(3));
+    out.lines.push_back(r.line());
+  }
+  return out;
+}
+
+Rows ReadInParallel(const std::string& path, const CsvOptions& o) {
+  CsvReader r(path, o);
+  const CsvColumns c =
+      r.ReadColumns({{0, true, 1.0, false}, {1, false, 2.0, false}, {3, false, 1.0, false}});
+  Rows out;
+  EXPECT_EQ(c.width, 3u);
+  for (const CsvBlock& b : c.blocks) {
+    for (std::size_t i = 0; i < b.rows; ++i) {
+      out.t.push_back(b.values[3 * i]);
+      out.x.push_back(b.values[3 * i + 1]);
+      out.y.push_back(b.values[3 * i + 2]);
+      out.lines.push_back(b.lines[i]);
+    }
+  }
+  EXPECT_EQ(out.t.size(), c.rows);
+  return out;
+}
+
+TEST(CsvParallel, ChunksSplitAnywhereGiveTheRowsOfTheSequentialReader) {
+  TempDir dir;
+  const std::string path = dir.Write("m.csv", MessyCsv(1500));
+  const Rows want = ReadSequentially(path);
+  ASSERT_EQ(want.t.size(), 1500u);
+  // Small blocks cut into many chunks: boundaries land in quoted fields, comments and CRLFs.
+  for (std::size_t buffer : {97u, 1000u, 4096u, 1u << 20}) {
+    for (int threads : {1, 2, 7}) {
+      CsvOptions o;
+      o.buffer_bytes = buffer;
+      o.threads = threads;
+      o.parallel_min_bytes = 0;
+      const Rows got = ReadInParallel(path, o);
+      ASSERT_EQ(got.t.size(), want.t.size()) << buffer << " " << threads;
+      EXPECT_EQ(got.t, want.t);
+      EXPECT_EQ(got.x, want.x);
+      EXPECT_EQ(got.y, want.y);
+      EXPECT_EQ(got.lines, want.lines);
+    }
+  }
+}
+
+// The error of the first bad row, in file order, with its line, whatever the chunk it is in.
+TEST(CsvParallel, FirstBadRowInFileOrderNamesItsLineAndColumn) {
+  TempDir dir;
+  std::string s = MessyCsv(2000);
+  s += "1,2,\"unterminated,3\n";  // later than the bad number below: never reported
+  const std::string good = MessyCsv(2000);
+  const std::size_t bad_line = static_cast<std::size_t>(
+      std::count(good.begin(), good.end(), '\n') + 1);
+  const std::string path = dir.Write("b.csv", good + "7,2,z,1x\n" + "8,oops,z,1\n");
+  const std::string path2 = dir.Write("q.csv", s);
+  for (int threads : {1, 2, 5}) {
+    CsvOptions o;
+    o.buffer_bytes = 5000;
+    o.threads = threads;
+    o.parallel_min_bytes = 0;
+    CsvReader r(path, o);
+    try {
+      r.ReadColumns({{1, false, 1.0, false}, {3, false, 1.0, false}});
+      FAIL() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), bad_line);
+      EXPECT_EQ(e.column(), "y (column 4)");
+      EXPECT_NE(std::string(e.what()).find("malformed number '1x'"), std::string::npos);
+    }
+    CsvReader q(path2, o);
+    try {
+      q.ReadColumns({{1, false, 1.0, false}});
+      FAIL() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), bad_line);
+      EXPECT_NE(std::string(e.what()).find("unterminated quoted field"), std::string::npos);
+    }
+  }
+}
+
+TEST(CsvParallel, OptionalColumnIsDroppedAtItsFirstBadCell) {
+  TempDir dir;
+  const std::string path = dir.Write("o.csv", "date,x\n5,1\n6,2\n12/01/2010,3\n8,4\n");
+  CsvReader r(path);
+  const CsvColumns c = r.ReadColumns({{0, true, 1.0, true}, {1, false, 1.0, false}});
+  EXPECT_EQ(c.rows, 4u);
+  ASSERT_EQ(c.dropped.size(), 2u);
+  EXPECT_NE(c.dropped[0].find(":4:"), std::string::npos) << c.dropped[0];
+  EXPECT_TRUE(c.dropped[1].empty());
+  EXPECT_EQ(c.blocks[0].values[7], 4.0);
+}
+
+std::string HashOf(const std::string& bytes) {
+  Sha256 h;
+  h.Update(bytes);
+  return h.FinalHex();
+}
+
+TEST(CsvParallel, Sha256OfTheBytesReadEqualsTheFilesAndDrainsTheRest) {
+  TempDir dir;
+  const std::string text = MessyCsv(500);
+  const std::string path = dir.Write("h.csv", text);
+  for (std::size_t buffer : {64u, 8192u, 8u << 20}) {
+    CsvOptions o;
+    o.buffer_bytes = buffer;
+    CsvReader all(path, o);
+    all.ReadColumns({{1, false, 1.0, false}});
+    EXPECT_EQ(all.Sha256Hex(), Sha256HexOfFile(path));
+    CsvReader part(path, o);  // stops after one row: the rest is hashed, not parsed
+    ASSERT_TRUE(part.Next());
+    EXPECT_EQ(part.Sha256Hex(), HashOf(text));
+    EXPECT_FALSE(part.Next());
+    EXPECT_EQ(part.bytes_read(), text.size());
+  }
+}
+
+// A FIFO is read once: the rows and the hash of what was written into it, no hang.
+TEST(CsvParallel, FifoInputIsReadOnceAndHashed) {
+  TempDir dir;
+  const std::string fifo = dir.File("in.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string text = MessyCsv(20000);
+  std::thread writer([&] {
+    std::FILE* f = std::fopen(fifo.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+  });
+  CsvOptions o;
+  o.buffer_bytes = 1 << 16;
+  o.parallel_min_bytes = 0;
+  CsvReader r(fifo, o);
+  const CsvColumns c = r.ReadColumns({{3, false, 1.0, false}});
+  const std::string hash = r.Sha256Hex();
+  writer.join();
+  EXPECT_EQ(c.rows, 20000u);
+  EXPECT_EQ(hash, HashOf(text));
+}
+
+template <typename F>
+std::string ErrorOf(F f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no InputError";
+}
+
+TEST(CsvLimits, LineLongerThanTheLimitIsRefusedNamingIt) {
+  TempDir dir;
+  CsvOptions o;
+  o.max_line_bytes = 100;
+  o.buffer_bytes = 64;
+  const std::string head = dir.Write("h.csv", std::string(150, 'a') + "\n1\n");
+  EXPECT_NE(ErrorOf([&] { CsvReader r(head, o); }).find("max_line_bytes"), std::string::npos);
+  const std::string row = dir.Write("r.csv", "a,b\n1,2\n" + std::string(300, '1') + ",2\n");
+  CsvReader r(row, o);
+  ASSERT_TRUE(r.Next());
+  const std::string e = ErrorOf([&] { r.Next(); });
+  EXPECT_NE(e.find("max_line_bytes"), std::string::npos) << e;
+  EXPECT_NE(e.find(":3:"), std::string::npos) << e;
+  CsvReader p(row, o);
+  const std::string e2 = ErrorOf([&] { p.ReadColumns({{0, false, 1.0, false}}); });
+  EXPECT_NE(e2.find("max_line_bytes"), std::string::npos) << e2;
+  EXPECT_NE(e2.find(":3:"), std::string::npos) << e2;
+}
+
+// An input without line ends (as /dev/zero) stops at the line limit instead of filling memory.
+TEST(CsvLimits, EndlessLineStopsAtTheLimit) {
+  CsvOptions o;
+  o.max_line_bytes = 1 << 16;
+  std::FILE* zero = std::fopen("/dev/zero", "rb");
+  ASSERT_NE(zero, nullptr);
+  const std::string e = ErrorOf([&] { CsvReader r(zero, "/dev/zero", o); });
+  std::fclose(zero);
+  EXPECT_NE(e.find("max_line_bytes"), std::string::npos) << e;
+}
+
+TEST(CsvLimits, TooManyColumnsAreRefusedNamingTheLimit) {
+  TempDir dir;
+  CsvOptions o;
+  o.max_columns = 10;
+  const std::string path = dir.Write("c.csv", "a,b,c,d,e,f,g,h,i,j,k\n");
+  const std::string e = ErrorOf([&] { CsvReader r(path, o); });
+  EXPECT_NE(e.find("max_columns"), std::string::npos) << e;
+}
+
+// 100,000 columns: the duplicate-name check is linear (a quadratic one takes tens of seconds).
+TEST(CsvLimits, DuplicateNameAmongManyColumns) {
+  TempDir dir;
+  std::string header;
+  for (int i = 0; i < 100000; ++i) header += "c" + std::to_string(i) + ",";
+  const std::string unique = dir.Write("u.csv", header + "last\n");
+  CsvReader r(unique);
+  EXPECT_EQ(r.num_columns(), 100001u);
+  EXPECT_EQ(r.FindColumn(" C99999 "), 99999);
+  const std::string dup = dir.Write("d.csv", header + "C5\n");
+  const std::string e = ErrorOf([&] { CsvReader d(dup); });
+  EXPECT_NE(e.find("columns 6 and 100001"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace magcal::io
