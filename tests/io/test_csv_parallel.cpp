@@ -9,15 +9,15 @@
 #include <thread>
 #include <vector>
 
+#include "common/temp_dir.h"
 #include "magcal/core/error.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/sha256.h"
-#include "test_util.h"
 
 namespace magcal::io {
 namespace {
 
-using testing::TempDir;
+using magcal::testing::TempDir;
 
 // A file that puts quoted fields (with delimiters, '#' and "" inside), comment lines, blank
 // lines and CRLF line ends everywhere, so that chunk boundaries fall inside and next to them.
