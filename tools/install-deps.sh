@@ -8,7 +8,6 @@ PACKAGES=(
   python3-sgp4            # ships the SGP4 verification set (SGP4-VER.TLE, tcppver.out)
   libcairo2-dev fonts-dejavu-core   # report figures (Cairo; DejaVu Sans for their text)
   libfast-float-dev       # correctly rounded, fast number parsing of CSV cells
-  libssl-dev              # libcrypto: SHA-256 of input files in calibration JSON
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -106,6 +107,23 @@ TEST(Sha256, PublishedTestVectors) {
   b.Update("abcdbcdecdefdefgefghfghighijhijk");
   b.Update("ijkljklmklmnlmnomnopnopq");
   EXPECT_EQ(b.FinalHex(), "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  // FIPS 180-2, Appendix B.3: one million 'a', in pieces of every alignment, by both
+  // implementations (the SHA extensions where the CPU has them, and the portable code).
+  const std::string a1000(1000, 'a');
+  for (auto impl : {Sha256::Implementation::kFastest, Sha256::Implementation::kPortable}) {
+    Sha256 m(impl);
+    std::size_t done = 0, piece = 1;
+    while (done < 1000000) {
+      const std::size_t n = std::min({piece, a1000.size(), 1000000 - done});
+      m.Update(std::string_view(a1000).substr(0, n));
+      done += n;
+      piece = piece * 7 % 997 + 1;
+    }
+    EXPECT_EQ(m.FinalHex(), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+    Sha256 p(impl);  // 56 bytes: the length needs a second padding block
+    p.Update("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq");
+    EXPECT_EQ(p.FinalHex(), "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  }
   testing::TempDir dir;
   EXPECT_EQ(Sha256HexOfFile(dir.Write("abc.txt", "abc")),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");

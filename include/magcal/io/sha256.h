@@ -1,5 +1,6 @@
 #pragma once
-// SHA-256 of files and byte streams (OpenSSL's libcrypto), for the calibration's provenance.
+// SHA-256 (FIPS 180-4) of files and byte streams, for the calibration's provenance.
+// Self-contained: the x86 SHA extensions when the CPU has them, else portable code.
 
 #include <memory>
 #include <string>
@@ -10,12 +11,15 @@ namespace magcal::io {
 /// Incremental SHA-256.
 class Sha256 {
  public:
-  Sha256();
+  /// The compression function: the fastest this CPU offers, or the portable one (for tests).
+  enum class Implementation { kFastest, kPortable };
+  explicit Sha256(Implementation implementation = Implementation::kFastest);
   ~Sha256();
   Sha256(const Sha256&) = delete;
   Sha256& operator=(const Sha256&) = delete;
   void Update(std::string_view bytes);
-  /// Lowercase hex digest (64 characters). The object may not be updated afterwards.
+  /// Lowercase hex digest (64 characters). Once only; the object may not be updated afterwards
+  /// (std::logic_error).
   std::string FinalHex();
 
  private:
