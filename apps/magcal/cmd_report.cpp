@@ -1,122 +1,14 @@
 // magcal report: a calibration and the user's data sets -> figures (PNG, SVG) and a summary
-// (Markdown, HTML) in a directory. The work is magcal::report::WriteReport's.
-#include <algorithm>
-#include <iostream>
+// (Markdown, HTML) in a directory. The flags are parsed here; the work is in the report plugin
+// (report_plugin.cpp), loaded only when the command runs.
 #include <memory>
 
 #include "cli_common.h"
 #include "commands.h"
-#include "magcal/estimation/calibrate.h"
-#include "magcal/report/report.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/dataset_reader.h"
+#include "plugin_loader.h"
+#include "report_flags.h"
 
 namespace magcal::cli {
-namespace {
-
-struct ReportFlags {
-  std::string calibration;
-  std::vector<std::string> inputs;
-  std::string output = "report";
-  std::string title = "magcal calibration report";
-  double noise_floor_nT = 0.0;
-  bool no_svg = false;
-  bool compare_levels = false;
-  int width_px = 1000;
-  int height_px = 560;
-  DatasetFlags data;
-};
-
-// How to read the data sets: the flags, else what the calibration file recorded (as `validate`).
-workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::CalibrationFile& cal) {
-  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
-  if (opts.reference == workflow::ReferenceSource::kNone) {
-    const auto& m = cal.meta;
-    if (m.reference_source == "column" && !m.reference_detail.empty()) {
-      opts.reference = workflow::ReferenceSource::kColumn;
-      opts.ref_column = m.reference_detail;
-    } else if (m.reference_source == "constant") {
-      opts.reference = workflow::ReferenceSource::kConstant;
-      opts.ref_constant_nT = m.reference_constant_nT;
-    } else if (m.reference_source == "unknown-constant") {
-      opts.reference = workflow::ReferenceSource::kUnknownConstant;
-    } else {
-      throw CLI::ValidationError("--ref-*", "the calibration's reference (" + m.reference_source +
-                                                ") cannot be reused: give --ref-column, "
-                                                "--ref-constant, --ref-unknown or --ref-model");
-    }
-  }
-  if (opts.aux_columns.empty()) opts.aux_columns = cal.meta.channel_names;
-  if (opts.field_columns.empty() && opts.units.empty() && cal.meta.field_unit != "nT") {
-    opts.units = cal.meta.field_unit;
-    opts.counts_scale_nT = cal.meta.field_unit == "counts" ? cal.meta.field_scale_to_nT : 0.0;
-  }
-  opts.compute_checksum = !cal.meta.input_sha256.empty();  // to recognise the fitted file
-  return opts;
-}
-
-// Fits the levels the file lacks on the first data set (--compare-levels), so figure 1 can show
-// the constant calibration beside the time-varying one.
-void AddMissingLevels(const workflow::CalibrationFile& cal, const Dataset& first,
-                      report::ReportInput* in) {
-  ModelLevel top = ModelLevel::kBias;
-  for (const FitResult& l : in->levels) top = std::max(top, l.level);
-  FitOptions fit;
-  fit.level = top;
-  fit.reference = cal.Selected().reference;
-  const ModelLevel chosen = cal.Selected().level;
-  for (FitResult& l : CompareModelLevels(first, fit)) {
-    const bool present = std::any_of(in->levels.begin(), in->levels.end(),
-                                     [&](const FitResult& r) { return r.level == l.level; });
-    if (present) continue;
-    in->notes.push_back("The " + std::string(ToString(l.level)) +
-                        " level is not in the "
-                        "calibration file: the report fitted it on " +
-                        first.source + " for comparison (--compare-levels).");
-    in->levels.push_back(std::move(l));
-  }
-  std::sort(in->levels.begin(), in->levels.end(),
-            [](const FitResult& a, const FitResult& b) { return a.level < b.level; });
-  for (std::size_t i = 0; i < in->levels.size(); ++i) {
-    if (in->levels[i].level == chosen) in->selected = static_cast<int>(i);
-  }
-}
-
-void Run(const ReportFlags& f) {
-  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
-  const workflow::DatasetOptions opts = ReadOptions(f, cal);
-
-  report::ReportInput in;
-  in.levels = cal.levels;
-  in.selected = cal.selected;
-  in.title = f.title;
-  in.calibration_source = f.calibration;
-  in.stated_noise_floor_nT = f.noise_floor_nT;
-  for (const auto& path : f.inputs) {
-    workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
-    PrintWarnings(d.warnings);
-    d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
-    const bool fitted = !cal.meta.input_sha256.empty()
-                            ? d.meta.input_sha256 == cal.meta.input_sha256
-                            : d.meta.input_file == cal.meta.input_file;
-    if (fitted && in.fitted_source.empty()) in.fitted_source = d.data.source;
-    in.datasets.push_back(std::move(d.data));
-  }
-  if (f.compare_levels) AddMissingLevels(cal, in.datasets.front(), &in);
-
-  report::ReportOptions options;
-  options.output_dir = f.output;
-  options.write_svg = !f.no_svg;
-  options.figure_size = {f.width_px, f.height_px};
-  std::string why;
-  if (!options.IsValid(&why)) throw CLI::ValidationError("options", why);
-
-  const report::ReportSummary summary = report::WriteReport(in, options);
-  PrintWarnings(summary.warnings);
-  for (const auto& file : summary.files) std::cout << file << "\n";
-}
-
-}  // namespace
 
 void AddReportCommand(CLI::App& app) {
   auto f = std::make_shared<ReportFlags>();
@@ -137,7 +29,11 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_option("--width", f->width_px, "figure width in pixels (1000)");
   cmd->add_option("--height", f->height_px, "figure height in pixels (560)");
   f->data.Register(cmd, /*reference=*/true);
-  cmd->callback([f] { Run(*f); });
+  cmd->callback([f] {
+    const auto run = reinterpret_cast<RunReportFn>(
+        LoadPluginSymbol(kReportPluginFile, kReportPluginSymbol));
+    run(*f);
+  });
 }
 
 }  // namespace magcal::cli
