@@ -8,13 +8,16 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <functional>
 #include <thread>
 
 #include "closed_form_detail.h"
 #include "diagnostics.h"
+#include "fit_from_sums.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/closed_form.h"
 #include "magcal/estimation/magnitude_residual.h"
+#include "magcal/estimation/partial_sums.h"
 #include "normal_equations.h"
 
 namespace magcal {
@@ -53,22 +56,14 @@ std::vector<int> FreeParameters(ModelLevel level, int k, bool unknown_reference)
   return free;
 }
 
-/// Robust σ = 1.4826·MAD of the residuals on a deterministic subsample of the selection.
-double RobustSigma(const SensorModel& model, double reference_nT, const Dataset& data,
-                   const SampleSelection& sel, bool unknown_reference) {
-  const MagnitudeResidual res(model);
-  const Eigen::Index n = data.size();
-  const Eigen::Index stride = std::max<Eigen::Index>(1, n / kRobustSigmaSamples);
-  std::vector<double> r;
-  r.reserve(static_cast<std::size_t>(n / stride + 1));
-  const int k = data.num_channels();
-  for (Eigen::Index i = 0; i < n; i += stride) {
-    if (!sel.Uses(i)) continue;
-    const double ref = unknown_reference ? reference_nT : data.ref_nT[i];
-    const double v = res.Evaluate(data.raw_nT.col(i).data(),
-                                  k > 0 ? data.aux.col(i).data() : nullptr, ref, nullptr);
-    if (std::isfinite(v)) r.push_back(v);
-  }
+/// Robust σ = 1.4826·MAD of the residuals at `ext` on a deterministic subsample of the selection
+/// (every ⌊N / kRobustSigmaSamples⌋-th sample): a median, so the subsample is gathered and its
+/// median taken here, whether the sums come from one chunk or many.
+double RobustSigma(const SumFunction& sums, SumRequest req, const Eigen::VectorXd& ext) {
+  req.pass = SumPass::kResidualSample;
+  req.x = ext;
+  req.stride = std::max<Eigen::Index>(1, req.total_samples / kRobustSigmaSamples);
+  std::vector<double> r = sums(req).residuals_nT;
   if (r.empty()) return 0.0;
   auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
   std::nth_element(r.begin(), mid, r.end());
@@ -80,17 +75,19 @@ double RobustSigma(const SensorModel& model, double reference_nT, const Dataset&
 
 struct LmOutcome {
   Eigen::VectorXd ext;  // [packed model, R] at the solution
-  NormalEquations ne;   // at the solution
+  PartialSums ne;       // at the solution
   FitSummary summary;
   int reflected_steps = 0;
 };
 
+using NormalFunction = std::function<PartialSums(const Eigen::VectorXd&)>;
+
 /// Levenberg–Marquardt (Marquardt's diagonal damping, Nielsen's damping update) over the free
-/// parameters of `problem`, from `ext0`.
-LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitOptions& opt) {
-  const int k = problem.data->num_channels();
+/// parameters `free` of the extended vector, from `ext0`; `normal(x)` returns the sums at x.
+LmOutcome Refine(const NormalFunction& normal, const std::vector<int>& free, int k,
+                 bool unknown_reference, const Eigen::VectorXd& ext0, const FitOptions& opt) {
   const int np = NumParameters(k);
-  const int p = static_cast<int>(problem.free.size());
+  const int p = static_cast<int>(free.size());
   LmOutcome out;
   out.ext = ext0;
   auto model_of = [&](const Eigen::VectorXd& ext) { return SensorModel::Unpack(ext.head(np)); };
@@ -100,10 +97,10 @@ LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitO
     if (!(m.a > 0 && m.b > 0 && m.c > 0)) return false;
     if (!(std::abs(m.rho) < kHalfPi && std::abs(m.phi) < kHalfPi && std::abs(m.lambda) < kHalfPi))
       return false;
-    if (problem.unknown_reference && !(ext[np] > 0)) return false;
+    if (unknown_reference && !(ext[np] > 0)) return false;
     return ext.allFinite();
   };
-  out.ne = Accumulate(problem, model_of(out.ext), out.ext[np], true);
+  out.ne = normal(out.ext);
   out.summary.initial_cost = out.ne.cost;
   if (!out.ne.finite || !std::isfinite(out.ne.cost)) {
     out.summary.status = FitStatus::kFailed;
@@ -142,14 +139,14 @@ LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitO
       break;
     }
     Eigen::VectorXd trial = out.ext;
-    for (int j = 0; j < p; ++j) trial[problem.free[static_cast<std::size_t>(j)]] += delta[j];
+    for (int j = 0; j < p; ++j) trial[free[static_cast<std::size_t>(j)]] += delta[j];
     if (!admissible(trial)) {
       ++out.reflected_steps;
       mu *= nu;
       nu *= 2;
       continue;
     }
-    NormalEquations ne_trial = Accumulate(problem, model_of(trial), trial[np], true);
+    PartialSums ne_trial = normal(trial);
     const double actual = out.ne.cost - ne_trial.cost;
     if (ne_trial.finite && std::isfinite(ne_trial.cost) && actual > 0) {
       const double ratio = actual / predicted;
@@ -158,8 +155,7 @@ LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitO
       const double old_cost = out.ne.cost;
       double x_norm = 0.0;
       for (int j = 0; j < p; ++j) {
-        x_norm += out.ext[problem.free[static_cast<std::size_t>(j)]] *
-                  out.ext[problem.free[static_cast<std::size_t>(j)]];
+        x_norm += out.ext[free[static_cast<std::size_t>(j)]] * out.ext[free[static_cast<std::size_t>(j)]];
       }
       out.ext = trial;
       out.ne = std::move(ne_trial);
@@ -196,9 +192,64 @@ std::string Fmt(double v) {
 }  // namespace
 
 FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
+  const SumFunction sums = [&](const SumRequest& req) {
+    return AccumulateChunk(data, 0, req, opt.num_threads);
+  };
+  return FitFromSums(sums, data.aux_names, opt, sel);
+}
+
+namespace {
+
+/// ChannelStats from the moments of the kData pass (as ComputeChannelStats computes them).
+ChannelStats StatsFromMoments(const PartialSums& d) {
+  const Eigen::Index k = d.channel_mean.size();
+  ChannelStats s;
+  s.mean = Eigen::VectorXd::Zero(k);
+  s.stddev = Eigen::VectorXd::Zero(k);
+  s.rms = Eigen::VectorXd::Zero(k);
+  s.correlation = Eigen::MatrixXd::Identity(k, k);
+  if (k == 0 || d.count == 0) return s;
+  s.mean = d.channel_mean;
+  const Eigen::MatrixXd cov = d.channel_comoment / static_cast<double>(d.count);
+  for (Eigen::Index c = 0; c < k; ++c) {
+    s.stddev[c] = std::sqrt(cov(c, c));
+    s.rms[c] = std::sqrt(cov(c, c) + s.mean[c] * s.mean[c]);
+  }
+  for (Eigen::Index c = 0; c < k; ++c) {
+    for (Eigen::Index l = 0; l < k; ++l) {
+      if (c == l) continue;
+      const double den = s.stddev[c] * s.stddev[l];
+      s.correlation(c, l) = den > 0 ? cov(c, l) / den : 0.0;
+    }
+  }
+  return s;
+}
+
+/// The closed-form start on the gathered subsample (the rows ClosedFormOnSelection would use).
+ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::Index n_used,
+                               const FitOptions& opt) {
+  const int k = req.num_channels;
+  req.pass = SumPass::kStartSample;
+  req.stride = ClosedFormStride(n_used, opt.level, k, kClosedFormMaxSamples);
+  PartialSums rows = sums(req);
+  Dataset sub;
+  sub.raw_nT = std::move(rows.sample_raw_nT);
+  sub.aux = rows.sample_aux.rows() == k ? std::move(rows.sample_aux)
+                                         : Eigen::MatrixXd(k, sub.raw_nT.cols());
+  sub.aux_names.assign(static_cast<std::size_t>(k), "");
+  sub.ref_nT = std::move(rows.sample_ref_nT);
+  // Every row once: the subsample's own stride is 1.
+  return ClosedFormOnSelection(sub, opt.level, opt.reference,
+                               std::max<Eigen::Index>(1, sub.size()), {});
+}
+
+}  // namespace
+
+FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
+                      const FitOptions& opt, const SampleSelection& sel) {
   namespace th = diagnostic_thresholds;
   const auto t0 = std::chrono::steady_clock::now();
-  const int k = data.num_channels();
+  const int k = static_cast<int>(channel_names.size());
   const int np = NumParameters(k);
   const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
 
@@ -206,8 +257,8 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   res.level = opt.level;
   res.reference = opt.reference;
   res.model = SensorModel::Identity(k);
-  res.channel_names = data.aux_names;
-  res.parameter_names = SensorModel::ParameterNames(data.aux_names);
+  res.channel_names = channel_names;
+  res.parameter_names = SensorModel::ParameterNames(channel_names);
   res.covariance = Eigen::MatrixXd::Zero(np, np);
   res.sigma = Eigen::VectorXd::Zero(np);
   res.correlation = Eigen::MatrixXd::Identity(np, np);
@@ -225,8 +276,17 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
     return res;
   };
 
-  Eigen::Index n_used = 0;
-  for (Eigen::Index i = 0; i < data.size(); ++i) n_used += sel.Uses(i) ? 1 : 0;
+  SumRequest base;
+  base.level = opt.level;
+  base.reference = opt.reference;
+  base.loss = opt.loss;
+  base.num_channels = k;
+  base.block_length = sel.block_length;
+  base.parity = sel.parity;
+  base.pass = SumPass::kData;
+  const PartialSums data_sums = sums(base);
+  base.total_samples = data_sums.total;
+  const Eigen::Index n_used = data_sums.count;
   res.num_samples = n_used;
 
   // --- Checks on the data before fitting ------------------------------------------------------
@@ -250,22 +310,18 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
             " parameters: the uncertainties will be large and the diagnostics unreliable",
         static_cast<double>(n_used), th::kSamplesPerParameterWarn * p));
   }
-  const ChannelStats stats = ComputeChannelStats(data, sel);
-  if (with_s) CheckChannels(stats, data.aux_names, &res.diagnostics);
+  const ChannelStats stats = StatsFromMoments(data_sums);
+  if (with_s) CheckChannels(stats, channel_names, &res.diagnostics);
   if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
 
   // --- Start ----------------------------------------------------------------------------------
   Eigen::VectorXd ext = Eigen::VectorXd::Zero(np + 1);
-  double mean_raw_norm = 0.0;
-  for (Eigen::Index i = 0; i < data.size(); ++i) {
-    if (sel.Uses(i)) mean_raw_norm += data.raw_nT.col(i).norm();
-  }
-  mean_raw_norm /= static_cast<double>(std::max<Eigen::Index>(1, n_used));
+  const double mean_raw_norm =
+      data_sums.sum_raw_norm_nT / static_cast<double>(std::max<Eigen::Index>(1, n_used));
   ext.head(np) = SensorModel::Identity(k).Pack();
   ext[np] = unknown_ref ? mean_raw_norm : 0.0;
   if (!opt.start_from_identity) {
-    const ClosedFormResult start =
-        ClosedFormOnSelection(data, opt.level, opt.reference, kClosedFormMaxSamples, sel);
+    const ClosedFormResult start = StartFromSums(sums, base, n_used, opt);
     if (start.ok) {
       ext.head(np) = start.model.Pack();
       if (unknown_ref) ext[np] = start.reference_nT;
@@ -285,31 +341,29 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   }
 
   // --- Refinement -----------------------------------------------------------------------------
-  Problem problem;
-  problem.data = &data;
-  problem.free = free;
-  problem.unknown_reference = unknown_ref;
-  problem.loss = opt.loss;
-  problem.selection = sel;
-  problem.num_threads = opt.num_threads;
-  problem.loss_scale_nT = opt.loss_scale_nT;
-  if (opt.loss != LossFunction::kSquared && problem.loss_scale_nT == 0.0) {
-    const double s =
-        RobustSigma(SensorModel::Unpack(ext.head(np)), ext[np], data, sel, unknown_ref);
-    problem.loss_scale_nT = 2.5 * std::max(s, 1e-9);
+  SumRequest normal_req = base;
+  normal_req.pass = SumPass::kNormal;
+  normal_req.free = free;
+  normal_req.loss_scale_nT = opt.loss_scale_nT;
+  if (opt.loss != LossFunction::kSquared && normal_req.loss_scale_nT == 0.0) {
+    const double s = RobustSigma(sums, base, ext);
+    normal_req.loss_scale_nT = 2.5 * std::max(s, 1e-9);
   }
-  LmOutcome lm = Refine(problem, ext, opt);
+  const NormalFunction normal = [&](const Eigen::VectorXd& x) {
+    normal_req.x = x;
+    return sums(normal_req);
+  };
+  LmOutcome lm = Refine(normal, free, k, unknown_ref, ext, opt);
   if (opt.loss != LossFunction::kSquared && opt.loss_scale_nT == 0.0 && lm.summary.IsUsable()) {
     // The start's residuals overstate σ when the start is biased (e.g. by outliers): refit once
     // with the scale re-estimated from the refined residuals.
-    const double s =
-        RobustSigma(SensorModel::Unpack(lm.ext.head(np)), lm.ext[np], data, sel, unknown_ref);
+    const double s = RobustSigma(sums, base, lm.ext);
     const double scale = 2.5 * std::max(s, 1e-9);
-    if (scale < 0.8 * problem.loss_scale_nT) {
-      problem.loss_scale_nT = scale;
+    if (scale < 0.8 * normal_req.loss_scale_nT) {
+      normal_req.loss_scale_nT = scale;
       const double first_initial = lm.summary.initial_cost;
       const int first_iterations = lm.summary.iterations;
-      lm = Refine(problem, lm.ext, opt);
+      lm = Refine(normal, free, k, unknown_ref, lm.ext, opt);
       lm.summary.iterations += first_iterations;
       lm.summary.initial_cost = first_initial;  // note: in the first pass's loss scale
     }
@@ -372,69 +426,23 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   }
 
   // --- Residual statistics, outliers, coverage ------------------------------------------------
-  const double robust_sigma = RobustSigma(res.model, res.reference_nT, data, sel, unknown_ref);
+  const double robust_sigma = RobustSigma(sums, base, lm.ext);
   const double outlier_limit = opt.outlier_threshold_sigma * robust_sigma;
-  const MagnitudeResidual final_res(res.model);
-  const Eigen::Matrix3d a_final = res.model.Correction();
+  SumRequest final_req = base;
+  final_req.pass = SumPass::kFinal;
+  final_req.x = lm.ext;
+  if (!unknown_ref) final_req.x[np] = 0.0;
+  final_req.outlier_limit_nT = outlier_limit;
+  final_req.mean_raw_norm_nT = mean_raw_norm;
   // Coverage on a deterministic subsample (the direction histogram needs no more).
-  const Eigen::Index coverage_stride = std::max<Eigen::Index>(1, data.size() / kRobustSigmaSamples);
-  // One pass over the selected samples, split over the threads like the normal equations.
-  struct PassStats {
-    double ss_all = 0, ss_in = 0, ss_before = 0, ref_ss = 0;
-    Eigen::Index n_in = 0;
-    std::vector<Eigen::Index> outliers;
-    CoverageAccumulator coverage;
-  };
-  auto run = [&](Eigen::Index begin, Eigen::Index end, PassStats* st) {
-    for (Eigen::Index i = begin; i < end; ++i) {
-      if (!sel.Uses(i)) continue;
-      const double ref = unknown_ref ? res.reference_nT : data.ref_nT[i];
-      const double* u = k > 0 ? data.aux.col(i).data() : nullptr;
-      const double r = final_res.Evaluate(data.raw_nT.col(i).data(), u, ref, nullptr);
-      const double before = data.raw_nT.col(i).norm() - (unknown_ref ? mean_raw_norm : ref);
-      st->ss_before += before * before;
-      st->ref_ss += ref * ref;
-      if (!std::isfinite(r)) continue;
-      st->ss_all += r * r;
-      if (std::abs(r) > outlier_limit && outlier_limit > 0) {
-        st->outliers.push_back(i);
-      } else {
-        st->ss_in += r * r;
-        ++st->n_in;
-      }
-      if (i % coverage_stride == 0) {
-        Eigen::Vector3d z = data.raw_nT.col(i) - res.model.bias_nT;
-        for (int c = 0; c < k; ++c) z -= res.model.s_nT_per_unit.col(c) * u[c];
-        st->coverage.Add(a_final.triangularView<Eigen::Lower>() * z);
-      }
-    }
-  };
-  const Eigen::Index n_all = data.size();
-  const int n_threads = static_cast<int>(
-      std::max<Eigen::Index>(1, std::min<Eigen::Index>(opt.num_threads, n_all / 4096 + 1)));
-  std::vector<PassStats> parts(static_cast<std::size_t>(n_threads));
-  if (n_threads == 1) {
-    run(0, n_all, &parts[0]);
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < n_threads; ++t) {
-      pool.emplace_back(run, n_all * t / n_threads, n_all * (t + 1) / n_threads,
-                        &parts[static_cast<std::size_t>(t)]);
-    }
-    for (auto& th : pool) th.join();
-  }
-  CoverageAccumulator coverage;
-  double ss_all = 0, ss_in = 0, ss_before = 0, ref_ss = 0;
-  Eigen::Index n_in = 0;
-  for (const PassStats& st : parts) {  // in sample order: the outlier list stays sorted
-    ss_all += st.ss_all;
-    ss_in += st.ss_in;
-    ss_before += st.ss_before;
-    ref_ss += st.ref_ss;
-    n_in += st.n_in;
-    res.outliers.insert(res.outliers.end(), st.outliers.begin(), st.outliers.end());
-    coverage.Merge(st.coverage);
-  }
+  final_req.stride = std::max<Eigen::Index>(1, base.total_samples / kRobustSigmaSamples);
+  PartialSums fin = sums(final_req);
+  std::sort(fin.outliers.begin(), fin.outliers.end());
+  res.outliers = std::move(fin.outliers);
+  const CoverageAccumulator coverage = CoverageAccumulator::FromVector(fin.coverage);
+  const double ss_all = fin.ss_all, ss_in = fin.ss_inliers, ss_before = fin.ss_before;
+  const double ref_ss = fin.ref_ss;
+  const Eigen::Index n_in = fin.num_inliers;
   const double nn = static_cast<double>(std::max<Eigen::Index>(1, n_used));
   res.rmse_all_nT = std::sqrt(ss_all / nn);
   res.rmse_after_nT = std::sqrt(ss_in / static_cast<double>(std::max<Eigen::Index>(1, n_in)));
@@ -564,6 +572,26 @@ std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions&
     out.back().holdout_rmse_nT = HoldoutRmse(data, o);
     if (level == options.level) break;
   }
+  return out;
+}
+
+LmResult MinimizeLevenbergMarquardt(const std::function<PartialSums(const Eigen::VectorXd&)>& normal,
+                                    const Eigen::VectorXd& x0, const std::vector<int>& free,
+                                    int num_channels, bool unknown_reference,
+                                    const FitOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("fit options: " + why);
+  if (x0.size() != NumParameters(num_channels) + 1) {
+    throw InputError("the start vector has " + std::to_string(x0.size()) + " values, expected " +
+                     std::to_string(NumParameters(num_channels) + 1) + " (9 + 3K + 1)");
+  }
+  estimation_detail::LmOutcome lm =
+      estimation_detail::Refine(normal, free, num_channels, unknown_reference, x0, options);
+  LmResult out;
+  out.x = std::move(lm.ext);
+  out.normal = std::move(lm.ne);
+  out.summary = lm.summary;
+  out.reflected_steps = lm.reflected_steps;
   return out;
 }
 

@@ -33,6 +33,16 @@ enum class MatrixForm { kIdentity, kDiagonal, kFull };
 
 }  // namespace
 
+Eigen::Index ClosedFormStride(Eigen::Index n_selected, ModelLevel level, int num_channels,
+                              Eigen::Index max_samples) {
+  // At least kClosedFormSamplesPerUnknown samples per unknown of the linear system.
+  const int k = num_channels;
+  const int n_unknowns = 9 + (level == ModelLevel::kFull ? 4 * k + k * (k + 1) / 2 : 0);
+  const Eigen::Index target =
+      std::max<Eigen::Index>(max_samples, kClosedFormSamplesPerUnknown * n_unknowns);
+  return std::max<Eigen::Index>(1, (n_selected + target - 1) / target);
+}
+
 ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
                                        ReferenceMode reference, Eigen::Index max_samples,
                                        const SampleSelection& selection) {
@@ -54,11 +64,7 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
   const Eigen::Index n = data.size();
   Eigen::Index n_sel = 0;
   for (Eigen::Index i = 0; i < n; ++i) n_sel += selection.Uses(i) ? 1 : 0;
-  // At least kClosedFormSamplesPerUnknown samples per unknown of the linear system.
-  const int n_unknowns = 9 + (level == ModelLevel::kFull ? 4 * k + k * (k + 1) / 2 : 0);
-  const Eigen::Index target =
-      std::max<Eigen::Index>(max_samples, kClosedFormSamplesPerUnknown * n_unknowns);
-  const Eigen::Index stride = std::max<Eigen::Index>(1, (n_sel + target - 1) / target);
+  const Eigen::Index stride = ClosedFormStride(n_sel, level, k, max_samples);
   std::vector<Eigen::Index> idx;
   idx.reserve(static_cast<std::size_t>(n_sel / stride + 1));
   for (Eigen::Index i = 0, c = 0; i < n; ++i) {

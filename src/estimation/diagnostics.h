@@ -24,6 +24,9 @@ class CoverageAccumulator {
   void Add(const Eigen::Vector3d& field_nT);
   void Merge(const CoverageAccumulator& other);
   DirectionCoverage Result() const;
+  /// Flat form: 72 cell counts, Σn (3), Σnnᵀ (9, column-major), count (85 values).
+  Eigen::VectorXd ToVector() const;
+  static CoverageAccumulator FromVector(const Eigen::Ref<const Eigen::VectorXd>& v);
 
  private:
   std::vector<long long> cells_ = std::vector<long long>(72, 0);

@@ -15,8 +15,17 @@ namespace magcal::estimation_detail {
 struct SampleSelection {
   Eigen::Index block_length = 0;  ///< 0: every sample; else blocks of this many samples
   int parity = 0;                 ///< with blocks: use the samples of blocks i with i % 2 == parity
+  Eigen::Index offset = 0;        ///< global index of local sample 0 (a chunk of a larger set)
   bool Uses(Eigen::Index i) const {
-    return block_length == 0 || static_cast<int>((i / block_length) % 2) == parity;
+    return block_length == 0 || static_cast<int>(((i + offset) / block_length) % 2) == parity;
+  }
+  /// Selected samples among the global indices [0, i).
+  Eigen::Index SelectedBefore(Eigen::Index i) const {
+    if (block_length == 0) return i;
+    const Eigen::Index full = i / block_length;
+    Eigen::Index n = (parity == 0 ? (full + 1) / 2 : full / 2) * block_length;
+    if (full % 2 == parity) n += i - full * block_length;
+    return n;
   }
 };
 

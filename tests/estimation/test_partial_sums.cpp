@@ -1,0 +1,203 @@
+// The fit from chunked partial sums equals the in-memory Calibrate() on the concatenated data.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "magcal/core/error.h"
+#include "magcal/estimation/calibrate.h"
+#include "magcal/estimation/partial_sums.h"
+#include "magcal/sim/simulator.h"
+#include "test_helpers.h"
+
+namespace magcal {
+namespace {
+
+/// Chunk boundaries: `sizes` samples each, the last chunk taking the rest.
+std::vector<Dataset> Chunk(const Dataset& d, const std::vector<Eigen::Index>& sizes) {
+  std::vector<Dataset> out;
+  Eigen::Index begin = 0;
+  for (Eigen::Index s : sizes) {
+    out.push_back(d.Slice(begin, s));
+    begin += s;
+  }
+  out.push_back(d.Slice(begin, d.size() - begin));
+  return out;
+}
+
+/// The sums over chunks, each serialised and read back (as if sent from another process), and
+/// reduced as a tree from the last chunk to the first (not in sample order).
+SumFunction ChunkedSums(const std::vector<Dataset>& chunks) {
+  return [&chunks](const SumRequest& request) {
+    const SumRequest req = SumRequest::FromVector(request.ToVector());
+    std::vector<PartialSums> level;
+    Eigen::Index offset = 0;
+    for (const Dataset& c : chunks) {
+      level.push_back(PartialSums::FromVector(AccumulateChunk(c, offset, req).ToVector()));
+      offset += c.size();
+    }
+    std::reverse(level.begin(), level.end());
+    while (level.size() > 1) {
+      std::vector<PartialSums> next;
+      for (std::size_t i = 0; i < level.size(); i += 2) {
+        next.push_back(level[i]);
+        if (i + 1 < level.size()) next.back() += level[i + 1];
+      }
+      level = std::move(next);
+    }
+    return level[0];
+  };
+}
+
+void ExpectSameFit(const FitResult& a, const FitResult& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  ASSERT_EQ(a.summary.status, b.summary.status) << b.summary.message;
+  EXPECT_EQ(a.summary.iterations, b.summary.iterations) << a.summary.message << " / " << b.summary.message;
+  const Eigen::VectorXd pa = a.model.Pack(), pb = b.model.Pack();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (Eigen::Index j = 0; j < pa.size(); ++j) {
+    EXPECT_LE(std::abs(pa[j] - pb[j]), 1e-9 * std::abs(pa[j])) << a.parameter_names[j];
+    EXPECT_LE(std::abs(a.sigma[j] - b.sigma[j]), 1e-7 * a.sigma[j]) << a.parameter_names[j];
+  }
+  EXPECT_LE(std::abs(a.reference_nT - b.reference_nT), 1e-9 * a.reference_nT);
+  EXPECT_NEAR(a.rmse_after_nT, b.rmse_after_nT, 1e-9 * a.rmse_after_nT);
+  EXPECT_NEAR(a.rmse_before_nT, b.rmse_before_nT, 1e-9 * a.rmse_before_nT);
+  EXPECT_NEAR(a.bic, b.bic, 1e-9 * std::abs(a.bic));
+  EXPECT_EQ(a.num_samples, b.num_samples);
+  EXPECT_EQ(a.outliers, b.outliers);
+  std::multiset<std::string> ca, cb;
+  for (const Diagnostic& d : a.diagnostics) ca.insert(d.code);
+  for (const Diagnostic& d : b.diagnostics) cb.insert(d.code);
+  EXPECT_EQ(ca, cb);
+}
+
+class PartialSumsFit : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    sim::PassConfig cfg;
+    cfg.duration_s = 6000.0;
+    pass_ = new sim::SimulatedPass(sim::SimulatePass(cfg));
+  }
+  static void TearDownTestSuite() { delete pass_; }
+  static sim::SimulatedPass* pass_;
+};
+sim::SimulatedPass* PartialSumsFit::pass_ = nullptr;
+
+const std::vector<std::vector<Eigen::Index>> kChunkings = {
+    {}, {1000, 2000}, {1, 777, 3, 1500, 0, 2222}};
+
+TEST_F(PartialSumsFit, EveryLevelAndChunkingEqualsInMemoryFit) {
+  for (ModelLevel level :
+       {ModelLevel::kBias, ModelLevel::kBiasScale, ModelLevel::kConstant, ModelLevel::kFull}) {
+    FitOptions o;
+    o.level = level;
+    const FitResult mem = Calibrate(pass_->data, o);
+    ASSERT_TRUE(mem.summary.IsUsable());
+    for (const auto& sizes : kChunkings) {
+      const std::vector<Dataset> chunks = Chunk(pass_->data, sizes);
+      const FitResult dist = CalibrateFromSums(ChunkedSums(chunks), pass_->data.aux_names, o);
+      ExpectSameFit(mem, dist, std::string(ToString(level)) + ", " +
+                                   std::to_string(chunks.size()) + " chunks");
+    }
+  }
+}
+
+TEST_F(PartialSumsFit, RobustLossWithOutliersAndAutomaticScaleEqualsInMemoryFit) {
+  // Outliers make the robust path re-estimate the loss scale from the median of the residuals.
+  Dataset d = pass_->data;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<Eigen::Index> pick(0, d.size() - 1);
+  for (int i = 0; i < 120; ++i) d.raw_nT.col(pick(rng)) += Eigen::Vector3d(4000, -3000, 2500);
+  for (LossFunction loss : {LossFunction::kHuber, LossFunction::kCauchy}) {
+    FitOptions o;
+    o.loss = loss;
+    const FitResult mem = Calibrate(d, o);
+    ASSERT_TRUE(mem.summary.IsUsable());
+    ASSERT_FALSE(mem.outliers.empty());
+    for (const auto& sizes : kChunkings) {
+      const std::vector<Dataset> chunks = Chunk(d, sizes);
+      ExpectSameFit(mem, CalibrateFromSums(ChunkedSums(chunks), d.aux_names, o),
+                    std::string(ToString(loss)) + ", " + std::to_string(chunks.size()) + " chunks");
+    }
+  }
+}
+
+TEST(PartialSums, UnknownConstantReferenceEqualsInMemoryFit) {
+  sim::PassConfig cfg;
+  cfg.duration_s = 6000.0;
+  Dataset d = sim::SimulatePass(cfg, testing_support::GroundField).data;  // |B| constant
+  d.ref_nT.resize(0);
+  for (ModelLevel level : {ModelLevel::kBias, ModelLevel::kConstant}) {
+    FitOptions o;
+    o.level = level;
+    o.reference = ReferenceMode::kUnknownConstant;
+    const FitResult mem = Calibrate(d, o);
+    const std::vector<Dataset> chunks = Chunk(d, kChunkings[2]);
+    ExpectSameFit(mem, CalibrateFromSums(ChunkedSums(chunks), d.aux_names, o),
+                  std::string(ToString(level)));
+  }
+}
+
+TEST_F(PartialSumsFit, ThreadsInsideAChunkGiveTheSameSums) {
+  SumRequest req;
+  req.pass = SumPass::kNormal;
+  req.num_channels = pass_->data.num_channels();
+  req.x = Eigen::VectorXd::Zero(NumParameters(req.num_channels) + 1);
+  req.x.head(NumParameters(req.num_channels)) = pass_->truth.Pack();
+  for (int j = 0; j < NumParameters(req.num_channels); ++j) req.free.push_back(j);
+  const PartialSums one = AccumulateChunk(pass_->data, 0, req, 1);
+  const PartialSums two = AccumulateChunk(pass_->data, 0, req, 2);
+  EXPECT_EQ(one.count, pass_->data.size());
+  EXPECT_TRUE(one.jtj.isApprox(two.jtj, 1e-12));
+  EXPECT_NEAR(one.cost, two.cost, 1e-12 * one.cost);
+}
+
+TEST(PartialSums, SerialisationRoundTripsAndRefusesDamage) {
+  SumRequest req;
+  req.pass = SumPass::kFinal;
+  req.num_channels = 2;
+  req.x = Eigen::VectorXd::LinSpaced(16, 1.0, 2.0);
+  req.free = {0, 3, 15};
+  req.stride = 7;
+  req.block_length = 11;
+  req.parity = 1;
+  const SumRequest back = SumRequest::FromVector(req.ToVector());
+  EXPECT_EQ(back.pass, req.pass);
+  EXPECT_EQ(back.x, req.x);
+  EXPECT_EQ(back.free, req.free);
+  EXPECT_EQ(back.stride, 7);
+  EXPECT_EQ(back.parity, 1);
+  PartialSums s;
+  s.pass = SumPass::kFinal;
+  s.num_channels = 2;
+  s.outliers = {3, 99};
+  s.ss_all = 12.5;
+  s.coverage = Eigen::VectorXd::Zero(85);
+  const Eigen::VectorXd v = s.ToVector();
+  const PartialSums t = PartialSums::FromVector(v);
+  EXPECT_EQ(t.outliers, s.outliers);
+  EXPECT_EQ(t.ss_all, 12.5);
+  EXPECT_THROW(PartialSums::FromVector(v.head(v.size() - 1)), InputError);
+  EXPECT_THROW(SumRequest::FromVector(v), InputError);  // sums are not a request
+  PartialSums other = s;
+  other.pass = SumPass::kNormal;
+  EXPECT_THROW(s += other, InputError);
+}
+
+TEST(PartialSums, ChunkWithWrongChannelsOrNoReferenceIsRefused) {
+  const sim::SimulatedPass pass = sim::SimulatePass({});
+  SumRequest req;
+  req.num_channels = pass.data.num_channels() + 1;
+  EXPECT_THROW(AccumulateChunk(pass.data, 0, req), InputError);
+  req.num_channels = pass.data.num_channels();
+  Dataset no_ref = pass.data;
+  no_ref.ref_nT.resize(0);
+  EXPECT_THROW(AccumulateChunk(no_ref, 0, req), InputError);
+  req.reference = ReferenceMode::kUnknownConstant;
+  EXPECT_NO_THROW(AccumulateChunk(no_ref, 0, req));
+}
+
+}  // namespace
+}  // namespace magcal
