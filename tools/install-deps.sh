@@ -8,6 +8,8 @@ PACKAGES=(
   python3-sgp4            # ships the SGP4 verification set (SGP4-VER.TLE, tcppver.out)
   libcairo2-dev fonts-dejavu-core   # report figures (Cairo; DejaVu Sans for their text)
   libssl-dev              # libcrypto: SHA-256 of input files in calibration JSON
+  pybind11-dev python3-dev python3-numpy   # the Python module (python/)
+  python3-pytest python3-pandas python3-dask python3-distributed   # its tests and magcal.dask
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,0 +1,287 @@
+"""magcal: attitude-independent magnetometer calibration on numpy arrays.
+
+The sensor model is ``raw = T·B + bias + S·u`` in the sensor frame (nT): T lower-triangular from
+the scale factors a, b, c and the non-orthogonality angles rho, phi, lambda (rad), bias the
+hard-iron bias (nT), S (3, K) the bias per unit of each telemetry channel u_k. A fit needs only
+|B| (the reference magnitude): a per-sample array, a constant, unknown (ground data), or a field
+model (IGRF/WMM) at positions and times.
+
+Arrays: vectors (N, 3) (or (3, N)), channels (N, K), times Unix UTC seconds or datetime64.
+Everything here calls the C++ library (the CLI's library); see docs/python.md.
+"""
+from __future__ import annotations
+
+import json as _json
+from typing import Sequence
+
+import numpy as _np
+
+from . import _arrays
+from ._magcal import (  # noqa: F401  (re-exported)
+    CalibrationFile,
+    CalibrationMetadata,
+    Corrector,
+    Dataset,
+    Diagnostic,
+    FitOptions,
+    FitResult,
+    MagneticModel,
+    PartialSums,
+    PassConfig,
+    SensorModel,
+    Sgp4,
+    SimulatedPass,
+    SumRequest,
+    Tle,
+    __version__,
+    accumulate_chunk,
+    angular_accuracy_deg,
+    calibrate_from_sums,
+    calibration_from_json,
+    decimal_year,
+    format_calibration_summary,
+    format_iso8601_utc,
+    magnitude_residuals,
+    parse_iso8601_utc,
+    read_tle_file,
+    select_best_level,
+    select_tle,
+    sgp4_status_message,
+    teme_to_ecef,
+)
+from . import _magcal as _core
+
+LEVELS = ("bias", "bias-scale", "constant", "full")
+
+
+def _frame_columns(df, names, what):
+    missing = [c for c in names if c not in df.columns]
+    if missing:
+        raise ValueError(f"{what}: no column {missing[0]!r} in the DataFrame "
+                         f"(columns: {', '.join(map(str, df.columns))})")
+    return df[list(names)].to_numpy(dtype=_np.float64)
+
+
+def make_dataset(raw_nT=None, channels=None, *, data=None, channel_names: Sequence[str] | None = None,
+                 reference_nT=None, times=None, model: str | None = None, positions=None,
+                 position_frame: str = "geodetic", tle_file: str | None = None,
+                 raw_columns: Sequence[str] = ("bx_nT", "by_nT", "bz_nT"),
+                 channel_columns: Sequence[str] | None = None, reference_column: str | None = None,
+                 time_column: str | None = None, position_columns: Sequence[str] | None = None,
+                 source: str = "<array>") -> Dataset:
+    """A Dataset (copied into the library's layout) from arrays or a pandas DataFrame.
+
+    raw_nT: (N, 3) raw magnetometer readings, sensor frame (nT). channels: (N, K) telemetry
+    channels (own units), named by channel_names. The reference magnitude |B| (nT) is one of:
+    reference_nT an (N,) array or a constant; "unknown" (or None without a model) for an unknown
+    constant; or model ("igrf14", "wmm2025" or a coefficient file) with times and either
+    positions (N, 3) (position_frame "geodetic": latitude deg, longitude deg, height above WGS84
+    km; "ecef": km) or tle_file (SGP4 positions). times: (N,) Unix UTC seconds or datetime64.
+    data: a DataFrame whose columns raw_columns, channel_columns, reference_column, time_column
+    and position_columns give the same arrays.
+    """
+    if data is not None:
+        raw_nT = _frame_columns(data, raw_columns, "raw_columns")
+        if channel_columns:
+            channels = _frame_columns(data, channel_columns, "channel_columns")
+            channel_names = list(channel_columns) if channel_names is None else channel_names
+        if reference_column is not None:
+            reference_nT = _frame_columns(data, [reference_column], "reference_column")[:, 0]
+        if time_column is not None:
+            if time_column not in data.columns:
+                raise ValueError(f"time_column: no column {time_column!r} in the DataFrame")
+            times = data[time_column]
+        if position_columns is not None:
+            positions = _frame_columns(data, position_columns, "position_columns")
+    if raw_nT is None:
+        raise ValueError("no raw magnetometer readings (raw_nT or data)")
+    raw = _arrays.rows3(raw_nT, "raw_nT")
+    n = raw.shape[0]
+    aux = None if channels is None else _arrays.rows_k(channels, n)
+    t = None if times is None else _arrays.unix_seconds(times, n)
+    ref = None
+    if model is not None:
+        if t is None:
+            raise ValueError("a field model needs the time of each sample (times)")
+        pos = None if positions is None else _arrays.rows3(positions, "positions")
+        if pos is None and not tle_file:
+            raise ValueError("a field model needs positions or a tle_file")
+        ref = _core.reference_magnitudes(model, tle_file or "", pos, position_frame, t)
+    elif isinstance(reference_nT, str):
+        if reference_nT != "unknown":
+            raise ValueError(f"reference_nT {reference_nT!r}: expected an array, a number or 'unknown'")
+    elif reference_nT is not None and _np.ndim(reference_nT) == 0:
+        ref = _np.full(n, float(reference_nT))
+    elif reference_nT is not None:
+        ref = _arrays.vector(reference_nT, n, "reference_nT")
+    return Dataset(raw, aux, list(channel_names or []), ref, t, source)
+
+
+def fit_options(level: str = "full", *, reference: str = "given", loss: str = "squared",
+                loss_scale_nT: float = 0.0, outlier_threshold_sigma: float = 5.0,
+                max_iterations: int = 50, function_tolerance: float = 1e-12,
+                parameter_tolerance: float = 1e-10, threads: int = 1,
+                start_from_identity: bool = False) -> FitOptions:
+    """Options of a fit (FitOptions in calibrate.h; the defaults are the library's)."""
+    return _core._fit_options(level, reference, loss, loss_scale_nT, outlier_threshold_sigma,
+                              max_iterations, function_tolerance, parameter_tolerance, threads,
+                              start_from_identity)
+
+
+def calibrate(raw_nT=None, channels=None, *, data=None, level: str | None = None,
+              loss: str = "squared", loss_scale_nT: float = 0.0,
+              outlier_threshold_sigma: float = 5.0, max_iterations: int = 50,
+              function_tolerance: float = 1e-12, parameter_tolerance: float = 1e-10,
+              threads: int = 1, start_from_identity: bool = False, **dataset_args):
+    """Fits the sensor model to raw readings from |B| alone (Calibrate() of the C++ library).
+
+    Inputs as make_dataset (raw_nT (N, 3) nT sensor frame, channels (N, K), reference_nT array /
+    constant / "unknown", or model + positions/tle_file + times; or data=DataFrame / Dataset).
+    level: "bias", "bias-scale", "constant", "full" (default: full with channels, else
+    constant) or "all" (every level up to that, with hold-out RMSE; returns a list).
+    loss: "squared", "huber" or "cauchy"; loss_scale_nT 0 picks 2.5 robust σ. threads: for the
+    normal equations. The GIL is released during the fit. Returns a FitResult (parameters, 1σ,
+    covariance, correlation, diagnostics, status, RMSEs in nT, BIC).
+    """
+    if isinstance(data, Dataset):
+        ds = data
+    else:
+        ds = make_dataset(raw_nT, channels, data=data, **dataset_args)
+    if level is None:
+        level = "full" if ds.num_channels > 0 else "constant"
+    fit_level = level
+    if level == "all":
+        fit_level = "full" if ds.num_channels > 0 else "constant"
+    reference = "given" if ds.reference_nT is not None else "unknown"
+    opts = fit_options(fit_level, reference=reference, loss=loss, loss_scale_nT=loss_scale_nT,
+                       outlier_threshold_sigma=outlier_threshold_sigma,
+                       max_iterations=max_iterations, function_tolerance=function_tolerance,
+                       parameter_tolerance=parameter_tolerance, threads=threads,
+                       start_from_identity=start_from_identity)
+    return _core.calibrate_dataset(ds, level, opts)
+
+
+def _model_and_names(calibration):
+    if isinstance(calibration, Corrector):
+        return calibration.model, list(calibration.channel_names)
+    if isinstance(calibration, CalibrationFile):
+        calibration = calibration.selected_level()
+    if isinstance(calibration, FitResult):
+        return calibration.model, list(calibration.channel_names)
+    if isinstance(calibration, SensorModel):
+        return calibration, []
+    raise TypeError("calibration must be a FitResult, CalibrationFile, SensorModel or Corrector")
+
+
+def corrector(calibration) -> Corrector:
+    """The library's Corrector for a FitResult, CalibrationFile or SensorModel."""
+    if isinstance(calibration, Corrector):
+        return calibration
+    model, names = _model_and_names(calibration)
+    return Corrector(model, names)
+
+
+def correct(calibration, raw_nT, channels=None) -> _np.ndarray:
+    """Calibrated field B = A·(raw − bias − S·u) (nT, sensor frame), vectorised, any K.
+
+    raw_nT (N, 3) or (3, N) (the result has the same layout), channels (N, K) in the model's
+    channel order (or a DataFrame, whose columns are picked by the calibration's channel names).
+    Runs the library's Corrector (the C API's arithmetic) with the GIL released.
+    """
+    c = corrector(calibration)
+    transposed = _arrays.was_columns(raw_nT)
+    raw = _arrays.rows3(raw_nT, "raw_nT")
+    aux = None
+    if channels is not None:
+        if hasattr(channels, "columns") and c.channel_names:
+            channels = _frame_columns(channels, c.channel_names, "channels")
+        aux = _arrays.rows_k(channels, raw.shape[0])
+    out = c.correct(raw, aux)
+    return out.T if transposed else out
+
+
+def field(times, *, model: str | MagneticModel = "igrf14", lat_deg=None, lon_deg=None,
+          alt_km=None, r_ecef_km=None) -> _np.ndarray:
+    """Main field B (N, 3) (nT) from IGRF/WMM at times (Unix UTC s or datetime64).
+
+    Geodetic points (lat_deg, lon_deg, alt_km above WGS84) give B in the local north-east-down
+    frame; ECEF positions r_ecef_km (N, 3) give B in ECEF. The GIL is released.
+    """
+    m = model if isinstance(model, MagneticModel) else MagneticModel(model)
+    if r_ecef_km is not None:
+        r = _arrays.rows3(r_ecef_km, "r_ecef_km")
+        return m.field_ecef(decimal_year(_arrays.unix_seconds(times, r.shape[0])), r)
+    if lat_deg is None or lon_deg is None or alt_km is None:
+        raise ValueError("give lat_deg, lon_deg and alt_km, or r_ecef_km")
+    lat = _np.atleast_1d(_np.asarray(lat_deg, dtype=_np.float64))
+    n = lat.shape[0]
+    lon = _np.broadcast_to(_np.asarray(lon_deg, dtype=_np.float64), (n,))
+    alt = _np.broadcast_to(_np.asarray(alt_km, dtype=_np.float64), (n,))
+    t = _arrays.unix_seconds(times)
+    t = _np.broadcast_to(t, (n,)) if t.shape[0] == 1 else t
+    return m.field_ned(decimal_year(_arrays.vector(t, n, "times")), _np.radians(lat),
+                       _np.ascontiguousarray(_np.radians(lon)), _np.ascontiguousarray(alt))
+
+
+def parse_tle(line1: str, line2: str, name: str = "", verify_checksum: bool = True) -> Tle:
+    """Parses a two-line element set (ValueError naming the columns on a bad set)."""
+    return Tle.parse(line1, line2, name, verify_checksum)
+
+
+def propagate(tle: Tle, times, frame: str = "teme"):
+    """SGP4 at times (Unix UTC s or datetime64): frame "teme" -> (r_km (N, 3), v_km_s (N, 3),
+    status (N,)); frame "ecef" -> r_ecef_km (N, 3) (ValueError where propagation fails)."""
+    s = Sgp4(tle)
+    t = _arrays.unix_seconds(times)
+    if frame == "teme":
+        return s.propagate(t)
+    if frame == "ecef":
+        return s.positions_ecef_km(t)
+    raise ValueError(f"frame {frame!r}: expected teme or ecef")
+
+
+def simulate(**settings) -> SimulatedPass:
+    """A RAX-like pass with known truth (PassConfig's settings as keywords, units in the names:
+    seed, duration_s, rate_hz, field_model, noise_nT, quantization_nT, truth, ...)."""
+    cfg = PassConfig()
+    for k, v in settings.items():
+        if not hasattr(cfg, k):
+            raise ValueError(f"unknown simulation setting {k!r}")
+        setattr(cfg, k, v)
+    return _core.simulate_pass(cfg)
+
+
+def calibration_file(results, meta: CalibrationMetadata | None = None,
+                     selected: int = -1) -> CalibrationFile:
+    """A calibration file of one FitResult or a list (the best level selected unless given)."""
+    levels = [results] if isinstance(results, FitResult) else list(results)
+    if meta is None:
+        meta = CalibrationMetadata()
+        meta.channel_names = list(levels[0].channel_names) if levels else []
+        meta.channel_units = [""] * len(meta.channel_names)
+        meta.reference_source = "column"
+    return _core.make_calibration_file(meta, levels, selected)
+
+
+def write_calibration(path: str, results, meta: CalibrationMetadata | None = None) -> None:
+    """Writes the calibration JSON (the CLI's format, docs/json-schema.md) atomically."""
+    f = results if isinstance(results, CalibrationFile) else calibration_file(results, meta)
+    _core.write_calibration_json(f, str(path))
+
+
+def read_calibration(path: str) -> CalibrationFile:
+    """Reads a calibration JSON written by `magcal calibrate` or write_calibration."""
+    return _core.read_calibration_json(str(path))
+
+
+def export(calibration, format: str = "json", **options) -> str:
+    """The calibration for flight software: "json", "c-header", "px4" or "ardupilot" (options:
+    symbol_prefix, instance, compensation_channel, compensation_type, px4_battery_instance)."""
+    model, names = _model_and_names(calibration)
+    return _core.export_calibration(model, names, format, **options)
+
+
+def to_json_dict(results) -> dict:
+    """The calibration file of `results` as the dict json.load gives for the CLI's output."""
+    f = results if isinstance(results, CalibrationFile) else calibration_file(results)
+    return _json.loads(f.to_json())
