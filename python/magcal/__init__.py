@@ -39,6 +39,7 @@ from ._magcal import (  # noqa: F401  (re-exported)
     calibrate_from_sums,
     calibration_from_json,
     decimal_year,
+    default_truth,
     format_calibration_summary,
     format_iso8601_utc,
     magnitude_residuals,
@@ -285,3 +286,26 @@ def to_json_dict(results) -> dict:
     """The calibration file of `results` as the dict json.load gives for the CLI's output."""
     f = results if isinstance(results, CalibrationFile) else calibration_file(results)
     return _json.loads(f.to_json())
+
+
+def _fit_from_json(text: str) -> FitResult:
+    return calibration_from_json(text, "<pickle>").levels[0]
+
+
+def _reduce_fit(result: FitResult):
+    # Through the calibration file's JSON, which round-trips every number bit for bit.
+    return _fit_from_json, (calibration_file([result], selected=0).to_json(),)
+
+
+def _file_from_json(text: str) -> CalibrationFile:
+    return calibration_from_json(text, "<pickle>")
+
+
+def _reduce_file(f: CalibrationFile):
+    return _file_from_json, (f.to_json(),)
+
+
+import copyreg as _copyreg  # noqa: E402
+
+_copyreg.pickle(FitResult, _reduce_fit)
+_copyreg.pickle(CalibrationFile, _reduce_file)

@@ -1,0 +1,167 @@
+"""magcal.calibrate against the CLI (the same library on the same numbers) and the simulation."""
+import threading
+
+import numpy as np
+import pytest
+
+import magcal
+from conftest import CHANNELS, arrays
+
+
+def packed(level_json):
+    return np.array(level_json["packed"], dtype=float)
+
+
+def test_same_numbers_as_the_cli(sim_csv, cli_fit):
+    raw, ch, ref = arrays(sim_csv["frame"])
+    fit = magcal.calibrate(raw, ch, channel_names=CHANNELS, reference_nT=ref)
+    level = cli_fit["json"]["levels"][0]
+    assert fit.status == level["summary"]["status"] == "converged"
+    # Same doubles in, same library: the same bits out.
+    np.testing.assert_array_equal(fit.parameters, packed(level))
+    np.testing.assert_array_equal(fit.sigma, np.array(level["packed_sigma"], dtype=float))
+    np.testing.assert_array_equal(fit.covariance, np.array(level["covariance"], dtype=float))
+    assert fit.rmse_after_nT == level["metrics"]["rmse_after_nT"]
+    assert fit.bic == level["metrics"]["bic"]
+    assert fit.parameter_names == level["parameter_names"]
+    # The calibration file the module writes is the CLI's, apart from provenance.
+    mine = magcal.to_json_dict(fit)["levels"][0]
+    assert mine["packed"] == level["packed"] and mine["metrics"] == level["metrics"]
+
+
+def test_dataframe_by_column_names_equals_arrays(sim_csv):
+    f = sim_csv["frame"]
+    a = magcal.calibrate(data=f, channel_columns=CHANNELS, reference_column="bref_nT")
+    raw, ch, ref = arrays(f)
+    b = magcal.calibrate(raw.T, ch, channel_names=CHANNELS, reference_nT=ref)  # (3, N) input
+    c = magcal.calibrate(raw.astype(np.float32), ch.astype(np.float32), reference_nT=ref,
+                         channel_names=CHANNELS)
+    np.testing.assert_array_equal(a.parameters, b.parameters)
+    assert a.channel_names == CHANNELS
+    # float32 rounds the inputs (128 nT quantisation survives; currents lose digits).
+    np.testing.assert_allclose(c.parameters, a.parameters, rtol=1e-3, atol=3 * a.sigma.max())
+
+
+def test_recovers_the_truth_within_3_sigma(sim_pass):
+    d = sim_pass.data
+    fit = magcal.calibrate(data=d)
+    assert fit.usable and not fit.has_errors()
+    err = np.abs(fit.parameters - sim_pass.truth.pack())
+    assert np.all(err < 3 * fit.sigma + 1e-12)
+    assert abs(fit.rmse_after_nT / sim_pass.noise_floor_nT - 1) < 0.05
+
+
+def test_every_level_and_all(sim_pass):
+    d = sim_pass.data
+    fits = magcal.calibrate(data=d, level="all")
+    assert [f.level for f in fits] == list(magcal.LEVELS)
+    assert all(f.holdout_rmse_nT > 0 for f in fits)
+    assert fits[-1].rmse_after_nT < fits[0].rmse_after_nT
+    for f in fits:
+        single = magcal.calibrate(data=d, level=f.level)
+        np.testing.assert_array_equal(single.parameters, f.parameters)
+    assert magcal.select_best_level(fits) == 3
+
+
+def test_constant_reference_equals_constant_array(sim_pass):
+    d = sim_pass.data
+    a = magcal.calibrate(d.raw_nT, d.channels, reference_nT=45000.0, level="constant")
+    b = magcal.calibrate(d.raw_nT, d.channels, reference_nT=np.full(d.size, 45000.0),
+                         level="constant")
+    np.testing.assert_array_equal(a.parameters, b.parameters)
+
+
+def test_unknown_reference_fixes_a_and_estimates_r():
+    def ground(t, r):
+        return np.array([19000.0, -1500.0, 44600.0])
+    p = magcal.simulate(duration_s=3000.0, field_model="dipole")
+    raw = p.data.raw_nT
+    fit = magcal.calibrate(raw, reference_nT="unknown", level="constant")
+    assert fit.reference == "unknown" and fit.reference_nT > 0
+    assert fit.model.a == 1.0 and fit.sigma[0] == 0.0
+
+
+def test_model_positions_and_times_reference(sim_csv):
+    f = sim_csv["frame"]
+    ds = magcal.make_dataset(data=f, channel_columns=CHANNELS, model="igrf14",
+                             time_column="unix_s", position_columns=["lat_deg", "lon_deg", "alt_km"])
+    # The simulation's reference is IGRF-14 along the same track.
+    np.testing.assert_allclose(ds.reference_nT, f["bref_nT"].to_numpy(), rtol=1e-9)
+    t = f["time_utc"].str.rstrip("Z").astype("datetime64[ns]")
+    ds2 = magcal.make_dataset(data=f, channel_columns=CHANNELS, model="igrf14", times=t,
+                              positions=f[["lat_deg", "lon_deg", "alt_km"]].to_numpy())
+    np.testing.assert_allclose(ds2.reference_nT, ds.reference_nT, rtol=1e-12)
+    fit = magcal.calibrate(data=ds)
+    assert fit.usable
+
+
+def test_cli_model_reference_same_numbers(sim_csv):
+    out = sim_csv["dir"] / "model.json"
+    from conftest import run_cli
+    import json
+    run_cli("calibrate", sim_csv["csv"], "--aux", ",".join(CHANNELS), "--ref-model", "igrf",
+            "--position-columns", "lat_deg,lon_deg,alt_km", "--time-column", "unix_s", "-o", out)
+    cli = json.loads(out.read_text())["levels"][0]
+    f = sim_csv["frame"]
+    fit = magcal.calibrate(data=f, channel_columns=CHANNELS, model="igrf", time_column="unix_s",
+                           position_columns=["lat_deg", "lon_deg", "alt_km"])
+    np.testing.assert_array_equal(fit.parameters, packed(cli))
+
+
+@pytest.mark.parametrize("loss", ["huber", "cauchy"])
+def test_robust_loss_and_threads(sim_pass, loss):
+    d = sim_pass.data
+    raw = d.raw_nT.copy()
+    rng = np.random.default_rng(3)
+    bad = rng.choice(d.size, 40, replace=False)
+    raw[bad] *= 1.2  # |B| off by ~8000 nT
+    plain = magcal.calibrate(raw, d.channels, reference_nT=d.reference_nT)
+    robust = magcal.calibrate(raw, d.channels, reference_nT=d.reference_nT, loss=loss)
+    two = magcal.calibrate(raw, d.channels, reference_nT=d.reference_nT, loss=loss, threads=2)
+    truth = sim_pass.truth.pack()
+    assert np.abs(robust.parameters - truth)[6:9].max() < np.abs(plain.parameters - truth)[6:9].max()
+    assert set(bad) <= set(robust.outliers)
+    np.testing.assert_allclose(two.parameters, robust.parameters, rtol=1e-9)
+
+
+def test_to_dict_and_diagnostics(sim_pass):
+    d = sim_pass.data
+    fit = magcal.calibrate(d.raw_nT[:60], d.channels[:60], reference_nT=d.reference_nT[:60])
+    dd = fit.to_dict()
+    assert dd["status"] == fit.status
+    assert set(dd["parameters"]) == set(fit.parameter_names)
+    assert dd["diagnostics"] == [x.to_dict() for x in fit.diagnostics]
+    assert any(x.code == "too_few_samples" for x in fit.diagnostics)
+    np.testing.assert_array_equal(dd["correlation"], fit.correlation)
+
+
+def test_gil_is_released_during_the_fit():
+    p = magcal.simulate(duration_s=40000.0)
+    d = p.data
+    ticks = []
+    t = threading.Thread(target=lambda: magcal.calibrate(data=d))
+    t.start()
+    while t.is_alive():
+        ticks.append(1)
+        threading.Event().wait(0.001)
+    t.join()
+    assert len(ticks) > 5  # the main thread ran while the fit did
+
+
+def test_input_errors_are_value_errors_with_the_library_message(sim_pass):
+    d = sim_pass.data
+    with pytest.raises(ValueError, match=r"unknown model level 'fancy' \(expected bias, bias-scale, constant or full\)"):
+        magcal.calibrate(d.raw_nT, reference_nT=d.reference_nT, level="fancy")
+    with pytest.raises(ValueError, match="unknown loss function 'l1'"):
+        magcal.calibrate(d.raw_nT, reference_nT=d.reference_nT, loss="l1")
+    raw = d.raw_nT.copy()
+    raw[17, 1] = np.nan
+    with pytest.raises(ValueError, match="18|17"):
+        magcal.calibrate(raw, reference_nT=d.reference_nT)
+    with pytest.raises(ValueError, match=r"\(N, 3\)"):
+        magcal.calibrate(np.zeros((10, 4)))
+    with pytest.raises(ValueError, match="no column 'bx_nT'"):
+        import pandas as pd
+        magcal.calibrate(data=pd.DataFrame({"x": [1.0]}))
+    with pytest.raises(ValueError, match="max_iterations|fit options"):
+        magcal.calibrate(d.raw_nT, reference_nT=d.reference_nT, max_iterations=0)
