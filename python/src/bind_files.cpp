@@ -1,12 +1,13 @@
 // Bindings of the application layer: the calibration file, its summary, reference magnitudes.
 #include "bindings.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/calibration_summary.h"
-#include "magcal/io/reference_model.h"
+#include "magcal/estimation/model_selection.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_summary.h"
+#include "magcal/workflow/reference_model.h"
 
 namespace magcal::python {
 
-namespace wf = magcal::io;
+namespace wf = magcal::workflow;
 
 void BindFiles(py::module_& m) {
   py::class_<wf::CalibrationMetadata>(m, "CalibrationMetadata",
@@ -36,7 +37,8 @@ void BindFiles(py::module_& m) {
 
   m.def("make_calibration_file", &wf::MakeCalibrationFile, py::arg("meta"), py::arg("levels"),
         py::arg("selected") = -1);
-  m.def("select_best_level", &wf::SelectBestLevel, py::arg("levels"));
+  m.def("select_best_level", &SelectBestLevel, py::arg("levels"),
+        "Index of the recommended level (lowest BIC among the usable fits), -1 if none.");
   m.def("calibration_from_json", &wf::CalibrationFromJsonText, py::arg("text"),
         py::arg("source") = "<string>");
   m.def("read_calibration_json", &wf::ReadCalibrationJson, py::arg("path"));
