@@ -1,1 +1,279 @@
+"""Type stubs of the C++ extension magcal._magcal (units and frames in the names)."""
+from __future__ import annotations
 
+from typing import Callable, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+Array = npt.NDArray[np.float64]
+ArrayLike = npt.ArrayLike
+
+__version__: str
+
+
+class SensorModel:
+    """raw = T·B + bias + S·u (sensor frame, nT); T from a, b, c (dimensionless) and rho, phi,
+    lambda_ (rad); bias_nT (3,) nT; s_nT_per_unit (3, K) nT per channel unit."""
+    a: float
+    b: float
+    c: float
+    rho: float
+    phi: float
+    lambda_: float
+    bias_nT: Array
+    s_nT_per_unit: Array
+    def __init__(self, num_channels: int = 0) -> None: ...
+    @property
+    def num_channels(self) -> int: ...
+    def pack(self) -> Array: ...
+    @staticmethod
+    def unpack(parameters: ArrayLike) -> SensorModel: ...
+    @staticmethod
+    def parameter_names(channel_names: Sequence[str]) -> list[str]: ...
+    def scale_skew(self) -> Array: ...
+    def correction_matrix(self) -> Array: ...
+    def is_valid(self) -> bool: ...
+
+
+class Dataset:
+    """Samples in the library's layout: raw_nT (N, 3) nT sensor frame, channels (N, K),
+    reference_nT (N,) nT or None, time_s (N,) Unix UTC s or None."""
+    def __init__(self, raw_nT: ArrayLike, channels: ArrayLike | None = None,
+                 channel_names: Sequence[str] = ..., reference_nT: ArrayLike | None = None,
+                 time_s: ArrayLike | None = None, source: str = "<array>") -> None: ...
+    @property
+    def size(self) -> int: ...
+    def __len__(self) -> int: ...
+    @property
+    def num_channels(self) -> int: ...
+    @property
+    def channel_names(self) -> list[str]: ...
+    @property
+    def source(self) -> str: ...
+    @property
+    def raw_nT(self) -> Array: ...
+    @property
+    def channels(self) -> Array: ...
+    @property
+    def reference_nT(self) -> Array | None: ...
+    @property
+    def time_s(self) -> Array | None: ...
+    def slice(self, begin: int, count: int) -> Dataset: ...
+
+
+class Diagnostic:
+    severity: str  # "info", "warning", "error"
+    code: str
+    message: str
+    value: float
+    threshold: float
+    def to_dict(self) -> dict: ...
+
+
+class FitOptions: ...
+
+
+class FitResult:
+    """A fit at one level; parameters in parameter_names order (scales dimensionless, angles
+    rad, biases nT sensor frame, S nT per channel unit); RMSEs nT."""
+    level: str
+    model: SensorModel
+    parameters: Array
+    sigma: Array
+    covariance: Array
+    correlation: Array
+    parameter_names: list[str]
+    channel_names: list[str]
+    estimated: list[bool]
+    reference: str  # "given" or "unknown"
+    reference_nT: float
+    reference_sigma_nT: float
+    num_samples: int
+    rmse_before_nT: float
+    rmse_after_nT: float
+    rmse_all_nT: float
+    bic: float
+    holdout_rmse_nT: float
+    outliers: list[int]
+    diagnostics: list[Diagnostic]
+    status: str  # "converged", "max-iterations", "failed", "refused"
+    message: str
+    iterations: int
+    time_s: float
+    usable: bool
+    def has_errors(self) -> bool: ...
+    def brief_report(self) -> str: ...
+    def to_dict(self) -> dict: ...
+
+
+class SumRequest:
+    x: Array
+    def to_vector(self) -> Array: ...
+    @staticmethod
+    def from_vector(v: ArrayLike) -> SumRequest: ...
+
+
+class PartialSums:
+    count: int
+    total: int
+    jtj: Array
+    jtr: Array
+    cost: float
+    outliers: list[int]
+    def __add__(self, other: PartialSums) -> PartialSums: ...
+    def __iadd__(self, other: PartialSums) -> PartialSums: ...
+    def to_vector(self) -> Array: ...
+    @staticmethod
+    def from_vector(v: ArrayLike) -> PartialSums: ...
+
+
+def accumulate_chunk(chunk: Dataset, offset: int, request: SumRequest,
+                     threads: int = 1) -> PartialSums: ...
+def calibrate_from_sums(sums: Callable[[SumRequest], PartialSums], channel_names: Sequence[str],
+                        options: FitOptions) -> FitResult: ...
+def calibrate_dataset(data: Dataset, level: str, options: FitOptions) -> FitResult | list[FitResult]: ...
+def magnitude_residuals(model: SensorModel, data: Dataset,
+                        constant_reference_nT: float = 0.0) -> Array: ...
+def angular_accuracy_deg(rmse_nT: float, field_nT: float) -> float: ...
+
+
+class MagneticModel:
+    """IGRF-14 / WMM2025 / a coefficient file; geodetic positions on WGS84."""
+    def __init__(self, name_or_path: str = "igrf14") -> None: ...
+    name: str
+    valid_from_year: float
+    valid_to_year: float
+    max_degree: int
+    def is_valid_at(self, decimal_year: float) -> bool: ...
+    def field_ecef(self, decimal_year: ArrayLike, r_ecef_km: ArrayLike) -> Array:
+        """B (N, 3) nT in ECEF at ECEF positions (N, 3) km."""
+    def field_ned(self, decimal_year: ArrayLike, lat_rad: ArrayLike, lon_rad: ArrayLike,
+                  height_km: ArrayLike) -> Array:
+        """B (N, 3) nT in the local geodetic north-east-down frame."""
+
+
+class Tle:
+    name: str
+    line1: str
+    line2: str
+    satellite_number: int
+    epoch_unix_s: float
+    epoch_year: int
+    epoch_day_of_year: float
+    inclination_rad: float
+    raan_rad: float
+    eccentricity: float
+    arg_perigee_rad: float
+    mean_anomaly_rad: float
+    mean_motion_rev_day: float
+    bstar_per_earth_radii: float
+    @staticmethod
+    def parse(line1: str, line2: str, name: str = "", verify_checksum: bool = True) -> Tle: ...
+
+
+class Sgp4:
+    def __init__(self, tle: Tle) -> None: ...
+    init_status: int
+    deep_space: bool
+    tle: Tle
+    def propagate(self, unix_s: ArrayLike) -> tuple[Array, Array, npt.NDArray[np.int32]]:
+        """(r_teme_km (N, 3), v_teme_km_s (N, 3), status (N,))."""
+    def positions_ecef_km(self, unix_s: ArrayLike) -> Array: ...
+
+
+def read_tle_file(path: str, verify_checksum: bool = True) -> list[Tle]: ...
+def select_tle(sets: Sequence[Tle], name_or_number: str, context: str = "") -> Tle: ...
+def teme_to_ecef(unix_s: ArrayLike, r_teme_km: ArrayLike) -> Array: ...
+def sgp4_status_message(status: int) -> str: ...
+
+
+class Corrector:
+    def __init__(self, model: SensorModel, channel_names: Sequence[str] = ...) -> None: ...
+    num_channels: int
+    channel_names: list[str]
+    model: SensorModel
+    def correction_matrix(self) -> Array: ...
+    def correct(self, raw_nT: ArrayLike, channels: ArrayLike | None = None) -> Array:
+        """B (N, 3) nT sensor frame from raw (N, 3) nT and channels (N, K)."""
+
+
+def export_calibration(model: SensorModel, channel_names: Sequence[str], format: str,
+                       symbol_prefix: str = "magcal_cal", instance: int = 0,
+                       compensation_channel: str = "", compensation_type: str = "current",
+                       px4_battery_instance: int = 0, source: str = "") -> str: ...
+
+
+class PassConfig:
+    seed: int
+    start_unix_s: float
+    duration_s: float
+    rate_hz: float
+    tle_line1: str
+    tle_line2: str
+    field_model: str
+    altitude_km: float
+    inclination_deg: float
+    raan_deg: float
+    arg_latitude0_deg: float
+    inertia_kg_m2: Array
+    body_rate0_deg_s: Array
+    sun_eci: Array
+    panel_current_max_A: float
+    panel_current_noise_A: float
+    channel_names: list[str]
+    truth: SensorModel
+    noise_nT: float
+    quantization_nT: float
+    def is_valid(self) -> bool: ...
+
+
+class SimulatedPass:
+    data: Dataset
+    truth: SensorModel
+    b_sensor_nT: Array
+    r_ecef_km: Array
+    in_eclipse: list[bool]
+    noise_floor_nT: float
+
+
+def simulate_pass(config: PassConfig) -> SimulatedPass: ...
+def default_truth() -> SensorModel: ...
+
+
+class CalibrationMetadata:
+    kind: str
+    magcal_version: str
+    created_utc: str
+    input_file: str
+    input_sha256: str
+    channel_names: list[str]
+    channel_units: list[str]
+    field_columns: list[str]
+    field_unit: str
+    field_scale_to_nT: float
+    reference_source: str
+    reference_detail: str
+    reference_constant_nT: float
+
+
+class CalibrationFile:
+    meta: CalibrationMetadata
+    levels: list[FitResult]
+    selected: int
+    def selected_level(self) -> FitResult: ...
+    def to_json(self) -> str: ...
+
+
+def make_calibration_file(meta: CalibrationMetadata, levels: Sequence[FitResult],
+                          selected: int = -1) -> CalibrationFile: ...
+def select_best_level(levels: Sequence[FitResult]) -> int: ...
+def calibration_from_json(text: str, source: str = "<string>") -> CalibrationFile: ...
+def read_calibration_json(path: str) -> CalibrationFile: ...
+def write_calibration_json(file: CalibrationFile, path: str) -> None: ...
+def format_calibration_summary(file: CalibrationFile) -> str: ...
+def reference_magnitudes(model: str, tle_file: str, positions: ArrayLike | None, frame: str,
+                         unix_s: ArrayLike) -> Array: ...
+def parse_iso8601_utc(text: str, context: str = "") -> float: ...
+def format_iso8601_utc(unix_s: float, decimals: int = 3) -> str: ...
+def decimal_year(unix_s: ArrayLike) -> Array: ...
