@@ -1,8 +1,9 @@
 # Bytes <-> tables: CSV reading and writing, units, column names, telemetry merge by time, atomic
 # output files, SHA-256, PX4 ULog and ArduPilot DataFlash flight logs. Depends on core only.
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(magcal_io
   csv_reader.cpp
+  csv_cells.cpp
+  csv_columns.cpp
   csv_writer.cpp
   units.cpp
   columns.cpp
@@ -13,4 +14,4 @@ add_library(magcal_io
   ulog.cpp
   dataflash.cpp)
 add_library(magcal::io ALIAS magcal_io)
-target_link_libraries(magcal_io PUBLIC magcal_core PRIVATE OpenSSL::Crypto magcal_warnings)
+target_link_libraries(magcal_io PUBLIC magcal_core PRIVATE magcal_warnings)
