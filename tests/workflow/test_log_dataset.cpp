@@ -90,6 +90,50 @@ TEST(LogDataset, ArduPilotMagWithOffsetsUndoneByDefault) {
   EXPECT_NEAR(diff.y(), -truth.bias_nT.y() - 200.0, 1e-6);
 }
 
+// ArduPilot's old layout (APM 3.x): TimeMS, MAG2 for the second compass, CURR in centiamperes,
+// GPS with the GPS time of week in TimeMS and the boot time in T.
+TEST(LogDataset, ArduPilotOldLayoutSecondCompassCurrentAndUtc) {
+  testing::DataFlashWriter w;
+  w.Fmt(129, "PARM", "Nf", "Name,Value");
+  w.Fmt(131, "MAG", "Ihhhhhhhhh", "TimeMS,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOfsX,MOfsY,MOfsZ");
+  w.Fmt(132, "MAG2", "Ihhhhhhhhh", "TimeMS,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOfsX,MOfsY,MOfsZ");
+  w.Fmt(133, "CURR", "IhIhhhf", "TimeMS,ThrOut,ThrInt,Volt,Curr,Vcc,CurrTot");
+  w.Fmt(130, "GPS", "BIHBcLLeeEefI",
+        "Status,TimeMS,Week,NSats,HDop,Lat,Lng,RelAlt,Alt,Spd,GCrs,VZ,T");
+  w.Message(129, {"COMPASS_OFS2_X", 40.0});
+  const double week = 1850, tow_ms0 = 200000000;  // 2015-06-22 + 200000 s
+  for (int k = 0; k < 50; ++k) {
+    const double t_ms = 1000 + 100 * k;
+    w.Message(131, {t_ms, 100, 0, 400, 0, 0, 0, 0, 0, 0});
+    w.Message(132, {t_ms + 5, 200 + k, -100, 350, 40, -10, 5, 2, 0, -1});
+    w.Message(133, {t_ms + 10, 0, 0, 1590, 250 + 10 * k, 5000, 0});
+    w.Message(
+        130, {3, tow_ms0 + t_ms, week, 9, 120, -337000000, 1512000000, 1500, 4520, 25, 0, 0, t_ms});
+  }
+  const std::string path = WriteTemp("old_layout.log", w.bytes());
+  DatasetOptions o;
+  o.reference = ReferenceSource::kUnknownConstant;
+  o.log_instance = 1;  // MAG2
+  o.aux_columns = {"battery_current"};
+  o.check_units = false;
+  const LoadedDataset d = LoadDataset(path, o);
+  ASSERT_GE(d.data.size(), 40);
+  EXPECT_EQ(d.meta.field_columns[0], "MAG2[0].MagX");
+  // The first MAG2 sample (1.005 s) precedes the first CURR (1.010 s): dropped, never
+  // extrapolated. raw = Mag - MOfs - Ofs (mG): (200 + k - 2 - 40, -100 - 0 + 10, 350 + 1 - 5).
+  const double k0 = static_cast<double>(d.lines[0] - 1);  // MAG2 message number of sample 0
+  EXPECT_EQ(k0, 1.0);
+  EXPECT_NEAR(d.data.raw_nT(0, 0), (158 + k0) * 100.0, 1e-9);
+  EXPECT_NEAR(d.data.raw_nT(1, 0), -90 * 100.0, 1e-9);
+  EXPECT_NEAR(d.data.raw_nT(2, 0), 346 * 100.0, 1e-9);
+  // CURR.Curr in centiamperes, interpolated 95 ms after the previous CURR: 2.5 + 0.1 k - 0.005 A.
+  const double k3 = static_cast<double>(d.lines[3] - 1);
+  EXPECT_NEAR(d.data.aux(0, 3), (250 + 10 * k3 - 0.5) / 100.0, 1e-9);
+  // UTC from Week / time of week less 18 leap seconds (the boot time in T).
+  const double utc0 = 315964800.0 + week * 604800.0 + tow_ms0 / 1000.0 - 18.0;
+  EXPECT_NEAR(d.data.time_s[0], utc0 + 1.005 + 0.1 * k0, 1e-6);
+}
+
 TEST(LogDataset, InstanceTopicAndChannelErrorsNameTheLog) {
   const LogTruth truth;
   const std::string path = WriteTemp("sim_px4b.ulg", testing::SimulatedPx4Log(truth, 48000.0));
