@@ -29,8 +29,9 @@ struct ExportFlags {
 /// PX4 / ArduPilot: the parameters the flight log says are in use beside the exported ones and
 /// the change, in the autopilot's units (PX4 gauss, ArduPilot milligauss). On stdout when the
 /// export goes to a file, else on stderr.
-void CompareWithLogParameters(const ExportFlags& f, const std::string& input_file,
+void CompareWithLogParameters(const ExportFlags& f, const workflow::CalibrationMetadata& meta,
                               const std::string& text) {
+  const std::string& input_file = meta.input_file;
   std::string path = f.log;
   if (path.empty()) {
     if (input_file.empty() || io::DetectLogFile(input_file) == io::LogFormat::kUnknown) return;
@@ -39,6 +40,16 @@ void CompareWithLogParameters(const ExportFlags& f, const std::string& input_fil
   const io::FlightLog log = io::ReadFlightLog(path);
   const auto rows = workflow::CompareWithLog(text, log);
   std::FILE* out = f.output == "-" ? stderr : stdout;
+  if (log.format == io::LogFormat::kULog && !meta.field_columns.empty()) {
+    const int slot = workflow::Px4CalibrationSlot(log, meta.field_columns[0]);
+    if (slot >= 0 && slot != f.options.instance) {
+      std::fprintf(stderr,
+                   "magcal: warning: the log calibrates this sensor (%s) in CAL_MAG%d (its "
+                   "CAL_MAG%d_ID is the sensor's device_id), not CAL_MAG%d: export with "
+                   "--instance %d\n",
+                   meta.field_columns[0].c_str(), slot, slot, f.options.instance, slot);
+    }
+  }
   std::fprintf(out, "in use per %s (values at the start of the log) beside the exported ones:\n",
                path.c_str());
   std::fprintf(out, "  %-20s %14s %14s %14s\n", "parameter", "in use", "exported", "change");
@@ -85,7 +96,7 @@ void Run(ExportFlags& f) {
   out.Write(text);
   out.Commit();
   if (format == ExportFormat::kPx4 || format == ExportFormat::kArduPilot) {
-    CompareWithLogParameters(f, cal.meta.input_file, text);
+    CompareWithLogParameters(f, cal.meta, text);
   }
 }
 

@@ -299,7 +299,8 @@ void DataFlashParser::Decode(MessageType& type, const std::uint8_t* msg, std::ui
   int instance = 0;
   if (type.instance_field >= 0) {
     const Field& f = type.fields[type.instance_field];
-    instance = static_cast<int>(DecodeScalar(f.type, msg + f.offset));
+    const double v = DecodeScalar(f.type, msg + f.offset);
+    instance = (v >= 0 && v <= 65535) ? static_cast<int>(v) : -1;  // (a uint32 I can be huge)
   }
   LogSeries& s = table_.Get(type.name, instance, type.columns);
   s.time_us.push_back(time_us);

@@ -548,4 +548,26 @@ std::vector<ParameterComparison> CompareWithLog(const std::string& exported_text
   return out;
 }
 
+int Px4CalibrationSlot(const io::FlightLog& log, const std::string& field_column) {
+  const auto br = field_column.find('[');
+  const auto close = field_column.find(']');
+  if (br == std::string::npos || close == std::string::npos || close < br) return -1;
+  int instance = 0;
+  try {
+    instance = std::stoi(field_column.substr(br + 1, close - br - 1));
+  } catch (const std::exception&) {
+    return -1;
+  }
+  const LogSeries* s = log.Find(field_column.substr(0, br), instance);
+  if (s == nullptr || s->rows() == 0) return -1;
+  const int c = s->Column("device_id");
+  if (c < 0) return -1;
+  const double id = s->values[static_cast<std::size_t>(c)][0];
+  for (int slot = 0; slot < 4; ++slot) {
+    const auto it = log.parameters.find("CAL_MAG" + std::to_string(slot) + "_ID");
+    if (it != log.parameters.end() && it->second == id && id != 0) return slot;
+  }
+  return -1;
+}
+
 }  // namespace magcal::workflow

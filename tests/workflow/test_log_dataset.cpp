@@ -102,7 +102,7 @@ TEST(LogDataset, ArduPilotOldLayoutSecondCompassCurrentAndUtc) {
         "Status,TimeMS,Week,NSats,HDop,Lat,Lng,RelAlt,Alt,Spd,GCrs,VZ,T");
   w.Message(129, {"COMPASS_OFS2_X", 40.0});
   const double week = 1850, tow_ms0 = 200000000;  // 2015-06-22 + 200000 s
-  for (int k = 0; k < 50; ++k) {
+  for (double k = 0; k < 50; ++k) {
     const double t_ms = 1000 + 100 * k;
     w.Message(131, {t_ms, 100, 0, 400, 0, 0, 0, 0, 0, 0});
     w.Message(132, {t_ms + 5, 200 + k, -100, 350, 40, -10, 5, 2, 0, -1});
@@ -187,6 +187,16 @@ TEST(LogDataset, ExportedParametersBesideTheLogs) {
   EXPECT_FLOAT_EQ(rows[0].in_use, 0.1f);
   EXPECT_EQ(rows[0].exported, 0.12);
   EXPECT_FALSE(rows[1].in_log);
+  // The simulated sensor's device_id 396809 is CAL_MAG0_ID's: slot 0.
+  EXPECT_EQ(Px4CalibrationSlot(log, "sensor_mag[0].x"), 0);
+  EXPECT_EQ(Px4CalibrationSlot(log, "sensor_mag[3].x"), -1);
+  // sample_log_small.ulg: sensor_mag 1 is device 592905 (the independent reading); the slot is
+  // the CAL_MAG<n> whose _ID holds it.
+  const io::FlightLog real =
+      io::ReadFlightLog(std::string(MAGCAL_LOG_DATA_DIR) + "/sample_log_small.ulg");
+  const int slot = Px4CalibrationSlot(real, "sensor_mag[1].x");
+  ASSERT_GE(slot, 0);
+  EXPECT_EQ(real.parameters.at("CAL_MAG" + std::to_string(slot) + "_ID"), 592905);
 }
 
 }  // namespace

@@ -33,4 +33,9 @@ struct ParameterComparison {
 std::vector<ParameterComparison> CompareWithLog(const std::string& exported_text,
                                                 const io::FlightLog& log);
 
+/// PX4: the CAL_MAG<n> slot whose CAL_MAG<n>_ID equals the device_id of the sensor_mag instance
+/// a calibration was fitted on (`field_column` as recorded, e.g. "sensor_mag[1].x"), or -1 if
+/// the log does not say. PX4 matches calibrations to sensors by this id, not by instance.
+int Px4CalibrationSlot(const io::FlightLog& log, const std::string& field_column);
+
 }  // namespace magcal::workflow
