@@ -4,6 +4,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "progress_display.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/workflow/calibration_json.h"
@@ -22,10 +23,12 @@ struct CalibrateFlags {
   int max_iterations = 50;
   int threads = 1;
   DatasetFlags data;
+  ProgressFlags progress;
 };
 
 void Run(const CalibrateFlags& f) {
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
+  opts.progress = f.progress.Callback();
   FitOptions fit;
   try {
     fit.loss = ParseLossFunction(f.loss);
@@ -106,6 +109,7 @@ void AddCalibrateCommand(CLI::App& app) {
   cmd->add_option("--max-iterations", f->max_iterations, "Levenberg-Marquardt iterations (50)");
   cmd->add_option("--threads", f->threads, "threads for the normal equations (1)");
   f->data.Register(cmd, /*reference=*/true);
+  f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });
 }
 

@@ -29,6 +29,7 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_option("--width", f->width_px, "figure width in pixels (1000)");
   cmd->add_option("--height", f->height_px, "figure height in pixels (560)");
   f->data.Register(cmd, /*reference=*/true);
+  f->progress.Register(cmd);
   cmd->callback([f] {
     const auto run = reinterpret_cast<RunReportFn>(
         LoadPluginSymbol(kReportPluginFile, kReportPluginSymbol));

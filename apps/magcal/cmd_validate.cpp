@@ -4,6 +4,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "progress_display.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/cross_validation.h"
@@ -17,6 +18,7 @@ struct ValidateFlags {
   std::string output = "-";
   std::string format = "text";
   DatasetFlags data;
+  ProgressFlags progress;
 };
 
 void Run(const ValidateFlags& f) {
@@ -25,6 +27,7 @@ void Run(const ValidateFlags& f) {
   }
   const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
+  opts.progress = f.progress.Callback();
   if (opts.reference == workflow::ReferenceSource::kNone) {
     // Without a reference flag, use the calibration's own reference column if it had one.
     if (cal.meta.reference_source == "column" && !cal.meta.reference_detail.empty()) {
@@ -74,6 +77,7 @@ void AddValidateCommand(CLI::App& app) {
   cmd->add_option("-o,--output", f->output, "table file (default: stdout)");
   cmd->add_option("--format", f->format, "text (default) or csv");
   f->data.Register(cmd, /*reference=*/true);
+  f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });
 }
 

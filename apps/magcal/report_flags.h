@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli_common.h"
+#include "progress_display.h"
 
 namespace magcal::cli {
 
@@ -19,6 +20,7 @@ struct ReportFlags {
   int width_px = 1000;
   int height_px = 560;
   DatasetFlags data;
+  ProgressFlags progress;
 };
 
 /// The plugin's entry point, looked up by name (extern "C": no mangling).

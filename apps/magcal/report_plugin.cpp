@@ -16,6 +16,7 @@ namespace {
 // How to read the data sets: the flags, else what the calibration file recorded (as `validate`).
 workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::CalibrationFile& cal) {
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
+  opts.progress = f.progress.Callback();
   if (opts.reference == workflow::ReferenceSource::kNone) {
     const auto& m = cal.meta;
     if (m.reference_source == "column" && !m.reference_detail.empty()) {

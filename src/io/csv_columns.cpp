@@ -149,7 +149,10 @@ std::vector<const char*> Cut(const char* begin, const char* end, std::size_t n) 
 }  // namespace
 
 CsvColumns CsvReader::ReadColumns(const std::vector<CsvColumn>& columns,
-                                  const std::function<void(std::size_t bytes)>* progress) {
+                                  const ProgressCallback& progress) {
+  Progress report;
+  report.phase = "reading " + source_;
+  report.total = input_size_;
   for (const CsvColumn& c : columns) {
     if (c.column < 0 || static_cast<std::size_t>(c.column) >= header_.size()) {
       throw std::logic_error("CsvReader::ReadColumns: column index out of range");
@@ -213,8 +216,10 @@ CsvColumns CsvReader::ReadColumns(const std::vector<CsvColumn>& columns,
       }
     }
     begin_ += static_cast<std::size_t>(stop - start);
-    if (progress && *progress) (*progress)(bytes_read_);
-    if (eof_ && begin_ == end_) break;
+    report.done = bytes_read_;
+    report.finished = eof_ && begin_ == end_;
+    if (progress) progress(report);
+    if (report.finished) break;
     Refill();
   }
   fields_.clear();

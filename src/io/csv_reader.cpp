@@ -1,5 +1,7 @@
 #include "magcal/io/csv_reader.h"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -73,6 +75,10 @@ void CsvReader::Init() {
   std::string why;
   if (!options_.IsValid(&why)) throw InputError("invalid CSV options: " + why, source_);
   if (options_.compute_sha256) sha_ = std::make_unique<Sha256>();
+  struct stat st;
+  if (::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode)) {
+    input_size_ = static_cast<std::size_t>(st.st_size);
+  }
   buffer_.resize(options_.buffer_bytes);
   std::string_view text;
   bool any_byte = false;

@@ -183,7 +183,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   if (positions) {
     for (int c : positions->index) want.push_back({c, false, 1.0, false});
   }
-  io::CsvColumns table = reader.ReadColumns(want);
+  io::CsvColumns table = reader.ReadColumns(want, options.progress);
   if (options.compute_checksum) meta.input_sha256 = reader.Sha256Hex();
   if (tcol >= 0 && !table.dropped[time_at].empty()) {
     out.warnings.push_back("times ignored (not needed): " + table.dropped[time_at]);

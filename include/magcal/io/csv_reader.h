@@ -30,6 +30,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "magcal/core/progress.h"
+
 namespace magcal::io {
 
 class Sha256;
@@ -114,15 +116,18 @@ class CsvReader {
 
   /// Reads every remaining row, converting only `columns` (in parallel on CsvOptions::threads).
   /// Throws the InputError the first bad row (in file order) would give Next/Number/TimeSeconds.
-  /// `progress`, if given, is called after each block with the bytes read so far.
+  /// `progress`, if set, is called after each block with the bytes read so far (phase
+  /// "reading SOURCE", total = input_size()), and once with `finished` at the end.
   CsvColumns ReadColumns(const std::vector<CsvColumn>& columns,
-                         const std::function<void(std::size_t bytes)>* progress = nullptr);
+                         const ProgressCallback& progress = {});
 
   /// Lowercase hex SHA-256 of every byte of the input (CsvOptions::compute_sha256 must be on).
   /// Reads (without parsing) what has not been read yet; afterwards Next() returns false.
   std::string Sha256Hex();
   /// Bytes read from the input so far.
   std::size_t bytes_read() const { return bytes_read_; }
+  /// Size of the input in bytes if it is a regular file, else 0 (a pipe, a FIFO, a terminal).
+  std::size_t input_size() const { return input_size_; }
 
   /// 1-based line number of the current row (or of the header before the first Next()).
   std::size_t line() const { return line_; }
@@ -164,6 +169,7 @@ class CsvReader {
   std::size_t begin_ = 0;  // first unread byte in buffer_
   std::size_t end_ = 0;    // one past the last valid byte
   std::size_t bytes_read_ = 0;
+  std::size_t input_size_ = 0;
   std::size_t physical_line_ = 0;
   std::size_t line_ = 0;
   std::size_t rows_ = 0;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "magcal/core/dataset.h"
+#include "magcal/core/progress.h"
 #include "magcal/workflow/calibration_json.h"
 
 namespace magcal::workflow {
@@ -57,6 +58,9 @@ struct DatasetOptions {
 
   /// Compute the SHA-256 of the data file for the calibration's metadata.
   bool compute_checksum = true;
+  /// Called as the data file is read (bytes done, of its size if it is a regular file); empty:
+  /// none. The library never prints progress itself.
+  ProgressCallback progress;
 
   bool IsValid(std::string* why = nullptr) const;
 };

@@ -1,0 +1,142 @@
+#!/usr/bin/env python3
+"""Whole-process benchmark of the magcal command line: what a user times, not only the engine.
+
+Generates the files, times each command (wall time and peak RSS of the process, from wait4),
+compares with a SciPy least_squares script on the same one-day file, and prints the ratios
+against the goals.
+
+  bench/whole_process.py [--magcal build/bin/magcal] [--work DIR] [--big] [--many] [--repeat 5]
+
+  (default)  one day at 1 Hz (86,400 rows, K = 4): calibrate, calibrate --level bias, --version,
+             and the SciPy script (python3-scipy) beside it
+  --big      10^7 rows (a 3 GB CSV, written once into --work; several minutes to generate)
+  --many     K = 20 channels at N = 10^6 (numpy generates it)
+The files stay in --work (default: a fresh temporary directory, removed at the end).
+"""
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+AUX4 = "i_px,i_nx,i_py,i_ny"
+
+
+def run(cmd, quiet=True):
+    """Wall seconds and peak RSS (bytes) of one process."""
+    t0 = time.perf_counter()
+    out = subprocess.DEVNULL if quiet else None
+    p = subprocess.Popen(cmd, stdout=out, stderr=out)
+    _, status, ru = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t0
+    if os.waitstatus_to_exitcode(status) != 0:
+        sys.exit(f"failed ({os.waitstatus_to_exitcode(status)}): {' '.join(cmd)}")
+    return wall, ru.ru_maxrss * 1024
+
+
+def best(cmd, repeat):
+    """Fastest of `repeat` runs (the others are the machine's noise), and its peak RSS."""
+    runs = [run(cmd) for _ in range(repeat)]
+    return min(runs)
+
+
+def row(name, wall, rss, goal=None, extra=""):
+    g = f"  goal {goal}" if goal else ""
+    print(f"{name:<44} {wall * 1e3:10.1f} ms {rss / 2**20:9.1f} MiB{g}{extra}")
+
+
+def simulate(magcal, path, duration):
+    if not os.path.exists(path):
+        subprocess.run([magcal, "simulate", "--duration", str(duration), "-o", path], check=True,
+                       stdout=subprocess.DEVNULL)
+
+
+def many_channels(path, n=1_000_000, k=20, seed=1):
+    """N samples with K telemetry channels: raw = T·B + b + S·u + noise, |B| as reference."""
+    if os.path.exists(path):
+        return
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    t = np.arange(n, dtype=float)
+    d = rng.normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    ref = 40000 + 15000 * np.sin(2 * np.pi * t / 5800)
+    b_true = d * ref[:, None]
+    u = np.abs(np.sin(2 * np.pi * (t[:, None] / rng.uniform(300, 3000, k) + rng.uniform(0, 1, k))))
+    s = rng.normal(scale=300, size=(3, k))
+    tmat = np.array([[1.01, 0, 0], [0.002, 0.99, 0], [-0.003, 0.001, 1.005]])
+    raw = b_true @ tmat.T + np.array([800, -1200, 400]) + u @ s.T + rng.normal(scale=60, size=(n, 3))
+    names = [f"c{i:02d}" for i in range(k)]
+    with open(path, "w") as f:
+        f.write("unix_s,bx_nT,by_nT,bz_nT," + ",".join(names) + ",bref_nT\n")
+        table = np.column_stack([t, raw, u, ref])
+        np.savetxt(f, table, delimiter=",", fmt=["%.0f"] + ["%.1f"] * 3 + ["%.6f"] * k + ["%.3f"])
+    return names
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--magcal", default=os.path.join(HERE, "..", "build", "bin", "magcal"))
+    ap.add_argument("--work", default=None)
+    ap.add_argument("--big", action="store_true")
+    ap.add_argument("--many", action="store_true")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--threads", type=int, default=2)
+    a = ap.parse_args()
+    magcal = os.path.abspath(a.magcal)
+    work = a.work or tempfile.mkdtemp(prefix="magcal_bench_")
+    os.makedirs(work, exist_ok=True)
+    th = ["--threads", str(a.threads)]
+    try:
+        print(f"{'command':<44} {'wall':>13} {'peak RSS':>13}")
+        empty = best(["/bin/true"], a.repeat)
+        row("/bin/true (the machine's process floor)", *empty)
+        version = best([magcal, "--version"], a.repeat)
+        row("magcal --version", *version, "<= 5 ms")
+
+        day = os.path.join(work, "day.csv")
+        simulate(magcal, day, 86400)
+        mb = os.path.getsize(day) / 1e6
+        cal = [magcal, "calibrate", day, "--aux", AUX4, "--ref-column", "bref_nT", "-o",
+               os.path.join(work, "cal.json")]
+        full = best(cal + th, a.repeat)
+        row(f"calibrate, 1 day at 1 Hz, K = 4 ({mb:.0f} MB)", *full, "<= 50 ms")
+        bias = best(cal + ["--level", "bias"] + th, a.repeat)
+        row("calibrate --level bias, same file", *bias)
+        if shutil.which("python3"):
+            try:
+                import scipy  # noqa: F401
+
+                sp = best([sys.executable, os.path.join(HERE, "scipy_fit.py"), day, AUX4], 1)
+                row("scipy least_squares script, same file", *sp)
+                print(f"  ratio scipy / magcal calibrate: {sp[0] / full[0]:.0f}x (goal >= 50x)")
+            except ImportError:
+                print("  (python3-scipy not installed: no SciPy comparison)")
+
+        if a.big:
+            big = os.path.join(work, "big.csv")
+            simulate(magcal, big, 10_000_000)
+            gb = os.path.getsize(big) / 1e9
+            w, rss = run([magcal, "calibrate", big, "--aux", AUX4, "--ref-column", "bref_nT",
+                          "-o", os.path.join(work, "big.json")] + th)
+            arrays = 10_000_000 * 8 * 8  # raw 3 + aux 4 + reference 1 doubles per sample
+            row(f"calibrate, 10^7 rows ({gb:.1f} GB)", w, rss, "<= 5 s, <= 1.2x arrays",
+                f"  ({rss / arrays:.2f}x the fit's arrays; {gb / w:.2f} GB/s whole)")
+        if a.many:
+            many = os.path.join(work, "many.csv")
+            many_channels(many)
+            names = ",".join(f"c{i:02d}" for i in range(20))
+            w, rss = run([magcal, "calibrate", many, "--aux", names, "--ref-column", "bref_nT",
+                          "-o", os.path.join(work, "many.json")] + th)
+            row("calibrate, K = 20 at N = 10^6", w, rss, "<= 2 s")
+    finally:
+        if not a.work:
+            shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
