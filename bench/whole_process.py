@@ -25,27 +25,38 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 AUX4 = "i_px,i_nx,i_py,i_ny"
 
 
-def run(cmd, quiet=True):
-    """Wall seconds and peak RSS (bytes) of one process."""
+TIME = "/usr/bin/time" if os.access("/usr/bin/time", os.X_OK) else None
+
+
+def run(cmd):
+    """Wall seconds, peak RSS (bytes) and CPU seconds (user + system) of one process: from
+    /usr/bin/time if present (its small fork gives the command's own peak), else wait4."""
     t0 = time.perf_counter()
-    out = subprocess.DEVNULL if quiet else None
-    p = subprocess.Popen(cmd, stdout=out, stderr=out)
+    if TIME:
+        with tempfile.NamedTemporaryFile("r") as f:
+            p = subprocess.run([TIME, "-f", "%e %M %U %S", "-o", f.name] + cmd,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            wall = time.perf_counter() - t0
+            if p.returncode != 0:
+                sys.exit(f"failed ({p.returncode}): {' '.join(cmd)}")
+            _, rss_kb, user, sys_s = f.read().split()[-4:]
+            return wall, int(rss_kb) * 1024, float(user) + float(sys_s)
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     _, status, ru = os.wait4(p.pid, 0)
     wall = time.perf_counter() - t0
     if os.waitstatus_to_exitcode(status) != 0:
         sys.exit(f"failed ({os.waitstatus_to_exitcode(status)}): {' '.join(cmd)}")
-    return wall, ru.ru_maxrss * 1024
+    return wall, ru.ru_maxrss * 1024, ru.ru_utime + ru.ru_stime
 
 
 def best(cmd, repeat):
     """Fastest of `repeat` runs (the others are the machine's noise), and its peak RSS."""
-    runs = [run(cmd) for _ in range(repeat)]
-    return min(runs)
+    return min(run(cmd) for _ in range(repeat))
 
 
-def row(name, wall, rss, goal=None, extra=""):
+def row(name, wall, rss, cpu, goal=None, extra=""):
     g = f"  goal {goal}" if goal else ""
-    print(f"{name:<44} {wall * 1e3:10.1f} ms {rss / 2**20:9.1f} MiB{g}{extra}")
+    print(f"{name:<44} {wall * 1e3:10.1f} ms {cpu * 1e3:10.1f} ms {rss / 2**20:9.1f} MiB{g}{extra}")
 
 
 def simulate(magcal, path, duration):
@@ -86,13 +97,14 @@ def main():
     ap.add_argument("--many", action="store_true")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--python", default=None, help="Python with SciPy for the comparison")
     a = ap.parse_args()
     magcal = os.path.abspath(a.magcal)
     work = a.work or tempfile.mkdtemp(prefix="magcal_bench_")
     os.makedirs(work, exist_ok=True)
     th = ["--threads", str(a.threads)]
     try:
-        print(f"{'command':<44} {'wall':>13} {'peak RSS':>13}")
+        print(f"{'command':<44} {'wall':>13} {'CPU':>13} {'peak RSS':>13}")
         empty = best(["/bin/true"], a.repeat)
         row("/bin/true (the machine's process floor)", *empty)
         version = best([magcal, "--version"], a.repeat)
@@ -107,32 +119,31 @@ def main():
         row(f"calibrate, 1 day at 1 Hz, K = 4 ({mb:.0f} MB)", *full, "<= 50 ms")
         bias = best(cal + ["--level", "bias"] + th, a.repeat)
         row("calibrate --level bias, same file", *bias)
-        if shutil.which("python3"):
-            try:
-                import scipy  # noqa: F401
-
-                sp = best([sys.executable, os.path.join(HERE, "scipy_fit.py"), day, AUX4], 1)
-                row("scipy least_squares script, same file", *sp)
-                print(f"  ratio scipy / magcal calibrate: {sp[0] / full[0]:.0f}x (goal >= 50x)")
-            except ImportError:
-                print("  (python3-scipy not installed: no SciPy comparison)")
+        py = a.python or sys.executable
+        if subprocess.run([py, "-c", "import scipy"], stderr=subprocess.DEVNULL).returncode == 0:
+            sp = best([py, os.path.join(HERE, "scipy_fit.py"), day, AUX4], 1)
+            row("scipy least_squares script, same file", *sp)
+            print(f"  ratio scipy / magcal calibrate: {sp[0] / full[0]:.0f}x wall, "
+                  f"{sp[2] / full[2]:.0f}x CPU (goal >= 50x)")
+        else:
+            print(f"  ({py} has no scipy (Debian: python3-scipy; or --python): no SciPy comparison)")
 
         if a.big:
             big = os.path.join(work, "big.csv")
             simulate(magcal, big, 10_000_000)
             gb = os.path.getsize(big) / 1e9
-            w, rss = run([magcal, "calibrate", big, "--aux", AUX4, "--ref-column", "bref_nT",
+            w, rss, cpu = run([magcal, "calibrate", big, "--aux", AUX4, "--ref-column", "bref_nT",
                           "-o", os.path.join(work, "big.json")] + th)
             arrays = 10_000_000 * 8 * 8  # raw 3 + aux 4 + reference 1 doubles per sample
-            row(f"calibrate, 10^7 rows ({gb:.1f} GB)", w, rss, "<= 5 s, <= 1.2x arrays",
+            row(f"calibrate, 10^7 rows ({gb:.1f} GB)", w, rss, cpu, "<= 5 s, <= 1.2x arrays",
                 f"  ({rss / arrays:.2f}x the fit's arrays; {gb / w:.2f} GB/s whole)")
         if a.many:
             many = os.path.join(work, "many.csv")
             many_channels(many)
             names = ",".join(f"c{i:02d}" for i in range(20))
-            w, rss = run([magcal, "calibrate", many, "--aux", names, "--ref-column", "bref_nT",
+            w, rss, cpu = run([magcal, "calibrate", many, "--aux", names, "--ref-column", "bref_nT",
                           "-o", os.path.join(work, "many.json")] + th)
-            row("calibrate, K = 20 at N = 10^6", w, rss, "<= 2 s")
+            row("calibrate, K = 20 at N = 10^6", w, rss, cpu, "<= 2 s")
     finally:
         if not a.work:
             shutil.rmtree(work, ignore_errors=True)

@@ -79,7 +79,10 @@ void CsvReader::Init() {
   if (::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode)) {
     input_size_ = static_cast<std::size_t>(st.st_size);
   }
-  buffer_.resize(options_.buffer_bytes);
+  // A small file needs no large buffer (it grows if a line is longer).
+  buffer_.Grow(input_size_ > 0 ? std::clamp<std::size_t>(input_size_ + 1, 64, options_.buffer_bytes)
+                               : options_.buffer_bytes,
+               0);
   std::string_view text;
   bool any_byte = false;
   while (ReadLine(&text)) {
@@ -136,7 +139,7 @@ bool CsvReader::Refill() {
     begin_ = 0;
     end_ = partial;
   }
-  if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+  if (end_ == buffer_.size()) buffer_.Grow(buffer_.size() * 2, end_);
   const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
   if (got == 0) {
     if (std::ferror(file_)) {

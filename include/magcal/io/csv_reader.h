@@ -19,6 +19,7 @@
 // Every error is an InputError naming the file, the 1-based line, and the column by name and
 // number, with what was expected.
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <cstdio>
@@ -165,7 +166,20 @@ class CsvReader {
   std::FILE* file_ = nullptr;
   bool owns_file_ = false;
   bool eof_ = false;
-  std::vector<char> buffer_;
+  // The read buffer, not zero-filled: its pages are touched only as input is read into them.
+  struct Buffer {
+    std::unique_ptr<char[]> bytes;
+    std::size_t capacity = 0;
+    char* data() const { return bytes.get(); }
+    std::size_t size() const { return capacity; }
+    void Grow(std::size_t n, std::size_t keep) {
+      std::unique_ptr<char[]> b(new char[n]);
+      if (keep > 0) std::copy(bytes.get(), bytes.get() + keep, b.get());
+      bytes = std::move(b);
+      capacity = n;
+    }
+  };
+  Buffer buffer_;
   std::size_t begin_ = 0;  // first unread byte in buffer_
   std::size_t end_ = 0;    // one past the last valid byte
   std::size_t bytes_read_ = 0;
