@@ -1,5 +1,5 @@
 # Bytes <-> tables: CSV reading and writing, units, column names, telemetry merge by time, atomic
-# output files, SHA-256. Depends on core only.
+# output files, SHA-256, PX4 ULog and ArduPilot DataFlash flight logs. Depends on core only.
 add_library(magcal_io
   csv_reader.cpp
   csv_cells.cpp
@@ -9,6 +9,9 @@ add_library(magcal_io
   columns.cpp
   telemetry.cpp
   atomic_file.cpp
-  sha256.cpp)
+  sha256.cpp
+  flight_log.cpp
+  ulog.cpp
+  dataflash.cpp)
 add_library(magcal::io ALIAS magcal_io)
 target_link_libraries(magcal_io PUBLIC magcal_core PRIVATE magcal_warnings)

@@ -7,8 +7,10 @@
 #include "magcal/core/error.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
+#include "magcal/io/flight_log.h"
 #include "magcal/io/telemetry.h"
 #include "magcal/io/units.h"
+#include "magcal/workflow/log_dataset.h"
 #include "magcal/workflow/reference_model.h"
 
 namespace magcal::workflow {
@@ -46,6 +48,7 @@ bool DatasetOptions::IsValid(std::string* why) const {
     }
   }
   if (!(std::isfinite(max_gap_s) && max_gap_s >= 0)) return fail("--max-gap must be >= 0");
+  if (log_instance < 0) return fail("--log-instance must be >= 0");
   switch (reference) {
     case ReferenceSource::kColumn:
       if (ref_column.empty()) return fail("a reference column needs its name (--ref-column)");
@@ -102,6 +105,7 @@ double ResolveFieldScale(const DatasetOptions& options, const std::vector<std::s
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
+  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) return LoadLogDataset(path, options);
   io::CsvOptions csv;
   csv.compute_sha256 = options.compute_checksum;
   io::CsvReader reader(path, csv);
