@@ -9,8 +9,9 @@ WORK=${2:-$(mktemp -d)}
 mkdir -p "$WORK" && cd "$WORK"
 echo "# working in $WORK"
 
+# Three passes, each starting three hours after the previous one (another part of the orbit).
 for s in 1 2 3; do
-  "$MAGCAL" simulate --seed "$s" --raan-deg $((30 + 40 * s)) -o "pass$s.csv"
+  "$MAGCAL" simulate --seed "$s" --start "2010-12-01T0$((3 * (s - 1))):00:00Z" -o "pass$s.csv"
 done
 "$MAGCAL" calibrate pass1.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT --level all -o cal.json
 "$MAGCAL" apply cal.json < pass2.csv > pass2_calibrated.csv

@@ -1,14 +1,13 @@
 // magcal report: a calibration and the user's data sets -> figures (PNG, SVG) and a summary
 // (Markdown, HTML) in a directory. The work is magcal::report::WriteReport's.
-#include <algorithm>
 #include <iostream>
 #include <memory>
 
 #include "cli_common.h"
 #include "commands.h"
-#include "magcal/estimation/calibrate.h"
 #include "magcal/report/report.h"
 #include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_reuse.h"
 #include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::cli {
@@ -30,56 +29,12 @@ struct ReportFlags {
 // How to read the data sets: the flags, else what the calibration file recorded (as `validate`).
 workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::CalibrationFile& cal) {
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
-  if (opts.reference == workflow::ReferenceSource::kNone) {
-    const auto& m = cal.meta;
-    if (m.reference_source == "column" && !m.reference_detail.empty()) {
-      opts.reference = workflow::ReferenceSource::kColumn;
-      opts.ref_column = m.reference_detail;
-    } else if (m.reference_source == "constant") {
-      opts.reference = workflow::ReferenceSource::kConstant;
-      opts.ref_constant_nT = m.reference_constant_nT;
-    } else if (m.reference_source == "unknown-constant") {
-      opts.reference = workflow::ReferenceSource::kUnknownConstant;
-    } else {
-      throw CLI::ValidationError("--ref-*", "the calibration's reference (" + m.reference_source +
-                                                ") cannot be reused: give --ref-column, "
-                                                "--ref-constant, --ref-unknown or --ref-model");
-    }
-  }
-  if (opts.aux_columns.empty()) opts.aux_columns = cal.meta.channel_names;
-  if (opts.field_columns.empty() && opts.units.empty() && cal.meta.field_unit != "nT") {
-    opts.units = cal.meta.field_unit;
-    opts.counts_scale_nT = cal.meta.field_unit == "counts" ? cal.meta.field_scale_to_nT : 0.0;
+  std::string why;
+  if (!workflow::CompleteFromCalibration(cal.meta, &opts, &why)) {
+    throw CLI::ValidationError("--ref-*", why);
   }
   opts.compute_checksum = !cal.meta.input_sha256.empty();  // to recognise the fitted file
   return opts;
-}
-
-// Fits the levels the file lacks on the first data set (--compare-levels), so figure 1 can show
-// the constant calibration beside the time-varying one.
-void AddMissingLevels(const workflow::CalibrationFile& cal, const Dataset& first,
-                      report::ReportInput* in) {
-  ModelLevel top = ModelLevel::kBias;
-  for (const FitResult& l : in->levels) top = std::max(top, l.level);
-  FitOptions fit;
-  fit.level = top;
-  fit.reference = cal.Selected().reference;
-  const ModelLevel chosen = cal.Selected().level;
-  for (FitResult& l : CompareModelLevels(first, fit)) {
-    const bool present = std::any_of(in->levels.begin(), in->levels.end(),
-                                     [&](const FitResult& r) { return r.level == l.level; });
-    if (present) continue;
-    in->notes.push_back("The " + std::string(ToString(l.level)) +
-                        " level is not in the "
-                        "calibration file: the report fitted it on " +
-                        first.source + " for comparison (--compare-levels).");
-    in->levels.push_back(std::move(l));
-  }
-  std::sort(in->levels.begin(), in->levels.end(),
-            [](const FitResult& a, const FitResult& b) { return a.level < b.level; });
-  for (std::size_t i = 0; i < in->levels.size(); ++i) {
-    if (in->levels[i].level == chosen) in->selected = static_cast<int>(i);
-  }
 }
 
 void Run(const ReportFlags& f) {
@@ -96,13 +51,17 @@ void Run(const ReportFlags& f) {
     workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
     PrintWarnings(d.warnings);
     d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
-    const bool fitted = !cal.meta.input_sha256.empty()
-                            ? d.meta.input_sha256 == cal.meta.input_sha256
-                            : d.meta.input_file == cal.meta.input_file;
-    if (fitted && in.fitted_source.empty()) in.fitted_source = d.data.source;
+    if (workflow::IsFittedData(cal.meta, d.meta) && in.fitted_source.empty()) {
+      in.fitted_source = d.data.source;
+    }
     in.datasets.push_back(std::move(d.data));
   }
-  if (f.compare_levels) AddMissingLevels(cal, in.datasets.front(), &in);
+  if (f.compare_levels) {
+    workflow::LevelComparison c = workflow::CompleteLevels(cal, in.datasets.front());
+    in.levels = std::move(c.levels);
+    in.selected = c.selected;
+    in.notes.insert(in.notes.end(), c.notes.begin(), c.notes.end());
+  }
 
   report::ReportOptions options;
   options.output_dir = f.output;

@@ -5,13 +5,11 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
-#include "magcal/field/magnetic_model.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/orbit/sgp4.h"
 #include "magcal/orbit/tle.h"
-#include "magcal/orbit/track.h"
 #include "magcal/sim/simulator.h"
 #include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/pass_config_json.h"
@@ -19,8 +17,6 @@
 
 namespace magcal::cli {
 namespace {
-
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 struct SimulateFlags {
   std::string output = "-";
@@ -31,47 +27,58 @@ struct SimulateFlags {
   std::string start_utc;
   std::vector<double> inertia, rate0, sun, bias, scale, angles_deg;
   std::string channels;
-  std::string field = "dipole";
-  std::string tle;
+  std::string field;
+  std::string tle, sat;
+  bool circular = false;
+  CLI::Option* start_option = nullptr;
+  std::vector<CLI::Option*> circular_options;  // --circular-orbit and the orbit's elements
   std::vector<std::pair<CLI::Option*, std::function<void(sim::PassConfig&)>>> setters;
 };
 
 Eigen::Vector3d V3(const std::vector<double>& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
-void Run(SimulateFlags& f) {
+// The settings: the defaults, then the --config file, then the flags given.
+sim::PassConfig Settings(const SimulateFlags& f) {
   sim::PassConfig config;
   if (!f.config_file.empty()) config = workflow::ReadPassConfigJson(f.config_file, config);
-  for (auto& [opt, set] : f.setters) {
+  const CLI::Option* circular_flag = nullptr;
+  for (const CLI::Option* o : f.circular_options) {
+    if (o->count() > 0) circular_flag = o;
+  }
+  if (circular_flag && !f.tle.empty()) {
+    throw CLI::ValidationError(circular_flag->get_name(),
+                               "describes the circular orbit, which --tle replaces: give one");
+  }
+  if (circular_flag) {
+    config.tle_line1.clear();
+    config.tle_line2.clear();
+  }
+  if (!f.tle.empty()) {
+    const std::vector<orbit::Tle> sets = orbit::ReadTleFile(f.tle);
+    const orbit::Tle& tle = orbit::SelectTle(sets, f.sat, f.tle);
+    config.tle_line1 = tle.line1;
+    config.tle_line2 = tle.line2;
+    if (f.start_option->count() == 0) config.start_unix_s = tle.epoch_unix_s;
+  }
+  if (!f.field.empty()) config.field_model = f.field;
+  for (const auto& [opt, set] : f.setters) {
     if (opt->count() > 0) set(config);
   }
   std::string why;
   if (!config.IsValid(&why)) throw InputError("invalid simulation settings: " + why);
+  return config;
+}
+
+void Run(const SimulateFlags& f) {
+  const sim::PassConfig config = Settings(f);
   if (f.print_config) {
     io::AtomicOutputFile out(f.output);
     out.Write(workflow::PassConfigToJsonText(config));
     out.Commit();
     return;
   }
-  // The Earth's field and the orbit: a tilted dipole and a circular orbit by default, or a
-  // geomagnetic model (IGRF-14, WMM2025, a coefficient file) and SGP4 from a TLE.
-  sim::FieldFunction field_fn;
-  std::unique_ptr<field::MagneticModel> model;
-  if (f.field != "dipole") {
-    model = std::make_unique<field::MagneticModel>(field::MagneticModel::BuiltinOrFile(f.field));
-    const field::MagneticModel* m = model.get();
-    field_fn = [m](double unix_s, const Eigen::Vector3d& r_ecef_km) {
-      return m->FieldEcef(DecimalYearFromUnix(unix_s), r_ecef_km);
-    };
-  }
-  sim::OrbitFunction orbit_fn;
-  std::unique_ptr<orbit::Sgp4> sgp4;
-  if (!f.tle.empty()) {
-    const std::vector<orbit::Tle> sets = orbit::ReadTleFile(f.tle);
-    sgp4 = std::make_unique<orbit::Sgp4>(orbit::SelectTle(sets, "", f.tle));
-    const orbit::Sgp4* s = sgp4.get();
-    orbit_fn = [s](double unix_s) { return orbit::TrackPointAt(*s, unix_s).r_ecef_km; };
-  }
-  const sim::SimulatedPass pass = sim::SimulatePass(config, field_fn, orbit_fn);
+  PrintWarnings(workflow::SimulationWarnings(config));
+  const sim::SimulatedPass pass = sim::SimulatePass(config);
 
   std::string truth_path = f.truth_output;
   if (truth_path.empty() && f.output != "-") {
@@ -113,21 +120,28 @@ void AddSimulateCommand(CLI::App& app) {
                   "truth JSON (calibration schema; default: OUTPUT with .truth.json)");
   cmd->add_option("--config", f->config_file, "JSON of simulation settings (flags override it)")
       ->check(CLI::ExistingFile);
-  cmd->add_option(
-      "--field", f->field,
-      "Earth's field: dipole (default, tilted dipole), igrf, wmm or a coefficient file");
+  cmd->add_option("--field", f->field,
+                  "Earth's field: igrf (IGRF-14, default), wmm (WMM2025), dipole (a tilted "
+                  "dipole close to IGRF 2010) or a coefficient file");
   cmd->add_option("--tle", f->tle,
-                  "TLE file: SGP4 orbit instead of the circular one (use --start "
-                  "near its epoch)");
+                  "TLE file: SGP4 on its set instead of the built-in RAX-like one (--start "
+                  "defaults to its epoch)");
+  cmd->add_option("--sat", f->sat, "with --tle: satellite name or catalogue number");
+  f->circular_options.push_back(cmd->add_flag(
+      "--circular-orbit", f->circular,
+      "a circular orbit (the four flags below) instead of SGP4 on a TLE; any of them selects it"));
   cmd->add_flag("--print-config", f->print_config,
                 "print the effective settings as JSON (for --config) and exit");
   auto& s = f->setters;
   auto& c = f->c;
   s.emplace_back(cmd->add_option("--seed", c.seed, "random seed (default 1)"),
                  [f](sim::PassConfig& p) { p.seed = f->c.seed; });
-  s.emplace_back(
+  f->start_option =
       cmd->add_option("--start", f->start_utc,
-                      "start time, ISO 8601 UTC or Unix s (default 2010-12-01T00:00:00Z)"),
+                      "start time, ISO 8601 UTC or Unix s (default 2010-12-01T00:00:00Z, the "
+                      "built-in TLE's epoch; with --tle, that TLE's epoch)");
+  s.emplace_back(
+      f->start_option,
       [f](sim::PassConfig& p) {
         try {
           p.start_unix_s = ParseTimeSeconds(f->start_utc, "--start");
@@ -139,16 +153,22 @@ void AddSimulateCommand(CLI::App& app) {
                  [f](sim::PassConfig& p) { p.duration_s = f->c.duration_s; });
   s.emplace_back(cmd->add_option("--rate", c.rate_hz, "sample rate, Hz (default 1)"),
                  [f](sim::PassConfig& p) { p.rate_hz = f->c.rate_hz; });
-  s.emplace_back(
-      cmd->add_option("--altitude-km", c.altitude_km, "circular orbit altitude, km (650)"),
-      [f](sim::PassConfig& p) { p.altitude_km = f->c.altitude_km; });
-  s.emplace_back(cmd->add_option("--inclination-deg", c.inclination_deg, "inclination, deg (72)"),
-                 [f](sim::PassConfig& p) { p.inclination_deg = f->c.inclination_deg; });
-  s.emplace_back(cmd->add_option("--raan-deg", c.raan_deg, "right ascension of the node, deg (30)"),
-                 [f](sim::PassConfig& p) { p.raan_deg = f->c.raan_deg; });
-  s.emplace_back(cmd->add_option("--arg-latitude0-deg", c.arg_latitude0_deg,
-                                 "argument of latitude at the start, deg (0)"),
-                 [f](sim::PassConfig& p) { p.arg_latitude0_deg = f->c.arg_latitude0_deg; });
+  auto circular = [&](CLI::Option* o, std::function<void(sim::PassConfig&)> set) {
+    f->circular_options.push_back(o);
+    s.emplace_back(o, std::move(set));
+  };
+  circular(cmd->add_option("--altitude-km", c.altitude_km,
+                           "circular orbit: altitude above the equatorial radius, km (650)"),
+           [f](sim::PassConfig& p) { p.altitude_km = f->c.altitude_km; });
+  circular(cmd->add_option("--inclination-deg", c.inclination_deg,
+                           "circular orbit: inclination, deg (72)"),
+           [f](sim::PassConfig& p) { p.inclination_deg = f->c.inclination_deg; });
+  circular(cmd->add_option("--raan-deg", c.raan_deg,
+                           "circular orbit: right ascension of the node, deg (30)"),
+           [f](sim::PassConfig& p) { p.raan_deg = f->c.raan_deg; });
+  circular(cmd->add_option("--arg-latitude0-deg", c.arg_latitude0_deg,
+                           "circular orbit: argument of latitude at the start, deg (0)"),
+           [f](sim::PassConfig& p) { p.arg_latitude0_deg = f->c.arg_latitude0_deg; });
   s.emplace_back(cmd->add_option("--inertia", f->inertia, "principal inertia Ixx,Iyy,Izz, kg m^2")
                      ->delimiter(',')
                      ->expected(3),
@@ -201,9 +221,9 @@ void AddSimulateCommand(CLI::App& app) {
           ->delimiter(',')
           ->expected(3),
       [f](sim::PassConfig& p) {
-        p.truth.rho = f->angles_deg[0] * kDegToRad;
-        p.truth.phi = f->angles_deg[1] * kDegToRad;
-        p.truth.lambda = f->angles_deg[2] * kDegToRad;
+        p.truth.rho = f->angles_deg[0] * kRadPerDeg;
+        p.truth.phi = f->angles_deg[1] * kRadPerDeg;
+        p.truth.lambda = f->angles_deg[2] * kRadPerDeg;
       });
   cmd->callback([f] { Run(*f); });
 }

@@ -146,6 +146,25 @@ double ParseTimeSeconds(std::string_view text, const std::string& context) {
   return ParseIso8601Utc(t, context);
 }
 
+double ParseDecimalYear(std::string_view text, const std::string& context, std::size_t line,
+                        const std::string& column) {
+  std::string_view t = text;
+  while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
+  while (!t.empty() && (t.back() == ' ' || t.back() == '\t' || t.back() == '\r')) t.remove_suffix(1);
+  double year = 0.0;
+  const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), year);
+  if (ec == std::errc() && ptr == t.data() + t.size() && !t.empty()) {
+    if (!std::isfinite(year)) throw InputError("the year is not finite", context, line, column);
+    return year;
+  }
+  try {
+    return DecimalYearFromUnix(ParseIso8601Utc(t, context));
+  } catch (const InputError&) {
+    throw InputError("'" + std::string(text) + "' is neither a decimal year nor an ISO 8601 date",
+                     context, line, column);
+  }
+}
+
 std::string FormatIso8601Utc(double unix_s, int decimals) {
   if (decimals < 0) decimals = 0;
   if (decimals > 9) decimals = 9;

@@ -481,6 +481,9 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
             " nT): the sensor may already be calibrated, or the reference magnitude is wrong",
         res.rmse_after_nT / std::max(res.rmse_before_nT, 1e-300), th::kNoImprovementRatio));
   }
+  if (!unknown_ref) {
+    if (auto d = ScaleFactorDiagnostic(res.model)) res.diagnostics.push_back(std::move(*d));
+  }
   if (!res.outliers.empty()) {
     const double frac = static_cast<double>(res.outliers.size()) / nn;
     res.diagnostics.push_back(MakeDiagnostic(

@@ -1,6 +1,7 @@
 #include "diagnostics.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -30,6 +31,21 @@ DirectionCoverage ComputeDirectionCoverage(const SensorModel& model, const Datas
 }
 
 namespace estimation_detail {
+
+std::optional<Diagnostic> ScaleFactorDiagnostic(const SensorModel& model) {
+  const double limit = diagnostic_thresholds::kScaleFactorWarn;
+  double worst = 1.0;  // the scale farthest from 1 by ratio
+  for (double s : {model.a, model.b, model.c}) {
+    if (std::max(s, 1.0 / s) > std::max(worst, 1.0 / worst)) worst = s;
+  }
+  if (!(std::max(worst, 1.0 / worst) > limit)) return std::nullopt;
+  std::ostringstream msg;
+  msg << "the fitted scale factors (a, b, c) = (" << model.a << ", " << model.b << ", "
+      << model.c << ") are more than a factor " << limit
+      << " from 1: the reference magnitude or the field unit is probably wrong";
+  return MakeDiagnostic(DiagnosticSeverity::kWarning, "scale_factors", msg.str(), worst,
+                        worst > 1.0 ? limit : 1.0 / limit);
+}
 
 Diagnostic MakeDiagnostic(DiagnosticSeverity severity, std::string code, std::string message,
                           double value, double threshold) {

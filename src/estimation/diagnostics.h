@@ -1,5 +1,6 @@
 #pragma once
 // Internal helpers of the diagnostics (the thresholds are public, diagnostics.h).
+#include <optional>
 #include <vector>
 
 #include "magcal/estimation/diagnostics.h"
@@ -33,6 +34,9 @@ class CoverageAccumulator {
 };
 
 void CheckCoverage(const DirectionCoverage& coverage, std::vector<Diagnostic>* out);
+
+/// A warning if a fitted scale factor is implausible (kScaleFactorWarn), else nothing.
+std::optional<Diagnostic> ScaleFactorDiagnostic(const SensorModel& model);
 
 Diagnostic MakeDiagnostic(DiagnosticSeverity severity, std::string code, std::string message,
                           double value, double threshold);

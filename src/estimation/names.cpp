@@ -22,12 +22,21 @@ std::string_view ToString(ModelLevel level) {
 }
 
 ModelLevel ParseModelLevel(std::string_view name) {
-  for (ModelLevel l :
-       {ModelLevel::kBias, ModelLevel::kBiasScale, ModelLevel::kConstant, ModelLevel::kFull}) {
+  for (ModelLevel l : kModelLevels) {
     if (name == ToString(l)) return l;
   }
   throw InputError("unknown model level '" + std::string(name) +
                    "' (expected bias, bias-scale, constant or full)");
+}
+
+std::string_view ToString(ReferenceMode mode) {
+  switch (mode) {
+    case ReferenceMode::kGiven:
+      return "given";
+    case ReferenceMode::kUnknownConstant:
+      return "unknown-constant";
+  }
+  return "unknown";
 }
 
 std::string_view ToString(LossFunction loss) {

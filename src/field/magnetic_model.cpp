@@ -282,6 +282,21 @@ void MagneticModel::CheckDate(double year, DatePolicy policy, const std::string&
   }
 }
 
+std::string MagneticModel::DateWarning(double year, DatePolicy policy, const std::string& context,
+                                       const std::string& when) const {
+  CheckDate(year, policy, context);
+  if (IsValidAt(year)) return {};
+  std::ostringstream msg;
+  if (when.empty()) {
+    msg << "date " << year;
+  } else {
+    msg << when;
+  }
+  msg << " is outside " << data_.name << "'s validity (" << data_.valid_from_year << " to "
+      << data_.valid_to_year << "); the model is extrapolated";
+  return msg.str();
+}
+
 const MagneticModel::Segment& MagneticModel::SegmentAt(double t) const {
   // The last segment whose t0 <= t; the first one for earlier dates (extrapolation).
   std::size_t lo = 0, hi = segments_.size();

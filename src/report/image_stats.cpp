@@ -40,7 +40,12 @@ ImageStats ReadPngStats(const std::string& path) {
   }
   stats.distinct_colors = static_cast<std::int64_t>(counts.size());
   std::int64_t most = 0;
-  for (const auto& [pixel, n] : counts) most = std::max(most, n);
+  for (const auto& [pixel, n] : counts) {
+    if (n > most) {
+      most = n;
+      stats.background_rgb = pixel & 0x00FFFFFFu;  // cairo keeps 0xAARRGGBB in native order
+    }
+  }
   stats.non_background_pixels = static_cast<std::int64_t>(stats.width_px) * stats.height_px - most;
   return stats;
 }

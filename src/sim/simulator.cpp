@@ -94,6 +94,10 @@ bool PassConfig::IsValid(std::string* why) const {
   if (!(rate_hz > 0 && std::isfinite(rate_hz))) return fail("rate must be positive");
   if (duration_s * rate_hz > 1e9) return fail("more than 10^9 samples requested");
   if (!(altitude_km > 100)) return fail("altitude must exceed 100 km");
+  if (UsesTle() && (tle_line1.empty() || tle_line2.empty())) {
+    return fail("a TLE needs both lines (or neither, for the circular orbit)");
+  }
+  if (field_model.empty()) return fail("no field model (igrf14, wmm2025, dipole or a file)");
   if (!(inertia_kg_m2.minCoeff() > 0)) return fail("inertia must be positive");
   if (!(sun_eci.norm() > 0)) return fail("sun direction must be non-zero");
   if (!(noise_nT >= 0 && quantization_nT >= 0)) return fail("noise and quantization must be >= 0");
@@ -170,7 +174,7 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
                                  config.quantization_nT * config.quantization_nT / 12.0);
 
   const FieldFunction field_fn = field ? field : MakeFieldFunction(config.field_model);
-  const bool use_tle = !config.tle_line1.empty() || !config.tle_line2.empty();
+  const bool use_tle = config.UsesTle();
   const OrbitFunction orbit_fn =
       orbit ? orbit : (use_tle ? MakeTleOrbit(config.tle_line1, config.tle_line2) : OrbitFunction());
   const double r_orbit = kEarthEquatorialKm + config.altitude_km;

@@ -13,9 +13,6 @@
 #include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::workflow {
-namespace {
-constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
-}
 
 bool ApplyOptions::IsValid(std::string* why) const {
   if (decimals < 0 || decimals > 12) {
@@ -36,8 +33,8 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
   const FitResult* level = &cal.Selected();
   if (!options.level.empty()) {
     level = nullptr;
-    for (int i = 0; i < 4; ++i) {
-      if (options.level == kLevelNames[i]) level = cal.Find(static_cast<ModelLevel>(i));
+    for (ModelLevel l : kModelLevels) {
+      if (options.level == ToString(l)) level = cal.Find(l);
     }
     if (!level) {
       throw InputError("the calibration has no level '" + options.level + "'", "--level");

@@ -19,29 +19,29 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-// Enum names as written in the file. They equal calibrate.h's ToString() spellings; kept here so
-// that reading a file does not need the estimation library.
-constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
-constexpr const char* kStatusNames[] = {"converged", "max-iterations", "failed", "refused"};
-constexpr const char* kSeverityNames[] = {"info", "warning", "error"};
-constexpr const char* kReferenceNames[] = {"given", "unknown-constant"};
-
+// Enum names as written in the file: estimation's ToString() spellings, the one table of each.
 template <typename E, std::size_t N>
-E ParseEnum(const std::string& s, const char* const (&names)[N], const std::string& where,
+E ParseEnum(const std::string& s, const E (&values)[N], const std::string& where,
             const std::string& source) {
-  for (std::size_t i = 0; i < N; ++i) {
-    if (s == names[i]) return static_cast<E>(i);
+  for (E v : values) {
+    if (s == ToString(v)) return v;
   }
   std::string list;
-  for (std::size_t i = 0; i < N; ++i) list += std::string(i ? ", " : "") + names[i];
+  for (E v : values) list += (list.empty() ? "" : ", ") + std::string(ToString(v));
   throw InputError(where + ": unknown value '" + s + "' (expected " + list + ")", source);
 }
 
-template <typename E, std::size_t N>
-std::string EnumName(E e, const char* const (&names)[N]) {
-  const auto i = static_cast<std::size_t>(e);
-  return i < N ? names[i] : "unknown";
+template <typename E>
+std::string EnumName(E e) {
+  return std::string(ToString(e));
 }
+
+constexpr FitStatus kStatuses[] = {FitStatus::kConverged, FitStatus::kMaxIterations,
+                                   FitStatus::kFailed, FitStatus::kRefused};
+constexpr DiagnosticSeverity kSeverities[] = {
+    DiagnosticSeverity::kInfo, DiagnosticSeverity::kWarning, DiagnosticSeverity::kError};
+constexpr ReferenceMode kReferenceModes[] = {ReferenceMode::kGiven,
+                                             ReferenceMode::kUnknownConstant};
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -169,7 +169,7 @@ json LevelToJson(const FitResult& r, bool selected) {
   json j;
   const Eigen::VectorXd packed = r.model.Pack();
   const int np = r.model.num_parameters();
-  j["level"] = EnumName(r.level, kLevelNames);
+  j["level"] = EnumName(r.level);
   j["selected"] = selected;
   j["parameters"] = NamedParameters(r.model, packed, r.channel_names);
   Eigen::VectorXd sigma = r.sigma.size() == np ? r.sigma : Eigen::VectorXd::Zero(np);
@@ -194,7 +194,7 @@ json LevelToJson(const FitResult& r, bool selected) {
   j["correlation"] = Mat(r.correlation.rows() == np && r.correlation.cols() == np
                              ? r.correlation
                              : Eigen::MatrixXd::Identity(np, np));
-  j["reference"] = {{"mode", EnumName(r.reference, kReferenceNames)},
+  j["reference"] = {{"mode", EnumName(r.reference)},
                     {"estimated_nT", Num(r.reference_nT)},
                     {"estimated_sigma_nT", Num(r.reference_sigma_nT)}};
   j["metrics"] = {{"num_samples", r.num_samples},
@@ -210,14 +210,14 @@ json LevelToJson(const FitResult& r, bool selected) {
   j["outliers"] = r.outliers;
   json diags = json::array();
   for (const auto& d : r.diagnostics) {
-    diags.push_back({{"severity", EnumName(d.severity, kSeverityNames)},
+    diags.push_back({{"severity", EnumName(d.severity)},
                      {"code", d.code},
                      {"message", d.message},
                      {"value", Num(d.value)},
                      {"threshold", Num(d.threshold)}});
   }
   j["diagnostics"] = diags;
-  j["summary"] = {{"status", EnumName(r.summary.status, kStatusNames)},
+  j["summary"] = {{"status", EnumName(r.summary.status)},
                   {"message", r.summary.message},
                   {"iterations", r.summary.iterations},
                   {"initial_cost", Num(r.summary.initial_cost)},
@@ -230,7 +230,7 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
                         const std::vector<std::string>& channels) {
   FitResult r;
   r.level =
-      ParseEnum<ModelLevel>(rd.String(j, "level", path), kLevelNames, path + ".level", rd.source);
+      ParseEnum<ModelLevel>(rd.String(j, "level", path), kModelLevels, path + ".level", rd.source);
   r.channel_names = channels;
   const int np = NumParameters(static_cast<int>(channels.size()));
   const Eigen::VectorXd packed =
@@ -253,7 +253,7 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
   r.correlation = rd.Matrix(rd.At(j, "correlation", path), path + ".correlation", np, np);
   const json& ref = rd.At(j, "reference", path);
   r.reference = ParseEnum<ReferenceMode>(rd.String(ref, "mode", path + ".reference"),
-                                         kReferenceNames, path + ".reference.mode", rd.source);
+                                         kReferenceModes, path + ".reference.mode", rd.source);
   r.reference_nT = rd.Double(ref, "estimated_nT", path + ".reference");
   r.reference_sigma_nT = rd.Double(ref, "estimated_sigma_nT", path + ".reference");
   const json& m = rd.At(j, "metrics", path);
@@ -275,7 +275,7 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
   for (std::size_t i = 0; i < diags.size(); ++i) {
     const std::string dp = path + ".diagnostics[" + std::to_string(i) + "]";
     Diagnostic d;
-    d.severity = ParseEnum<DiagnosticSeverity>(rd.String(diags[i], "severity", dp), kSeverityNames,
+    d.severity = ParseEnum<DiagnosticSeverity>(rd.String(diags[i], "severity", dp), kSeverities,
                                                dp + ".severity", rd.source);
     d.code = rd.String(diags[i], "code", dp);
     d.message = rd.String(diags[i], "message", dp);
@@ -284,7 +284,7 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
     r.diagnostics.push_back(std::move(d));
   }
   const json& s = rd.At(j, "summary", path);
-  r.summary.status = ParseEnum<FitStatus>(rd.String(s, "status", path + ".summary"), kStatusNames,
+  r.summary.status = ParseEnum<FitStatus>(rd.String(s, "status", path + ".summary"), kStatuses,
                                           path + ".summary.status", rd.source);
   r.summary.message = rd.String(s, "message", path + ".summary");
   const json& it = rd.At(s, "iterations", path + ".summary");
@@ -364,7 +364,7 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
                     {"detail", m.reference_detail},
                     {"constant_nT", Num(m.reference_constant_nT)}};
   const std::string sel =
-      file.levels.empty() ? std::string() : EnumName(file.Selected().level, kLevelNames);
+      file.levels.empty() ? std::string() : EnumName(file.Selected().level);
   j["selected_level"] = sel;
   json levels = json::array();
   for (std::size_t i = 0; i < file.levels.size(); ++i) {
@@ -436,7 +436,7 @@ CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string
             "the selected level is not a valid sensor model: " + why);
   }
   const std::string sel = rd.String(j, "selected_level", "$");
-  if (sel != EnumName(f.levels[static_cast<std::size_t>(selected)].level, kLevelNames)) {
+  if (sel != EnumName(f.levels[static_cast<std::size_t>(selected)].level)) {
     rd.Fail("$.selected_level", "'" + sel + "' disagrees with the level marked selected");
   }
   return f;

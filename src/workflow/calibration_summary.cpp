@@ -6,13 +6,11 @@
 
 #include "magcal/estimation/model_selection.h"
 
+#include "magcal/core/angles.h"
+
 namespace magcal::workflow {
 namespace {
 
-constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
-constexpr const char* kStatusNames[] = {"converged", "max-iterations", "failed", "refused"};
-constexpr const char* kSeverityNames[] = {"info", "warning", "error"};
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 int NumEstimated(const FitResult& r) {
   int n = 0;
@@ -54,12 +52,12 @@ std::string FormatAccuracyTable(const CalibrationFile& file) {
   }
   for (std::size_t i = 0; i < file.levels.size(); ++i) {
     const FitResult& r = file.levels[i];
-    std::string name = kLevelNames[static_cast<int>(r.level)];
+    std::string name(ToString(r.level));
     if (static_cast<int>(i) == file.selected) name += " *";
     std::snprintf(buf, sizeof buf, "  %-14s %6d %12.1f %14.3f %14.3f %14.1f  %s\n", name.c_str(),
                   NumEstimated(r), r.rmse_after_nT, AngularAccuracyDeg(r.rmse_after_nT, 20000),
                   AngularAccuracyDeg(r.rmse_after_nT, 50000), r.bic,
-                  kStatusNames[static_cast<int>(r.summary.status)]);
+                  std::string(ToString(r.summary.status)).c_str());
     s += buf;
   }
   s += "  (* = selected level)\n";
@@ -87,8 +85,8 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
   if (file.levels.empty()) return s + "No fit.\n";
 
   const FitResult& r = file.Selected();
-  s += "Selected level: " + std::string(kLevelNames[static_cast<int>(r.level)]) + " (" +
-       kStatusNames[static_cast<int>(r.summary.status)] + ", " +
+  s += "Selected level: " + std::string(ToString(r.level)) + " (" +
+       std::string(ToString(r.summary.status)) + ", " +
        std::to_string(r.summary.iterations) + " iterations";
   if (!r.summary.message.empty()) s += ": " + r.summary.message;
   s += ")\n";
@@ -104,7 +102,7 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
           : SensorModel::ParameterNames(r.channel_names);
   for (Eigen::Index i = 0; i < p.size(); ++i) {
     const bool angle = i >= param::kRho && i <= param::kLambda;
-    const double scale = angle ? kRadToDeg : 1.0;
+    const double scale = angle ? kDegPerRad : 1.0;
     std::string name = names[static_cast<std::size_t>(i)];
     if (angle) name = name.substr(0, name.size() - 4) + "_deg";
     const double sig = r.sigma.size() == p.size() ? r.sigma[i] * scale : 0.0;
@@ -125,8 +123,8 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     for (const auto& d : l.diagnostics) {
       if (!any) s += "\nDiagnostics:\n";
       any = true;
-      s += "  [" + std::string(kLevelNames[static_cast<int>(l.level)]) + "] " +
-           kSeverityNames[static_cast<int>(d.severity)] + " " + d.code + ": " + d.message + "\n";
+      s += "  [" + std::string(ToString(l.level)) + "] " +
+           std::string(ToString(d.severity)) + " " + d.code + ": " + d.message + "\n";
     }
   }
   if (!any) s += "\nDiagnostics: none\n";

@@ -8,9 +8,6 @@
 #include "magcal/io/csv_writer.h"
 
 namespace magcal::workflow {
-namespace {
-constexpr const char* kLevelNames[] = {"bias", "bias-scale", "constant", "full"};
-}
 
 double MagnitudeRmse(const SensorModel& model, const Dataset& data) {
   const Eigen::Index n = data.size();
@@ -29,7 +26,7 @@ double MagnitudeRmse(const SensorModel& model, const Dataset& data) {
 
 CrossValidationTable CrossValidate(const CalibrationFile& cal, const std::vector<Dataset>& sets) {
   CrossValidationTable t;
-  for (const auto& l : cal.levels) t.level_names.push_back(kLevelNames[static_cast<int>(l.level)]);
+  for (const auto& l : cal.levels) t.level_names.push_back(std::string(ToString(l.level)));
   t.selected = cal.selected;
   for (const auto& d : sets) {
     if (d.aux_names != cal.meta.channel_names) {

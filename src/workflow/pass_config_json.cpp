@@ -57,10 +57,16 @@ std::string PassConfigToJsonText(const sim::PassConfig& c) {
   j["start_unix_s"] = c.start_unix_s;
   j["duration_s"] = c.duration_s;
   j["rate_hz"] = c.rate_hz;
-  j["altitude_km"] = c.altitude_km;
-  j["inclination_deg"] = c.inclination_deg;
-  j["raan_deg"] = c.raan_deg;
-  j["arg_latitude0_deg"] = c.arg_latitude0_deg;
+  j["field_model"] = c.field_model;
+  // The orbit in use, and only it: the TLE, or the circular orbit's elements with empty TLE lines.
+  j["tle_line1"] = c.tle_line1;
+  j["tle_line2"] = c.tle_line2;
+  if (!c.UsesTle()) {
+    j["altitude_km"] = c.altitude_km;
+    j["inclination_deg"] = c.inclination_deg;
+    j["raan_deg"] = c.raan_deg;
+    j["arg_latitude0_deg"] = c.arg_latitude0_deg;
+  }
   j["inertia_kg_m2"] = Vec3(c.inertia_kg_m2);
   j["body_rate0_deg_s"] = Vec3(c.body_rate0_deg_s);
   j["sun_eci"] = Vec3(c.sun_eci);
@@ -83,6 +89,12 @@ sim::PassConfig PassConfigFromJsonText(std::string_view text, const std::string&
   }
   if (!j.is_object()) throw InputError("expected a JSON object of simulation settings", source);
   sim::PassConfig c = base;
+  std::string circular_key;  // a key of the circular orbit, if any was given
+  bool tle_given = false;
+  auto string_value = [&](const json& v, const std::string& key) {
+    if (!v.is_string()) throw InputError("'" + key + "': expected a string", source);
+    return v.get<std::string>();
+  };
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
     const json& v = it.value();
@@ -96,14 +108,26 @@ sim::PassConfig PassConfigFromJsonText(std::string_view text, const std::string&
       c.duration_s = Number(v, k, source);
     } else if (k == "rate_hz") {
       c.rate_hz = Number(v, k, source);
+    } else if (k == "field_model") {
+      c.field_model = string_value(v, k);
+    } else if (k == "tle_line1") {
+      c.tle_line1 = string_value(v, k);
+      tle_given = true;
+    } else if (k == "tle_line2") {
+      c.tle_line2 = string_value(v, k);
+      tle_given = true;
     } else if (k == "altitude_km") {
       c.altitude_km = Number(v, k, source);
+      circular_key = k;
     } else if (k == "inclination_deg") {
       c.inclination_deg = Number(v, k, source);
+      circular_key = k;
     } else if (k == "raan_deg") {
       c.raan_deg = Number(v, k, source);
+      circular_key = k;
     } else if (k == "arg_latitude0_deg") {
       c.arg_latitude0_deg = Number(v, k, source);
+      circular_key = k;
     } else if (k == "inertia_kg_m2") {
       c.inertia_kg_m2 = Vector3(v, k, source);
     } else if (k == "body_rate0_deg_s") {
@@ -128,6 +152,18 @@ sim::PassConfig PassConfigFromJsonText(std::string_view text, const std::string&
     } else if (k != "truth") {
       throw InputError("unknown key '" + k + "' (see `magcal simulate --print-config`)", source);
     }
+  }
+  // The circular orbit's keys select it; beside a TLE they would be ignored, so that is refused.
+  if (!circular_key.empty()) {
+    if (tle_given && c.UsesTle()) {
+      throw InputError("'" + circular_key +
+                           "' describes the circular orbit, which a TLE replaces: set tle_line1 "
+                           "and tle_line2 to \"\" for the circular orbit, or drop '" +
+                           circular_key + "'",
+                       source);
+    }
+    c.tle_line1.clear();
+    c.tle_line2.clear();
   }
   if (j.contains("truth")) {
     const json& t = j["truth"];

@@ -1,5 +1,10 @@
 #include "magcal/workflow/simulated_csv.h"
 
+#include "magcal/core/time.h"
+#include "magcal/field/magnetic_model.h"
+#include "magcal/orbit/tle.h"
+#include "magcal/workflow/orbit_table.h"
+
 #include <cmath>
 
 #include "magcal/core/time.h"
@@ -63,6 +68,29 @@ void WriteSimulatedCsv(const sim::SimulatedPass& pass, io::AtomicOutputFile& out
     line += '\n';
     out.Write(line);
   }
+}
+
+std::vector<std::string> SimulationWarnings(const sim::PassConfig& config) {
+  std::vector<std::string> out;
+  const double end_unix_s = config.start_unix_s + config.duration_s;
+  if (config.field_model != "dipole") {
+    const field::MagneticModel model = field::MagneticModel::BuiltinOrFile(config.field_model);
+    for (double t : {config.start_unix_s, end_unix_s}) {
+      const std::string w =
+          model.DateWarning(DecimalYearFromUnix(t), field::DatePolicy::kAllow, "",
+                            FormatIso8601Utc(t, 0));
+      if (!w.empty()) {
+        out.push_back(w);
+        break;
+      }
+    }
+  }
+  if (config.UsesTle()) {
+    const std::string w = TleAgeWarning(orbit::Tle::Parse(config.tle_line1, config.tle_line2),
+                                        config.start_unix_s, end_unix_s);
+    if (!w.empty()) out.push_back(w);
+  }
+  return out;
 }
 
 }  // namespace magcal::workflow

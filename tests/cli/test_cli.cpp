@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "magcal/io/csv_reader.h"
+#include "common/run_cli.h"
 #include "magcal/workflow/calibration_json.h"
 
 namespace {
@@ -46,16 +47,11 @@ class Cli : public ::testing::Test {
 
   /// Runs `magcal ARGS` in the work directory; stdout and stderr are captured outside it.
   Result Run(const std::string& args, const std::string& stdin_file = "") {
-    const std::string cmd = "cd '" + work_.string() + "' && '" MAGCAL_CLI_PATH "' " + args +
-                            (stdin_file.empty() ? " < /dev/null" : " < '" + stdin_file + "'") +
-                            " > '" + (dir_ / "stdout").string() + "' 2> '" +
-                            (dir_ / "stderr").string() + "'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadAll(dir_ / "stdout");
-    r.err = ReadAll(dir_ / "stderr");
-    return r;
+    magcal::testing::CliOptions o;
+    o.workdir = work_.string();
+    o.stdin_file = stdin_file;
+    const magcal::testing::CliResult c = magcal::testing::RunCli(args, o);
+    return {c.status, c.out, c.err};
   }
   std::string Write(const std::string& name, const std::string& text) {
     std::ofstream(work_ / name, std::ios::binary) << text;
@@ -222,6 +218,57 @@ TEST_F(Cli, SimulateWritesCsvAndTruthAndHonoursConfig) {
   EXPECT_FALSE(fs::exists(P("x.truth.json")));
 }
 
+TEST_F(Cli, EveryOrbitAndFieldFlagChangesThePass) {
+  // The default: SGP4 on the built-in RAX-like TLE through IGRF-14.
+  const std::string base = "simulate --duration 120 --noise-nT 0 --quantization-nT 0";
+  ASSERT_EQ(Run(base + " -o default.csv").code, 0);
+  const std::string ref = ReadAll(P("default.csv"));
+  const std::string tle = std::string(MAGCAL_TEST_DATA_DIR) + "/iss_2008.tle";
+  const std::vector<std::string> variants = {
+      "--field dipole",
+      "--field wmm",
+      "--circular-orbit",
+      "--altitude-km 700",
+      "--inclination-deg 50",
+      "--raan-deg 70",
+      "--arg-latitude0-deg 90",
+      "--tle '" + tle + "'",
+  };
+  std::vector<std::string> outputs;
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    const std::string out = "v" + std::to_string(i) + ".csv";
+    const Result r = Run(base + " " + variants[i] + " -o " + out);
+    ASSERT_EQ(r.code, 0) << variants[i] << ": " << r.err;
+    outputs.push_back(ReadAll(P(out)));
+    EXPECT_NE(outputs.back(), ref) << variants[i] << " did not change the pass";
+  }
+  // Each circular-orbit element changes the circular orbit itself.
+  for (std::size_t i = 3; i <= 6; ++i) {
+    EXPECT_NE(outputs[i], outputs[2]) << variants[i] << " did not change the circular orbit";
+  }
+  // The field model and the orbit travel through --print-config and --config.
+  ASSERT_EQ(Run(base + " --field dipole --raan-deg 70 --print-config -o c.json").code, 0);
+  const std::string cfg = ReadAll(P("c.json"));
+  EXPECT_TRUE(Has(cfg, "\"field_model\": \"dipole\"")) << cfg;
+  EXPECT_TRUE(Has(cfg, "\"raan_deg\": 70")) << cfg;
+  ASSERT_EQ(Run("simulate --config c.json -o from_config.csv").code, 0);
+  ASSERT_EQ(Run(base + " --field dipole --raan-deg 70 -o from_flags.csv").code, 0);
+  EXPECT_EQ(ReadAll(P("from_config.csv")), ReadAll(P("from_flags.csv")));
+  ASSERT_EQ(Run(base + " --tle '" + tle + "' --print-config -o t.json").code, 0);
+  EXPECT_TRUE(Has(ReadAll(P("t.json")), "1 25544U")) << ReadAll(P("t.json"));
+  EXPECT_FALSE(Has(ReadAll(P("t.json")), "altitude_km"));  // only the orbit in use
+  ASSERT_EQ(Run("simulate --config t.json -o tle_config.csv").code, 0);
+  EXPECT_EQ(ReadAll(P("tle_config.csv")), outputs[7]);
+  // A circular-orbit element beside a TLE would be ignored: refused instead.
+  const Result both = Run(base + " --tle '" + tle + "' --raan-deg 70 -o both.csv");
+  EXPECT_EQ(both.code, 2) << both.err;
+  EXPECT_FALSE(fs::exists(P("both.csv")));
+  Write("both.json", ReadAll(P("t.json")).insert(1, "\"raan_deg\": 70,"));
+  const Result both_json = Run("simulate --config both.json -o both.csv");
+  EXPECT_EQ(both_json.code, 1);
+  EXPECT_TRUE(Has(both_json.err, "raan_deg")) << both_json.err;
+}
+
 TEST_F(Cli, DemoPrintsTheTableAndWritesNothing) {
   const Result r = Run("demo");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -236,10 +283,19 @@ TEST_F(Cli, DemoPrintsTheTableAndWritesNothing) {
 }
 
 TEST_F(Cli, SimulateCalibrateApplyValidateOnThreePasses) {
+  // Three passes over different parts of the orbit (and of the Earth below it): each starts
+  // three hours after the previous one, with its own noise.
+  const char* starts[] = {"2010-12-01T00:00:00Z", "2010-12-01T03:00:00Z", "2010-12-01T06:00:00Z"};
   for (int s = 1; s <= 3; ++s) {
-    const Result r = Run("simulate --seed " + std::to_string(s) + " --raan-deg " +
-                         std::to_string(30 + 40 * s) + " -o pass" + std::to_string(s) + ".csv");
+    const Result r = Run("simulate --seed " + std::to_string(s) + " --start " + starts[s - 1] +
+                         " -o pass" + std::to_string(s) + ".csv");
     ASSERT_EQ(r.code, 0) << r.err;
+  }
+  {
+    magcal::io::CsvReader p1(P("pass1.csv")), p2(P("pass2.csv"));
+    ASSERT_TRUE(p1.Next() && p2.Next());
+    const int lat = p1.RequireColumn("lat_deg");
+    EXPECT_GT(std::abs(p1.Number(lat) - p2.Number(lat)), 1.0);  // not the same ground track
   }
   const Result cal = Run(
       "calibrate pass1.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT --level all -o cal.json");

@@ -1,4 +1,4 @@
-// Calibration of simulated passes against the simulator's truth (DESIGN §2, issue 2).
+// Calibration of simulated passes against the simulator's truth.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -69,7 +69,7 @@ TEST_F(RaxPass, ConstantModelLeavesSeveralTimesLargerResidual) {
   o.level = ModelLevel::kConstant;
   const FitResult nine = Calibrate(pass_->data, o);
   ASSERT_TRUE(nine.summary.IsUsable());
-  // The seed's pattern (903 -> 174 nT): the panel-current bias is invisible to the 9-parameter
+  // Springmann & Cutler's RAX pattern (903 -> 174 nT): the panel-current bias is invisible to the 9-parameter
   // model and stays in the residual.
   EXPECT_GT(nine.rmse_all_nT, 3.0 * pass_->noise_floor_nT);
   for (int j = 9; j < 21; ++j) {

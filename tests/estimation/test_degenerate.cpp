@@ -1,4 +1,4 @@
-// Degenerate data must be refused or flagged with the right reason (DESIGN §2.4).
+// Degenerate data must be refused or flagged with the right reason.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -105,9 +105,16 @@ TEST(DegenerateCoverage, PlanarRotationIsRefused) {
   FitOptions o;
   o.level = ModelLevel::kConstant;
   const FitResult fit = Calibrate(pass.data, o);
+  EXPECT_EQ(fit.summary.status, FitStatus::kRefused) << fit.summary.BriefReport();
+  EXPECT_TRUE(fit.HasErrors());
+  EXPECT_FALSE(fit.summary.IsUsable());
   const Diagnostic* diag = Find(fit, "coverage");
   ASSERT_NE(diag, nullptr) << "min eigenvalue not flagged";
-  EXPECT_NE(diag->severity, DiagnosticSeverity::kInfo);
+  EXPECT_EQ(diag->severity, DiagnosticSeverity::kError);
+  EXPECT_LT(diag->value, diagnostic_thresholds::kCoverageEigenError);
+  // The least-covered axis is the spin axis z (the direction's z component never changes).
+  const DirectionCoverage cov = ComputeDirectionCoverage(pass.truth, pass.data);
+  EXPECT_GT(std::abs(cov.least_covered_axis.z()), 0.9) << cov.least_covered_axis.transpose();
 }
 
 TEST_F(Degenerate, FewerSamplesThanParametersIsRefused) {
@@ -163,11 +170,20 @@ TEST(DegenerateImprovement, AlreadyCalibratedSensorIsFlagged) {
 
 TEST_F(Degenerate, WrongReferenceIsNotSilentlyAccepted) {
   // A reference that has nothing to do with the data (a constant 10 µT instead of 22–45 µT
-  // varying): the fit cannot reach the noise floor and must not look healthy.
+  // varying): the fit converges by scaling the sensor down by about 4, cannot reach the noise
+  // floor, and must say why it is not to be trusted.
   Dataset d = pass_->data;
   d.ref_nT.setConstant(10000.0);
   const FitResult fit = Calibrate(d);
   EXPECT_GT(fit.rmse_after_nT, 5 * pass_->noise_floor_nT);
+  EXPECT_EQ(fit.summary.status, FitStatus::kConverged);
+  const Diagnostic* diag = Find(fit, "scale_factors");
+  ASSERT_NE(diag, nullptr) << "an implausible scale was not flagged";
+  EXPECT_EQ(diag->severity, DiagnosticSeverity::kWarning);
+  EXPECT_GT(diag->value, diagnostic_thresholds::kScaleFactorWarn);
+  EXPECT_NE(diag->message.find("reference"), std::string::npos) << diag->message;
+  // The healthy fit of the same data does not raise it.
+  EXPECT_EQ(Find(Calibrate(pass_->data), "scale_factors"), nullptr);
 }
 
 TEST_F(Degenerate, MaxIterationsIsReported) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/ci.h"
 #include "magcal/core/error.h"
 #include "magcal/orbit/sgp4.h"
 #include "magcal/orbit/tle.h"
@@ -149,11 +150,17 @@ void CheckAgainstReference(const Invoke& invoke) {
   EXPECT_EQ(failures, expected);
 }
 
-#define MAGCAL_REQUIRE_VERIFICATION_SET()                               \
-  if (!VerificationFilesPresent())                                      \
-  GTEST_SKIP() << "SGP4 verification set not found in " << kDir         \
-               << " (install Debian's python3-sgp4, or configure with " \
-                  "-DMAGCAL_SGP4_VERIFICATION_DIR)"
+// Without the verification files the test is skipped on a developer's machine, and fails in CI
+// (CI=true), where tools/install-deps.sh installs them: a missing file must not pass silently.
+#define MAGCAL_REQUIRE_VERIFICATION_SET()                                             \
+  if (!VerificationFilesPresent()) {                                                  \
+    if (magcal::testing::InCi()) {                                                    \
+      FAIL() << "SGP4 verification set not found in " << kDir << " (CI=true)";        \
+    }                                                                                 \
+    GTEST_SKIP() << "SGP4 verification set not found in " << kDir                     \
+                 << " (install Debian's python3-sgp4, or configure with "             \
+                    "-DMAGCAL_SGP4_VERIFICATION_DIR)";                                \
+  }
 
 TEST(Sgp4Verification, EveryCaseMatchesTcppverInMinutesSinceEpoch) {
   MAGCAL_REQUIRE_VERIFICATION_SET();
@@ -209,7 +216,7 @@ TEST(Sgp4, AfspcModeDiffersOnlyWhereTheTheorySaysSo) {
   // terms) and in a node wrap of the low-inclination Lyddane branch (deep space): near-earth sets
   // must give identical results, resonant deep-space sets close ones (GMST formulas agree to
   // ~1e-8 rad).
-  if (!VerificationFilesPresent()) GTEST_SKIP() << "SGP4 verification set not found in " << kDir;
+  MAGCAL_REQUIRE_VERIFICATION_SET();
   Sgp4Options afspc;
   afspc.mode = Sgp4Mode::kAfspc;
   int near_checked = 0;

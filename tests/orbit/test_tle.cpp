@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/ci.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/orbit/tle.h"
@@ -102,7 +103,10 @@ TEST(Tle, ChecksumOfTheVerificationSet) {
   // Every line of SGP4-VER.TLE carries a correct checksum except lines of the three sets made to
   // test errors: 33333 and 33335 on both lines, 33334 on line 1 (as python-sgp4's tests list).
   const std::string path = std::string(MAGCAL_SGP4_VERIFICATION_DIR) + "/SGP4-VER.TLE";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found (python3-sgp4)";
+  if (!std::filesystem::exists(path)) {
+    if (magcal::testing::InCi()) FAIL() << path << " not found (python3-sgp4; CI=true)";
+    GTEST_SKIP() << path << " not found (python3-sgp4)";
+  }
   std::ifstream in(path);
   int bad = 0, total = 0;
   std::set<std::string> bad_lines;

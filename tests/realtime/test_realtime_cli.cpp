@@ -1,16 +1,18 @@
-// magcal export and magcal track end to end, and the cross-check of DESIGN §4: the corrected
-// stream of `magcal apply` equals the Corrector's output to the last printed digit (and the
-// Corrector equals the exported C header's function bit for bit: check_c_header.c).
+// magcal export and magcal track end to end, and the corrected stream of `magcal apply` against
+// the sensor model written out in plain arithmetic (the Corrector equals the exported C header's
+// function bit for bit: check_c_header.c).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "common/run_cli.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/csv_writer.h"
 #include "magcal/realtime/corrector.h"
@@ -39,47 +41,60 @@ class RealtimeCli : public ::testing::Test {
     std::error_code ec;
     fs::remove_all(dir_, ec);
   }
-  /// Runs `magcal ARGS` in the temporary directory; returns the exit code.
+  /// Runs `magcal ARGS` in the temporary directory; returns the exit code (stderr in Err()).
   int Run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" MAGCAL_CLI_PATH "' " + args +
-                            " < /dev/null > stdout.txt 2> stderr.txt";
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    testing::CliOptions o;
+    o.workdir = dir_.string();
+    const testing::CliResult r = testing::RunCli(args, o);
+    err_ = r.err;
+    return r.status;
   }
   std::string P(const std::string& name) const { return (dir_ / name).string(); }
-  std::string Err() const { return ReadAll(dir_ / "stderr.txt"); }
+  std::string Err() const { return err_; }
   fs::path dir_;
+  std::string err_;
 };
 
-TEST_F(RealtimeCli, ApplyEqualsTheCorrectorToTheLastPrintedDigit) {
+TEST_F(RealtimeCli, ApplyEqualsThePublishedModelInPlainArithmetic) {
   ASSERT_EQ(Run("simulate --duration 600 -o pass.csv"), 0) << Err();
   ASSERT_EQ(Run("apply pass.truth.json pass.csv -o applied.csv --decimals 6"), 0) << Err();
   const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(P("pass.truth.json"));
-  const FitResult& level = cal.Selected();
-  const Corrector corrector(level.model, cal.meta.channel_names);
+  const SensorModel& m = cal.Selected().model;
+  // The model of Springmann & Cutler (2012), written out independently of the library:
+  // raw = T·B + bias + S·u with T lower-triangular in (a, b, c; rho, phi, lambda), so
+  // B = T⁻¹ (raw − bias − S·u) by forward substitution.
+  const double t00 = m.a;
+  const double t10 = m.b * std::sin(m.rho), t11 = m.b * std::cos(m.rho);
+  const double t20 = m.c * std::sin(m.lambda), t21 = m.c * std::sin(m.phi) * std::cos(m.lambda),
+               t22 = m.c * std::cos(m.phi) * std::cos(m.lambda);
   io::CsvReader in(P("applied.csv"));
   const int bx = in.RequireColumn("bx_nT"), by = in.RequireColumn("by_nT"),
             bz = in.RequireColumn("bz_nT");
-  const int cx = in.RequireColumn("bx_cal_nT"), cy = in.RequireColumn("by_cal_nT"),
-            cz = in.RequireColumn("bz_cal_nT");
+  const int cols[3] = {in.RequireColumn("bx_cal_nT"), in.RequireColumn("by_cal_nT"),
+                       in.RequireColumn("bz_cal_nT")};
   std::vector<int> ch;
   for (const auto& name : cal.meta.channel_names) ch.push_back(in.RequireColumn(name));
   ASSERT_EQ(ch.size(), 4u);
+  ASSERT_EQ(m.num_channels(), 4);
   int rows = 0, mismatches = 0;
   while (in.Next()) {
-    const double raw[3] = {in.Number(bx), in.Number(by), in.Number(bz)};
-    double u[4];
-    for (int k = 0; k < 4; ++k) u[k] = in.Number(ch[static_cast<std::size_t>(k)]);
-    double out[3];
-    corrector.Correct(raw, u, out);
-    const int cols[3] = {cx, cy, cz};
+    double z[3] = {in.Number(bx) - m.bias_nT[0], in.Number(by) - m.bias_nT[1],
+                   in.Number(bz) - m.bias_nT[2]};
+    for (int k = 0; k < 4; ++k) {
+      const double u = in.Number(ch[static_cast<std::size_t>(k)]);
+      for (int axis = 0; axis < 3; ++axis) z[axis] -= m.s_nT_per_unit(axis, k) * u;
+    }
+    double b[3];
+    b[0] = z[0] / t00;
+    b[1] = (z[1] - t10 * b[0]) / t11;
+    b[2] = (z[2] - t20 * b[0] - t21 * b[1]) / t22;
     for (int axis = 0; axis < 3; ++axis) {
-      std::string mine;
-      io::AppendNumber(&mine, out[axis], 6);
-      if (mine != in.field(cols[axis])) {
+      // Printed with 6 decimals: within half a unit of the last digit (and rounding noise).
+      const double printed = in.Number(cols[axis]);
+      if (std::abs(printed - b[axis]) > 0.5e-6 + 1e-9 * std::abs(b[axis])) {
         if (++mismatches <= 5) {
-          ADD_FAILURE() << "line " << in.line() << " axis " << axis << ": apply "
-                        << in.field(cols[axis]) << ", Corrector " << mine;
+          ADD_FAILURE() << "line " << in.line() << " axis " << axis << ": apply " << printed
+                        << ", T^-1 (raw - bias - S u) " << b[axis];
         }
       }
     }

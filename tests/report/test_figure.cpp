@@ -86,36 +86,59 @@ TEST(Figure, SvgIsAVectorFileWithTheRightSize) {
   fs::remove_all(dir);
 }
 
+// Non-background pixels of `f` beyond those of an empty frame of the same size, title, labels
+// and ranges (`empty`): the ink of the data alone.
+std::int64_t DataInk(const Figure& f, const Figure& empty, const fs::path& dir,
+                     const std::string& name) {
+  f.SavePng((dir / (name + ".png")).string());
+  empty.SavePng((dir / (name + "_empty.png")).string());
+  const ImageStats s = ReadPngStats((dir / (name + ".png")).string());
+  const ImageStats e = ReadPngStats((dir / (name + "_empty.png")).string());
+  EXPECT_EQ(s.width_px, e.width_px);
+  EXPECT_EQ(e.background_rgb, 0xFFFFFFu) << name;  // the empty frame is white
+  return s.non_background_pixels - e.non_background_pixels;
+}
+
 TEST(Figure, FilledCellCoversItsArea) {
   const fs::path dir = TempDir("cell");
-  Figure f(400, 300);
-  f.SetXRange(0, 1).SetYRange(0, 1);
+  Figure empty(400, 300);
+  empty.SetXRange(0, 1).SetYRange(0, 1);
+  Figure f = empty;
   f.AddCell(0, 0, 1, 1, okabe_ito::kBluishGreen);
   f.SavePng((dir / "cell.png").string());
+  empty.SavePng((dir / "empty.png").string());
   const ImageStats s = ReadPngStats((dir / "cell.png").string());
-  // The cell is the most common colour now, so "background" is green and white is the rest:
-  // the plot area covers more than half of the figure.
-  EXPECT_LT(s.non_background_fraction(), 0.5);
+  const ImageStats e = ReadPngStats((dir / "empty.png").string());
+  // The empty frame is white; the cell fills the plot area, which covers more than half of the
+  // figure: green is now the most common colour, on more than half of the pixels.
+  EXPECT_EQ(e.background_rgb, 0xFFFFFFu);
+  EXPECT_EQ(s.background_rgb, 0x009E73u);
+  EXPECT_GT(s.width_px * s.height_px - s.non_background_pixels, s.width_px * s.height_px / 2);
   fs::remove_all(dir);
 }
 
 TEST(Figure, HistogramBarsAndPointsRender) {
   const fs::path dir = TempDir("kinds");
-  Figure h(600, 400);
+  // Each figure beside its empty frame (same size and ranges): the data add ink of about their
+  // drawn area (bars of tens of thousands of pixels, four 6-px dots of about 100 each).
+  Figure he(600, 400);
+  he.SetXRange(-2, 2).SetYRange(0, 7);
+  Figure h = he;
   h.AddHistogram({-2, -1, 0, 1, 2}, {1, 5, 6, 2}, "counts", okabe_ito::kSkyBlue);
-  h.SavePng((dir / "h.png").string());
-  Figure b(600, 400);
-  b.SetCategories({"set 1", "set 2", "set 3"});
+  EXPECT_GT(DataInk(h, he, dir, "h"), 20000);
+  Figure be(600, 400);
+  be.SetCategories({"set 1", "set 2", "set 3"}).SetYRange(0, 250);
+  Figure b = be;
   b.AddBars({100, 200, 150}, "constant", okabe_ito::kBlue, 0);
   b.AddBars({60, 80, 70}, "full", okabe_ito::kOrange, 0);
-  b.SavePng((dir / "b.png").string());
-  Figure p(600, 400);
+  EXPECT_GT(DataInk(b, be, dir, "b"), 15000);
+  Figure pe(600, 400);
+  pe.SetXRange(-0.5, 3.5).SetYRange(-0.5, 3.5);
+  Figure p = pe;
   p.AddPoints({0, 1, 2, 3}, {3, 1, 2, 0}, "dots", okabe_ito::kVermillion, 6.0);
-  p.SavePng((dir / "p.png").string());
+  EXPECT_GT(DataInk(p, pe, dir, "p"), 300);
   for (const char* name : {"h.png", "b.png", "p.png"}) {
-    const ImageStats s = ReadPngStats((dir / name).string());
-    EXPECT_GT(s.distinct_colors, 10) << name;
-    EXPECT_GT(s.non_background_fraction(), 0.01) << name;
+    EXPECT_GT(ReadPngStats((dir / name).string()).distinct_colors, 10) << name;
   }
   fs::remove_all(dir);
 }

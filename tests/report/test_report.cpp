@@ -11,6 +11,7 @@
 
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
+#include "magcal/report/figure.h"
 #include "magcal/report/image_stats.h"
 #include "magcal/report/report.h"
 #include "magcal/report/summary.h"
@@ -74,12 +75,30 @@ class ReportTest : public ::testing::Test {
 std::vector<sim::SimulatedPass>* ReportTest::passes_ = nullptr;
 std::vector<FitResult>* ReportTest::levels_ = nullptr;
 
+// Non-background pixels of an empty frame of the report's size with a title and both axis
+// labels (what a figure shows when its data are missing): the baseline of ExpectPngNotBlank.
+std::int64_t EmptyFrameInk() {
+  const fs::path dir = TempDir("empty_frame");
+  Figure f(1000, 560);
+  f.SetTitle("|B| along the pass: uncalibrated and calibrated against the reference")
+      .SetXLabel("time since start (s)")
+      .SetYLabel("|B| (nT)");
+  f.SetXRange(0, 9000).SetYRange(20000, 50000);
+  f.SavePng((dir / "empty.png").string());
+  const std::int64_t ink = ReadPngStats((dir / "empty.png").string()).non_background_pixels;
+  fs::remove_all(dir);
+  return ink;
+}
+
 void ExpectPngNotBlank(const fs::path& png) {
+  static const std::int64_t empty_ink = EmptyFrameInk();
   ASSERT_TRUE(fs::exists(png)) << png;
   const ImageStats s = ReadPngStats(png.string());
   EXPECT_EQ(s.width_px, 1000) << png;
-  EXPECT_GT(s.distinct_colors, 30) << png;              // text, palette colours, antialiasing
-  EXPECT_GT(s.non_background_fraction(), 0.02) << png;  // data drawn, not just a frame
+  EXPECT_GT(s.distinct_colors, 30) << png;  // text, palette colours, antialiasing
+  // The data add ink beyond a titled, labelled empty frame: at least 1.5 % of the figure.
+  EXPECT_GT(s.non_background_pixels, empty_ink + 8400) << png << " (empty frame: " << empty_ink
+                                                       << ")";
   EXPECT_LT(s.non_background_fraction(), 0.98) << png;  // not one colour
 }
 

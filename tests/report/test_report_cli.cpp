@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "common/run_cli.h"
 #include "magcal/report/image_stats.h"
 #include "report_test_util.h"
 
@@ -15,12 +16,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Runs the CLI with `args` in `dir`; stdout and stderr go to files there. Returns the exit code.
+// The standard output and error of the last RunCli.
+std::string last_out, last_err;
+
+// Runs the CLI with `args` in `dir` (tests/common/run_cli.h). Returns the exit code.
 int RunCli(const fs::path& dir, const std::string& args) {
-  const std::string cmd = "cd '" + dir.string() + "' && '" + MAGCAL_CLI_PATH + "' " + args +
-                          " > stdout.txt 2> stderr.txt";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  magcal::testing::CliOptions o;
+  o.workdir = dir.string();
+  const magcal::testing::CliResult r = magcal::testing::RunCli(args, o);
+  last_out = r.out;
+  last_err = r.err;
+  return r.status;
 }
 
 class ReportCli : public ::testing::Test {
@@ -47,7 +53,7 @@ fs::path* ReportCli::dir_ = nullptr;
 
 TEST_F(ReportCli, WritesTheReportOfTwoPasses) {
   ASSERT_EQ(RunCli(*dir_, "report cal.json pass1.csv pass2.csv -o out --noise-floor 70.5"), 0)
-      << testing::ReadText(*dir_ / "stderr.txt");
+      << last_err;
   for (const char* stem : {"fig1_magnitude", "fig2_error", "fig3_histogram", "fig4_current_bias",
                            "fig5_coverage", "fig6_crossval"}) {
     const fs::path png = *dir_ / "out" / (std::string(stem) + ".png");
@@ -63,15 +69,15 @@ TEST_F(ReportCli, WritesTheReportOfTwoPasses) {
   EXPECT_EQ(cv[1][1], "fit");  // recognised by the file's SHA-256
   EXPECT_EQ(cv[2][1], "held out");
   // Every written file is listed on stdout.
-  const std::string out = testing::ReadText(*dir_ / "stdout.txt");
+  const std::string out = last_out;
   EXPECT_NE(out.find("summary.html"), std::string::npos);
 }
 
 TEST_F(ReportCli, AMissingChannelIsExitCodeOneNamingIt) {
   // pass1.csv read without its i_py column: --aux names a channel the file lacks.
   EXPECT_EQ(RunCli(*dir_, "report cal.json pass1.csv --aux i_px,i_nx,i_zz,i_ny -o bad"), 1);
-  EXPECT_NE(testing::ReadText(*dir_ / "stderr.txt").find("i_zz"), std::string::npos)
-      << testing::ReadText(*dir_ / "stderr.txt");
+  EXPECT_NE(last_err.find("i_zz"), std::string::npos)
+      << last_err;
 }
 
 TEST_F(ReportCli, UsageErrorsAreExitCodeTwo) {
@@ -81,7 +87,7 @@ TEST_F(ReportCli, UsageErrorsAreExitCodeTwo) {
 
 TEST_F(ReportCli, AnUnreadableCalibrationIsExitCodeOne) {
   EXPECT_EQ(RunCli(*dir_, "report missing.json pass1.csv -o x"), 1);
-  EXPECT_NE(testing::ReadText(*dir_ / "stderr.txt").find("missing.json"), std::string::npos);
+  EXPECT_NE(last_err.find("missing.json"), std::string::npos);
 }
 
 }  // namespace

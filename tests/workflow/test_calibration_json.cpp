@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "common/temp_dir.h"
@@ -136,12 +137,38 @@ TEST(CalibrationJson, MatrixOffsetFormMatchesTheModel) {
   CalibrationFile f;
   f.meta.channel_names = {"u"};
   f.levels.push_back(RandomFit(ModelLevel::kFull, {"u"}, rng));
-  const std::string text = CalibrationToJsonText(f);
-  // The written a_matrix is T^-1 of the named parameters (the Foster-Elkaim form).
-  const auto pos = text.find("\"a_matrix\"");
-  ASSERT_NE(pos, std::string::npos);
-  const MatrixOffsetForm mo = f.levels[0].model.ToMatrixOffset();
-  EXPECT_TRUE(mo.a_matrix.isApprox(f.levels[0].model.ScaleSkew().inverse(), 1e-14));
+  const SensorModel& m = f.levels[0].model;
+  // The matrix form as written, read back from the text.
+  const nlohmann::json j = nlohmann::json::parse(CalibrationToJsonText(f));
+  const nlohmann::json& mo = j.at("levels").at(0).at("matrix_offset");
+  Eigen::Matrix3d a;
+  Eigen::Vector3d offset;
+  Eigen::Vector3d s;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) a(r, c) = mo.at("a_matrix").at(r).at(c).get<double>();
+    offset[r] = mo.at("offset_nT").at(r).get<double>();
+    ASSERT_EQ(mo.at("s_nT_per_unit").at(r).size(), 1u);
+    s[r] = mo.at("s_nT_per_unit").at(r).at(0).get<double>();
+  }
+  // a_matrix is T^-1 of the named parameters (the Foster-Elkaim form), T the lower-triangular
+  // matrix of the scale factors and non-orthogonality angles.
+  Eigen::Matrix3d t = Eigen::Matrix3d::Zero();
+  t(0, 0) = m.a;
+  t(1, 0) = m.b * std::sin(m.rho);
+  t(1, 1) = m.b * std::cos(m.rho);
+  t(2, 0) = m.c * std::sin(m.lambda);
+  t(2, 1) = m.c * std::sin(m.phi) * std::cos(m.lambda);
+  t(2, 2) = m.c * std::cos(m.phi) * std::cos(m.lambda);
+  EXPECT_TRUE((a * t).isApprox(Eigen::Matrix3d::Identity(), 1e-14)) << a * t;
+  EXPECT_EQ(offset, m.bias_nT);
+  EXPECT_EQ(s, m.s_nT_per_unit.col(0));
+  // The stated convention B = a_matrix (raw - offset - S u) is what the model corrects.
+  const Eigen::Vector3d raw(21000.0, -13000.0, 38000.0);
+  Eigen::VectorXd u(1);
+  u << 0.4;
+  EXPECT_TRUE((a * (raw - offset - s * u[0])).isApprox(m.Correct(raw, u), 1e-14));
+  EXPECT_EQ(mo.at("convention").get<std::string>(),
+            "B_nT = a_matrix * (raw_nT - offset_nT - s_nT_per_unit * u)");
 }
 
 TEST(CalibrationJson, RefusesMalformedFiles) {
@@ -192,7 +219,7 @@ TEST(CalibrationSummary, SelectsLowestBicAmongUsableFits) {
   v[3].summary.status = FitStatus::kFailed;
   v[2].diagnostics.push_back({DiagnosticSeverity::kError, "coverage", "no", 0, 0});
   EXPECT_EQ(SelectBestLevel(v), 1);
-  // The accuracy table's angle: 903 nT at 50 µT is 1.03°, at 20 µT 2.59° (the seed's 1.0–2.6°).
+  // The accuracy table's angle: 903 nT at 50 µT is 1.03°, at 20 µT 2.59° (Springmann & Cutler's 1.0–2.6°).
   EXPECT_NEAR(AngularAccuracyDeg(903, 50000), 1.0348, 1e-3);
   EXPECT_NEAR(AngularAccuracyDeg(903, 20000), 2.587, 1e-3);
 }

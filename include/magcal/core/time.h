@@ -3,6 +3,7 @@
 // Leap seconds are not modelled: Unix time, like UTC in TLEs and in geomagnetic models, counts
 // 86400 s per day (the convention of SGP4's verification set and of the IGRF/WMM software).
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -41,6 +42,12 @@ double UnixFromJulianDate(const JulianDate& jd);
 /// Decimal year of a Unix time, as geomagnetic models use it: year + elapsed / length of year,
 /// with the year's length 365 or 366 days (e.g. 2025-07-02T12:00Z is 2025.5).
 double DecimalYearFromUnix(double unix_s);
+/// Parses a date as a decimal year: a plain number is the decimal year itself ("2010.92"),
+/// anything else an ISO 8601 instant ("2010-12-01", "2010-12-01T06:00Z"; see ParseIso8601Utc).
+/// Throws InputError naming `context`, `line` and `column` (as given) if it is neither, or if the
+/// number is not finite.
+double ParseDecimalYear(std::string_view text, const std::string& context = {},
+                        std::size_t line = 0, const std::string& column = {});
 /// Unix seconds of a decimal year (inverse of DecimalYearFromUnix).
 double UnixFromDecimalYear(double year);
 

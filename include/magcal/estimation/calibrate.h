@@ -1,5 +1,5 @@
 #pragma once
-// Attitude-independent calibration: the closed-form start (DESIGN §2.1), Levenberg–Marquardt
+// Attitude-independent calibration: the closed-form start (closed_form.h), Levenberg–Marquardt
 // refinement of the magnitude residual (§2.2), covariance (§2.3) and diagnostics (§2.4).
 //
 // This header is the contract the CLI, the real-time code and the reports are written against:
@@ -24,6 +24,9 @@ enum class ModelLevel {
   kFull,       ///< Springmann–Cutler: the 9 constant parameters plus S, 3 per channel (9 + 3K)
 };
 std::string_view ToString(ModelLevel level);  ///< "bias", "bias-scale", "constant", "full"
+/// Every level, in order (the names of ToString are the one spelling: CLI, JSON, reports).
+inline constexpr ModelLevel kModelLevels[] = {ModelLevel::kBias, ModelLevel::kBiasScale,
+                                              ModelLevel::kConstant, ModelLevel::kFull};
 /// Parses the names above (throws InputError on anything else).
 ModelLevel ParseModelLevel(std::string_view name);
 
@@ -35,6 +38,7 @@ enum class ReferenceMode {
   /// FitResult::reference_nT is |B| in raw x-axis units (see docs/estimation.md).
   kUnknownConstant,
 };
+std::string_view ToString(ReferenceMode mode);  ///< "given", "unknown-constant"
 
 /// Robust loss applied to the residual r (nT); scale s = FitOptions::loss_scale_nT.
 enum class LossFunction {
@@ -137,13 +141,15 @@ struct FitResult {
   FitSummary summary;
 
   /// Angle (deg) that a magnitude error of `rmse_nT` subtends at a field of `field_nT`: the
-  /// attitude accuracy a calibrated magnetometer can support (the seed's accuracy table).
+  /// attitude accuracy a calibrated magnetometer can support (rmse / |B| in radians, in degrees).
   static double AngularAccuracyDeg(double rmse_nT, double field_nT);
   bool HasErrors() const;  ///< any diagnostic of severity kError
 };
 
 /// Fits `options.level` to `data`; never throws for numerical trouble (see summary and
 /// diagnostics), throws InputError for invalid options or a data set that fails Validate().
+/// Thread-safety: no shared or global state; concurrent calls (on the same const data or not)
+/// are safe. With options.num_threads > 1 the call itself uses that many threads.
 FitResult Calibrate(const Dataset& data, const FitOptions& options = {});
 
 /// Fits every model level up to `options.level` (bias, bias-scale, constant, full) on the same

@@ -1,5 +1,5 @@
 #pragma once
-// The closed-form (linear) start of the calibration (DESIGN §2.1).
+// The closed-form (linear) start of the calibration.
 //
 // With M = AᵀA and c = bias + S·u, the constraint (y − c)ᵀM(y − c) = R² expands into
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Diagnostics of a calibration (DESIGN §2.4): the documented thresholds and the measurements
+// Diagnostics of a calibration: the documented thresholds and the measurements
 // behind them. Calibrate() runs all of them; they are public so reports and tests can show the
 // numbers. A check at "error" severity makes Calibrate return FitStatus::kRefused.
 
@@ -43,6 +43,11 @@ constexpr double kSamplesPerParameterWarn = 10.0;
 constexpr double kNoImprovementRatio = 0.98;
 /// Outliers: warning (not info) if more than this fraction of the samples are outliers.
 constexpr double kOutlierFractionWarn = 0.01;
+/// Scale factors: a fitted scale (a, b or c) above this or below its inverse is a warning. A
+/// magnetometer read in the right unit has scale errors of a few percent; a factor of 2 means the
+/// reference magnitude or the field unit is wrong (a fit against a wrong reference "succeeds" by
+/// scaling the sensor).
+constexpr double kScaleFactorWarn = 2.0;
 }  // namespace diagnostic_thresholds
 
 /// How well the calibrated field directions cover the sphere.

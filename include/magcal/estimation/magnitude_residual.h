@@ -1,5 +1,5 @@
 #pragma once
-// The magnitude residual of one sample and its analytic Jacobian (DESIGN §2.2).
+// The magnitude residual of one sample and its analytic Jacobian.
 //
 //     r = |A·(y − c)| − R,   A = T⁻¹,   c = bias + S·u          (nT)
 //
@@ -21,7 +21,8 @@ namespace magcal {
 
 /// Evaluates r and ∂r/∂p over the packed parameter vector p (SensorModel::Pack order) for a fixed
 /// model. Construct once per model (it caches T, A and the sines and cosines), then evaluate per
-/// sample; allocates nothing per sample.
+/// sample; allocates nothing per sample. Thread-safety: immutable after construction, Evaluate()
+/// is const and may be called from many threads at once.
 class MagnitudeResidual {
  public:
   explicit MagnitudeResidual(const SensorModel& model);

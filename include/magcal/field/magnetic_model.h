@@ -37,6 +37,9 @@ enum class DatePolicy {
   kAllow,  ///< evaluate (the coefficients extrapolate linearly); the caller may warn
 };
 
+/// A geomagnetic model ready to evaluate. Thread-safety: immutable after construction; every
+/// const member function may be called from many threads at once on one object (evaluation
+/// works on per-call buffers).
 class MagneticModel {
  public:
   /// A model compiled into the library: "igrf14" (alias "igrf") or "wmm2025" (alias "wmm"),
@@ -71,6 +74,11 @@ class MagneticModel {
   /// Throws InputError (`context` names the flag, file or sample) if the year is not finite,
   /// or if it is outside the validity and policy is kError.
   void CheckDate(double decimal_year, DatePolicy policy, const std::string& context = {}) const;
+  /// CheckDate, then the warning for a date outside the validity ("" inside it):
+  /// "<when> is outside NAME's validity (FROM to TO); the model is extrapolated", `when` being
+  /// the date as the caller shows it (empty: "date <decimal year>").
+  std::string DateWarning(double decimal_year, DatePolicy policy, const std::string& context = {},
+                          const std::string& when = {}) const;
 
   /// The coefficients (nT) and their rate (nT/yr) at a date, written into `g`, `h`, `gdot`,
   /// `hdot` (each NumPacked(max_degree()) long). Returns the degree in use at that date.

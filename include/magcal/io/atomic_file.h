@@ -11,6 +11,7 @@
 
 namespace magcal::io {
 
+/// Thread-safety: one object is written by one thread at a time (Write and Commit mutate it).
 class AtomicOutputFile {
  public:
   /// Creates the temporary beside `path` ("-" writes straight to stdout, which cannot be undone).

@@ -24,6 +24,8 @@ struct CsvOptions {
   bool IsValid(std::string* why = nullptr) const;
 };
 
+/// Thread-safety: a reader is a cursor over one input (Next() mutates it): one thread at a time
+/// per object; distinct readers share nothing.
 class CsvReader {
  public:
   /// Opens `path` ("-" is stdin) and reads its header row. Throws InputError if the file cannot

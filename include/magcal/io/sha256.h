@@ -7,7 +7,7 @@
 
 namespace magcal::io {
 
-/// Incremental SHA-256.
+/// Incremental SHA-256. Thread-safety: Update mutates; one thread at a time per object.
 class Sha256 {
  public:
   Sha256();

@@ -1,6 +1,6 @@
 #pragma once
-// Streaming correction: a calibration in, one corrected sample out, no heap allocation per sample
-// (DESIGN §4). The arithmetic is the C API's (magcal/c/magcal_corrector.h), so flight code in C,
+// Streaming correction: a calibration in, one corrected sample out, no heap allocation per sample.
+// The arithmetic is the C API's (magcal/c/magcal_corrector.h), so flight code in C,
 // this class and the header `magcal export --format c-header` writes give the same bits.
 
 #include <Eigen/Core>

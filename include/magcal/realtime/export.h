@@ -1,5 +1,5 @@
 #pragma once
-// Parameters for flight code (DESIGN §4): a C header with the parameters as constants and a
+// Parameters for flight code: a C header with the parameters as constants and a
 // reference correction function, PX4 and ArduPilot parameter files in their names, units and
 // sign conventions, and a compact JSON of the correction. Each function returns the text.
 //

@@ -2,7 +2,7 @@
 // Recursive (on-board) estimation of the 9 + 3K sensor parameters: an extended Kalman filter
 // after Crassidis, Lai & Harman, "Real-time attitude-independent three-axis magnetometer
 // calibration", JGCD 28(1), 2005, in the Foster–Elkaim parametrisation of SensorModel and with
-// the time-varying bias terms S of Springmann & Cutler added to the state (DESIGN §4).
+// the time-varying bias terms S of Springmann & Cutler added to the state.
 //
 // State x = SensorModel::Pack() (a b c rho phi lambda bias_nT S), constant in time up to an
 // optional random walk (process noise) for slow drift. Each sample is one scalar measurement,
@@ -10,7 +10,7 @@
 //
 //     R = h(x) + v,   h(x) = |A(x)·(y − bias − S·u)|,   A = T⁻¹,
 //
-// i.e. the magnitude residual of the batch fit (DESIGN §2.2) rather than Crassidis et al.'s
+// i.e. the magnitude residual of the batch fit (magnitude_residual.h) rather than Crassidis et al.'s
 // squared form: its noise is, to first order, v = eᵀA·n with n the per-axis sensor noise and
 // e the unit calibrated field, so var(v) = σ²·|Aᵀe|² (+ the reference's own variance). With a
 // scalar measurement the update is a rank-1 covariance downdate, P ← P − (PH)(PH)ᵀ / s: no
@@ -101,6 +101,8 @@ struct RecursiveSummary {
 };
 
 /// The extended Kalman filter. Fed one sample at a time; estimates and 1σ at any moment.
+/// Thread-safety: the filter is a state machine (Update mutates it): one object belongs to one
+/// thread at a time; distinct objects share nothing and may run in parallel.
 class RecursiveEstimator {
  public:
   /// Throws InputError if the prior or the options are not valid.

@@ -1,7 +1,7 @@
 #pragma once
 // A data set streamed through the recursive estimator, one sample at a time, emitting the
 // estimate and its 1σ at a chosen rate (`magcal track`). Without a prior, a batch fit over the
-// first samples (the closed-form start and refinement of DESIGN §2) provides it: an EKF started
+// first samples (the closed-form start and refinement of calibrate.h) provides it: an EKF started
 // from the identity with a diffuse prior linearises far from the truth and its covariance
 // becomes over-confident (docs/realtime.md gives the numbers).
 

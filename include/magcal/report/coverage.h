@@ -9,6 +9,8 @@
 namespace magcal::report {
 
 /// Directions are of vectors in the sensor frame: longitude atan2(y, x), latitude asin(z / |v|).
+/// Thread-safety: Add() mutates; use one object per thread (merge the counts afterwards) or
+/// guard it. Const members may be called concurrently.
 class SphereCoverage {
  public:
   /// A grid of num_lon × num_lat cells (both >= 1; defaults give 288 cells of 0.0436 sr).

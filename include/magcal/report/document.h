@@ -15,6 +15,7 @@ struct Table {
   std::vector<bool> numeric;                   ///< empty: every column left-aligned
 };
 
+/// Thread-safety: a Document is built by one thread; distinct objects are independent.
 class Document {
  public:
   /// Heading of level 1..3.

@@ -18,6 +18,8 @@ struct Tick {
   std::string label;
 };
 
+/// Thread-safety: a Figure is built by one thread (the setters mutate it); SavePng / SaveSvg are
+/// const and may run concurrently on one object, or on distinct objects in many threads.
 class Figure {
  public:
   /// A figure of width × height pixels (both >= 200).

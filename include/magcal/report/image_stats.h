@@ -13,6 +13,8 @@ struct ImageStats {
   std::int64_t distinct_colors = 0;
   /// Pixels whose colour differs from the most common one (the background).
   std::int64_t non_background_pixels = 0;
+  /// The most common colour (the background) as 0xRRGGBB.
+  std::uint32_t background_rgb = 0;
   double non_background_fraction() const {
     const double n = static_cast<double>(width_px) * height_px;
     return n > 0 ? non_background_pixels / n : 0.0;

@@ -44,7 +44,9 @@ struct PassConfig {
   /// "dipole" (DipoleFieldEcef).
   std::string field_model = "igrf14";
 
-  // Circular orbit (used when both TLE lines are empty and no OrbitFunction is given).
+  // Circular orbit (used when both TLE lines are empty and no OrbitFunction is given). The
+  // radius is the WGS84 equatorial radius plus the altitude; the node and the argument of
+  // latitude are measured in the inertial (TEME) frame at start_unix_s.
   double altitude_km = 650.0;
   double inclination_deg = 72.0;
   double raan_deg = 30.0;
@@ -67,6 +69,9 @@ struct PassConfig {
 
   /// A RAX-like sensor: scales within ±5 %, angles within ±3°, bias of a few µT, S of 1–3 µT/A.
   static SensorModel DefaultTruth();
+
+  /// True if the orbit is the TLE's (either line non-empty), false for the circular orbit.
+  bool UsesTle() const { return !tle_line1.empty() || !tle_line2.empty(); }
 
   /// True if the configuration is usable; otherwise false with the reason in `why`.
   bool IsValid(std::string* why = nullptr) const;

@@ -19,7 +19,7 @@ CalibrationFile MakeCalibrationFile(const CalibrationMetadata& meta, std::vector
 /// and 50 µT for the uncalibrated data and every level), and every diagnostic of every level.
 std::string FormatCalibrationSummary(const CalibrationFile& file);
 
-/// The accuracy table alone (the seed's "Resulting magnetometer accuracy").
+/// The accuracy table alone ("Resulting magnetometer accuracy": RMSE and the angle it subtends at 20 and 50 µT).
 std::string FormatAccuracyTable(const CalibrationFile& file);
 
 }  // namespace magcal::workflow

@@ -1,6 +1,6 @@
 #pragma once
-// Cross-validation: the parameters fitted on one data set applied to others (the seed's extra
-// slide: set 1's calibration applied to sets 2 and 3), the magnitude RMSE before and after for
+// Cross-validation: the parameters fitted on one data set applied to others (set 1's
+// calibration applied to sets 2 and 3, as Springmann & Cutler validate theirs), the magnitude RMSE before and after for
 // every model level of the calibration file.
 
 #include <Eigen/Core>

@@ -4,6 +4,11 @@
 // calibration schema ("truth": {"a": ..., "rho_rad": ..., "bias_nT": [...],
 // "s_nT_per_unit": {"i_px": [...], ...}}). A key that is absent keeps the base value; an unknown
 // key is an error (a typo must not be silently ignored).
+//
+// The orbit is either the TLE ("tle_line1", "tle_line2") or the circular orbit ("altitude_km",
+// "inclination_deg", "raan_deg", "arg_latitude0_deg"): the text written names only the keys of
+// the orbit in use (with empty TLE lines for the circular one), and a circular-orbit key read
+// selects the circular orbit (refused beside non-empty TLE lines in the same text).
 
 #include <string>
 #include <string_view>

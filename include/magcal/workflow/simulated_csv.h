@@ -19,4 +19,8 @@ std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& cha
 /// Writes the pass (numbers in their shortest round-trip form). Throws InputError on write errors.
 void WriteSimulatedCsv(const sim::SimulatedPass& pass, io::AtomicOutputFile& out);
 
+/// What a simulation's settings extrapolate: a field model used outside its validity, or a TLE
+/// propagated more than 30 days from its epoch. Empty for the defaults.
+std::vector<std::string> SimulationWarnings(const sim::PassConfig& config);
+
 }  // namespace magcal::workflow

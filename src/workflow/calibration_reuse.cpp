@@ -1,0 +1,68 @@
+#include "magcal/workflow/calibration_reuse.h"
+
+#include <algorithm>
+
+namespace magcal::workflow {
+
+bool CompleteFromCalibration(const CalibrationMetadata& meta, DatasetOptions* options,
+                             std::string* why) {
+  DatasetOptions& o = *options;
+  if (o.reference == ReferenceSource::kNone) {
+    if (meta.reference_source == "column" && !meta.reference_detail.empty()) {
+      o.reference = ReferenceSource::kColumn;
+      o.ref_column = meta.reference_detail;
+    } else if (meta.reference_source == "constant") {
+      o.reference = ReferenceSource::kConstant;
+      o.ref_constant_nT = meta.reference_constant_nT;
+    } else if (meta.reference_source == "unknown-constant") {
+      o.reference = ReferenceSource::kUnknownConstant;
+    } else {
+      if (why) {
+        *why = "the calibration's reference (" + meta.reference_source +
+               ") cannot be reused: give --ref-column, --ref-constant, --ref-unknown or "
+               "--ref-model";
+      }
+      return false;
+    }
+  }
+  if (o.aux_columns.empty()) o.aux_columns = meta.channel_names;
+  if (o.field_columns.empty() && o.units.empty() && meta.field_unit != "nT") {
+    o.units = meta.field_unit;
+    o.counts_scale_nT = meta.field_unit == "counts" ? meta.field_scale_to_nT : 0.0;
+  }
+  return true;
+}
+
+bool IsFittedData(const CalibrationMetadata& cal, const CalibrationMetadata& loaded) {
+  return !cal.input_sha256.empty() ? loaded.input_sha256 == cal.input_sha256
+                                   : loaded.input_file == cal.input_file;
+}
+
+LevelComparison CompleteLevels(const CalibrationFile& cal, const Dataset& data) {
+  const FitResult& chosen = cal.Selected();  // throws if the file has no levels
+  LevelComparison out;
+  out.levels = cal.levels;
+  ModelLevel top = ModelLevel::kBias;
+  for (const FitResult& l : out.levels) top = std::max(top, l.level);
+  FitOptions fit;
+  fit.level = top;
+  fit.reference = chosen.reference;
+  const ModelLevel chosen_level = chosen.level;
+  for (FitResult& l : CompareModelLevels(data, fit)) {
+    const bool present = std::any_of(cal.levels.begin(), cal.levels.end(),
+                                     [&](const FitResult& r) { return r.level == l.level; });
+    if (present) continue;
+    out.notes.push_back("The " + std::string(ToString(l.level)) +
+                        " level is not in the calibration file: the report fitted it on " +
+                        data.source + " for comparison (--compare-levels).");
+    out.levels.push_back(std::move(l));
+  }
+  std::stable_sort(out.levels.begin(), out.levels.end(),
+                   [](const FitResult& a, const FitResult& b) { return a.level < b.level; });
+  for (std::size_t i = 0; i < out.levels.size(); ++i) {
+    if (out.levels[i].level == chosen_level) out.selected = static_cast<int>(i);
+  }
+  return out;
+}
+
+}  // namespace magcal::workflow
