@@ -1,81 +1,14 @@
 // magcal report: a calibration and the user's data sets -> figures (PNG, SVG) and a summary
-// (Markdown, HTML) in a directory. The work is magcal::report::WriteReport's.
-#include <iostream>
+// (Markdown, HTML) in a directory. The flags are parsed here; the work is in the report plugin
+// (report_plugin.cpp), loaded only when the command runs.
 #include <memory>
 
 #include "cli_common.h"
 #include "commands.h"
-#include "magcal/report/report.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/calibration_reuse.h"
-#include "magcal/workflow/dataset_reader.h"
+#include "plugin_loader.h"
+#include "report_flags.h"
 
 namespace magcal::cli {
-namespace {
-
-struct ReportFlags {
-  std::string calibration;
-  std::vector<std::string> inputs;
-  std::string output = "report";
-  std::string title = "magcal calibration report";
-  double noise_floor_nT = 0.0;
-  bool no_svg = false;
-  bool compare_levels = false;
-  int width_px = 1000;
-  int height_px = 560;
-  DatasetFlags data;
-};
-
-// How to read the data sets: the flags, else what the calibration file recorded (as `validate`).
-workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::CalibrationFile& cal) {
-  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
-  std::string why;
-  if (!workflow::CompleteFromCalibration(cal.meta, &opts, &why)) {
-    throw CLI::ValidationError("--ref-*", why);
-  }
-  opts.compute_checksum = !cal.meta.input_sha256.empty();  // to recognise the fitted file
-  return opts;
-}
-
-void Run(const ReportFlags& f) {
-  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
-  const workflow::DatasetOptions opts = ReadOptions(f, cal);
-
-  report::ReportInput in;
-  in.levels = cal.levels;
-  in.selected = cal.selected;
-  in.title = f.title;
-  in.calibration_source = f.calibration;
-  in.stated_noise_floor_nT = f.noise_floor_nT;
-  for (const auto& path : f.inputs) {
-    workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
-    PrintWarnings(d.warnings);
-    d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
-    if (workflow::IsFittedData(cal.meta, d.meta) && in.fitted_source.empty()) {
-      in.fitted_source = d.data.source;
-    }
-    in.datasets.push_back(std::move(d.data));
-  }
-  if (f.compare_levels) {
-    workflow::LevelComparison c = workflow::CompleteLevels(cal, in.datasets.front());
-    in.levels = std::move(c.levels);
-    in.selected = c.selected;
-    in.notes.insert(in.notes.end(), c.notes.begin(), c.notes.end());
-  }
-
-  report::ReportOptions options;
-  options.output_dir = f.output;
-  options.write_svg = !f.no_svg;
-  options.figure_size = {f.width_px, f.height_px};
-  std::string why;
-  if (!options.IsValid(&why)) throw CLI::ValidationError("options", why);
-
-  const report::ReportSummary summary = report::WriteReport(in, options);
-  PrintWarnings(summary.warnings);
-  for (const auto& file : summary.files) std::cout << file << "\n";
-}
-
-}  // namespace
 
 void AddReportCommand(CLI::App& app) {
   auto f = std::make_shared<ReportFlags>();
@@ -96,7 +29,11 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_option("--width", f->width_px, "figure width in pixels (1000)");
   cmd->add_option("--height", f->height_px, "figure height in pixels (560)");
   f->data.Register(cmd, /*reference=*/true);
-  cmd->callback([f] { Run(*f); });
+  cmd->callback([f] {
+    const auto run = reinterpret_cast<RunReportFn>(
+        LoadPluginSymbol(kReportPluginFile, kReportPluginSymbol));
+    run(*f);
+  });
 }
 
 }  // namespace magcal::cli

@@ -1,13 +1,17 @@
 # Bytes <-> tables: CSV reading and writing, units, column names, telemetry merge by time, atomic
-# output files, SHA-256. Depends on core only.
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# output files, SHA-256, PX4 ULog and ArduPilot DataFlash flight logs. Depends on core only.
 add_library(magcal_io
   csv_reader.cpp
+  csv_cells.cpp
+  csv_columns.cpp
   csv_writer.cpp
   units.cpp
   columns.cpp
   telemetry.cpp
   atomic_file.cpp
-  sha256.cpp)
+  sha256.cpp
+  flight_log.cpp
+  ulog.cpp
+  dataflash.cpp)
 add_library(magcal::io ALIAS magcal_io)
-target_link_libraries(magcal_io PUBLIC magcal_core PRIVATE OpenSSL::Crypto magcal_warnings)
+target_link_libraries(magcal_io PUBLIC magcal_core PRIVATE magcal_warnings)

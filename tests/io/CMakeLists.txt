@@ -1,3 +1,6 @@
 magcal_add_test(test_io
-  SOURCES test_csv_reader.cpp test_units_columns.cpp test_telemetry.cpp test_files.cpp
+  SOURCES test_csv_reader.cpp test_units_columns.cpp test_telemetry.cpp test_files.cpp test_csv_parallel.cpp
   LIBS magcal_io Threads::Threads)
+magcal_add_test(test_logs
+  SOURCES test_ulog.cpp test_dataflash.cpp
+  LIBS magcal_io)

@@ -1,0 +1,70 @@
+// The `magcal report` command's work, in a shared module the command loads when it runs, so that
+// Cairo, fontconfig and freetype are loaded only when a report is drawn (the other commands start
+// without them). The work is magcal::report::WriteReport's.
+#include <iostream>
+
+#include "magcal/report/report.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_reuse.h"
+#include "magcal/workflow/dataset_reader.h"
+#include "report_flags.h"
+
+namespace magcal::cli {
+namespace {
+
+// How to read the data sets: the flags, else what the calibration file recorded (as `validate`).
+workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::CalibrationFile& cal) {
+  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
+  std::string why;
+  if (!workflow::CompleteFromCalibration(cal.meta, &opts, &why)) {
+    throw CLI::ValidationError("--ref-*", why);
+  }
+  opts.compute_checksum = !cal.meta.input_sha256.empty();  // to recognise the fitted file
+  return opts;
+}
+
+void Run(const ReportFlags& f) {
+  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
+  const workflow::DatasetOptions opts = ReadOptions(f, cal);
+
+  report::ReportInput in;
+  in.levels = cal.levels;
+  in.selected = cal.selected;
+  in.title = f.title;
+  in.calibration_source = f.calibration;
+  in.stated_noise_floor_nT = f.noise_floor_nT;
+  for (const auto& path : f.inputs) {
+    workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
+    PrintDatasetNotes(d);
+    d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
+    if (workflow::IsFittedData(cal.meta, d.meta) && in.fitted_source.empty()) {
+      in.fitted_source = d.data.source;
+    }
+    in.datasets.push_back(std::move(d.data));
+  }
+  if (f.compare_levels) {
+    workflow::LevelComparison c = workflow::CompleteLevels(cal, in.datasets.front());
+    in.levels = std::move(c.levels);
+    in.selected = c.selected;
+    in.notes.insert(in.notes.end(), c.notes.begin(), c.notes.end());
+  }
+
+  report::ReportOptions options;
+  options.output_dir = f.output;
+  options.write_svg = !f.no_svg;
+  options.figure_size = {f.width_px, f.height_px};
+  std::string why;
+  if (!options.IsValid(&why)) throw CLI::ValidationError("options", why);
+
+  const report::ReportSummary summary = report::WriteReport(in, options);
+  PrintWarnings(summary.warnings);
+  for (const auto& file : summary.files) std::cout << file << "\n";
+}
+
+}  // namespace
+}  // namespace magcal::cli
+
+extern "C" __attribute__((visibility("default"))) void magcal_cli_run_report(
+    const magcal::cli::ReportFlags& flags) {
+  magcal::cli::Run(flags);
+}
