@@ -489,6 +489,9 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
             " nT): the sensor may already be calibrated, or the reference magnitude is wrong",
         res.rmse_after_nT / std::max(res.rmse_before_nT, 1e-300), th::kNoImprovementRatio));
   }
+  if (!unknown_ref) {
+    if (auto d = ScaleFactorDiagnostic(res.model)) res.diagnostics.push_back(std::move(*d));
+  }
   if (!res.outliers.empty()) {
     const double frac = static_cast<double>(res.outliers.size()) / nn;
     res.diagnostics.push_back(MakeDiagnostic(

@@ -8,7 +8,7 @@
 
 namespace magcal::io {
 
-/// Incremental SHA-256.
+/// Incremental SHA-256. Thread-safety: Update mutates; one thread at a time per object.
 class Sha256 {
  public:
   /// The compression function: the fastest this CPU offers, or the portable one (for tests).
