@@ -118,6 +118,33 @@ def make_dataset(raw_nT=None, channels=None, *, data=None, channel_names: Sequen
     return Dataset(raw, aux, list(channel_names or []), ref, t, source)
 
 
+def load_dataset(path: str, *, field_columns: Sequence[str] = (), units: str = "",
+                 counts_scale_nT: float = 0.0, check_units: bool = True, time_column: str = "",
+                 aux: Sequence[str] = (), telemetry_file: str = "",
+                 telemetry_time_column: str = "", max_gap_s: float = 0.0,
+                 ref_column: str | None = None, ref_constant_nT: float | None = None,
+                 ref_unknown: bool = False, ref_model: str | None = None, tle_file: str = "",
+                 position_columns: Sequence[str] = (), compute_checksum: bool = True):
+    """Reads a CSV with the CLI's reader (the flags of `magcal calibrate`, same names):
+    returns (Dataset, CalibrationMetadata, warnings). Field columns in any supported unit are
+    converted to nT; channels by name (aux), from the file or a telemetry CSV merged by time."""
+    if ref_column:
+        reference = "column"
+    elif ref_constant_nT is not None:
+        reference = "constant"
+    elif ref_unknown:
+        reference = "unknown"
+    elif ref_model:
+        reference = "model"
+    else:
+        reference = "none"
+    return _core.load_dataset(str(path), list(field_columns), units, counts_scale_nT,
+                              check_units, time_column, list(aux), telemetry_file,
+                              telemetry_time_column, max_gap_s, reference, ref_column or "",
+                              ref_constant_nT or 0.0, ref_model or "", tle_file,
+                              list(position_columns), compute_checksum)
+
+
 def fit_options(level: str = "full", *, reference: str = "given", loss: str = "squared",
                 loss_scale_nT: float = 0.0, outlier_threshold_sigma: float = 5.0,
                 max_iterations: int = 50, function_tolerance: float = 1e-12,

@@ -3,6 +3,7 @@
 #include "magcal/estimation/model_selection.h"
 #include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/calibration_summary.h"
+#include "magcal/workflow/dataset_reader.h"
 #include "magcal/workflow/reference_model.h"
 
 namespace magcal::python {
@@ -46,6 +47,63 @@ void BindFiles(py::module_& m) {
         "Writes atomically (a temporary beside the file, renamed on success).");
   m.def("format_calibration_summary", &wf::FormatCalibrationSummary, py::arg("file"),
         "The summary `magcal calibrate` prints.");
+
+  m.def(
+      "load_dataset",
+      [](const std::string& path, const std::vector<std::string>& field_columns,
+         const std::string& units, double counts_scale_nT, bool check_units,
+         const std::string& time_column, const std::vector<std::string>& aux_columns,
+         const std::string& telemetry_file, const std::string& telemetry_time_column,
+         double max_gap_s, const std::string& reference, const std::string& ref_column,
+         double ref_constant_nT, const std::string& ref_model, const std::string& tle_file,
+         const std::vector<std::string>& position_columns, bool compute_checksum) {
+        wf::DatasetOptions o;
+        o.field_columns = field_columns;
+        o.units = units;
+        o.counts_scale_nT = counts_scale_nT;
+        o.check_units = check_units;
+        o.time_column = time_column;
+        o.aux_columns = aux_columns;
+        o.telemetry_file = telemetry_file;
+        o.telemetry_time_column = telemetry_time_column;
+        o.max_gap_s = max_gap_s;
+        if (reference == "none") {
+          o.reference = wf::ReferenceSource::kNone;
+        } else if (reference == "column") {
+          o.reference = wf::ReferenceSource::kColumn;
+        } else if (reference == "constant") {
+          o.reference = wf::ReferenceSource::kConstant;
+        } else if (reference == "unknown") {
+          o.reference = wf::ReferenceSource::kUnknownConstant;
+        } else if (reference == "model") {
+          o.reference = wf::ReferenceSource::kModel;
+        } else {
+          throw InputError("unknown reference source '" + reference +
+                           "' (expected none, column, constant, unknown or model)");
+        }
+        o.ref_column = ref_column;
+        o.ref_constant_nT = ref_constant_nT;
+        o.ref_model = ref_model;
+        o.tle_file = tle_file;
+        o.position_columns = position_columns;
+        o.compute_checksum = compute_checksum;
+        std::string why;
+        if (!o.IsValid(&why)) throw InputError("dataset options: " + why);
+        wf::LoadedDataset loaded;
+        {
+          py::gil_scoped_release release;
+          loaded = wf::LoadDataset(path, o);
+        }
+        return py::make_tuple(std::move(loaded.data), std::move(loaded.meta),
+                              std::move(loaded.warnings));
+      },
+      py::arg("path"), py::arg("field_columns"), py::arg("units"), py::arg("counts_scale_nT"),
+      py::arg("check_units"), py::arg("time_column"), py::arg("aux_columns"),
+      py::arg("telemetry_file"), py::arg("telemetry_time_column"), py::arg("max_gap_s"),
+      py::arg("reference"), py::arg("ref_column"), py::arg("ref_constant_nT"),
+      py::arg("ref_model"), py::arg("tle_file"), py::arg("position_columns"),
+      py::arg("compute_checksum"),
+      "The CLI's data reader (LoadDataset): (Dataset, CalibrationMetadata, warnings).");
 
   m.def(
       "reference_magnitudes",

@@ -1,4 +1,5 @@
 """The calibration file and exports: the CLI's formats, through the same library code."""
+import copy
 import json
 import pickle
 
@@ -61,3 +62,21 @@ def test_summary_and_bad_files(cli_fit, tmp_path):
         magcal.read_calibration(bad)
     with pytest.raises(ValueError, match="json|format"):
         magcal.export(cal, "yaml")
+
+
+def test_load_dataset_is_the_cli_reader(sim_csv, cli_fit, tmp_path):
+    ds, meta, warnings = magcal.load_dataset(sim_csv["csv"], aux=CHANNELS, ref_column="bref_nT")
+    assert meta.input_sha256 == cli_fit["json"]["input"]["sha256"]
+    fit = magcal.calibrate(data=ds)
+    np.testing.assert_array_equal(fit.parameters, np.array(cli_fit["json"]["levels"][0]["packed"]))
+    out = tmp_path / "same.json"
+    magcal.write_calibration(out, fit, meta)
+    mine = json.loads(out.read_text())
+    theirs = copy.deepcopy(cli_fit["json"])
+    for d in (mine, theirs):
+        d.pop("created_utc")
+        for level in d["levels"]:
+            level["summary"].pop("time_s")
+    assert mine == theirs  # the CLI's file, apart from the creation time and the fit's wall time
+    with pytest.raises(ValueError, match="missing.csv"):
+        magcal.load_dataset(tmp_path / "missing.csv", ref_unknown=True)
