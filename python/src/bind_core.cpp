@@ -67,16 +67,18 @@ hard-iron bias (nT); s_nT_per_unit (3, K) is the bias per unit of each telemetry
                      "bias per channel unit (3, K) (nT per unit)")
       .def_property_readonly("num_channels", &SensorModel::num_channels)
       .def("pack", &SensorModel::Pack, "The 9 + 3K parameters (parameter_names order).")
-      .def_static("unpack", [](const Eigen::VectorXd& p) { return SensorModel::Unpack(p); },
-                  py::arg("parameters"), "Inverse of pack().")
+      .def_static(
+          "unpack", [](const Eigen::VectorXd& p) { return SensorModel::Unpack(p); },
+          py::arg("parameters"), "Inverse of pack().")
       .def_static("parameter_names", &SensorModel::ParameterNames, py::arg("channel_names"),
                   "Names of the 9 + 3K packed parameters, with their units.")
       .def("scale_skew", &SensorModel::ScaleSkew, "T (3, 3), dimensionless.")
       .def("correction_matrix", &SensorModel::Correction, "A = T⁻¹ (3, 3), lower-triangular.")
       .def("is_valid", [](const SensorModel& s) { return s.IsValid(); })
-      .def("__repr__", [](const SensorModel& s) {
-        return "<magcal.SensorModel K=" + std::to_string(s.num_channels()) + ">";
-      })
+      .def("__repr__",
+           [](const SensorModel& s) {
+             return "<magcal.SensorModel K=" + std::to_string(s.num_channels()) + ">";
+           })
       .def(py::pickle([](const SensorModel& s) { return s.Pack(); },
                       [](const Eigen::VectorXd& p) { return SensorModel::Unpack(p); }));
 

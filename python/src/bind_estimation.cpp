@@ -86,9 +86,9 @@ py::dict FitDict(const FitResult& r) {
 
 void BindEstimation(py::module_& m) {
   py::class_<Diagnostic>(m, "Diagnostic", "One finding about the data or the fit.")
-      .def_property_readonly("severity",
-                             [](const Diagnostic& d) { return std::string(ToString(d.severity)); },
-                             "'info', 'warning' or 'error'")
+      .def_property_readonly(
+          "severity", [](const Diagnostic& d) { return std::string(ToString(d.severity)); },
+          "'info', 'warning' or 'error'")
       .def_readonly("code", &Diagnostic::code, "stable code, e.g. 'coverage', 'outliers'")
       .def_readonly("message", &Diagnostic::message)
       .def_readonly("value", &Diagnostic::value, "the measured quantity")
@@ -104,17 +104,19 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       .def_property_readonly("level",
                              [](const FitResult& r) { return std::string(ToString(r.level)); })
       .def_readonly("model", &FitResult::model)
-      .def_property_readonly("parameters", [](const FitResult& r) { return r.model.Pack(); },
-                             "packed parameters (9 + 3K,)")
+      .def_property_readonly(
+          "parameters", [](const FitResult& r) { return r.model.Pack(); },
+          "packed parameters (9 + 3K,)")
       .def_readonly("sigma", &FitResult::sigma, "1σ of each packed parameter (9 + 3K,)")
       .def_readonly("covariance", &FitResult::covariance, "(9 + 3K, 9 + 3K), zero if fixed")
       .def_readonly("correlation", &FitResult::correlation)
       .def_readonly("parameter_names", &FitResult::parameter_names)
       .def_readonly("channel_names", &FitResult::channel_names)
       .def_readonly("estimated", &FitResult::estimated)
-      .def_property_readonly("reference", [](const FitResult& r) {
-        return r.reference == ReferenceMode::kGiven ? "given" : "unknown";
-      })
+      .def_property_readonly("reference",
+                             [](const FitResult& r) {
+                               return r.reference == ReferenceMode::kGiven ? "given" : "unknown";
+                             })
       .def_readonly("reference_nT", &FitResult::reference_nT,
                     "estimated constant |B| (unknown reference), nT; else 0")
       .def_readonly("reference_sigma_nT", &FitResult::reference_sigma_nT)
@@ -126,11 +128,9 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       .def_readonly("holdout_rmse_nT", &FitResult::holdout_rmse_nT)
       .def_readonly("outliers", &FitResult::outliers, "indices of outlier samples, sorted")
       .def_readonly("diagnostics", &FitResult::diagnostics)
-      .def_property_readonly("status",
-                             [](const FitResult& r) {
-                               return std::string(ToString(r.summary.status));
-                             },
-                             "'converged', 'max-iterations', 'failed' or 'refused'")
+      .def_property_readonly(
+          "status", [](const FitResult& r) { return std::string(ToString(r.summary.status)); },
+          "'converged', 'max-iterations', 'failed' or 'refused'")
       .def_property_readonly("message", [](const FitResult& r) { return r.summary.message; })
       .def_property_readonly("iterations", [](const FitResult& r) { return r.summary.iterations; })
       .def_property_readonly("time_s", [](const FitResult& r) { return r.summary.time_s; })

@@ -24,7 +24,8 @@ positions on WGS84.)doc")
           [](const MagneticModel& model, const Array& decimal_year, const Array& r_ecef_km) {
             const auto y = Vec(decimal_year, "decimal_year");
             const auto r = Rows3(r_ecef_km, "r_ecef_km");
-            if (y.size() != r.cols()) throw InputError("decimal_year and r_ecef_km differ in length");
+            if (y.size() != r.cols())
+              throw InputError("decimal_year and r_ecef_km differ in length");
             py::array_t<double> out = NewRows3(r.cols());
             auto b = Rows3Mut(out);
             {

@@ -28,8 +28,8 @@ void BindFiles(py::module_& m) {
       .def_readwrite("reference_detail", &wf::CalibrationMetadata::reference_detail)
       .def_readwrite("reference_constant_nT", &wf::CalibrationMetadata::reference_constant_nT);
 
-  py::class_<wf::CalibrationFile>(m, "CalibrationFile",
-                                  "A calibration file: metadata, every fitted level, the chosen one.")
+  py::class_<wf::CalibrationFile>(
+      m, "CalibrationFile", "A calibration file: metadata, every fitted level, the chosen one.")
       .def_readwrite("meta", &wf::CalibrationFile::meta)
       .def_readwrite("levels", &wf::CalibrationFile::levels)
       .def_readwrite("selected", &wf::CalibrationFile::selected)
@@ -100,9 +100,8 @@ void BindFiles(py::module_& m) {
       py::arg("path"), py::arg("field_columns"), py::arg("units"), py::arg("counts_scale_nT"),
       py::arg("check_units"), py::arg("time_column"), py::arg("aux_columns"),
       py::arg("telemetry_file"), py::arg("telemetry_time_column"), py::arg("max_gap_s"),
-      py::arg("reference"), py::arg("ref_column"), py::arg("ref_constant_nT"),
-      py::arg("ref_model"), py::arg("tle_file"), py::arg("position_columns"),
-      py::arg("compute_checksum"),
+      py::arg("reference"), py::arg("ref_column"), py::arg("ref_constant_nT"), py::arg("ref_model"),
+      py::arg("tle_file"), py::arg("position_columns"), py::arg("compute_checksum"),
       "The CLI's data reader (LoadDataset): (Dataset, CalibrationMetadata, warnings).");
 
   m.def(

@@ -107,8 +107,9 @@ void BindOrbit(py::module_& m) {
       },
       py::arg("unix_s"), py::arg("r_teme_km"),
       "TEME -> ECEF positions (km) (GMST IAU-82, UT1 = UTC, no polar motion).");
-  m.def("sgp4_status_message",
-        [](int s) { return std::string(orbit::Sgp4StatusMessage(static_cast<orbit::Sgp4Status>(s))); });
+  m.def("sgp4_status_message", [](int s) {
+    return std::string(orbit::Sgp4StatusMessage(static_cast<orbit::Sgp4Status>(s)));
+  });
 }
 
 }  // namespace magcal::python

@@ -11,8 +11,7 @@ void BindPartialSums(py::module_& m) {
       .def_property_readonly("pass_", [](const SumRequest& r) { return static_cast<int>(r.pass); })
       .def_readonly("x", &SumRequest::x, "extended parameter vector [packed (9 + 3K), R (nT)]")
       .def("to_vector", &SumRequest::ToVector)
-      .def_static("from_vector",
-                  [](const Eigen::VectorXd& v) { return SumRequest::FromVector(v); })
+      .def_static("from_vector", [](const Eigen::VectorXd& v) { return SumRequest::FromVector(v); })
       .def(py::pickle([](const SumRequest& r) { return r.ToVector(); },
                       [](const Eigen::VectorXd& v) { return SumRequest::FromVector(v); }));
 
@@ -51,9 +50,8 @@ void BindPartialSums(py::module_& m) {
   m.def(
       "calibrate_from_sums",
       [](const std::function<PartialSums(const SumRequest&)>& sums,
-         const std::vector<std::string>& channel_names, const FitOptions& options) {
-        return CalibrateFromSums(sums, channel_names, options);
-      },
+         const std::vector<std::string>& channel_names,
+         const FitOptions& options) { return CalibrateFromSums(sums, channel_names, options); },
       py::arg("sums"), py::arg("channel_names"), py::arg("options"),
       "The fit Calibrate() makes, driven by `sums(request) -> PartialSums` (e.g. a Dask map "
       "over partitions and a tree reduction).");

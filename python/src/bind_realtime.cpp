@@ -31,8 +31,8 @@ C API (the same bits flight code computes).)doc")
               const auto ch = RowsK(*channels, "channels");
               if (ch.rows() != k || ch.cols() != n) {
                 throw InputError("channels must be (" + std::to_string(n) + ", " +
-                                 std::to_string(k) + "), got (" + std::to_string(ch.cols()) +
-                                 ", " + std::to_string(ch.rows()) + ")");
+                                 std::to_string(k) + "), got (" + std::to_string(ch.cols()) + ", " +
+                                 std::to_string(ch.rows()) + ")");
               }
               u = ch.data();
             }

@@ -34,11 +34,12 @@ void BindSim(py::module_& m) {
   py::class_<SimulatedPass>(m, "SimulatedPass", "Simulated data and its truth.")
       .def_readonly("data", &SimulatedPass::data)
       .def_readonly("truth", &SimulatedPass::truth)
-      .def_property_readonly("b_sensor_nT",
-                             [](const SimulatedPass& p) { return ToRows(p.b_sensor_nT); },
-                             "true field (N, 3) in the sensor frame (nT)")
-      .def_property_readonly("r_ecef_km", [](const SimulatedPass& p) { return ToRows(p.r_ecef_km); },
-                             "positions (N, 3), ECEF (km)")
+      .def_property_readonly(
+          "b_sensor_nT", [](const SimulatedPass& p) { return ToRows(p.b_sensor_nT); },
+          "true field (N, 3) in the sensor frame (nT)")
+      .def_property_readonly(
+          "r_ecef_km", [](const SimulatedPass& p) { return ToRows(p.r_ecef_km); },
+          "positions (N, 3), ECEF (km)")
       .def_readonly("in_eclipse", &SimulatedPass::in_eclipse)
       .def_readonly("noise_floor_nT", &SimulatedPass::noise_floor_nT);
 

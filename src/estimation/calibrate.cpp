@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
-#include <functional>
 #include <thread>
 
 #include "closed_form_detail.h"
@@ -155,7 +155,8 @@ LmOutcome Refine(const NormalFunction& normal, const std::vector<int>& free, int
       const double old_cost = out.ne.cost;
       double x_norm = 0.0;
       for (int j = 0; j < p; ++j) {
-        x_norm += out.ext[free[static_cast<std::size_t>(j)]] * out.ext[free[static_cast<std::size_t>(j)]];
+        x_norm +=
+            out.ext[free[static_cast<std::size_t>(j)]] * out.ext[free[static_cast<std::size_t>(j)]];
       }
       out.ext = trial;
       out.ne = std::move(ne_trial);
@@ -235,12 +236,12 @@ ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::I
   Dataset sub;
   sub.raw_nT = std::move(rows.sample_raw_nT);
   sub.aux = rows.sample_aux.rows() == k ? std::move(rows.sample_aux)
-                                         : Eigen::MatrixXd(k, sub.raw_nT.cols());
+                                        : Eigen::MatrixXd(k, sub.raw_nT.cols());
   sub.aux_names.assign(static_cast<std::size_t>(k), "");
   sub.ref_nT = std::move(rows.sample_ref_nT);
   // Every row once: the subsample's own stride is 1.
-  return ClosedFormOnSelection(sub, opt.level, opt.reference,
-                               std::max<Eigen::Index>(1, sub.size()), {});
+  return ClosedFormOnSelection(sub, opt.level, opt.reference, std::max<Eigen::Index>(1, sub.size()),
+                               {});
 }
 
 }  // namespace
@@ -575,10 +576,10 @@ std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions&
   return out;
 }
 
-LmResult MinimizeLevenbergMarquardt(const std::function<PartialSums(const Eigen::VectorXd&)>& normal,
-                                    const Eigen::VectorXd& x0, const std::vector<int>& free,
-                                    int num_channels, bool unknown_reference,
-                                    const FitOptions& options) {
+LmResult MinimizeLevenbergMarquardt(
+    const std::function<PartialSums(const Eigen::VectorXd&)>& normal, const Eigen::VectorXd& x0,
+    const std::vector<int>& free, int num_channels, bool unknown_reference,
+    const FitOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("fit options: " + why);
   if (x0.size() != NumParameters(num_channels) + 1) {

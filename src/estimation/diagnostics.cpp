@@ -151,7 +151,8 @@ void CoverageAccumulator::Merge(const CoverageAccumulator& other) {
 
 Eigen::VectorXd CoverageAccumulator::ToVector() const {
   Eigen::VectorXd v(85);
-  for (std::size_t c = 0; c < 72; ++c) v[static_cast<Eigen::Index>(c)] = static_cast<double>(cells_[c]);
+  for (std::size_t c = 0; c < 72; ++c)
+    v[static_cast<Eigen::Index>(c)] = static_cast<double>(cells_[c]);
   v.segment<3>(72) = sum_;
   v.segment<9>(75) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(scatter_.data());
   v[84] = static_cast<double>(count_);
@@ -161,7 +162,8 @@ Eigen::VectorXd CoverageAccumulator::ToVector() const {
 CoverageAccumulator CoverageAccumulator::FromVector(const Eigen::Ref<const Eigen::VectorXd>& v) {
   CoverageAccumulator a;
   if (v.size() != 85) return a;
-  for (std::size_t c = 0; c < 72; ++c) a.cells_[c] = static_cast<long long>(v[static_cast<Eigen::Index>(c)]);
+  for (std::size_t c = 0; c < 72; ++c)
+    a.cells_[c] = static_cast<long long>(v[static_cast<Eigen::Index>(c)]);
   a.sum_ = v.segment<3>(72);
   for (int j = 0; j < 9; ++j) a.scatter_(j % 3, j / 3) = v[75 + j];
   a.count_ = static_cast<long long>(v[84]);

@@ -101,8 +101,7 @@ void CheckChunk(const Dataset& chunk, const SumRequest& req) {
   chunk.Validate();
   if (chunk.num_channels() != req.num_channels) {
     throw InputError("the chunk has " + std::to_string(chunk.num_channels()) +
-                         " telemetry channels but the fit has " +
-                         std::to_string(req.num_channels),
+                         " telemetry channels but the fit has " + std::to_string(req.num_channels),
                      chunk.source);
   }
   if (req.reference == ReferenceMode::kGiven && !chunk.has_reference() && chunk.size() > 0) {
@@ -174,8 +173,8 @@ void ResidualSamplePass(const Dataset& d, const estimation_detail::SampleSelecti
   for (; i < d.size(); i += stride) {
     if (!sel.Uses(i)) continue;
     const double ref = unknown_ref ? req.x[np] : d.ref_nT[i];
-    const double v = res.Evaluate(d.raw_nT.col(i).data(), k > 0 ? d.aux.col(i).data() : nullptr,
-                                  ref, nullptr);
+    const double v =
+        res.Evaluate(d.raw_nT.col(i).data(), k > 0 ? d.aux.col(i).data() : nullptr, ref, nullptr);
     if (std::isfinite(v)) s->residuals_nT.push_back(v);
   }
   s->count = static_cast<Eigen::Index>(s->residuals_nT.size());
@@ -246,8 +245,8 @@ void FinalRange(const Dataset& d, const estimation_detail::SampleSelection& sel,
   s->coverage = coverage.ToVector();
 }
 
-void FinalPass(const Dataset& d, const estimation_detail::SampleSelection& sel,
-               Eigen::Index offset, const SumRequest& req, int num_threads, PartialSums* s) {
+void FinalPass(const Dataset& d, const estimation_detail::SampleSelection& sel, Eigen::Index offset,
+               const SumRequest& req, int num_threads, PartialSums* s) {
   const Eigen::Index n = d.size();
   const int threads = static_cast<int>(
       std::max<Eigen::Index>(1, std::min<Eigen::Index>(num_threads, n / 4096 + 1)));
@@ -258,7 +257,8 @@ void FinalPass(const Dataset& d, const estimation_detail::SampleSelection& sel,
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t) {
       pool.emplace_back(FinalRange, std::cref(d), std::cref(sel), offset, std::cref(req),
-                        n * t / threads, n * (t + 1) / threads, &parts[static_cast<std::size_t>(t)]);
+                        n * t / threads, n * (t + 1) / threads,
+                        &parts[static_cast<std::size_t>(t)]);
     }
     for (auto& th : pool) th.join();
   }

@@ -54,7 +54,8 @@ SumFunction ChunkedSums(const std::vector<Dataset>& chunks) {
 void ExpectSameFit(const FitResult& a, const FitResult& b, const std::string& what) {
   SCOPED_TRACE(what);
   ASSERT_EQ(a.summary.status, b.summary.status) << b.summary.message;
-  EXPECT_EQ(a.summary.iterations, b.summary.iterations) << a.summary.message << " / " << b.summary.message;
+  EXPECT_EQ(a.summary.iterations, b.summary.iterations)
+      << a.summary.message << " / " << b.summary.message;
   const Eigen::VectorXd pa = a.model.Pack(), pb = b.model.Pack();
   ASSERT_EQ(pa.size(), pb.size());
   for (Eigen::Index j = 0; j < pa.size(); ++j) {
@@ -98,8 +99,9 @@ TEST_F(PartialSumsFit, EveryLevelAndChunkingEqualsInMemoryFit) {
     for (const auto& sizes : kChunkings) {
       const std::vector<Dataset> chunks = Chunk(pass_->data, sizes);
       const FitResult dist = CalibrateFromSums(ChunkedSums(chunks), pass_->data.aux_names, o);
-      ExpectSameFit(mem, dist, std::string(ToString(level)) + ", " +
-                                   std::to_string(chunks.size()) + " chunks");
+      ExpectSameFit(
+          mem, dist,
+          std::string(ToString(level)) + ", " + std::to_string(chunks.size()) + " chunks");
     }
   }
 }

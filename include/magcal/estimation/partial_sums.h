@@ -53,8 +53,8 @@ struct SumRequest {
   /// Subsample stride: kStartSample counts selected samples, kResidualSample and the coverage of
   /// kFinal count global sample indices.
   Eigen::Index stride = 1;
-  double outlier_limit_nT = 0.0;   ///< kFinal: |r| beyond this is an outlier (0: none)
-  double mean_raw_norm_nT = 0.0;   ///< kFinal: mean |raw| (the "before" residual, unknown R)
+  double outlier_limit_nT = 0.0;  ///< kFinal: |r| beyond this is an outlier (0: none)
+  double mean_raw_norm_nT = 0.0;  ///< kFinal: mean |raw| (the "before" residual, unknown R)
   /// Hold-out selection: 0 uses every sample, else blocks of this many consecutive (global)
   /// samples, of which those with block index % 2 == parity are used.
   Eigen::Index block_length = 0;
@@ -73,24 +73,24 @@ struct PartialSums {
   bool finite = true;      ///< kNormal/kCost: false if a selected residual was not finite
 
   // kData
-  Eigen::Index total = 0;        ///< samples in the chunk(s), selected or not
-  double sum_raw_norm_nT = 0.0;  ///< Σ|raw| over the selected samples (nT)
-  Eigen::VectorXd channel_mean;  ///< K, mean of each channel over the selected samples (unit)
+  Eigen::Index total = 0;            ///< samples in the chunk(s), selected or not
+  double sum_raw_norm_nT = 0.0;      ///< Σ|raw| over the selected samples (nT)
+  Eigen::VectorXd channel_mean;      ///< K, mean of each channel over the selected samples (unit)
   Eigen::MatrixXd channel_comoment;  ///< K×K, Σ(u − ū)(u − ū)ᵀ (unit²)
 
   // kStartSample (rows sorted by global index once reduced)
   std::vector<Eigen::Index> sample_index;  ///< global indices
   Eigen::Matrix3Xd sample_raw_nT = Eigen::Matrix3Xd(3, 0);
-  Eigen::MatrixXd sample_aux;  ///< K × rows
+  Eigen::MatrixXd sample_aux;     ///< K × rows
   Eigen::VectorXd sample_ref_nT;  ///< rows (empty: unknown reference)
 
   // kResidualSample: residuals (nT) at x on the robust-σ subsample, any order
   std::vector<double> residuals_nT;
 
   // kNormal / kCost
-  Eigen::MatrixXd jtj;  ///< p×p, both triangles
-  Eigen::VectorXd jtr;  ///< p
-  double cost = 0.0;    ///< ½Σρ(r²) (nT²)
+  Eigen::MatrixXd jtj;           ///< p×p, both triangles
+  Eigen::VectorXd jtr;           ///< p
+  double cost = 0.0;             ///< ½Σρ(r²) (nT²)
   double sum_weight = 0.0;       ///< Σρ'
   double sum_weighted_r2 = 0.0;  ///< Σρ'r² (nT²)
 
@@ -132,9 +132,9 @@ struct LmResult {
   FitSummary summary;
   int reflected_steps = 0;  ///< trial steps rejected as non-admissible
 };
-LmResult MinimizeLevenbergMarquardt(const std::function<PartialSums(const Eigen::VectorXd&)>& normal,
-                                    const Eigen::VectorXd& x0, const std::vector<int>& free,
-                                    int num_channels, bool unknown_reference,
-                                    const FitOptions& options);
+LmResult MinimizeLevenbergMarquardt(
+    const std::function<PartialSums(const Eigen::VectorXd&)>& normal, const Eigen::VectorXd& x0,
+    const std::vector<int>& free, int num_channels, bool unknown_reference,
+    const FitOptions& options);
 
 }  // namespace magcal
