@@ -53,6 +53,8 @@ from ._magcal import (  # noqa: F401  (re-exported)
 from . import _magcal as _core
 
 LEVELS = ("bias", "bias-scale", "constant", "full")
+#: Channels the real-time Corrector (the C API's fixed-size struct) holds.
+MAX_CORRECTOR_CHANNELS = 16
 
 
 def _frame_columns(df, names, what):
@@ -216,13 +218,19 @@ def correct(calibration, raw_nT, channels=None) -> _np.ndarray:
     channel order (or a DataFrame, whose columns are picked by the calibration's channel names).
     Runs the library's Corrector (the C API's arithmetic) with the GIL released.
     """
-    c = corrector(calibration)
+    if isinstance(calibration, Corrector):
+        c, names = calibration, list(calibration.channel_names)
+    else:
+        model, names = _model_and_names(calibration)
+        # The Corrector (the C API's arithmetic) holds up to MAX_CORRECTOR_CHANNELS channels;
+        # beyond, SensorModel.correct (the same formula in the library's model class).
+        c = Corrector(model, names) if model.num_channels <= MAX_CORRECTOR_CHANNELS else model
     transposed = _arrays.was_columns(raw_nT)
     raw = _arrays.rows3(raw_nT, "raw_nT")
     aux = None
     if channels is not None:
-        if hasattr(channels, "columns") and c.channel_names:
-            channels = _frame_columns(channels, c.channel_names, "channels")
+        if hasattr(channels, "columns") and names:
+            channels = _frame_columns(channels, names, "channels")
         aux = _arrays.rows_k(channels, raw.shape[0])
     out = c.correct(raw, aux)
     return out.T if transposed else out

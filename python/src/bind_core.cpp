@@ -75,6 +75,41 @@ hard-iron bias (nT); s_nT_per_unit (3, K) is the bias per unit of each telemetry
       .def("scale_skew", &SensorModel::ScaleSkew, "T (3, 3), dimensionless.")
       .def("correction_matrix", &SensorModel::Correction, "A = T⁻¹ (3, 3), lower-triangular.")
       .def("is_valid", [](const SensorModel& s) { return s.IsValid(); })
+      .def(
+          "correct",
+          [](const SensorModel& s, const Array& raw_nT, const std::optional<Array>& channels) {
+            const auto raw = Rows3(raw_nT, "raw_nT");
+            const Eigen::Index n = raw.cols();
+            const int k = s.num_channels();
+            const double* u = nullptr;
+            if (k > 0) {
+              if (!channels) {
+                throw InputError("the model has " + std::to_string(k) +
+                                 " telemetry channels: give channels (N, " + std::to_string(k) +
+                                 ")");
+              }
+              const auto ch = RowsK(*channels, "channels");
+              if (ch.rows() != k || ch.cols() != n) {
+                throw InputError("channels must be (" + std::to_string(n) + ", " +
+                                 std::to_string(k) + ")");
+              }
+              u = ch.data();
+            }
+            py::array_t<double> out = NewRows3(n);
+            auto o = Rows3Mut(out);
+            {
+              py::gil_scoped_release release;
+              for (Eigen::Index i = 0; i < n; ++i) {
+                o.col(i) = s.Correct(raw.col(i),
+                                     Eigen::Map<const Eigen::VectorXd>(
+                                         u ? u + static_cast<Eigen::Index>(k) * i : nullptr, k));
+              }
+            }
+            return out;
+          },
+          py::arg("raw_nT"), py::arg("channels") = py::none(),
+          "B = A·(raw − bias − S·u) (N, 3) (nT, sensor frame) for any K (SensorModel::Correct); "
+          "magcal.correct uses the Corrector when K ≤ 16 (the C API's limit).")
       .def("__repr__",
            [](const SensorModel& s) {
              return "<magcal.SensorModel K=" + std::to_string(s.num_channels()) + ">";

@@ -73,3 +73,19 @@ def test_correct_errors(sim_pass):
         magcal.correct(fit, sim_pass.data.raw_nT, pd.DataFrame({"x": np.zeros(sim_pass.data.size)}))
     with pytest.raises(TypeError):
         magcal.correct("nope", sim_pass.data.raw_nT)
+
+
+def test_twenty_channels_against_the_formula():
+    rng = np.random.default_rng(4)
+    m = magcal.SensorModel(20)
+    m.a, m.b, m.c, m.rho, m.phi, m.lambda_ = 1.02, 0.98, 1.01, 0.01, -0.02, 0.03
+    m.bias_nT = np.array([100.0, -200.0, 300.0])
+    m.s_nT_per_unit = rng.normal(size=(3, 20)) * 500.0
+    raw = rng.normal(size=(1000, 3)) * 30000.0
+    u = rng.random((1000, 20))
+    want = (raw - m.bias_nT - u @ m.s_nT_per_unit.T) @ m.correction_matrix().T
+    np.testing.assert_allclose(magcal.correct(m, raw, u), want, rtol=1e-12, atol=1e-8)
+    small = magcal.SensorModel(2)
+    small.s_nT_per_unit = m.s_nT_per_unit[:, :2]
+    np.testing.assert_allclose(small.correct(raw, u[:, :2]), magcal.correct(small, raw, u[:, :2]),
+                               rtol=1e-14, atol=1e-9)
