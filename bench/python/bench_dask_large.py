@@ -20,6 +20,11 @@ def peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def rss_now_mib() -> float:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=float, default=1e8)
@@ -42,17 +47,34 @@ def main():
     client.run(lambda: sys.path.insert(0, here))
     chunks = [dask.delayed(synthetic.dataset)(seed, m) for seed, m in enumerate(sizes)]
     t0 = time.perf_counter()
-    fit = mdask.calibrate(chunks, persist=not args.no_persist, level="full")
+    problem = mdask.DistributedProblem(chunks, persist=not args.no_persist)
+    t_gen = time.perf_counter() - t0
+    fit = magcal.calibrate_from_sums(problem.sums, [f"u{j}" for j in range(4)],
+                                     magcal.fit_options("full"))
     wall = time.perf_counter() - t0
     peaks = client.run(peak_rss_mib)
+    now = client.run(rss_now_mib)
+    held = {}
+    if getattr(problem, "homes", None):
+        for h, m in zip(problem.homes, sizes):
+            held[h[0]] = held.get(h[0], 0) + m
     print(f"distributed: N = {n:.3g}, K = 4, {parts} partitions, {args.workers} workers, "
           f"persist = {not args.no_persist}")
     print(f"  status {fit.status}, {fit.iterations} LM iterations, rmse_after {fit.rmse_after_nT:.3f} nT")
-    print(f"  wall time {wall:.1f} s")
+    print(f"  wall time {wall:.1f} s (generation and conversion {t_gen:.1f} s, "
+          f"{problem.passes} passes {wall - t_gen:.1f} s)")
     for w, p in peaks.items():
-        print(f"  worker {w}: peak RSS {p:.0f} MiB")
-    err = np.abs(fit.parameters - synthetic.truth(4).pack())
+        n_w = held.get(w, 0)
+        print(f"  worker {w}: {n_w:.3g} samples held ({n_w * 64 / 2**20:.0f} MiB of Datasets), "
+              f"RSS after the fit {now[w]:.0f} MiB, peak RSS {p:.0f} MiB")
+    truth = synthetic.truth(4).pack()
+    err = np.abs(fit.parameters - truth)
     print(f"  max |estimate - truth| / sigma = {np.max(err[fit.sigma > 0] / fit.sigma[fit.sigma > 0]):.2f}")
+    # |A(y - c)| of a noisy reading overestimates |B| by about sigma_n^2/|B| (two transverse
+    # noise components), so the fitted scales come out larger by sigma_n^2/|B|^2: visible at
+    # N = 1e8, where sigma of a scale factor is ~1e-7.
+    print(f"  scale factors (est/truth - 1): {fit.parameters[:3] / truth[:3] - 1}; "
+          f"expected noise bias sigma_n^2/|B|^2 = {50.0 ** 2 / 45000.0 ** 2:.2e}")
     client.close()
     cluster.close()
 

@@ -92,30 +92,70 @@ def _chunks_of(data, raw_nT, channels, reference_nT, times, spec) -> list:
     return out
 
 
+def _current_client():
+    try:
+        from distributed import get_client
+        return get_client()
+    except (ImportError, ValueError):
+        return None
+
+
 class DistributedProblem:
     """The partitions of one data set as delayed (or persisted) Datasets, their offsets, and
-    the sum function the library's driver calls."""
+    the sum function the library's driver calls.
+
+    With a distributed client and persist=True, each partition is computed once and every
+    pass's task for it is pinned to the worker that holds it (no work stealing of partitions:
+    no worker ever receives another's partition); only the small sums travel."""
 
     def __init__(self, chunks: list, *, persist: bool = True, split_every: int = 8,
                  threads: int = 1, client=None):
         self.split_every = max(2, int(split_every))
         self.threads = int(threads)
-        self.client = client
-        if persist:
-            chunks = list(dask.persist(*chunks))
-        self.chunks = chunks
-        sizes = dask.compute(*[delayed(_size, pure=True)(c) for c in chunks])
+        self.client = client if client is not None else (_current_client() if persist else None)
+        self.passes = 0
+        if self.client is not None:
+            from distributed import wait
+            self.futures = self.client.compute(chunks)
+            wait(self.futures)
+            who = self.client.who_has(self.futures)
+            self.homes = [list(who[f.key]) for f in self.futures]
+            sizes = self.client.gather(
+                [self.client.submit(_size, f, pure=False, workers=h, allow_other_workers=False)
+                 for f, h in zip(self.futures, self.homes)])
+            self.chunks = None
+        else:
+            if persist:
+                chunks = list(dask.persist(*chunks))
+            self.chunks = chunks
+            sizes = dask.compute(*[delayed(_size, pure=True)(c) for c in chunks])
         self.sizes = [int(s) for s in sizes]
         self.offsets = np.concatenate([[0], np.cumsum(self.sizes)[:-1]]).astype(int).tolist()
-        self.passes = 0
 
     @property
     def num_samples(self) -> int:
         return int(sum(self.sizes))
 
+    def first(self, fn):
+        """fn(first partition), computed where the partition is."""
+        if self.client is not None:
+            return self.client.submit(fn, self.futures[0], pure=False, workers=self.homes[0],
+                                      allow_other_workers=False).result()
+        return dask.compute(delayed(fn, pure=True)(self.chunks[0]))[0]
+
     def sums(self, request):
         """The reduced PartialSums of every partition for one request (one Dask computation)."""
         self.passes += 1
+        if self.client is not None:
+            c = self.client
+            req = c.scatter(request, broadcast=True)
+            parts = [c.submit(_accumulate, f, off, req, self.threads, pure=False, workers=h,
+                              allow_other_workers=False)
+                     for f, off, h in zip(self.futures, self.offsets, self.homes)]
+            while len(parts) > 1:
+                parts = [c.submit(_add, *parts[i:i + self.split_every], pure=False)
+                         for i in range(0, len(parts), self.split_every)]
+            return parts[0].result()
         req = delayed(request)  # one copy in the graph, shared by every task
         parts = [delayed(_accumulate, pure=True)(c, off, req, self.threads)
                  for c, off in zip(self.chunks, self.offsets)]
@@ -161,8 +201,7 @@ def calibrate(data=None, *, raw_nT=None, channels=None, reference_nT=None, times
                                  threads=threads)
     # Channel names and reference mode from the first partition (the others must agree; the
     # kData pass checks every partition's channel count and reference).
-    first = dask.compute(delayed(_first_info, pure=True)(chunks[0]))[0]
-    names, k, has_ref = first
+    names, k, has_ref = problem.first(_first_info)
     if unknown_reference is None:
         unknown_reference = not has_ref
     if level is None:

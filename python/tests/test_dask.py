@@ -106,3 +106,16 @@ def test_bad_partition_is_a_value_error(client, frame):
     with pytest.raises(ValueError, match="not finite|finite"):
         mdask.calibrate(dd.from_pandas(bad, npartitions=3), channel_columns=CH,
                         reference_column="bref_nT")
+
+
+def test_partitions_stay_on_their_workers(client, frame):
+    ddf = dd.from_pandas(frame, npartitions=6)
+    chunks = mdask._chunks_of(ddf, None, None, None, None, {
+        "frame_args": dict(raw_columns=("bx_nT", "by_nT", "bz_nT"), channel_columns=CH,
+                           reference_column="bref_nT", channel_names=None)})
+    problem = mdask.DistributedProblem(chunks)
+    opts = magcal.fit_options("full")
+    fit = magcal.calibrate_from_sums(problem.sums, CH, opts)
+    assert fit.usable and problem.passes > 5 and problem.num_samples == len(frame)
+    who = client.who_has(problem.futures)
+    assert [list(who[f.key]) for f in problem.futures] == problem.homes  # never copied elsewhere
