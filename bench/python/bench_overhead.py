@@ -32,33 +32,44 @@ def main():
 
     raw, u, ref = synthetic.chunk(1, 86400, 4)
     names = [f"u{j}" for j in range(4)]
-    walls, cpp = [], []
+    ds = magcal.make_dataset(raw, u, reference_nT=ref, channel_names=names)
+    opts = magcal.fit_options("full")
     magcal.calibrate(raw, u, reference_nT=ref, channel_names=names)  # warm-up (allocator, pages)
-    for _ in range(args.repeats):
-        t0 = time.perf_counter()
-        fit = magcal.calibrate(raw, u, reference_nT=ref, channel_names=names)
-        walls.append(time.perf_counter() - t0)
-        cpp.append(fit.time_s)
-    w, c = statistics.median(walls), statistics.median(cpp)
-    over = [100 * (a / b - 1) for a, b in zip(walls, cpp)]
-    print(f"calibrate N=86400 K=4: python {w * 1e3:.1f} ms, C++ fit {c * 1e3:.1f} ms "
-          f"(median of {args.repeats}); overhead median {statistics.median(over):.1f} %, "
-          f"min {min(over):.1f} %, max {max(over):.1f} %")
+    # CPU time (process_time: this process, user + system), not wall time: the machine is shared,
+    # and wall time measures the other jobs as much as this one.
+    py_cpu, cpp_cpu, inside = [], [], []
+    for i in range(args.repeats):
+        for which in ((0, 1) if i % 2 == 0 else (1, 0)):  # alternate the order
+            t0 = time.process_time()
+            if which == 0:
+                fit = magcal.calibrate(raw, u, reference_nT=ref, channel_names=names)
+                py_cpu.append(time.process_time() - t0)
+                inside.append(fit.time_s)
+            else:
+                magcal._magcal.calibrate_dataset(ds, "full", opts)  # the C++ Calibrate() alone
+                cpp_cpu.append(time.process_time() - t0)
+    a, b = statistics.median(py_cpu), statistics.median(cpp_cpu)
+    print(f"calibrate N=86400 K=4 (CPU time, median of {args.repeats}): magcal.calibrate on "
+          f"arrays {a * 1e3:.1f} ms, C++ Calibrate() on the same data {b * 1e3:.1f} ms; "
+          f"overhead {100 * (a / b - 1):.1f} % (of the minima "
+          f"{100 * (min(py_cpu) / min(cpp_cpu) - 1):.1f} %; wall time inside the fit "
+          f"{statistics.median(inside) * 1e3:.1f} ms)")
 
     n = 10_000_000
     raw, u, _ = synthetic.chunk(2, n, 4)
     cor = magcal.corrector(synthetic.truth(4))
     times = []
-    for _ in range(3):
-        t0 = time.perf_counter()
+    for _ in range(5):
+        t0 = time.process_time()
         out = magcal.correct(cor, raw, u)
-        times.append(time.perf_counter() - t0)
-    t = min(times)
-    print(f"correct N=1e7 K=4: {t:.3f} s = {t / n * 1e9:.2f} ns/sample")
+        times.append(time.process_time() - t0)
+        del out
+    t = statistics.median(times)
+    print(f"correct N=1e7 K=4 (CPU time, median of 5): {t:.3f} s = {t / n * 1e9:.2f} ns/sample "
+          f"(output allocation included)")
     if args.corrector_ns:
         print(f"  C++ Corrector (bench_realtime BM_CorrectorK4): {args.corrector_ns:.2f} ns/sample; "
               f"ratio {t / n * 1e9 / args.corrector_ns:.2f}")
-    del out
     tracemalloc.start()
     out = magcal.correct(cor, raw, u)
     _, peak = tracemalloc.get_traced_memory()
