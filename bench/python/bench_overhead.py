@@ -48,6 +48,13 @@ def main():
             else:
                 magcal._magcal.calibrate_dataset(ds, "full", opts)  # the C++ Calibrate() alone
                 cpp_cpu.append(time.process_time() - t0)
+    conv = []
+    for _ in range(args.repeats):
+        t0 = time.process_time()
+        magcal.make_dataset(raw, u, reference_nT=ref, channel_names=names)
+        conv.append(time.process_time() - t0)
+    print(f"the binding's own work on the way in (arrays -> Dataset: checks and one copy): "
+          f"{statistics.median(conv) * 1e3:.2f} ms CPU")
     a, b = statistics.median(py_cpu), statistics.median(cpp_cpu)
     print(f"calibrate N=86400 K=4 (CPU time, median of {args.repeats}): magcal.calibrate on "
           f"arrays {a * 1e3:.1f} ms, C++ Calibrate() on the same data {b * 1e3:.1f} ms; "
