@@ -74,7 +74,7 @@ def main():
     # noise components), so the fitted scales come out larger by sigma_n^2/|B|^2: visible at
     # N = 1e8, where sigma of a scale factor is ~1e-7.
     print(f"  scale factors (est/truth - 1): {fit.parameters[:3] / truth[:3] - 1}; "
-          f"expected noise bias sigma_n^2/|B|^2 = {50.0 ** 2 / 45000.0 ** 2:.2e}")
+          f"first-order estimate of the noise bias sigma_n^2/|B|^2 = {50.0 ** 2 / 45000.0 ** 2:.2e}")
     client.close()
     cluster.close()
 
