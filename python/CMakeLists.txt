@@ -34,21 +34,24 @@ endforeach()
 add_custom_target(magcal_python_files ALL DEPENDS ${_copied})
 add_dependencies(magcal_python magcal_python_files)
 
-# Install directory: the interpreter's own site-packages when it lies under the prefix (a
-# virtual environment, or /usr/local on Debian), else lib/pythonX.Y/site-packages under it.
+# Install directory, relative to the prefix (so `cmake --install --prefix` relocates it): the
+# interpreter's own site-packages when it lies under the configured prefix (a virtual
+# environment, or /usr/local on Debian: lib/python3.X/dist-packages), else
+# lib/pythonX.Y/site-packages.
 if(NOT MAGCAL_PYTHON_INSTALL_DIR)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c
                           "import sysconfig; print(sysconfig.get_path('platlib'))"
                   OUTPUT_VARIABLE _platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
   cmake_path(IS_PREFIX CMAKE_INSTALL_PREFIX "${_platlib}" NORMALIZE _under_prefix)
   if(_under_prefix)
-    set(_default_dir "${_platlib}")
+    cmake_path(RELATIVE_PATH _platlib BASE_DIRECTORY "${CMAKE_INSTALL_PREFIX}"
+               OUTPUT_VARIABLE _default_dir)
   else()
     set(_default_dir
         "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages")
   endif()
-  set(MAGCAL_PYTHON_INSTALL_DIR "${_default_dir}" CACHE PATH
-      "Where `cmake --install` puts the magcal Python package (absolute, or relative to the prefix)")
+  set(MAGCAL_PYTHON_INSTALL_DIR "${_default_dir}" CACHE STRING
+      "Where `cmake --install` puts the magcal Python package (relative to the prefix, or absolute)")
 endif()
 install(TARGETS magcal_python LIBRARY DESTINATION ${MAGCAL_PYTHON_INSTALL_DIR}/magcal)
 foreach(f IN LISTS MAGCAL_PY_FILES)
