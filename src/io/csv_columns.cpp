@@ -2,7 +2,11 @@
 // of input split into chunks of whole lines parsed on several threads. A quoted field never
 // spans lines, so every line end ends a row and a chunk boundary at a line end is always a row
 // boundary; quotes, comments and blank lines are handled inside each chunk as by Next().
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cstdlib>
+#include <new>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -13,6 +17,33 @@
 #include "magcal/io/csv_reader.h"
 
 namespace magcal::io {
+
+namespace csv_detail {
+
+namespace {
+constexpr std::size_t kMapBytes = std::size_t{64} << 10;
+}
+
+void* AllocatePages(std::size_t bytes) {
+  if (bytes < kMapBytes) {
+    if (void* p = std::malloc(bytes > 0 ? bytes : 1)) return p;
+    throw std::bad_alloc();
+  }
+  void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) throw std::bad_alloc();
+  return p;
+}
+
+void FreePages(void* p, std::size_t bytes) {
+  if (bytes < kMapBytes) {
+    std::free(p);
+  } else {
+    ::munmap(p, bytes);
+  }
+}
+
+}  // namespace csv_detail
+
 namespace {
 
 using csv_detail::IsBlank;

@@ -67,12 +67,34 @@ struct CsvColumn {
   bool optional = false;  ///< a cell that cannot be read drops this column instead of throwing
 };
 
+namespace csv_detail {
+/// Memory for CsvBlock: large sizes are mapped from the system directly, so that a block freed
+/// once copied into its final array returns its memory at once (the heap would keep it).
+void* AllocatePages(std::size_t bytes);
+void FreePages(void* p, std::size_t bytes);
+template <class T>
+struct PageAllocator {
+  using value_type = T;
+  PageAllocator() = default;
+  template <class U>
+  PageAllocator(const PageAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(AllocatePages(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) { FreePages(p, n * sizeof(T)); }
+  template <class U>
+  bool operator==(const PageAllocator<U>&) const {
+    return true;
+  }
+};
+}  // namespace csv_detail
+
 /// Rows of converted columns, in the blocks they were read in (to be moved into their final
 /// arrays one block at a time, so the values are never held twice).
 struct CsvBlock {
   std::size_t rows = 0;
-  std::vector<double> values;      ///< rows × width, row-major, in the order of the request
-  std::vector<std::size_t> lines;  ///< 1-based file line of each row
+  /// rows × width, row-major, in the order of the request
+  std::vector<double, csv_detail::PageAllocator<double>> values;
+  /// 1-based file line of each row
+  std::vector<std::size_t, csv_detail::PageAllocator<std::size_t>> lines;
 };
 
 /// What ReadColumns returns.
