@@ -10,8 +10,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
-option(MAGCAL_BUILD_TESTS "Build the unit and CLI tests" ON)
-option(MAGCAL_BUILD_BENCH "Build the benchmarks" ON)
+# Tests and benchmarks are magcal's own: off when magcal is a subproject (add_subdirectory,
+# FetchContent) of another project.
+option(MAGCAL_BUILD_TESTS "Build the unit and CLI tests" ${PROJECT_IS_TOP_LEVEL})
+option(MAGCAL_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(MAGCAL_BUILD_APPS "Build the magcal command line" ON)
 # The Python module: on by default when pybind11 and a Python 3 with numpy are found. A `python3`
 # on PATH without numpy (e.g. a bare pyenv) falls back to the system /usr/bin/python3.

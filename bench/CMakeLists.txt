@@ -1,4 +1,10 @@
-find_package(benchmark REQUIRED)
+# Google Benchmark is needed by the benchmarks only: without it they are skipped (the library,
+# the CLI and the tests do not need it).
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "Google Benchmark not found: benchmarks not built (install libbenchmark-dev)")
+  return()
+endif()
 # magcal_add_bench(<name> SOURCES ... [LIBS ...]): a Google Benchmark executable (not a test).
 function(magcal_add_bench name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})

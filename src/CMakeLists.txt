@@ -20,6 +20,10 @@ foreach(m IN LISTS MAGCAL_MODULES)
   add_subdirectory(${m})
 endforeach()
 list(TRANSFORM MAGCAL_MODULES PREPEND magcal_ OUTPUT_VARIABLE MAGCAL_MODULE_TARGETS)
+# Installed under the names of the in-tree aliases: magcal::core, ..., magcal::magcal.
+foreach(m IN LISTS MAGCAL_MODULES)
+  set_target_properties(magcal_${m} PROPERTIES EXPORT_NAME ${m})
+endforeach()
 
 add_library(magcal INTERFACE)
 add_library(magcal::magcal ALIAS magcal)
@@ -27,7 +31,8 @@ target_link_libraries(magcal INTERFACE ${MAGCAL_MODULE_TARGETS})
 
 # Installation and the CMake package (find_package(magcal)).
 include(CMakePackageConfigHelpers)
-install(TARGETS ${MAGCAL_MODULE_TARGETS} magcal magcal_warnings EXPORT magcalTargets
+# The warnings target is the build's own (linked as $<BUILD_INTERFACE:...>): not exported.
+install(TARGETS ${MAGCAL_MODULE_TARGETS} magcal EXPORT magcalTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

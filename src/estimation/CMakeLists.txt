@@ -8,4 +8,4 @@ add_library(magcal_estimation
   model_selection.cpp
   partial_sums.cpp)
 add_library(magcal::estimation ALIAS magcal_estimation)
-target_link_libraries(magcal_estimation PUBLIC magcal_core PRIVATE Threads::Threads magcal_warnings)
+target_link_libraries(magcal_estimation PUBLIC magcal_core PRIVATE Threads::Threads $<BUILD_INTERFACE:magcal_warnings>)

@@ -13,4 +13,4 @@ target_include_directories(magcal_field PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(magcal_field PUBLIC magcal_geo magcal_core Eigen3::Eigen PRIVATE magcal_warnings)
+target_link_libraries(magcal_field PUBLIC magcal_geo magcal_core Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:magcal_warnings>)

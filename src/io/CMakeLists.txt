@@ -14,4 +14,4 @@ add_library(magcal_io
   ulog.cpp
   dataflash.cpp)
 add_library(magcal::io ALIAS magcal_io)
-target_link_libraries(magcal_io PUBLIC magcal_core PRIVATE magcal_warnings)
+target_link_libraries(magcal_io PUBLIC magcal_core PRIVATE $<BUILD_INTERFACE:magcal_warnings>)

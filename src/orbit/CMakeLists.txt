@@ -5,4 +5,4 @@ add_library(magcal_orbit
   frames.cpp
   track.cpp)
 add_library(magcal::orbit ALIAS magcal_orbit)
-target_link_libraries(magcal_orbit PUBLIC magcal_core magcal_geo PRIVATE magcal_warnings)
+target_link_libraries(magcal_orbit PUBLIC magcal_core magcal_geo PRIVATE $<BUILD_INTERFACE:magcal_warnings>)

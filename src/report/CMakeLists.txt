@@ -15,4 +15,4 @@ add_library(magcal_report
   report.cpp)
 add_library(magcal::report ALIAS magcal_report)
 target_link_libraries(magcal_report PUBLIC magcal_core magcal_estimation
-                      PRIVATE PkgConfig::CAIRO magcal_warnings)
+                      PRIVATE PkgConfig::CAIRO $<BUILD_INTERFACE:magcal_warnings>)

@@ -19,4 +19,4 @@ add_library(magcal::workflow ALIAS magcal_workflow)
 target_link_libraries(magcal_workflow
   PUBLIC magcal_io magcal_estimation magcal_sim magcal_field magcal_orbit magcal_geo magcal_core
          nlohmann_json::nlohmann_json
-  PRIVATE magcal_realtime magcal_warnings)
+  PRIVATE magcal_realtime $<BUILD_INTERFACE:magcal_warnings>)
