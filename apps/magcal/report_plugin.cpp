@@ -15,6 +15,7 @@ namespace {
 // How to read the data sets: the flags, else what the calibration file recorded (as `validate`).
 workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::CalibrationFile& cal) {
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
+  opts.progress = f.progress.Callback();
   std::string why;
   if (!workflow::CompleteFromCalibration(cal.meta, &opts, &why)) {
     throw CLI::ValidationError("--ref-*", why);

@@ -1,5 +1,7 @@
 #include "magcal/io/csv_reader.h"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cstring>
 #include <span>
@@ -88,7 +90,14 @@ void CsvReader::Init() {
   std::string why;
   if (!options_.IsValid(&why)) throw InputError("invalid CSV options: " + why, source_);
   if (options_.compute_sha256) sha_ = std::make_unique<Sha256>();
-  buffer_.resize(options_.buffer_bytes);
+  struct stat st;
+  if (::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode)) {
+    input_size_ = static_cast<std::size_t>(st.st_size);
+  }
+  // A small file needs no large buffer (it grows if a line is longer).
+  buffer_.Grow(input_size_ > 0 ? std::clamp<std::size_t>(input_size_ + 1, 64, options_.buffer_bytes)
+                               : options_.buffer_bytes,
+               0);
   std::string_view text;
   bool any_byte = false;
   while (ReadLine(&text)) {
@@ -146,7 +155,7 @@ bool CsvReader::Refill() {
     begin_ = 0;
     end_ = partial;
   }
-  if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+  if (end_ == buffer_.size()) buffer_.Grow(buffer_.size() * 2, end_);
   const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
   if (got == 0) {
     if (std::ferror(file_)) {

@@ -19,6 +19,7 @@
 // Every error is an InputError naming the file, the 1-based line, and the column by name and
 // number, with what was expected.
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <cstdio>
@@ -29,6 +30,8 @@
 #include <thread>
 #include <unordered_map>
 #include <vector>
+
+#include "magcal/core/progress.h"
 
 namespace magcal::io {
 
@@ -116,15 +119,18 @@ class CsvReader {
 
   /// Reads every remaining row, converting only `columns` (in parallel on CsvOptions::threads).
   /// Throws the InputError the first bad row (in file order) would give Next/Number/TimeSeconds.
-  /// `progress`, if given, is called after each block with the bytes read so far.
+  /// `progress`, if set, is called after each block with the bytes read so far (phase
+  /// "reading SOURCE", total = input_size()), and once with `finished` at the end.
   CsvColumns ReadColumns(const std::vector<CsvColumn>& columns,
-                         const std::function<void(std::size_t bytes)>* progress = nullptr);
+                         const ProgressCallback& progress = {});
 
   /// Lowercase hex SHA-256 of every byte of the input (CsvOptions::compute_sha256 must be on).
   /// Reads (without parsing) what has not been read yet; afterwards Next() returns false.
   std::string Sha256Hex();
   /// Bytes read from the input so far.
   std::size_t bytes_read() const { return bytes_read_; }
+  /// Size of the input in bytes if it is a regular file, else 0 (a pipe, a FIFO, a terminal).
+  std::size_t input_size() const { return input_size_; }
 
   /// 1-based line number of the current row (or of the header before the first Next()).
   std::size_t line() const { return line_; }
@@ -162,10 +168,24 @@ class CsvReader {
   std::FILE* file_ = nullptr;
   bool owns_file_ = false;
   bool eof_ = false;
-  std::vector<char> buffer_;
+  // The read buffer, not zero-filled: its pages are touched only as input is read into them.
+  struct Buffer {
+    std::unique_ptr<char[]> bytes;
+    std::size_t capacity = 0;
+    char* data() const { return bytes.get(); }
+    std::size_t size() const { return capacity; }
+    void Grow(std::size_t n, std::size_t keep) {
+      std::unique_ptr<char[]> b(new char[n]);
+      if (keep > 0) std::copy(bytes.get(), bytes.get() + keep, b.get());
+      bytes = std::move(b);
+      capacity = n;
+    }
+  };
+  Buffer buffer_;
   std::size_t begin_ = 0;  // first unread byte in buffer_
   std::size_t end_ = 0;    // one past the last valid byte
   std::size_t bytes_read_ = 0;
+  std::size_t input_size_ = 0;
   std::size_t physical_line_ = 0;
   std::size_t line_ = 0;
   std::size_t rows_ = 0;
