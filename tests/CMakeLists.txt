@@ -16,6 +16,12 @@ function(magcal_add_test name)
 endfunction()
 
 foreach(m core geo sim estimation field orbit io realtime report cli consumer)
+  # The consumer project links the installed static libraries with its own (uninstrumented) flags,
+  # which cannot resolve the sanitizer runtime: it is a packaging test, run by the normal build.
+  if(m STREQUAL "consumer" AND MAGCAL_SANITIZE)
+    message(STATUS "consumer.find_package skipped: sanitized static libraries need -fsanitize at link")
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
     add_subdirectory(${m})
   endif()

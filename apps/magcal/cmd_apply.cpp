@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "magcal/io/apply.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/calibration_json.h"
 #include "magcal/io/csv_reader.h"
 
@@ -27,6 +28,7 @@ void Run(ApplyFlags& f) {
   f.opts.check_units = !f.no_unit_check;
   std::string why;
   if (!f.opts.IsValid(&why)) throw CLI::ValidationError("options", why);
+  io::CheckOutputPaths({f.output}, {f.calibration, f.input, f.opts.telemetry_file});
   const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
   io::CsvReader in(f.input);
   io::AtomicOutputFile out(f.output);

@@ -4,6 +4,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/io/calibration_json.h"
@@ -57,6 +58,7 @@ void Run(const CalibrateFlags& f) {
   std::string why;
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
 
+  io::CheckOutputPaths({f.output}, {f.input, opts.telemetry_file, opts.tle_file, opts.ref_model});
   const io::LoadedDataset loaded = io::LoadDataset(f.input, opts);
   PrintWarnings(loaded.warnings);
 

@@ -12,6 +12,7 @@
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/calibration_json.h"
 #include "magcal/io/calibration_summary.h"
 #include "magcal/io/simulated_csv.h"
@@ -71,22 +72,26 @@ void Run(const DemoFlags& f) {
   }
 
   if (!f.output_dir.empty()) {
-    if (::mkdir(f.output_dir.c_str(), 0777) != 0 && errno != EEXIST) {
+    const bool created = ::mkdir(f.output_dir.c_str(), 0777) == 0;
+    if (!created && errno != EEXIST) {
       throw InputError(std::string("cannot create the directory: ") + std::strerror(errno),
                        f.output_dir);
     }
-    io::AtomicOutputFile csv(f.output_dir + "/pass.csv");
-    io::WriteSimulatedCsv(pass, csv);
-    io::CalibrationFile truth =
-        io::MakeTruthFile(pass.truth, pass.data.aux_names, meta.channel_units);
-    truth.meta.field_columns = meta.field_columns;
-    io::AtomicOutputFile tj(f.output_dir + "/truth.json");
-    tj.Write(io::CalibrationToJsonText(truth));
-    io::AtomicOutputFile cj(f.output_dir + "/calibration.json");
-    cj.Write(io::CalibrationToJsonText(file));
-    csv.Commit();
-    tj.Commit();
-    cj.Commit();
+    try {  // all three files or none, and no directory left behind on failure
+      io::AtomicOutputFile csv(f.output_dir + "/pass.csv");
+      io::WriteSimulatedCsv(pass, csv);
+      io::CalibrationFile truth =
+          io::MakeTruthFile(pass.truth, pass.data.aux_names, meta.channel_units);
+      truth.meta.field_columns = meta.field_columns;
+      io::AtomicOutputFile tj(f.output_dir + "/truth.json");
+      tj.Write(io::CalibrationToJsonText(truth));
+      io::AtomicOutputFile cj(f.output_dir + "/calibration.json");
+      cj.Write(io::CalibrationToJsonText(file));
+      io::CommitAll({&csv, &tj, &cj});
+    } catch (...) {
+      if (created) ::rmdir(f.output_dir.c_str());
+      throw;
+    }
     std::cout << "\nWrote " << f.output_dir << "/pass.csv, truth.json, calibration.json\n";
   }
   if (io::SelectBestLevel(file.levels) < 0)

@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/calibration_json.h"
 #include "magcal/realtime/export.h"
 
@@ -31,6 +32,7 @@ void Run(ExportFlags& f) {
   }
   std::string why;
   if (!f.options.IsValid(&why)) throw CLI::ValidationError("options", why);
+  io::CheckOutputPaths({f.output}, {f.calibration});
   const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
   const FitResult* level = &cal.Selected();
   if (!f.level.empty()) {

@@ -14,6 +14,7 @@
 #include "magcal/core/time.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/csv_reader.h"
 
 namespace magcal::cli {
@@ -158,6 +159,7 @@ void RunCsv(io::CsvReader& csv, const FieldFlags& f, Evaluator& ev) {
 }
 
 int Run(const FieldFlags& f) {
+  io::CheckOutputPaths({f.output}, {f.model, f.input});
   const field::MagneticModel model = field::MagneticModel::BuiltinOrFile(f.model);
   // Written to a temporary and renamed at the end: a failure leaves no half-written file.
   io::AtomicOutputFile out(f.output);

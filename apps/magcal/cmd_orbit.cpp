@@ -13,6 +13,7 @@
 #include "magcal/core/time.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/orbit/sgp4.h"
 #include "magcal/orbit/tle.h"
 #include "magcal/orbit/track.h"
@@ -35,6 +36,7 @@ struct OrbitFlags {
 };
 
 void Run(const OrbitFlags& f) {
+  io::CheckOutputPaths({f.output}, {f.tle, f.model});
   const std::vector<orbit::Tle> sets = orbit::ReadTleFile(f.tle);
   const orbit::Tle& tle = orbit::SelectTle(sets, f.sat, f.tle);
   const orbit::Sgp4 sgp4(tle);

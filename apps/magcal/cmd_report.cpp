@@ -6,6 +6,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/io/calibration_json.h"
 #include "magcal/io/dataset_reader.h"
@@ -22,6 +23,7 @@ struct ReportFlags {
   double noise_floor_nT = 0.0;
   bool no_svg = false;
   bool compare_levels = false;
+  bool force = false;
   int width_px = 1000;
   int height_px = 560;
   DatasetFlags data;
@@ -83,6 +85,17 @@ void AddMissingLevels(const io::CalibrationFile& cal, const Dataset& first,
 }
 
 void Run(const ReportFlags& f) {
+  {  // No input may be one of the report's files (with --force it would be replaced).
+    std::vector<std::string> outputs;
+    for (const char* name : {"summary.md", "summary.html"}) outputs.push_back(f.output + "/" + name);
+    for (const char* stem : {"fig1_magnitude", "fig2_error", "fig3_histogram",
+                             "fig4_current_bias", "fig5_coverage", "fig6_crossval"}) {
+      for (const char* ext : {".png", ".svg"}) outputs.push_back(f.output + "/" + stem + ext);
+    }
+    std::vector<std::string> inputs = f.inputs;
+    inputs.insert(inputs.end(), {f.calibration, f.data.telemetry, f.data.tle, f.data.ref_model});
+    io::CheckOutputPaths(outputs, inputs);
+  }
   const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
   const io::DatasetOptions opts = ReadOptions(f, cal);
 
@@ -108,6 +121,7 @@ void Run(const ReportFlags& f) {
   options.output_dir = f.output;
   options.write_svg = !f.no_svg;
   options.figure_size = {f.width_px, f.height_px};
+  options.overwrite = f.force;
   std::string why;
   if (!options.IsValid(&why)) throw CLI::ValidationError("options", why);
 
@@ -134,6 +148,8 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_flag("--compare-levels", f->compare_levels,
                 "fit the model levels the calibration file lacks on the first data set");
   cmd->add_flag("--no-svg", f->no_svg, "write PNG figures only");
+  cmd->add_flag("--force", f->force,
+                "replace the files of an earlier report in the directory (default: refuse)");
   cmd->add_option("--width", f->width_px, "figure width in pixels (1000)");
   cmd->add_option("--height", f->height_px, "figure height in pixels (560)");
   f->data.Register(cmd, /*reference=*/true);

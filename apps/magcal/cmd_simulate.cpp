@@ -10,6 +10,7 @@
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/calibration_json.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/pass_config_json.h"
 #include "magcal/io/simulated_csv.h"
 #include "magcal/orbit/sgp4.h"
@@ -47,11 +48,20 @@ void Run(SimulateFlags& f) {
   std::string why;
   if (!config.IsValid(&why)) throw InputError("invalid simulation settings: " + why);
   if (f.print_config) {
+    io::CheckOutputPaths({f.output}, {f.config_file});
     io::AtomicOutputFile out(f.output);
     out.Write(io::PassConfigToJsonText(config));
     out.Commit();
     return;
   }
+  std::string truth_path = f.truth_output;
+  if (truth_path.empty() && f.output != "-") {
+    const std::string& o = f.output;
+    const bool csv = o.size() > 4 && o.compare(o.size() - 4, 4, ".csv") == 0;
+    truth_path = (csv ? o.substr(0, o.size() - 4) : o) + ".truth.json";
+  }
+  // Neither output replaces an input or the other output.
+  io::CheckOutputPaths({f.output, truth_path}, {f.config_file, f.tle, f.field});
   // The Earth's field and the orbit: a tilted dipole and a circular orbit by default, or a
   // geomagnetic model (IGRF-14, WMM2025, a coefficient file) and SGP4 from a TLE.
   sim::FieldFunction field_fn;
@@ -73,12 +83,6 @@ void Run(SimulateFlags& f) {
   }
   const sim::SimulatedPass pass = sim::SimulatePass(config, field_fn, orbit_fn);
 
-  std::string truth_path = f.truth_output;
-  if (truth_path.empty() && f.output != "-") {
-    const std::string& o = f.output;
-    const bool csv = o.size() > 4 && o.compare(o.size() - 4, 4, ".csv") == 0;
-    truth_path = (csv ? o.substr(0, o.size() - 4) : o) + ".truth.json";
-  }
   // Both files are complete before either appears.
   io::AtomicOutputFile csv(f.output);
   io::WriteSimulatedCsv(pass, csv);
@@ -94,8 +98,7 @@ void Run(SimulateFlags& f) {
     truth = std::make_unique<io::AtomicOutputFile>(truth_path);
     truth->Write(io::CalibrationToJsonText(tf));
   }
-  csv.Commit();
-  if (truth) truth->Commit();
+  io::CommitAll({&csv, truth.get()});
   std::cerr << "magcal simulate: " << pass.data.size() << " samples, seed " << config.seed
             << ", noise floor " << pass.noise_floor_nT << " nT per axis"
             << (truth_path.empty() ? "" : "; truth in " + truth_path) << "\n";
@@ -121,62 +124,65 @@ void AddSimulateCommand(CLI::App& app) {
                   "near its epoch)");
   cmd->add_flag("--print-config", f->print_config,
                 "print the effective settings as JSON (for --config) and exit");
-  auto& s = f->setters;
-  auto& c = f->c;
+  // The setters live inside *f, so they hold a plain pointer: a shared_ptr copy would be a cycle
+  // (f -> setters -> f) that is never freed. The subcommand's callback below keeps f alive.
+  SimulateFlags* const fp = f.get();
+  auto& s = fp->setters;
+  auto& c = fp->c;
   s.emplace_back(cmd->add_option("--seed", c.seed, "random seed (default 1)"),
-                 [f](sim::PassConfig& p) { p.seed = f->c.seed; });
+                 [fp](sim::PassConfig& p) { p.seed = fp->c.seed; });
   s.emplace_back(
-      cmd->add_option("--start", f->start_utc,
+      cmd->add_option("--start", fp->start_utc,
                       "start time, ISO 8601 UTC or Unix s (default 2010-12-01T00:00:00Z)"),
-      [f](sim::PassConfig& p) {
+      [fp](sim::PassConfig& p) {
         try {
-          p.start_unix_s = ParseTimeSeconds(f->start_utc, "--start");
+          p.start_unix_s = ParseTimeSeconds(fp->start_utc, "--start");
         } catch (const InputError& e) {
           throw CLI::ValidationError("--start", e.message());
         }
       });
   s.emplace_back(cmd->add_option("--duration", c.duration_s, "duration, s (default 9000)"),
-                 [f](sim::PassConfig& p) { p.duration_s = f->c.duration_s; });
+                 [fp](sim::PassConfig& p) { p.duration_s = fp->c.duration_s; });
   s.emplace_back(cmd->add_option("--rate", c.rate_hz, "sample rate, Hz (default 1)"),
-                 [f](sim::PassConfig& p) { p.rate_hz = f->c.rate_hz; });
+                 [fp](sim::PassConfig& p) { p.rate_hz = fp->c.rate_hz; });
   s.emplace_back(
       cmd->add_option("--altitude-km", c.altitude_km, "circular orbit altitude, km (650)"),
-      [f](sim::PassConfig& p) { p.altitude_km = f->c.altitude_km; });
+      [fp](sim::PassConfig& p) { p.altitude_km = fp->c.altitude_km; });
   s.emplace_back(cmd->add_option("--inclination-deg", c.inclination_deg, "inclination, deg (72)"),
-                 [f](sim::PassConfig& p) { p.inclination_deg = f->c.inclination_deg; });
+                 [fp](sim::PassConfig& p) { p.inclination_deg = fp->c.inclination_deg; });
   s.emplace_back(cmd->add_option("--raan-deg", c.raan_deg, "right ascension of the node, deg (30)"),
-                 [f](sim::PassConfig& p) { p.raan_deg = f->c.raan_deg; });
+                 [fp](sim::PassConfig& p) { p.raan_deg = fp->c.raan_deg; });
   s.emplace_back(cmd->add_option("--arg-latitude0-deg", c.arg_latitude0_deg,
                                  "argument of latitude at the start, deg (0)"),
-                 [f](sim::PassConfig& p) { p.arg_latitude0_deg = f->c.arg_latitude0_deg; });
-  s.emplace_back(cmd->add_option("--inertia", f->inertia, "principal inertia Ixx,Iyy,Izz, kg m^2")
+                 [fp](sim::PassConfig& p) { p.arg_latitude0_deg = fp->c.arg_latitude0_deg; });
+  s.emplace_back(cmd->add_option("--inertia", fp->inertia, "principal inertia Ixx,Iyy,Izz, kg m^2")
                      ->delimiter(',')
                      ->expected(3),
-                 [f](sim::PassConfig& p) { p.inertia_kg_m2 = V3(f->inertia); });
-  s.emplace_back(cmd->add_option("--body-rate-deg-s", f->rate0, "initial body rate x,y,z, deg/s")
+                 [fp](sim::PassConfig& p) { p.inertia_kg_m2 = V3(fp->inertia); });
+  s.emplace_back(cmd->add_option("--body-rate-deg-s", fp->rate0, "initial body rate x,y,z, deg/s")
                      ->delimiter(',')
                      ->expected(3),
-                 [f](sim::PassConfig& p) { p.body_rate0_deg_s = V3(f->rate0); });
-  s.emplace_back(cmd->add_option("--sun-eci", f->sun, "sun direction x,y,z (inertial)")
+                 [fp](sim::PassConfig& p) { p.body_rate0_deg_s = V3(fp->rate0); });
+  s.emplace_back(cmd->add_option("--sun-eci", fp->sun, "sun direction x,y,z (inertial)")
                      ->delimiter(',')
                      ->expected(3),
-                 [f](sim::PassConfig& p) { p.sun_eci = V3(f->sun); });
+                 [fp](sim::PassConfig& p) { p.sun_eci = V3(fp->sun); });
   s.emplace_back(cmd->add_option("--panel-current-max", c.panel_current_max_A,
                                  "panel current facing the sun, A (0.5)"),
-                 [f](sim::PassConfig& p) { p.panel_current_max_A = f->c.panel_current_max_A; });
+                 [fp](sim::PassConfig& p) { p.panel_current_max_A = fp->c.panel_current_max_A; });
   s.emplace_back(cmd->add_option("--panel-current-noise", c.panel_current_noise_A,
                                  "current noise 1 sigma, A (0.002)"),
-                 [f](sim::PassConfig& p) { p.panel_current_noise_A = f->c.panel_current_noise_A; });
+                 [fp](sim::PassConfig& p) { p.panel_current_noise_A = fp->c.panel_current_noise_A; });
   s.emplace_back(
       cmd->add_option("--noise-nT", c.noise_nT, "magnetometer white noise per axis, nT (60)"),
-      [f](sim::PassConfig& p) { p.noise_nT = f->c.noise_nT; });
+      [fp](sim::PassConfig& p) { p.noise_nT = fp->c.noise_nT; });
   s.emplace_back(cmd->add_option("--quantization-nT", c.quantization_nT,
                                  "output resolution, nT (128; 0 for none)"),
-                 [f](sim::PassConfig& p) { p.quantization_nT = f->c.quantization_nT; });
-  s.emplace_back(cmd->add_option("--channels", f->channels,
+                 [fp](sim::PassConfig& p) { p.quantization_nT = fp->c.quantization_nT; });
+  s.emplace_back(cmd->add_option("--channels", fp->channels,
                                  "channel names (four panels; default i_px,i_nx,i_py,i_ny)"),
-                 [f](sim::PassConfig& p) {
-                   p.channel_names = SplitList(f->channels);
+                 [fp](sim::PassConfig& p) {
+                   p.channel_names = SplitList(fp->channels);
                    if (p.channel_names.size() != static_cast<std::size_t>(p.truth.num_channels())) {
                      throw CLI::ValidationError("--channels",
                                                 "needs as many names as the truth has "
@@ -184,26 +190,26 @@ void AddSimulateCommand(CLI::App& app) {
                                                     std::to_string(p.truth.num_channels()) + ")");
                    }
                  });
-  s.emplace_back(cmd->add_option("--bias-nT", f->bias, "truth hard-iron bias x,y,z, nT")
+  s.emplace_back(cmd->add_option("--bias-nT", fp->bias, "truth hard-iron bias x,y,z, nT")
                      ->delimiter(',')
                      ->expected(3),
-                 [f](sim::PassConfig& p) { p.truth.bias_nT = V3(f->bias); });
-  s.emplace_back(cmd->add_option("--scale", f->scale, "truth scale factors a,b,c")
+                 [fp](sim::PassConfig& p) { p.truth.bias_nT = V3(fp->bias); });
+  s.emplace_back(cmd->add_option("--scale", fp->scale, "truth scale factors a,b,c")
                      ->delimiter(',')
                      ->expected(3),
-                 [f](sim::PassConfig& p) {
-                   p.truth.a = f->scale[0];
-                   p.truth.b = f->scale[1];
-                   p.truth.c = f->scale[2];
+                 [fp](sim::PassConfig& p) {
+                   p.truth.a = fp->scale[0];
+                   p.truth.b = fp->scale[1];
+                   p.truth.c = fp->scale[2];
                  });
   s.emplace_back(
-      cmd->add_option("--angles-deg", f->angles_deg, "truth non-orthogonality rho,phi,lambda, deg")
+      cmd->add_option("--angles-deg", fp->angles_deg, "truth non-orthogonality rho,phi,lambda, deg")
           ->delimiter(',')
           ->expected(3),
-      [f](sim::PassConfig& p) {
-        p.truth.rho = f->angles_deg[0] * kDegToRad;
-        p.truth.phi = f->angles_deg[1] * kDegToRad;
-        p.truth.lambda = f->angles_deg[2] * kDegToRad;
+      [fp](sim::PassConfig& p) {
+        p.truth.rho = fp->angles_deg[0] * kDegToRad;
+        p.truth.phi = fp->angles_deg[1] * kDegToRad;
+        p.truth.lambda = fp->angles_deg[2] * kDegToRad;
       });
   cmd->callback([f] { Run(*f); });
 }

@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/calibration_json.h"
 #include "magcal/io/dataset_reader.h"
 #include "magcal/realtime/track.h"
@@ -36,6 +37,8 @@ void Run(TrackFlags& f) {
     throw CLI::ValidationError("--ref-unknown",
                                "tracking needs a known reference magnitude per sample");
   }
+  io::CheckOutputPaths({f.output}, {f.input, f.prior, opts.telemetry_file, opts.tle_file,
+                                   opts.ref_model});
   std::unique_ptr<RecursivePrior> prior;
   if (!f.prior.empty()) {
     const io::CalibrationFile cal = io::ReadCalibrationJson(f.prior);

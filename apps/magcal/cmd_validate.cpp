@@ -5,6 +5,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/calibration_json.h"
 #include "magcal/io/cross_validation.h"
 
@@ -23,8 +24,11 @@ void Run(const ValidateFlags& f) {
   if (f.format != "text" && f.format != "csv") {
     throw CLI::ValidationError("--format", "expected text or csv");
   }
-  const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
   io::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
+  std::vector<std::string> inputs = f.inputs;
+  inputs.insert(inputs.end(), {f.calibration, opts.telemetry_file, opts.tle_file, opts.ref_model});
+  io::CheckOutputPaths({f.output}, inputs);
+  const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
   if (opts.reference == io::ReferenceSource::kNone) {
     // Without a reference flag, use the calibration's own reference column if it had one.
     if (cal.meta.reference_source == "column" && !cal.meta.reference_detail.empty()) {

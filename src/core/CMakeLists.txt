@@ -2,7 +2,8 @@ add_library(magcal_core
   error.cpp
   sensor_model.cpp
   dataset.cpp
-  time.cpp)
+  time.cpp
+  bounded_input.cpp)
 add_library(magcal::core ALIAS magcal_core)
 target_include_directories(magcal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

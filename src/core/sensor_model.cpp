@@ -134,6 +134,19 @@ bool SensorModel::IsValid(std::string* why) const {
   if (std::abs(rho) >= kHalfPi || std::abs(phi) >= kHalfPi || std::abs(lambda) >= kHalfPi) {
     return fail("non-orthogonality angles must lie within (-90°, 90°)");
   }
+  // Extreme but finite values overflow the correction (or everything it is applied to).
+  if (!(a >= kMinScale && a <= kMaxScale && b >= kMinScale && b <= kMaxScale && c >= kMinScale &&
+        c <= kMaxScale)) {
+    return fail("scale factors a, b, c must lie within 1e-6..1e6");
+  }
+  if (!(bias_nT.cwiseAbs().maxCoeff() <= kMaxOffset_nT) ||
+      (num_channels() > 0 && !(s_nT_per_unit.cwiseAbs().maxCoeff() <= kMaxOffset_nT))) {
+    return fail("bias and S entries must lie within +-1e12 nT (per unit)");
+  }
+  const Eigen::Matrix3d correction = Correction();
+  if (!correction.allFinite() || !(correction.cwiseAbs().maxCoeff() <= 1e12)) {
+    return fail("the correction matrix overflows (angles too close to 90°?)");
+  }
   return true;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 
 namespace magcal {
@@ -11,6 +12,12 @@ namespace {
 
 constexpr double kSecondsPerDay = 86400.0;
 constexpr double kUnixEpochJd = 2440587.5;
+// 0000-01-01T00:00:00Z and 10000-01-01T00:00:00Z: the range of four-digit years.
+constexpr double kMinIsoUnix_s = -62167219200.0;
+constexpr double kMaxIsoUnix_s = 253402300800.0;
+// Calendar arithmetic (days and years as integers) is exact and in range within +-1e15 s.
+constexpr double kMaxCalendarUnix_s = 1e15;
+constexpr double kSecondsPerJulianYear = 365.25 * 86400.0;
 
 bool IsLeap(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
 
@@ -61,7 +68,7 @@ std::int64_t DaysFromCivil(int year, int month, int day) {
 
 double ParseIso8601Utc(std::string_view text, const std::string& context) {
   auto fail = [&](const std::string& why) -> double {
-    throw InputError("'" + std::string(text) + "' is not an ISO 8601 UTC time (" + why +
+    throw InputError(Excerpt(text) + " is not an ISO 8601 UTC time (" + why +
                          "; expected e.g. 2010-12-01T12:00:00Z)",
                      context);
   };
@@ -140,7 +147,7 @@ double ParseTimeSeconds(std::string_view text, const std::string& context) {
   double value = 0.0;
   const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
   if (ec == std::errc() && ptr == t.data() + t.size() && !t.empty()) {
-    if (!std::isfinite(value)) throw InputError("time '" + std::string(t) + "' is not finite", context);
+    if (!std::isfinite(value)) throw InputError("time " + Excerpt(t) + " is not finite", context);
     return value;
   }
   return ParseIso8601Utc(t, context);
@@ -149,6 +156,13 @@ double ParseTimeSeconds(std::string_view text, const std::string& context) {
 std::string FormatIso8601Utc(double unix_s, int decimals) {
   if (decimals < 0) decimals = 0;
   if (decimals > 9) decimals = 9;
+  // Beyond four-digit years (and for NaN/Inf) there is no ISO 8601 basic form: the plain number
+  // of seconds, which ParseTimeSeconds reads back. The bounds keep every cast below in range.
+  if (!(unix_s >= kMinIsoUnix_s && unix_s < kMaxIsoUnix_s)) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", unix_s);
+    return buf;
+  }
   const double scale = std::pow(10.0, decimals);
   // Round once, at the last printed digit, so 59.9996 s never prints as "60.000".
   const double ticks = std::round(unix_s * scale);
@@ -183,6 +197,7 @@ double UnixFromJulianDate(const JulianDate& jd) {
 }
 
 double DecimalYearFromUnix(double unix_s) {
+  if (!(std::abs(unix_s) <= kMaxCalendarUnix_s)) return 1970.0 + unix_s / kSecondsPerJulianYear;
   const std::int64_t days = static_cast<std::int64_t>(std::floor(unix_s / kSecondsPerDay));
   int y, m, d;
   CivilFromDays(days, &y, &m, &d);
@@ -192,6 +207,9 @@ double DecimalYearFromUnix(double unix_s) {
 }
 
 double UnixFromDecimalYear(double year) {
+  if (!(std::abs(year - 1970.0) <= kMaxCalendarUnix_s / kSecondsPerJulianYear)) {
+    return (year - 1970.0) * kSecondsPerJulianYear;
+  }
   const int y = static_cast<int>(std::floor(year));
   const double start = static_cast<double>(DaysFromCivil(y, 1, 1)) * kSecondsPerDay;
   const double length = (IsLeap(y) ? 366.0 : 365.0) * kSecondsPerDay;

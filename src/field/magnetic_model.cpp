@@ -8,6 +8,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 #include "magcal/field/model_file.h"
 #include "magcal/field/spherical_harmonics.h"
@@ -251,12 +252,8 @@ MagneticModel MagneticModel::FromText(std::string_view text, const std::string& 
 }
 
 MagneticModel MagneticModel::FromFile(const std::string& path, ModelFileFormat format) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open the coefficient file", path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError("cannot read the coefficient file", path);
-  return FromText(ss.str(), path, format);
+  const std::string text = ReadFileBounded(path, kMaxModelFileBytes, "coefficient file");
+  return FromText(text, path == "-" ? "<stdin>" : path, format);
 }
 
 MagneticModel MagneticModel::BuiltinOrFile(const std::string& name_or_path) {

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <regex>
 #include <set>
 #include <tuple>
 #include <utility>
 #include <vector>
 
+#include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 
 namespace magcal::field {
@@ -27,7 +27,15 @@ struct Line {
   std::vector<Token> tokens;
 };
 
-std::vector<Line> SplitLines(std::string_view text) {
+// Splits into lines of whitespace-separated tokens, leaving out blank lines. Refuses text beyond
+// the model-file limits (size, line length) first.
+std::vector<Line> SplitLines(std::string_view text, const std::string& source) {
+  if (text.size() > kMaxModelFileBytes) {
+    throw InputError("the coefficient file is larger than the limit of " +
+                         ByteSize(kMaxModelFileBytes),
+                     source);
+  }
+  CheckLineLengths(text, kMaxTextLineBytes, source);
   std::vector<Line> lines;
   std::size_t start = 0, number = 0;
   while (start <= text.size()) {
@@ -47,15 +55,89 @@ std::vector<Line> SplitLines(std::string_view text) {
       l.tokens.push_back({line.substr(i, j - i), ++field});
       i = j;
     }
-    lines.push_back(std::move(l));
+    if (!l.tokens.empty()) lines.push_back(std::move(l));
     if (end == text.size()) break;
     start = end + 1;
   }
   return lines;
 }
 
+// The number of the last non-blank line (1 for an empty text).
+std::size_t EndLine(const std::vector<Line>& lines) { return lines.empty() ? 1 : lines.back().number; }
+
 bool IsComment(const Line& l) { return !l.tokens.empty() && l.tokens[0].text.front() == '#'; }
 bool IsBlank(const Line& l) { return l.tokens.empty(); }
+
+bool IsDigitChar(char c) { return c >= '0' && c <= '9'; }
+char LowerChar(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
+bool EqualsIgnoreCase(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (LowerChar(a[i]) != LowerChar(b[i])) return false;
+  }
+  return true;
+}
+
+// "14th Generation" anywhere in a comment line (any case) -> "14"; empty if absent. The number
+// is limited to 9 digits.
+std::string GenerationNumber(std::string_view t) {
+  constexpr std::string_view kWord = "generation";
+  for (std::size_t p = 0; p + kWord.size() <= t.size(); ++p) {
+    if (!EqualsIgnoreCase(t.substr(p, kWord.size()), kWord) || p < 4 || t[p - 1] != ' ') continue;
+    const std::string_view suffix = t.substr(p - 3, 2);
+    if (!EqualsIgnoreCase(suffix, "st") && !EqualsIgnoreCase(suffix, "nd") &&
+        !EqualsIgnoreCase(suffix, "rd") && !EqualsIgnoreCase(suffix, "th")) {
+      continue;
+    }
+    std::size_t b = p - 3;
+    while (b > 0 && IsDigitChar(t[b - 1])) --b;
+    if (b == p - 3 || p - 3 - b > 9) continue;
+    return std::string(t.substr(b, p - 3 - b));
+  }
+  return {};
+}
+
+// A comment line "# IGRF 14" (any case, any spacing) -> "14"; empty otherwise.
+std::string IgrfNameNumber(std::string_view t) {
+  std::size_t i = 0;
+  auto skip_space = [&] {
+    const std::size_t from = i;
+    while (i < t.size() && (t[i] == ' ' || t[i] == '\t')) ++i;
+    return i > from;
+  };
+  if (t.empty() || t[0] != '#') return {};
+  ++i;
+  skip_space();
+  if (!EqualsIgnoreCase(t.substr(i, 4), "igrf")) return {};
+  i += 4;
+  if (!skip_space()) return {};
+  const std::size_t b = i;
+  while (i < t.size() && IsDigitChar(t[i])) ++i;
+  if (i == b || i - b > 9) return {};
+  const std::string number(t.substr(b, i - b));
+  skip_space();
+  return i == t.size() ? number : std::string();
+}
+
+// The secular-variation column label "YYYY[.0*]-YY[YY]" -> {from, to as written, digits of to}.
+bool ParseSvRange(std::string_view t, int* from, int* to, int* to_digits) {
+  std::size_t i = 0;
+  while (i < t.size() && i < 4 && IsDigitChar(t[i])) ++i;
+  if (i != 4) return false;
+  *from = std::stoi(std::string(t.substr(0, 4)));
+  if (i < t.size() && t[i] == '.') {
+    ++i;
+    while (i < t.size() && t[i] == '0') ++i;
+  }
+  if (i >= t.size() || t[i] != '-') return false;
+  ++i;
+  const std::size_t b = i;
+  while (i < t.size() && IsDigitChar(t[i])) ++i;
+  if (i != t.size() || i - b < 2 || i - b > 4) return false;
+  *to = std::stoi(std::string(t.substr(b)));
+  *to_digits = static_cast<int>(i - b);
+  return true;
+}
 
 [[noreturn]] void Fail(const std::string& source, const Line& l, const std::string& message,
                        int field = 0) {
@@ -70,7 +152,7 @@ double ParseDouble(const std::string& source, const Line& l, const Token& t, con
   const auto [ptr, ec] = std::from_chars(first, last, v);
   if (ec != std::errc() || ptr != last || !std::isfinite(v)) {
     Fail(source, l,
-         std::string("expected a number (") + what + "), found '" + std::string(t.text) + "'",
+         std::string("expected a number (") + what + "), found " + Excerpt(t.text),
          t.field);
   }
   return v;
@@ -84,7 +166,7 @@ int ParseInt(const std::string& source, const Line& l, const Token& t, const cha
   const auto [ptr, ec] = std::from_chars(first, last, v);
   if (ec != std::errc() || ptr != last) {
     Fail(source, l,
-         std::string("expected an integer (") + what + "), found '" + std::string(t.text) + "'",
+         std::string("expected an integer (") + what + "), found " + Excerpt(t.text),
          t.field);
   }
   return v;
@@ -147,28 +229,26 @@ void Finish(ModelData& d) {
 }  // namespace
 
 ModelData ParseIgrfText(std::string_view text, const std::string& source) {
-  const std::vector<Line> lines = SplitLines(text);
+  const std::vector<Line> lines = SplitLines(text, source);
   ModelData d;
   d.reference_radius_km = kStandardRadius_km;
-  const std::regex generation(R"((\d+)(st|nd|rd|th) Generation)", std::regex::icase);
   std::size_t i = 0;
   for (; i < lines.size() && (IsComment(lines[i]) || IsBlank(lines[i])); ++i) {
-    std::cmatch m;
-    const std::string_view t = lines[i].text;
-    if (d.name.empty() && std::regex_search(t.data(), t.data() + t.size(), m, generation)) {
-      d.name = "IGRF-" + m[1].str();
+    if (d.name.empty()) {
+      const std::string g = GenerationNumber(lines[i].text);
+      if (!g.empty()) d.name = "IGRF-" + g;
     }
   }
   if (d.name.empty()) d.name = "IGRF (" + source + ")";
   if (i >= lines.size() || lines[i].tokens.empty() || lines[i].tokens[0].text != "c/s") {
     throw InputError("not an IGRF coefficient file: expected the 'c/s deg ord ...' header line",
-                     source, i < lines.size() ? lines[i].number : lines.size());
+                     source, i < lines.size() ? lines[i].number : EndLine(lines));
   }
   ++i;
   if (i >= lines.size() || lines[i].tokens.size() < 5 || lines[i].tokens[0].text != "g/h" ||
       lines[i].tokens[1].text != "n" || lines[i].tokens[2].text != "m") {
     throw InputError("expected the 'g/h n m YEAR ... SV' header line", source,
-                     i < lines.size() ? lines[i].number : lines.size());
+                     i < lines.size() ? lines[i].number : EndLine(lines));
   }
   const Line& header = lines[i];
   const std::size_t ncols = header.tokens.size() - 3;  // epochs + SV column
@@ -181,22 +261,18 @@ ModelData ParseIgrfText(std::string_view text, const std::string& source) {
   }
   // The last column is the secular variation, labelled "YYYY-YY" (its validity).
   const Token& sv_label = header.tokens.back();
-  const std::regex sv_range(R"((\d{4})(\.0*)?-(\d{2,4}))");
-  std::cmatch sm;
-  if (!std::regex_match(sv_label.text.data(), sv_label.text.data() + sv_label.text.size(), sm,
-                        sv_range)) {
+  int sv_from = 0, sv_to = 0, sv_to_digits = 0;
+  if (!ParseSvRange(sv_label.text, &sv_from, &sv_to, &sv_to_digits)) {
     Fail(source, header,
-         "the last column must be the secular variation labelled 'YYYY-YY', found '" +
-             std::string(sv_label.text) + "'",
+         "the last column must be the secular variation labelled 'YYYY-YY', found " +
+             Excerpt(sv_label.text),
          sv_label.field);
   }
-  const int sv_from = std::stoi(sm[1].str());
-  int sv_to = std::stoi(sm[3].str());
-  if (sm[3].length() == 2) sv_to += sv_from / 100 * 100 + (sv_to < sv_from % 100 ? 100 : 0);
+  if (sv_to_digits == 2) sv_to += sv_from / 100 * 100 + (sv_to < sv_from % 100 ? 100 : 0);
   if (std::abs(sv_from - d.epochs_year.back()) > 1e-9 || sv_to <= sv_from) {
     Fail(source, header,
-         "the secular-variation column '" + std::string(sv_label.text) +
-             "' must start at the last epoch",
+         "the secular-variation column " + Excerpt(sv_label.text) +
+             " must start at the last epoch",
          sv_label.field);
   }
   d.valid_from_year = d.epochs_year.front();
@@ -236,16 +312,14 @@ ModelData ParseIgrfText(std::string_view text, const std::string& source) {
 }
 
 ModelData ParseShc(std::string_view text, const std::string& source) {
-  const std::vector<Line> lines = SplitLines(text);
+  const std::vector<Line> lines = SplitLines(text, source);
   ModelData d;
   d.reference_radius_km = kStandardRadius_km;
-  const std::regex igrf_name(R"(^#\s*IGRF\s+(\d+)\s*$)", std::regex::icase);
   std::size_t i = 0;
   for (; i < lines.size() && (IsComment(lines[i]) || IsBlank(lines[i])); ++i) {
-    std::cmatch m;
-    const std::string_view t = lines[i].text;
-    if (d.name.empty() && std::regex_match(t.data(), t.data() + t.size(), m, igrf_name)) {
-      d.name = "IGRF-" + m[1].str();
+    if (d.name.empty()) {
+      const std::string g = IgrfNameNumber(lines[i].text);
+      if (!g.empty()) d.name = "IGRF-" + g;
     }
   }
   if (d.name.empty()) d.name = "SHC (" + source + ")";
@@ -337,7 +411,7 @@ ModelData ParseShc(std::string_view text, const std::string& source) {
 }
 
 ModelData ParseWmmCof(std::string_view text, const std::string& source) {
-  const std::vector<Line> lines = SplitLines(text);
+  const std::vector<Line> lines = SplitLines(text, source);
   ModelData d;
   d.reference_radius_km = kStandardRadius_km;
   std::size_t i = 0;
@@ -391,7 +465,7 @@ ModelData ParseWmmCof(std::string_view text, const std::string& source) {
 }
 
 ModelFileFormat DetectFormat(std::string_view text, const std::string& source) {
-  const std::vector<Line> lines = SplitLines(text);
+  const std::vector<Line> lines = SplitLines(text, source);
   for (const Line& l : lines) {
     if (IsBlank(l) || IsComment(l)) continue;
     if (l.tokens[0].text == "c/s" || l.tokens[0].text == "g/h") return ModelFileFormat::kIgrfText;

@@ -14,7 +14,9 @@ add_library(magcal_io
   cross_validation.cpp
   calibration_summary.cpp
   simulated_csv.cpp
-  pass_config_json.cpp)
+  pass_config_json.cpp
+  bounded_json.cpp
+  output_paths.cpp)
 add_library(magcal::io ALIAS magcal_io)
 # The io module uses calibrate.h's types (header only); `apply` corrects through the real-time
 # Corrector so that a calibrated stream equals flight code's output bit for bit.

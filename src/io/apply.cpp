@@ -152,6 +152,10 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, CsvReader& in, AtomicO
     }
     Eigen::Vector3d b;
     corrector.Correct(raw.data(), u.data(), b.data());
+    if (!b.allFinite() || !std::isfinite(b.norm())) {
+      in.Fail(-1, "the calibrated field overflows (not a finite number): the values of this row "
+                  "or the calibration's parameters are too extreme");
+    }
     buf.append(in.row_text());
     for (int i = 0; i < 3; ++i) {
       buf.push_back(',');

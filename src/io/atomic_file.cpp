@@ -70,7 +70,7 @@ AtomicOutputFile::~AtomicOutputFile() {
 }
 
 void AtomicOutputFile::Write(std::string_view bytes) {
-  if (done_) throw InputError("internal: write after commit", path_);
+  if (done_ || finished_) throw InputError("internal: write after commit", path_);
   if (bytes.empty()) return;
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) {
     const std::string why = std::strerror(errno);
@@ -79,45 +79,41 @@ void AtomicOutputFile::Write(std::string_view bytes) {
   }
 }
 
+void AtomicOutputFile::Finish() {
+  if (done_ || finished_) return;
+  finished_ = true;
+  const bool flushed = std::fflush(file_) == 0;
+  const bool closed = stdout_ || std::fclose(file_) == 0;
+  const std::string why = std::strerror(errno);
+  if (!stdout_) file_ = nullptr;
+  if (flushed && closed) return;
+  if (!stdout_ && !direct_) ::unlink(temp_path_.c_str());
+  done_ = true;
+  throw InputError("write error: " + why, stdout_ ? "<stdout>" : path_);
+}
+
 void AtomicOutputFile::Commit() {
   if (done_) return;
-  if (stdout_ || direct_) {
-    bool ok = std::fflush(file_) == 0;
-    if (direct_) ok = std::fclose(file_) == 0 && ok;
-    done_ = true;
-    if (!ok) {
-      throw InputError(std::string("write error: ") + std::strerror(errno),
-                       stdout_ ? "<stdout>" : path_);
-    }
-    return;
-  }
-  const bool flushed = std::fflush(file_) == 0;
-  const bool closed = std::fclose(file_) == 0;
-  file_ = nullptr;
-  if (!flushed || !closed || std::rename(temp_path_.c_str(), target_.c_str()) != 0) {
+  Finish();
+  done_ = true;
+  if (stdout_ || direct_) return;
+  if (std::rename(temp_path_.c_str(), target_.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     ::unlink(temp_path_.c_str());
-    done_ = true;
     throw InputError("cannot write the output file: " + why, path_);
   }
-  done_ = true;
 }
 
 void AtomicOutputFile::Abandon() {
   if (done_) return;
   done_ = true;
   if (stdout_) {
-    std::fflush(file_);
+    if (!finished_) std::fflush(file_);
     return;
   }
-  if (direct_) {  // a device or FIFO: what was written cannot be taken back
-    std::fclose(file_);
-    file_ = nullptr;
-    return;
-  }
-  if (file_) std::fclose(file_);
+  if (file_) std::fclose(file_);  // a device or FIFO: what was written cannot be taken back
   file_ = nullptr;
-  ::unlink(temp_path_.c_str());
+  if (!direct_) ::unlink(temp_path_.c_str());
 }
 
 }  // namespace magcal::io

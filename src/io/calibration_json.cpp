@@ -9,9 +9,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/bounded_json.h"
+#include "magcal/io/units.h"
 #include "magcal/version.h"
 
 namespace magcal::io {
@@ -226,6 +229,25 @@ json LevelToJson(const FitResult& r, bool selected) {
   return j;
 }
 
+// field.scale_to_nT must be what field.unit means (any positive finite scale for counts).
+void CheckFieldScale(const Reader& rd, const std::string& unit, double scale) {
+  if (!(std::isfinite(scale) && scale > 0)) {
+    rd.Fail("$.field.scale_to_nT", "expected a positive finite number of nT per unit");
+  }
+  FieldUnit u;
+  try {
+    u = ParseFieldUnit(unit);
+  } catch (const InputError& e) {
+    rd.Fail("$.field.unit", e.message());
+  }
+  if (u == FieldUnit::kCounts) return;
+  const double want = NanoteslaPerUnit(u);
+  if (std::abs(scale - want) > 1e-9 * want) {
+    rd.Fail("$.field.scale_to_nT", "is " + Num(scale).dump() + " but 1 " + unit + " is " +
+                                       Num(want).dump() + " nT");
+  }
+}
+
 FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path,
                         const std::vector<std::string>& channels) {
   FitResult r;
@@ -379,12 +401,7 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
 }
 
 CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string& source) {
-  json j;
-  try {
-    j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    throw InputError(std::string("malformed JSON: ") + e.what(), source);
-  }
+  const json j = ParseOrderedJsonBounded(text, source);
   Reader rd{source};
   if (!j.is_object()) rd.Fail("$", "expected a JSON object");
   const std::string schema = rd.String(j, "schema", "$");
@@ -406,11 +423,17 @@ CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string
     const std::string p = "$.channels[" + std::to_string(i) + "]";
     m.channel_names.push_back(rd.String(ch[i], "name", p));
     m.channel_units.push_back(rd.String(ch[i], "unit", p));
+    for (std::size_t k = 0; k < i; ++k) {
+      if (m.channel_names[k] == m.channel_names[i]) {
+        rd.Fail(p + ".name", "channel " + Excerpt(m.channel_names[i]) + " is named twice");
+      }
+    }
   }
   const json& fld = rd.At(j, "field", "$");
   m.field_columns = rd.Strings(rd.At(fld, "columns", "$.field"), "$.field.columns");
   m.field_unit = rd.String(fld, "unit", "$.field");
   m.field_scale_to_nT = rd.Double(fld, "scale_to_nT", "$.field");
+  CheckFieldScale(rd, m.field_unit, m.field_scale_to_nT);
   const json& ref = rd.At(j, "reference", "$");
   m.reference_source = rd.String(ref, "source", "$.reference");
   m.reference_detail = rd.String(ref, "detail", "$.reference");
@@ -450,16 +473,8 @@ void WriteCalibrationJson(const CalibrationFile& file, const std::string& path) 
 }
 
 CalibrationFile ReadCalibrationJson(const std::string& path) {
-  std::string text;
   const std::string source = path == "-" ? "<stdin>" : path;
-  std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
-  if (!f) throw InputError("cannot open the calibration file", path);
-  char buf[1 << 16];
-  std::size_t got = 0;
-  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, got);
-  const bool err = std::ferror(f) != 0;
-  if (f != stdin) std::fclose(f);
-  if (err) throw InputError("read error", source);
+  const std::string text = ReadFileBounded(path, kMaxJsonFileBytes, "calibration file");
   if (text.empty()) throw InputError("the calibration file is empty", source);
   return CalibrationFromJsonText(text, source);
 }

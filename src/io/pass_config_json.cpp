@@ -6,7 +6,9 @@
 #include <set>
 #include <sstream>
 
+#include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
+#include "magcal/io/bounded_json.h"
 
 namespace magcal::io {
 namespace {
@@ -75,12 +77,7 @@ std::string PassConfigToJsonText(const sim::PassConfig& c) {
 
 sim::PassConfig PassConfigFromJsonText(std::string_view text, const std::string& source,
                                        const sim::PassConfig& base) {
-  json j;
-  try {
-    j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    throw InputError(std::string("malformed JSON: ") + e.what(), source);
-  }
+  const json j = ParseJsonBounded(text, source);
   if (!j.is_object()) throw InputError("expected a JSON object of simulation settings", source);
   sim::PassConfig c = base;
   for (auto it = j.begin(); it != j.end(); ++it) {
@@ -181,11 +178,10 @@ sim::PassConfig PassConfigFromJsonText(std::string_view text, const std::string&
 }
 
 sim::PassConfig ReadPassConfigJson(const std::string& path, const sim::PassConfig& base) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open the simulation config", path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return PassConfigFromJsonText(ss.str(), path, base);
+  const std::string source = path == "-" ? "<stdin>" : path;
+  const std::string text = ReadFileBounded(path, kMaxJsonFileBytes, "simulation config");
+  if (text.empty()) throw InputError("the simulation config is empty", source);
+  return PassConfigFromJsonText(text, source, base);
 }
 
 }  // namespace magcal::io

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <numbers>
 
+#include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 
 namespace magcal::orbit {
@@ -49,7 +50,7 @@ class LineContext {
   }
 
   std::string Quoted(int first_col, int last_col) const {
-    return "\"" + std::string(Field(first_col, last_col)) + "\"";
+    return Excerpt(Field(first_col, last_col), 80);
   }
 
   void ExpectBlank(int col) const {
@@ -295,8 +296,27 @@ Tle Tle::Parse(std::string_view line1_raw, std::string_view line2_raw, std::stri
 
 std::vector<Tle> ReadTleStream(std::istream& in, const std::string& source,
                                const TleParseOptions& options) {
+  // At most kMaxTleFileBytes, in one pass (a FIFO works; /dev/zero is refused, not read forever).
+  std::string text;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    const std::size_t got = static_cast<std::size_t>(in.gcount());
+    if (got > kMaxTleFileBytes - text.size()) {
+      throw InputError("the TLE file is larger than the limit of " + ByteSize(kMaxTleFileBytes),
+                       source);
+    }
+    text.append(buf, got);
+  }
+  if (in.bad()) throw InputError("cannot read the TLE file", source);
+  CheckLineLengths(text, kMaxTleLineBytes, source);
   std::vector<std::string> lines;
-  for (std::string s; std::getline(in, s);) lines.push_back(s);
+  for (std::size_t start = 0; start < text.size();) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    lines.emplace_back(text, start, end - start);
+    start = end + 1;
+  }
   std::vector<Tle> sets;
   std::string pending_name;
   std::size_t pending_name_line = 0;
@@ -309,7 +329,7 @@ std::vector<Tle> ReadTleStream(std::istream& in, const std::string& source,
       std::size_t j = i + 1;
       while (j < lines.size() && Trim(lines[j]).empty()) ++j;
       if (j >= lines.size())
-        throw InputError("TLE line 1 of satellite " + std::string(Trim(line.substr(2, 5))) +
+        throw InputError("TLE line 1 of satellite " + Excerpt(Trim(line.substr(2, 5))) +
                              " is not followed by line 2 (end of file)",
                          source, number);
       if (j != i + 1) throw InputError("blank line between TLE line 1 and line 2", source, i + 2);
@@ -324,22 +344,22 @@ std::vector<Tle> ReadTleStream(std::istream& in, const std::string& source,
     if (line.size() >= 2 && line[0] == '2' && line[1] == ' ')
       throw InputError("TLE line 2 without a line 1 before it", source, number, "1");
     if (!pending_name.empty())
-      throw InputError("expected TLE line 1 (starting \"1 \") after the name line \"" +
-                           pending_name + "\" (line " + std::to_string(pending_name_line) +
+      throw InputError("expected TLE line 1 (starting \"1 \") after the name line " +
+                           Excerpt(pending_name) + " (line " + std::to_string(pending_name_line) +
                            "), found another text line",
                        source, number, "1");
     pending_name = std::string(Trim(line));
     pending_name_line = number;
   }
   if (!pending_name.empty())
-    throw InputError("name line \"" + pending_name + "\" is not followed by a TLE", source,
+    throw InputError("name line " + Excerpt(pending_name) + " is not followed by a TLE", source,
                      pending_name_line);
   if (sets.empty()) throw InputError("no TLE found", source);
   return sets;
 }
 
 std::vector<Tle> ReadTleFile(const std::string& path, const TleParseOptions& options) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot open the TLE file", path);
   return ReadTleStream(in, path, options);
 }
@@ -373,7 +393,7 @@ const Tle& SelectTle(const std::vector<Tle>& sets, const std::string& name_or_nu
   }
   if (best == nullptr)
     throw InputError(
-        "no TLE with " + std::string(numeric ? "satellite number " : "name ") + "\"" + key + "\"",
+        "no TLE with " + std::string(numeric ? "satellite number " : "name ") + Excerpt(key),
         context);
   return *best;
 }

@@ -2,6 +2,7 @@
 #include "magcal/orbit/track.h"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "magcal/core/error.h"
@@ -55,10 +56,14 @@ std::vector<TrackPoint> SampleTrack(const Sgp4& sgp4, double start_unix_s, doubl
   if (!std::isfinite(start_unix_s) || !std::isfinite(end_unix_s) || end_unix_s < start_unix_s)
     throw InputError("the end time must not be before the start time", "--end");
   const double count = std::floor((end_unix_s - start_unix_s) / step_s + 1e-6 / step_s) + 1.0;
-  if (count > static_cast<double>(max_points))
-    throw InputError("the time span and step give " + std::to_string(count) +
-                         " points, more than the limit of " + std::to_string(max_points),
+  if (!(count <= static_cast<double>(max_points))) {
+    char n[32];
+    std::snprintf(n, sizeof n, "%.4g", count);
+    throw InputError(std::string("the time span and step give ") + n +
+                         " points, more than the limit of " + std::to_string(max_points) +
+                         " (use a larger --step or a shorter span)",
                      "--step");
+  }
   const std::size_t n = static_cast<std::size_t>(count);
   std::vector<TrackPoint> track;
   track.reserve(n);

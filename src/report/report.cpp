@@ -1,5 +1,10 @@
 #include "magcal/report/report.h"
 
+#include <stdlib.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -17,6 +22,102 @@ void WriteText(const fs::path& path, const std::string& text) {
   out << text;
   out.close();
   if (!out) throw InputError("cannot write the report file", path.string());
+}
+
+// The report's file names: checked before anything is drawn.
+std::vector<std::string> ReportFileNames() {
+  std::vector<std::string> names = {"summary.md", "summary.html"};
+  for (const char* stem : {"fig1_magnitude", "fig2_error", "fig3_histogram", "fig4_current_bias",
+                           "fig5_coverage", "fig6_crossval"}) {
+    names.push_back(std::string(stem) + ".png");
+    names.push_back(std::string(stem) + ".svg");
+  }
+  return names;
+}
+
+fs::path ReportDir(const std::string& name) {
+  fs::path p = fs::path(name).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // "dir/" -> "dir"
+  return p;
+}
+
+// The target is a directory or absent, its parent exists (it is not created, as no command
+// creates missing directories), and no report file in it would be replaced without `overwrite`.
+void CheckTarget(const fs::path& target, const ReportOptions& options) {
+  std::error_code ec;
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) {
+    throw InputError("the directory " + parent.string() +
+                         " does not exist (magcal does not create missing parents)",
+                     options.output_dir);
+  }
+  if (fs::exists(fs::symlink_status(target, ec)) && !fs::is_directory(target, ec)) {
+    throw InputError("exists and is not a directory", options.output_dir);
+  }
+  if (options.overwrite) return;
+  for (const std::string& name : ReportFileNames()) {
+    if (fs::exists(fs::symlink_status(target / name, ec))) {
+      throw InputError("already holds " + name +
+                           " from an earlier report: choose another directory or use --force to "
+                           "replace the report's files",
+                       options.output_dir);
+    }
+  }
+}
+
+// A temporary directory beside `target`, removed with its contents unless released.
+class StagingDir {
+ public:
+  explicit StagingDir(const fs::path& target) {
+    const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    std::string templ = (parent / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+    if (::mkdtemp(templ.data()) == nullptr) {
+      throw InputError(std::string("cannot create a directory beside the report: ") +
+                           std::strerror(errno),
+                       target.string());
+    }
+    path_ = templ;
+  }
+  ~StagingDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  StagingDir(const StagingDir&) = delete;
+  StagingDir& operator=(const StagingDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// Moves every file of `stage` into `target` (created if absent, without parents). On failure
+// the files moved so far and a directory created here are removed again.
+std::vector<std::string> MoveInto(const fs::path& stage, const fs::path& target, bool overwrite) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(stage)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  std::error_code ec;
+  const bool created = fs::create_directory(target, ec);
+  if (ec) {
+    throw InputError("cannot create the report directory: " + ec.message(), target.string());
+  }
+  std::vector<std::string> moved;
+  for (const std::string& name : names) {
+    const fs::path to = target / name;
+    if (!overwrite && fs::exists(fs::symlink_status(to, ec))) {
+      ec = std::make_error_code(std::errc::file_exists);
+    } else {
+      fs::rename(stage / name, to, ec);
+    }
+    if (ec) {
+      for (const std::string& m : moved) fs::remove(m, ec);
+      if (created) fs::remove(target, ec);
+      throw InputError("cannot move " + name + " into the report directory: " + ec.message(),
+                       target.string());
+    }
+    moved.push_back(to.string());
+  }
+  return moved;
 }
 
 }  // namespace
@@ -41,12 +142,12 @@ ReportSummary WriteReport(const ReportInput& input, const ReportOptions& options
   out.analysis = Analyze(input);
   const ReportAnalysis& a = out.analysis;
 
-  const fs::path dir(options.output_dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) {
-    throw InputError("cannot create the report directory: " + ec.message(), options.output_dir);
-  }
+  // Everything is written to a staging directory beside the target and moved into it at the
+  // end, so a failure leaves nothing behind; existing files are replaced only with `overwrite`.
+  const fs::path target = ReportDir(options.output_dir);
+  CheckTarget(target, options);
+  StagingDir stage(target);
+  const fs::path& dir = stage.path();
 
   std::vector<FigureRef> refs;
   auto save = [&](const std::optional<Figure>& figure, const std::string& stem,
@@ -87,6 +188,7 @@ ReportSummary WriteReport(const ReportInput& input, const ReportOptions& options
     out.files.push_back((dir / "summary.html").string());
   }
   out.warnings = ReportWarnings(input, a);
+  out.files = MoveInto(stage.path(), target, options.overwrite);
   return out;
 }
 

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <memory>
@@ -92,7 +93,42 @@ bool PassConfig::IsValid(std::string* why) const {
   };
   if (!(duration_s > 0 && std::isfinite(duration_s))) return fail("duration must be positive");
   if (!(rate_hz > 0 && std::isfinite(rate_hz))) return fail("rate must be positive");
-  if (duration_s * rate_hz > 1e9) return fail("more than 10^9 samples requested");
+  const double samples = std::floor(duration_s * rate_hz);
+  if (!(samples >= 1)) return fail("duration x rate gives no sample");
+  if (samples > static_cast<double>(kMaxSimulatedSamples)) {
+    char count[32];
+    std::snprintf(count, sizeof count, "%.4g", samples);
+    return fail("duration x rate gives " + std::string(count) +
+                " samples, more than the limit of " + std::to_string(kMaxSimulatedSamples) +
+                " (about 120 bytes of memory each)");
+  }
+  // Times the CSV writes as ISO 8601 (four-digit years).
+  if (!(start_unix_s >= -62167219200.0 && start_unix_s + duration_s < 253402300800.0)) {
+    return fail("start and end must lie within the years 0000..9999");
+  }
+  for (double v : {inclination_deg, raan_deg, arg_latitude0_deg, panel_current_max_A,
+                   panel_current_noise_A}) {
+    if (!std::isfinite(v)) return fail("orbit angles and panel currents must be finite");
+  }
+  if (!inertia_kg_m2.allFinite() || !body_rate0_deg_s.allFinite() || !sun_eci.allFinite()) {
+    return fail("inertia, body rate and sun direction must be finite");
+  }
+  if (!(panel_current_noise_A >= 0)) return fail("the current noise must be >= 0");
+  if (!std::isfinite(noise_nT) || !std::isfinite(quantization_nT)) {
+    return fail("noise and quantization must be finite");
+  }
+  for (std::size_t i = 0; i < channel_names.size(); ++i) {
+    const std::string& name = channel_names[i];
+    if (name.empty() || name.size() > 64) return fail("channel names must have 1..64 characters");
+    for (char c : name) {
+      if (static_cast<unsigned char>(c) < 0x21 || c == 0x7f || c == ',' || c == '"') {
+        return fail("channel names may not hold blanks, commas, quotes or control characters");
+      }
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (channel_names[j] == name) return fail("channel name '" + name + "' is given twice");
+    }
+  }
   if (!(altitude_km > 100)) return fail("altitude must exceed 100 km");
   if (!(inertia_kg_m2.minCoeff() > 0)) return fail("inertia must be positive");
   if (!(sun_eci.norm() > 0)) return fail("sun direction must be non-zero");

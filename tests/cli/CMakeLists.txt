@@ -1,4 +1,6 @@
 if(TARGET magcal_cli)
   magcal_add_test(test_cli SOURCES test_cli.cpp LIBS magcal_io)
   add_dependencies(test_cli magcal_cli)
+  magcal_add_test(test_robustness SOURCES test_robustness.cpp)
+  add_dependencies(test_robustness magcal_cli)
 endif()

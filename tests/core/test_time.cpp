@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 
@@ -54,6 +56,32 @@ TEST(Time, DecimalYear) {
   // 2024 is a leap year: 2024-07-02T00:00 is day 183 of 366.
   EXPECT_DOUBLE_EQ(DecimalYearFromUnix(ParseIso8601Utc("2024-07-02")), 2024.5);
   EXPECT_NEAR(UnixFromDecimalYear(2027.5), ParseIso8601Utc("2027-07-02T12:00:00Z"), 1e-6);
+}
+
+}  // namespace
+}  // namespace magcal
+
+namespace magcal {
+namespace {
+
+// Times beyond four-digit years (and NaN/Inf) print as the plain number of seconds, which reads
+// back; no cast overflows on the way (UBSan aborted on float-cast-overflow here).
+TEST(Time, FormatOutsideFourDigitYearsGivesPlainSecondsThatReadBack) {
+  for (double t : {1e300, -1e300, 1e20, -1e20, 253402300800.0, -62167219200.5,
+                   std::numeric_limits<double>::max(), std::numeric_limits<double>::lowest()}) {
+    const std::string s = FormatIso8601Utc(t, 9);
+    EXPECT_EQ(ParseTimeSeconds(s), t) << s;
+  }
+  EXPECT_EQ(FormatIso8601Utc(std::numeric_limits<double>::quiet_NaN()), "nan");
+  EXPECT_EQ(FormatIso8601Utc(std::numeric_limits<double>::infinity()), "inf");
+  // The last and first instants that have a four-digit year still format as ISO 8601.
+  EXPECT_EQ(FormatIso8601Utc(253402300799.0, 0), "9999-12-31T23:59:59Z");
+  EXPECT_EQ(FormatIso8601Utc(-62167219200.0, 0), "0000-01-01T00:00:00Z");
+  // Decimal years far outside the calendar stay finite and monotonic instead of overflowing.
+  EXPECT_GT(DecimalYearFromUnix(1e300), 1e290);
+  EXPECT_LT(DecimalYearFromUnix(-1e300), -1e290);
+  EXPECT_GT(UnixFromDecimalYear(1e300), 1e300);
+  EXPECT_NEAR(DecimalYearFromUnix(UnixFromDecimalYear(2025.5)), 2025.5, 1e-12);
 }
 
 }  // namespace

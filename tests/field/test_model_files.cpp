@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/field/model_file.h"
@@ -282,6 +284,67 @@ TEST(ModelFiles, BuiltinOrFile) {
   const std::string path = TempFile("wmm.cof", WriteCof(MagneticModel::Builtin("wmm").data()));
   EXPECT_TRUE(MagneticModel::BuiltinOrFile(path).data() == MagneticModel::Builtin("wmm").data());
   std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace magcal::field
+
+namespace magcal::field {
+namespace {
+
+// Long comment lines and long runs of digits: parsed in one linear pass (a backtracking regex
+// recursed once per character here and overflowed the stack), messages quote a bounded excerpt.
+TEST(ModelFileLimits, LongCommentsAndLongNumbersNeitherCrashNorFloodTheMessage) {
+  const ModelData igrf = MagneticModel::Builtin("igrf").data();
+  const std::string digits(300000, '7');
+  const std::string good = WriteIgrfText(igrf, 14);
+  // A 300 kB comment line of digits before "th Generation": an ordinary comment (the name comes
+  // from the next line, a generation number of 300000 digits is not taken).
+  const MagneticModel m = MagneticModel::FromText("# " + digits + "th Generation\n" + good,
+                                                  "long.txt", ModelFileFormat::kIgrfText);
+  EXPECT_EQ(m.data().name, "IGRF-14");
+  EXPECT_EQ(m.data().epochs.back().g, igrf.epochs.back().g);
+  // A secular-variation label of 300000 digits: refused, quoting at most an excerpt.
+  std::istringstream in(good);
+  std::string l;
+  for (int i = 0; i < 4; ++i) std::getline(in, l);
+  const std::string long_sv = l.substr(0, l.rfind(' ') + 1) + "2025-" + digits;
+  try {
+    MagneticModel::FromText(ReplaceLine(good, 4, long_sv), "sv.txt", ModelFileFormat::kIgrfText);
+    ADD_FAILURE() << "a 300000-digit SV label was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 4u);
+    EXPECT_NE(std::string(e.what()).find("secular variation"), std::string::npos) << e.what();
+    EXPECT_LT(std::string(e.what()).size(), 400u);
+  }
+  // SHC: a name comment "#   ...   IGRF 14" with 300000 blanks is still the name line.
+  std::vector<GaussCoefficients> w;
+  std::string shc = WriteShc(igrf, &w);
+  shc = "#" + std::string(300000, ' ') + "IGRF   14  \n" + shc.substr(shc.find('\n') + 1);
+  EXPECT_EQ(MagneticModel::FromText(shc, "long.shc", ModelFileFormat::kShc).data().name,
+            "IGRF-14");
+  // A coefficient of 300000 digits is a bad number, quoted short.
+  try {
+    MagneticModel::FromText(ReplaceLine(good, 5, "g 1 0 " + digits + " 1 2"), "n.txt",
+                            ModelFileFormat::kIgrfText);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 400u) << std::string(e.what()).substr(0, 400);
+  }
+}
+
+// Endless or oversized input is refused with the limit named, never read without bound.
+TEST(ModelFileLimits, SizeAndLineLengthAreBounded) {
+  try {
+    MagneticModel::FromFile("/dev/zero");
+    ADD_FAILURE() << "/dev/zero was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("limit of 16 MiB"), std::string::npos) << e.what();
+  }
+  const std::string long_line = "# " + std::string(kMaxTextLineBytes, 'x') + "\n";
+  const std::string good = WriteIgrfText(MagneticModel::Builtin("igrf").data(), 14);
+  ExpectErrorAt([&] { MagneticModel::FromText(good + long_line, "l.txt"); }, "l.txt",
+                std::count(good.begin(), good.end(), '\n') + 1, "limit of 1 MiB");
 }
 
 }  // namespace

@@ -22,8 +22,11 @@ class AtomicOutputFile {
 
   /// Buffered write. Throws InputError on a write error (e.g. a full disk).
   void Write(std::string_view bytes);
-  /// Flushes, closes and renames the temporary to the target. Throws InputError on failure (the
-  /// temporary is then removed).
+  /// Flushes and closes the temporary (where a full disk shows) without renaming it yet; Commit()
+  /// then only renames. Throws InputError on failure (the temporary is then removed).
+  void Finish();
+  /// Finishes (if not done yet) and renames the temporary to the target. Throws InputError on
+  /// failure (the temporary is then removed).
   void Commit();
   /// Deletes the temporary now (the destructor does the same if Commit() was not called).
   void Abandon();
@@ -38,6 +41,7 @@ class AtomicOutputFile {
   std::FILE* file_ = nullptr;
   bool stdout_ = false;
   bool direct_ = false;  // written in place (not a regular file)
+  bool finished_ = false;  // flushed and closed
   bool done_ = false;
 };
 

@@ -19,8 +19,12 @@ namespace magcal::report {
 
 /// Options of a report. Plain struct with documented defaults.
 struct ReportOptions {
-  /// Directory the report is written to; created (with parents) if missing.
+  /// Directory the report is written to: created if missing, but not its parents. Everything is
+  /// written beside it first and moved in at the end, so a failure leaves nothing behind.
   std::string output_dir = "report";
+  /// Replace the report's files (summary.*, fig*.png/svg) if the directory already has them;
+  /// false refuses before anything is drawn.
+  bool overwrite = false;
   bool write_png = true;  ///< PNGs are always written when an HTML or Markdown summary is
   bool write_svg = true;
   bool write_markdown = true;

@@ -27,6 +27,9 @@ using FieldFunction =
 /// Spacecraft position at a Unix UTC time (s) -> ECEF position (km).
 using OrbitFunction = std::function<Eigen::Vector3d(double unix_s)>;
 
+/// Most samples one simulation may hold (they are kept in memory, about 120 bytes each).
+inline constexpr std::int64_t kMaxSimulatedSamples = 5'000'000;
+
 /// Everything the simulation depends on. Defaults describe a RAX-like pass; every field may be
 /// overridden. Units are in the names.
 struct PassConfig {

@@ -1,0 +1,15 @@
+// The simulator settings reader (simulate --config): JSON text -> PassConfig.
+#include "fuzz_util.h"
+#include "magcal/io/pass_config_json.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  magcal::fuzz::Refusable([&] {
+    const magcal::sim::PassConfig c = magcal::io::PassConfigFromJsonText(
+        magcal::fuzz::AsText(data, size), "fuzz.json", magcal::sim::PassConfig{});
+    if (c.IsValid()) {
+      magcal::io::PassConfigFromJsonText(magcal::io::PassConfigToJsonText(c), "again.json",
+                                         magcal::sim::PassConfig{});
+    }
+  });
+  return 0;
+}

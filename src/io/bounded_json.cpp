@@ -1,0 +1,141 @@
+#include "magcal/io/bounded_json.h"
+
+#include "magcal/core/bounded_input.h"
+#include "magcal/core/error.h"
+
+namespace magcal::io {
+namespace {
+
+struct Position {
+  std::size_t line = 1;
+  std::size_t column = 1;  // 1-based byte in the line
+};
+
+Position PositionOf(std::string_view text, std::size_t offset) {
+  Position p;
+  if (offset > text.size()) offset = text.size();
+  for (std::size_t i = 0; i < offset; ++i) {
+    if (text[i] == '\n') {
+      ++p.line;
+      p.column = 1;
+    } else {
+      ++p.column;
+    }
+  }
+  return p;
+}
+
+[[noreturn]] void Fail(std::string_view text, std::size_t offset, const std::string& source,
+                       const std::string& message) {
+  const Position p = PositionOf(text, offset);
+  throw InputError(message, source, p.line, std::to_string(p.column));
+}
+
+// Refuses nesting deeper than max_depth before the parser builds anything.
+void CheckDepth(std::string_view text, const std::string& source, std::size_t max_depth) {
+  std::size_t depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) {
+        Fail(text, i, source,
+             "JSON nested deeper than the limit of " + std::to_string(max_depth) + " levels");
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+// The DOM builder of nlohmann::json, with the parser's error position kept for the message.
+template <class json>
+class Builder {
+ public:
+  explicit Builder(json& result) : dom_(result, false) {}
+  bool null() { return dom_.null(); }
+  bool boolean(bool v) { return dom_.boolean(v); }
+  bool number_integer(json::number_integer_t v) { return dom_.number_integer(v); }
+  bool number_unsigned(json::number_unsigned_t v) { return dom_.number_unsigned(v); }
+  bool number_float(json::number_float_t v, const std::string& s) { return dom_.number_float(v, s); }
+  bool string(std::string& v) { return dom_.string(v); }
+  bool binary(json::binary_t& v) { return dom_.binary(v); }
+  bool start_object(std::size_t n) { return dom_.start_object(n); }
+  bool key(std::string& v) { return dom_.key(v); }
+  bool end_object() { return dom_.end_object(); }
+  bool start_array(std::size_t n) { return dom_.start_array(n); }
+  bool end_array() { return dom_.end_array(); }
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& ex) {
+    error_position = position;
+    last = last_token;
+    id = ex.id;
+    what = ex.what();
+    return dom_.parse_error(position, last_token, ex);
+  }
+
+  std::size_t error_position = 0;
+  std::string last;
+  int id = 0;
+  std::string what;
+
+ private:
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
+};
+
+// nlohmann's message without its "[json.exception...] parse error at line L, column C: " prefix
+// and its unbounded "last read: '...'" quote.
+template <class B>
+std::string Reason(const B& b) {
+  if (b.id == 406) return "number overflow (beyond the range of a double): " + Excerpt(b.last);
+  std::string w = b.what;
+  std::size_t p = w.find("column ");
+  if (p != std::string::npos) p = w.find(": ", p);
+  if (p != std::string::npos) w = w.substr(p + 2);
+  const std::size_t lr = w.find("; last read:");
+  if (lr != std::string::npos) w = w.substr(0, lr);
+  if (!b.last.empty()) w += "; last read: " + Excerpt(b.last);
+  return w;
+}
+
+template <class Json>
+Json Parse(std::string_view text, const std::string& source, std::size_t max_depth) {
+  CheckDepth(text, source, max_depth);
+  Json result;
+  Builder<Json> b(result);
+  if (!Json::sax_parse(text.begin(), text.end(), &b)) {
+    // The parser's position is one past the byte it stopped at.
+    Fail(text, b.error_position > 0 ? b.error_position - 1 : 0, source,
+         "malformed JSON: " + Reason(b));
+  }
+  return result;
+}
+
+}  // namespace
+
+nlohmann::json ParseJsonBounded(std::string_view text, const std::string& source,
+                                std::size_t max_depth) {
+  return Parse<nlohmann::json>(text, source, max_depth);
+}
+
+nlohmann::ordered_json ParseOrderedJsonBounded(std::string_view text, const std::string& source,
+                                               std::size_t max_depth) {
+  return Parse<nlohmann::ordered_json>(text, source, max_depth);
+}
+
+nlohmann::json ReadJsonFileBounded(const std::string& path, const std::string& what) {
+  const std::string source = path == "-" ? "<stdin>" : path;
+  const std::string text = ReadFileBounded(path, kMaxJsonFileBytes, what);
+  if (text.empty()) throw InputError("the " + what + " is empty", source);
+  return ParseJsonBounded(text, source);
+}
+
+}  // namespace magcal::io
