@@ -2,10 +2,12 @@
 # (fuzz/run.sh); otherwise they get a replay main() and CTest replays each corpus (corpus/NAME)
 # through them, which the sanitizer build of tools/build-and-test.sh runs.
 option(MAGCAL_FUZZ_ENGINE "Link the fuzz targets with libFuzzer (needs clang)" OFF)
-set(MAGCAL_FUZZ_TARGETS csv_reader dataset calibration_json pass_config tle model_file)
+set(MAGCAL_FUZZ_TARGETS csv_reader dataset calibration_json pass_config tle model_file flight_log)
 foreach(t IN LISTS MAGCAL_FUZZ_TARGETS)
   add_executable(fuzz_${t} fuzz_${t}.cpp)
-  target_link_libraries(fuzz_${t} PRIVATE magcal::magcal magcal_warnings)
+  # Every parser is in io or below, or in workflow (never report: no drawing libraries).
+  target_link_libraries(fuzz_${t} PRIVATE magcal_workflow magcal_io magcal_field magcal_orbit
+                        magcal_warnings)
   if(MAGCAL_FUZZ_ENGINE)
     target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)

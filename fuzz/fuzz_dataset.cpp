@@ -4,7 +4,7 @@
 #include <cstring>
 
 #include "fuzz_util.h"
-#include "magcal/io/dataset_reader.h"
+#include "magcal/workflow/dataset_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const magcal::fuzz::ScratchFile data_file("data.csv"), telemetry_file("tm.csv");
@@ -13,17 +13,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   data_file.Write(text.substr(0, cut));
   const bool merge = cut != std::string_view::npos;
   if (merge) telemetry_file.Write(text.substr(cut + 1));
-  magcal::io::DatasetOptions o;
+  magcal::workflow::DatasetOptions o;
   o.compute_checksum = true;
   o.aux_columns = {"i_a"};
   if (merge) o.telemetry_file = telemetry_file.path();
-  o.reference = magcal::io::ReferenceSource::kColumn;
+  o.reference = magcal::workflow::ReferenceSource::kColumn;
   o.ref_column = "bref_nT";
-  magcal::fuzz::Refusable([&] { magcal::io::LoadDataset(data_file.path(), o); });
+  magcal::fuzz::Refusable([&] { magcal::workflow::LoadDataset(data_file.path(), o); });
   o.aux_columns.clear();
   o.telemetry_file.clear();
-  o.reference = magcal::io::ReferenceSource::kConstant;
+  o.reference = magcal::workflow::ReferenceSource::kConstant;
   o.ref_constant_nT = 48500.0;
-  magcal::fuzz::Refusable([&] { magcal::io::LoadDataset(data_file.path(), o); });
+  magcal::fuzz::Refusable([&] { magcal::workflow::LoadDataset(data_file.path(), o); });
   return 0;
 }

@@ -14,7 +14,7 @@ BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
 SECONDS_PER_TARGET=${1:-60}
 shift || true
 TARGETS=("$@")
-((${#TARGETS[@]})) || TARGETS=(csv_reader dataset calibration_json pass_config tle model_file)
+((${#TARGETS[@]})) || TARGETS=(csv_reader dataset calibration_json pass_config tle model_file flight_log)
 
 CC=${CC:-clang-14}
 CXX=${CXX:-clang++-14}

@@ -6,8 +6,8 @@
 #include "commands.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/output_paths.h"
-#include "magcal/io/calibration_json.h"
-#include "magcal/io/cross_validation.h"
+#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/cross_validation.h"
 
 namespace magcal::cli {
 namespace {
@@ -24,21 +24,21 @@ void Run(const ValidateFlags& f) {
   if (f.format != "text" && f.format != "csv") {
     throw CLI::ValidationError("--format", "expected text or csv");
   }
-  io::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
+  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
   std::vector<std::string> inputs = f.inputs;
   inputs.insert(inputs.end(), {f.calibration, opts.telemetry_file, opts.tle_file, opts.ref_model});
   io::CheckOutputPaths({f.output}, inputs);
-  const io::CalibrationFile cal = io::ReadCalibrationJson(f.calibration);
-  if (opts.reference == io::ReferenceSource::kNone) {
+  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
+  if (opts.reference == workflow::ReferenceSource::kNone) {
     // Without a reference flag, use the calibration's own reference column if it had one.
     if (cal.meta.reference_source == "column" && !cal.meta.reference_detail.empty()) {
-      opts.reference = io::ReferenceSource::kColumn;
+      opts.reference = workflow::ReferenceSource::kColumn;
       opts.ref_column = cal.meta.reference_detail;
     } else if (cal.meta.reference_source == "constant") {
-      opts.reference = io::ReferenceSource::kConstant;
+      opts.reference = workflow::ReferenceSource::kConstant;
       opts.ref_constant_nT = cal.meta.reference_constant_nT;
     } else if (cal.meta.reference_source == "unknown-constant") {
-      opts.reference = io::ReferenceSource::kUnknownConstant;
+      opts.reference = workflow::ReferenceSource::kUnknownConstant;
     } else {
       throw CLI::ValidationError("--ref-*", "the calibration's reference (" +
                                                 cal.meta.reference_source +
@@ -54,12 +54,12 @@ void Run(const ValidateFlags& f) {
   opts.compute_checksum = false;
   std::vector<Dataset> sets;
   for (const auto& path : f.inputs) {
-    io::LoadedDataset d = io::LoadDataset(path, opts);
-    PrintWarnings(d.warnings);
+    workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
+    PrintDatasetNotes(d);
     d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
     sets.push_back(std::move(d.data));
   }
-  const io::CrossValidationTable t = io::CrossValidate(cal, sets);
+  const workflow::CrossValidationTable t = workflow::CrossValidate(cal, sets);
   io::AtomicOutputFile out(f.output);
   out.Write(f.format == "csv" ? t.FormatCsv() : t.Format());
   out.Commit();

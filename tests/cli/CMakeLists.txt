@@ -1,6 +1,12 @@
 if(TARGET magcal_cli)
-  magcal_add_test(test_cli SOURCES test_cli.cpp LIBS magcal_io)
+  magcal_add_test(test_cli SOURCES test_cli.cpp LIBS magcal_workflow)
   add_dependencies(test_cli magcal_cli)
   magcal_add_test(test_robustness SOURCES test_robustness.cpp)
   add_dependencies(test_robustness magcal_cli)
+endif()
+if(TARGET magcal_cli)
+  magcal_add_test(test_cli_log SOURCES test_cli_log.cpp LIBS magcal_io)
+  target_compile_definitions(test_cli_log PRIVATE
+    MAGCAL_LOG_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/io/data/logs")
+  add_dependencies(test_cli_log magcal_cli)
 endif()

@@ -1,4 +1,7 @@
 magcal_add_test(test_io
-  SOURCES test_csv_reader.cpp test_units_columns.cpp test_telemetry.cpp test_dataset_reader.cpp
-          test_calibration_json.cpp test_files.cpp test_apply_validate.cpp test_bounded_json.cpp
-  LIBS magcal_io magcal_sim Threads::Threads)
+  SOURCES test_csv_reader.cpp test_units_columns.cpp test_telemetry.cpp test_files.cpp test_csv_parallel.cpp
+          test_bounded_json.cpp
+  LIBS magcal_io Threads::Threads)
+magcal_add_test(test_logs
+  SOURCES test_ulog.cpp test_dataflash.cpp
+  LIBS magcal_io)
