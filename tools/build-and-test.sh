@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Configures, builds and runs every test (the README's test command): the Release build, then the
 # whole test suite again under AddressSanitizer + UndefinedBehaviorSanitizer (-O1 -g, benchmarks
-# off, every finding fatal), then the fuzz corpora replayed through their parsers (fuzz/README.md).
+# off, every finding fatal; the Python module is left out there: an instrumented extension cannot
+# load into the uninstrumented interpreter), with the fuzz corpora replayed through their parsers
+# (fuzz/corpus/README.md).
 #   BUILD_DIR       Release build directory (default build)
 #   SAN_BUILD_DIR   sanitizer build directory (default build-asan)
 #   MAGCAL_SKIP_SANITIZE=1  only the Release build and its tests
@@ -38,7 +40,8 @@ if [[ "${MAGCAL_SKIP_SANITIZE:-0}" != 1 ]]; then
   mapfile -t g < <(gen_for "$SAN_BUILD_DIR")
   cmake -S . -B "$SAN_BUILD_DIR" "${g[@]}" "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" \
-    -DMAGCAL_SANITIZE=address,undefined -DMAGCAL_BUILD_BENCH=OFF -DMAGCAL_BUILD_FUZZ=ON
+    -DMAGCAL_SANITIZE=address,undefined -DMAGCAL_BUILD_BENCH=OFF -DMAGCAL_BUILD_FUZZ=ON \
+    -DMAGCAL_BUILD_PYTHON=OFF
   cmake --build "$SAN_BUILD_DIR" -j"$JOBS"
   step "ASan+UBSan tests"
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0

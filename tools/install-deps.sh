@@ -3,6 +3,8 @@
 set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
+  ninja-build ccache      # faster CI builds: the sanitizer build beside the normal one
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev   # fuzz/run.sh: libFuzzer targets (-fsanitize=fuzzer)
   libeigen3-dev libceres-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-sgp4            # ships the SGP4 verification set (SGP4-VER.TLE, tcppver.out)

@@ -122,6 +122,15 @@ SensorModel SensorModel::FromMatrixOffset(const MatrixOffsetForm& form) {
   return FromScaleSkew(l, form.offset_nT, form.s_nT_per_unit);
 }
 
+// Usable numbers: scale factors within 1e-6..1e6, |bias| and |S| entries at most 1e12 nT (per
+// unit), a finite correction matrix with entries at most 1e12. Beyond these the correction (or
+// what it is applied to) overflows to infinity or NaN.
+namespace {
+constexpr double kMinScale = 1e-6;      // smallest scale factor a, b, c
+constexpr double kMaxScale = 1e6;       // largest scale factor a, b, c
+constexpr double kMaxOffset_nT = 1e12;  // largest |bias| (nT), |S| (nT per unit)
+}  // namespace
+
 bool SensorModel::IsValid(std::string* why) const {
   auto fail = [why](const char* reason) {
     if (why) *why = reason;

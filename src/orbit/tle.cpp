@@ -294,6 +294,10 @@ Tle Tle::Parse(std::string_view line1_raw, std::string_view line2_raw, std::stri
   return t;
 }
 
+namespace {
+constexpr std::size_t kMaxTleLineBytes = 4096;  // a TLE line has 69 characters
+}  // namespace
+
 std::vector<Tle> ReadTleStream(std::istream& in, const std::string& source,
                                const TleParseOptions& options) {
   // At most kMaxTleFileBytes, in one pass (a FIFO works; /dev/zero is refused, not read forever).

@@ -105,13 +105,8 @@ struct SensorModel {
   static SensorModel FromScaleSkew(const Eigen::Matrix3d& t, const Eigen::Vector3d& bias_nT,
                                    const Eigen::Matrix3Xd& s_nT_per_unit);
 
-  /// True if the invariants above hold and the values are usable numbers: scale factors within
-  /// [kMinScale, kMaxScale], |bias| and |S| entries at most kMaxOffset_nT, a finite correction
-  /// matrix with entries at most 1e12. Otherwise false with the reason in `why` (if given).
+  /// True if the invariants hold and the numbers are usable (sensor_model.cpp), else the reason.
   bool IsValid(std::string* why = nullptr) const;
-  static constexpr double kMinScale = 1e-6;       ///< smallest scale factor a, b, c
-  static constexpr double kMaxScale = 1e6;        ///< largest scale factor a, b, c
-  static constexpr double kMaxOffset_nT = 1e12;   ///< largest |bias| (nT), |S| (nT per unit)
 
   /// Parameter names for the packed view, e.g. "a", ..., "bias_x_nT", "s_x_i_px".
   static std::vector<std::string> ParameterNames(const std::vector<std::string>& channel_names);

@@ -22,9 +22,7 @@ double ParseIso8601Utc(std::string_view text, const std::string& context = {});
 /// Parses a time cell: a plain number is seconds (Unix or relative); anything else is ISO 8601.
 double ParseTimeSeconds(std::string_view text, const std::string& context = {});
 
-/// Formats Unix seconds as "YYYY-MM-DDThh:mm:ss.fffZ" with `decimals` fractional digits (0..9).
-/// Outside years 0000..9999, and for NaN or infinity, gives the plain number of seconds (%.17g),
-/// which ParseTimeSeconds reads back.
+/// Formats Unix seconds as "YYYY-MM-DDThh:mm:ss.fffZ" (0..9 decimals); beyond 0000..9999: %.17g.
 std::string FormatIso8601Utc(double unix_s, int decimals = 3);
 
 /// A Julian date split in two for precision: jd = day + fraction. `day` is a whole number plus

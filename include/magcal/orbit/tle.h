@@ -73,17 +73,13 @@ struct Tle {
                    const TleParseOptions& options = {});
 };
 
-/// Longest line ReadTleStream accepts (a TLE line has 69 characters; names are shorter still).
-inline constexpr std::size_t kMaxTleLineBytes = 4096;
-
 /// Modulo-10 checksum of columns 1-68 of a TLE line (digits their value, '-' is 1).
 int TleChecksum(std::string_view line);
 
 /// Reads every element set of a text stream: two-line or three-line sets, mixed, blank lines and
 /// lines starting with '#' ignored. `source` names the stream in errors. `options.file` and
 /// `options.line1_number` are set per set. Throws InputError on any malformed set (file, line,
-/// columns) or if the stream holds no set, and refuses a stream longer than kMaxTleFileBytes or
-/// a line longer than kMaxTleLineBytes (core/bounded_input.h).
+/// columns) or if the stream holds no set; refuses over 64 MiB, or a line over 4096 bytes.
 std::vector<Tle> ReadTleStream(std::istream& in, const std::string& source,
                                const TleParseOptions& options = {});
 

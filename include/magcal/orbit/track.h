@@ -20,9 +20,6 @@ struct TrackPoint {
   geo::Geodetic geodetic;                  ///< WGS84 latitude/longitude (rad) and height (km)
 };
 
-/// Most points SampleTrack gives by default (they are kept in memory: 136 bytes each).
-inline constexpr std::size_t kMaxTrackPoints = 5'000'000;
-
 /// ECEF positions (km, 3 x N) of a satellite at the given UTC Unix times (s). Throws InputError
 /// naming the first time (ISO 8601 and Unix s) at which propagation fails (decayed, eccentricity
 /// out of range, ...), with SGP4's reason.
@@ -30,10 +27,10 @@ Eigen::Matrix3Xd PositionsEcefKm(const Sgp4& sgp4, const Eigen::VectorXd& unix_s
 
 /// Samples the orbit at start, start + step, ... up to and including end (UTC Unix s; end is
 /// included if it falls on a step within 1 us). Throws InputError if step_s <= 0, end < start,
-/// more than `max_points` points are asked for, or propagation fails at some time (as
-/// PositionsEcefKm).
+/// more than `max_points` points (136 bytes of memory each) are asked for, or propagation fails
+/// at some time (as PositionsEcefKm).
 std::vector<TrackPoint> SampleTrack(const Sgp4& sgp4, double start_unix_s, double end_unix_s,
-                                    double step_s, std::size_t max_points = kMaxTrackPoints);
+                                    double step_s, std::size_t max_points = 5000000);
 
 /// One point (throws InputError as PositionsEcefKm if propagation fails).
 TrackPoint TrackPointAt(const Sgp4& sgp4, double unix_s);

@@ -27,9 +27,6 @@ using FieldFunction =
 /// Spacecraft position at a Unix UTC time (s) -> ECEF position (km).
 using OrbitFunction = std::function<Eigen::Vector3d(double unix_s)>;
 
-/// Most samples one simulation may hold (they are kept in memory, about 120 bytes each).
-inline constexpr std::int64_t kMaxSimulatedSamples = 5'000'000;
-
 /// Everything the simulation depends on. Defaults describe a RAX-like pass; every field may be
 /// overridden. Units are in the names.
 struct PassConfig {
@@ -71,7 +68,7 @@ struct PassConfig {
   /// A RAX-like sensor: scales within ±5 %, angles within ±3°, bias of a few µT, S of 1–3 µT/A.
   static SensorModel DefaultTruth();
 
-  /// True if the configuration is usable; otherwise false with the reason in `why`.
+  /// True if usable (1..5e6 samples, finite, unique plain names; see .cpp), else the reason.
   bool IsValid(std::string* why = nullptr) const;
 };
 
