@@ -112,9 +112,11 @@ Json Parse(std::string_view text, const std::string& source, std::size_t max_dep
   Json result;
   Builder<Json> b(result);
   if (!Json::sax_parse(text.begin(), text.end(), &b)) {
-    // The parser's position is one past the byte it stopped at.
-    Fail(text, b.error_position > 0 ? b.error_position - 1 : 0, source,
-         "malformed JSON: " + Reason(b));
+    // The parser's position is one past the byte it stopped at; a number that overflows is
+    // shown where it starts.
+    std::size_t at = b.error_position > 0 ? b.error_position - 1 : 0;
+    if (b.id == 406 && b.error_position >= b.last.size()) at = b.error_position - b.last.size();
+    Fail(text, at, source, "malformed JSON: " + Reason(b));
   }
   return result;
 }

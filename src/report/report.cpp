@@ -110,9 +110,10 @@ std::vector<std::string> MoveInto(const fs::path& stage, const fs::path& target,
       fs::rename(stage / name, to, ec);
     }
     if (ec) {
+      const std::string why = ec.message();
       for (const std::string& m : moved) fs::remove(m, ec);
       if (created) fs::remove(target, ec);
-      throw InputError("cannot move " + name + " into the report directory: " + ec.message(),
+      throw InputError("cannot move " + name + " into the report directory: " + why,
                        target.string());
     }
     moved.push_back(to.string());
@@ -138,14 +139,14 @@ bool ReportOptions::IsValid(std::string* why) const {
 ReportSummary WriteReport(const ReportInput& input, const ReportOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("invalid report options: " + why);
-  ReportSummary out;
-  out.analysis = Analyze(input);
-  const ReportAnalysis& a = out.analysis;
-
   // Everything is written to a staging directory beside the target and moved into it at the
   // end, so a failure leaves nothing behind; existing files are replaced only with `overwrite`.
   const fs::path target = ReportDir(options.output_dir);
   CheckTarget(target, options);
+  ReportSummary out;
+  out.analysis = Analyze(input);
+  const ReportAnalysis& a = out.analysis;
+
   StagingDir stage(target);
   const fs::path& dir = stage.path();
 

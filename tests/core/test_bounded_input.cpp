@@ -23,7 +23,7 @@ std::string TempPath(const std::string& name) {
 
 TEST(BoundedInput, ExcerptEscapesControlCharactersAndCuts) {
   EXPECT_EQ(Excerpt("abc"), "'abc'");
-  EXPECT_EQ(Excerpt(std::string("a\nb\tc\x1b[2J\x7f'\\", 11)), "'a\\nb\\tc\\x1b[2J\\x7f\\'\\\\'");
+  EXPECT_EQ(Excerpt(std::string("a\nb\tc\x1b[2J\x7f'\\", 12)), "'a\\nb\\tc\\x1b[2J\\x7f\\'\\\\'");
   const std::string big(10 << 20, 'h');
   const std::string e = Excerpt(big);
   EXPECT_LT(e.size(), 100u);
