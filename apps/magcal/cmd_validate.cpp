@@ -4,9 +4,11 @@
 
 #include "cli_common.h"
 #include "commands.h"
-#include "magcal/io/atomic_file.h"
+#include "progress_display.h"
 #include "magcal/io/output_paths.h"
+#include "magcal/io/atomic_file.h"
 #include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_reuse.h"
 #include "magcal/workflow/cross_validation.h"
 
 namespace magcal::cli {
@@ -18,6 +20,7 @@ struct ValidateFlags {
   std::string output = "-";
   std::string format = "text";
   DatasetFlags data;
+  ProgressFlags progress;
 };
 
 void Run(const ValidateFlags& f) {
@@ -29,27 +32,10 @@ void Run(const ValidateFlags& f) {
   inputs.insert(inputs.end(), {f.calibration, opts.telemetry_file, opts.tle_file, opts.ref_model});
   io::CheckOutputPaths({f.output}, inputs);
   const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
-  if (opts.reference == workflow::ReferenceSource::kNone) {
-    // Without a reference flag, use the calibration's own reference column if it had one.
-    if (cal.meta.reference_source == "column" && !cal.meta.reference_detail.empty()) {
-      opts.reference = workflow::ReferenceSource::kColumn;
-      opts.ref_column = cal.meta.reference_detail;
-    } else if (cal.meta.reference_source == "constant") {
-      opts.reference = workflow::ReferenceSource::kConstant;
-      opts.ref_constant_nT = cal.meta.reference_constant_nT;
-    } else if (cal.meta.reference_source == "unknown-constant") {
-      opts.reference = workflow::ReferenceSource::kUnknownConstant;
-    } else {
-      throw CLI::ValidationError("--ref-*", "the calibration's reference (" +
-                                                cal.meta.reference_source +
-                                                ") cannot be reused: give --ref-column, "
-                                                "--ref-constant, --ref-unknown or --ref-model");
-    }
-  }
-  if (opts.aux_columns.empty()) opts.aux_columns = cal.meta.channel_names;
-  if (opts.field_columns.empty() && opts.units.empty() && cal.meta.field_unit != "nT") {
-    opts.units = cal.meta.field_unit;
-    opts.counts_scale_nT = cal.meta.field_unit == "counts" ? cal.meta.field_scale_to_nT : 0.0;
+  opts.progress = f.progress.Callback();
+  std::string why;
+  if (!workflow::CompleteFromCalibration(cal.meta, &opts, &why)) {
+    throw CLI::ValidationError("--ref-*", why);
   }
   opts.compute_checksum = false;
   std::vector<Dataset> sets;
@@ -78,6 +64,7 @@ void AddValidateCommand(CLI::App& app) {
   cmd->add_option("-o,--output", f->output, "table file (default: stdout)");
   cmd->add_option("--format", f->format, "text (default) or csv");
   f->data.Register(cmd, /*reference=*/true);
+  f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });
 }
 
