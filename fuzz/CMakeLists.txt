@@ -5,9 +5,16 @@ option(MAGCAL_FUZZ_ENGINE "Link the fuzz targets with libFuzzer (needs clang)" O
 set(MAGCAL_FUZZ_TARGETS csv_reader dataset calibration_json pass_config tle model_file flight_log)
 foreach(t IN LISTS MAGCAL_FUZZ_TARGETS)
   add_executable(fuzz_${t} fuzz_${t}.cpp)
-  # Every parser is in io or below, or in workflow (never report: no drawing libraries).
-  target_link_libraries(fuzz_${t} PRIVATE magcal_workflow magcal_io magcal_field magcal_orbit
-                        magcal_warnings)
+  # Each target links only the module its parser is in (never report: no drawing libraries).
+  if(t STREQUAL "csv_reader" OR t STREQUAL "flight_log")
+    target_link_libraries(fuzz_${t} PRIVATE magcal_io magcal_warnings)
+  elseif(t STREQUAL "tle")
+    target_link_libraries(fuzz_${t} PRIVATE magcal_orbit magcal_warnings)
+  elseif(t STREQUAL "model_file")
+    target_link_libraries(fuzz_${t} PRIVATE magcal_field magcal_warnings)
+  else()
+    target_link_libraries(fuzz_${t} PRIVATE magcal_workflow magcal_warnings)
+  endif()
   if(MAGCAL_FUZZ_ENGINE)
     target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
