@@ -15,6 +15,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(MAGCAL_BUILD_TESTS "Build the unit and CLI tests" ${PROJECT_IS_TOP_LEVEL})
 option(MAGCAL_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(MAGCAL_BUILD_APPS "Build the magcal command line" ON)
+option(MAGCAL_BUILD_FUZZ "Build the fuzz targets (fuzz/; corpus replays in CTest)" OFF)
 # The Python module: on by default when pybind11 and a Python 3 with numpy are found. A `python3`
 # on PATH without numpy (e.g. a bare pyenv) falls back to the system /usr/bin/python3.
 if(NOT DEFINED Python3_EXECUTABLE)
@@ -42,6 +43,12 @@ option(MAGCAL_BUILD_PYTHON "Build the Python module (pybind11, Python 3 with num
 option(MAGCAL_NATIVE_ARCH "Compile for this machine's CPU (-march=native): for benchmarks, not for packages" OFF)
 if(MAGCAL_NATIVE_ARCH)
   add_compile_options(-march=native)
+endif()
+# Sanitizers for every target, e.g. address,undefined (tools/build-and-test.sh): any finding aborts.
+set(MAGCAL_SANITIZE "" CACHE STRING "Sanitizers for every target (-fsanitize=...), e.g. address,undefined")
+if(MAGCAL_SANITIZE)
+  add_compile_options(-fsanitize=${MAGCAL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${MAGCAL_SANITIZE})
 endif()
 
 include(GNUInstallDirs)
@@ -75,4 +82,7 @@ if(MAGCAL_BUILD_PYTHON)
 endif()
 if(MAGCAL_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(MAGCAL_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()

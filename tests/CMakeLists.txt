@@ -16,5 +16,11 @@ function(magcal_add_test name)
 endfunction()
 
 foreach(m layering core geo sim estimation field orbit io realtime report workflow cli consumer)
+  # The consumer project links the installed static libraries with its own (uninstrumented) flags,
+  # which cannot resolve the sanitizer runtime: it is a packaging test, run by the normal build.
+  if(m STREQUAL "consumer" AND MAGCAL_SANITIZE)
+    message(STATUS "consumer.find_package skipped: sanitized static libraries need -fsanitize at link")
+    continue()
+  endif()
   add_subdirectory(${m})
 endforeach()

@@ -7,6 +7,7 @@
 #include "progress_display.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/calibration_summary.h"
 #include "magcal/workflow/dataset_reader.h"
@@ -60,6 +61,7 @@ void Run(const CalibrateFlags& f) {
   std::string why;
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
 
+  io::CheckOutputPaths({f.output}, {f.input, opts.telemetry_file, opts.tle_file, opts.ref_model});
   const workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
   PrintDatasetNotes(loaded);
 

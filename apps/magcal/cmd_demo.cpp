@@ -12,6 +12,7 @@
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/sim/simulator.h"
 #include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/calibration_summary.h"
@@ -71,22 +72,26 @@ void Run(const DemoFlags& f) {
   }
 
   if (!f.output_dir.empty()) {
-    if (::mkdir(f.output_dir.c_str(), 0777) != 0 && errno != EEXIST) {
+    const bool created = ::mkdir(f.output_dir.c_str(), 0777) == 0;
+    if (!created && errno != EEXIST) {
       throw InputError(std::string("cannot create the directory: ") + std::strerror(errno),
                        f.output_dir);
     }
-    io::AtomicOutputFile csv(f.output_dir + "/pass.csv");
-    workflow::WriteSimulatedCsv(pass, csv);
-    workflow::CalibrationFile truth =
-        workflow::MakeTruthFile(pass.truth, pass.data.aux_names, meta.channel_units);
-    truth.meta.field_columns = meta.field_columns;
-    io::AtomicOutputFile tj(f.output_dir + "/truth.json");
-    tj.Write(workflow::CalibrationToJsonText(truth));
-    io::AtomicOutputFile cj(f.output_dir + "/calibration.json");
-    cj.Write(workflow::CalibrationToJsonText(file));
-    csv.Commit();
-    tj.Commit();
-    cj.Commit();
+    try {  // all three files or none, and no directory left behind on failure
+      io::AtomicOutputFile csv(f.output_dir + "/pass.csv");
+      workflow::WriteSimulatedCsv(pass, csv);
+      workflow::CalibrationFile truth =
+          workflow::MakeTruthFile(pass.truth, pass.data.aux_names, meta.channel_units);
+      truth.meta.field_columns = meta.field_columns;
+      io::AtomicOutputFile tj(f.output_dir + "/truth.json");
+      tj.Write(workflow::CalibrationToJsonText(truth));
+      io::AtomicOutputFile cj(f.output_dir + "/calibration.json");
+      cj.Write(workflow::CalibrationToJsonText(file));
+      io::CommitAll({&csv, &tj, &cj});
+    } catch (...) {
+      if (created) ::rmdir(f.output_dir.c_str());
+      throw;
+    }
     std::cout << "\nWrote " << f.output_dir << "/pass.csv, truth.json, calibration.json\n";
   }
   if (SelectBestLevel(file.levels) < 0) throw CommandFailure("no model level gave a usable fit");

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/flight_log.h"
 #include "magcal/realtime/export.h"
 #include "magcal/workflow/calibration_json.h"
@@ -77,6 +78,7 @@ void Run(ExportFlags& f) {
   if (!f.log.empty() && format != ExportFormat::kPx4 && format != ExportFormat::kArduPilot) {
     throw CLI::ValidationError("--log", "only with --format px4 or ardupilot");
   }
+  io::CheckOutputPaths({f.output}, {f.calibration, f.log});
   const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
   const FitResult* level = &cal.Selected();
   if (!f.level.empty()) {

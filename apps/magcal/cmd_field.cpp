@@ -12,6 +12,7 @@
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/csv_reader.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/workflow/field_table.h"
 
 namespace magcal::cli {
@@ -28,6 +29,7 @@ struct FieldFlags {
 };
 
 void Run(const FieldFlags& f) {
+  io::CheckOutputPaths({f.output}, {f.model, f.input});
   const field::MagneticModel model = field::MagneticModel::BuiltinOrFile(f.model);
   workflow::FieldTableOptions options;
   options.geocentric = f.geocentric;

@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/csv_writer.h"
 #include "magcal/io/flight_log.h"
 
@@ -127,6 +128,7 @@ void WriteCsv(const io::FlightLog& log, const LogFlags& f) {
 }
 
 int Run(const LogFlags& f) {
+  io::CheckOutputPaths({f.output}, {f.input});
   const io::FlightLog log = io::ReadFlightLog(f.input);
   for (const auto& w : log.warnings) std::cerr << "magcal: warning: " << w << "\n";
   if (!f.csv_topic.empty()) {

@@ -26,6 +26,8 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_flag("--compare-levels", f->compare_levels,
                 "fit the model levels the calibration file lacks on the first data set");
   cmd->add_flag("--no-svg", f->no_svg, "write PNG figures only");
+  cmd->add_flag("--force", f->force,
+                "replace the files of an earlier report in the directory (default: refuse)");
   cmd->add_option("--width", f->width_px, "figure width in pixels (1000)");
   cmd->add_option("--height", f->height_px, "figure height in pixels (560)");
   f->data.Register(cmd, /*reference=*/true);

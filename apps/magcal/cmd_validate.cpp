@@ -5,6 +5,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "progress_display.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/calibration_reuse.h"
@@ -26,8 +27,11 @@ void Run(const ValidateFlags& f) {
   if (f.format != "text" && f.format != "csv") {
     throw CLI::ValidationError("--format", "expected text or csv");
   }
-  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
+  std::vector<std::string> inputs = f.inputs;
+  inputs.insert(inputs.end(), {f.calibration, opts.telemetry_file, opts.tle_file, opts.ref_model});
+  io::CheckOutputPaths({f.output}, inputs);
+  const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
   opts.progress = f.progress.Callback();
   std::string why;
   if (!workflow::CompleteFromCalibration(cal.meta, &opts, &why)) {

@@ -17,6 +17,7 @@ struct ReportFlags {
   double noise_floor_nT = 0.0;
   bool no_svg = false;
   bool compare_levels = false;
+  bool force = false;  ///< replace an earlier report's files in the directory
   int width_px = 1000;
   int height_px = 560;
   DatasetFlags data;

@@ -3,6 +3,7 @@
 // without them). The work is magcal::report::WriteReport's.
 #include <iostream>
 
+#include "magcal/io/output_paths.h"
 #include "magcal/report/report.h"
 #include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/calibration_reuse.h"
@@ -25,6 +26,17 @@ workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::Calib
 }
 
 void Run(const ReportFlags& f) {
+  {  // No input may be one of the report's files (with --force it would be replaced).
+    std::vector<std::string> outputs;
+    for (const char* name : {"summary.md", "summary.html"}) outputs.push_back(f.output + "/" + name);
+    for (const char* stem : {"fig1_magnitude", "fig2_error", "fig3_histogram",
+                             "fig4_current_bias", "fig5_coverage", "fig6_crossval"}) {
+      for (const char* ext : {".png", ".svg"}) outputs.push_back(f.output + "/" + stem + ext);
+    }
+    std::vector<std::string> inputs = f.inputs;
+    inputs.insert(inputs.end(), {f.calibration, f.data.telemetry, f.data.tle, f.data.ref_model});
+    io::CheckOutputPaths(outputs, inputs);
+  }
   const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
   const workflow::DatasetOptions opts = ReadOptions(f, cal);
 
@@ -54,6 +66,7 @@ void Run(const ReportFlags& f) {
   options.output_dir = f.output;
   options.write_svg = !f.no_svg;
   options.figure_size = {f.width_px, f.height_px};
+  options.overwrite = f.force;
   std::string why;
   if (!options.IsValid(&why)) throw CLI::ValidationError("options", why);
 

@@ -122,6 +122,15 @@ SensorModel SensorModel::FromMatrixOffset(const MatrixOffsetForm& form) {
   return FromScaleSkew(l, form.offset_nT, form.s_nT_per_unit);
 }
 
+// Usable numbers: scale factors within 1e-6..1e6, |bias| and |S| entries at most 1e12 nT (per
+// unit), a finite correction matrix with entries at most 1e12. Beyond these the correction (or
+// what it is applied to) overflows to infinity or NaN.
+namespace {
+constexpr double kMinScale = 1e-6;      // smallest scale factor a, b, c
+constexpr double kMaxScale = 1e6;       // largest scale factor a, b, c
+constexpr double kMaxOffset_nT = 1e12;  // largest |bias| (nT), |S| (nT per unit)
+}  // namespace
+
 bool SensorModel::IsValid(std::string* why) const {
   auto fail = [why](const char* reason) {
     if (why) *why = reason;
@@ -133,6 +142,19 @@ bool SensorModel::IsValid(std::string* why) const {
   constexpr double kHalfPi = 1.5707963267948966;
   if (std::abs(rho) >= kHalfPi || std::abs(phi) >= kHalfPi || std::abs(lambda) >= kHalfPi) {
     return fail("non-orthogonality angles must lie within (-90°, 90°)");
+  }
+  // Extreme but finite values overflow the correction (or everything it is applied to).
+  if (!(a >= kMinScale && a <= kMaxScale && b >= kMinScale && b <= kMaxScale && c >= kMinScale &&
+        c <= kMaxScale)) {
+    return fail("scale factors a, b, c must lie within 1e-6..1e6");
+  }
+  if (!(bias_nT.cwiseAbs().maxCoeff() <= kMaxOffset_nT) ||
+      (num_channels() > 0 && !(s_nT_per_unit.cwiseAbs().maxCoeff() <= kMaxOffset_nT))) {
+    return fail("bias and S entries must lie within +-1e12 nT (per unit)");
+  }
+  const Eigen::Matrix3d correction = Correction();
+  if (!correction.allFinite() || !(correction.cwiseAbs().maxCoeff() <= 1e12)) {
+    return fail("the correction matrix overflows (angles too close to 90°?)");
   }
   return true;
 }

@@ -12,6 +12,9 @@ add_library(magcal_io
   sha256.cpp
   flight_log.cpp
   ulog.cpp
-  dataflash.cpp)
+  dataflash.cpp
+  bounded_json.cpp
+  output_paths.cpp)
 add_library(magcal::io ALIAS magcal_io)
-target_link_libraries(magcal_io PUBLIC magcal_core PRIVATE $<BUILD_INTERFACE:magcal_warnings>)
+# bounded_json.h parses JSON for the workflow's readers (nlohmann::json in its interface).
+target_link_libraries(magcal_io PUBLIC magcal_core nlohmann_json::nlohmann_json PRIVATE $<BUILD_INTERFACE:magcal_warnings>)

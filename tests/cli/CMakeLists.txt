@@ -1,6 +1,8 @@
 if(TARGET magcal_cli)
   magcal_add_test(test_cli SOURCES test_cli.cpp LIBS magcal_workflow)
   add_dependencies(test_cli magcal_cli)
+  magcal_add_test(test_robustness SOURCES test_robustness.cpp)
+  add_dependencies(test_robustness magcal_cli)
 endif()
 if(TARGET magcal_cli)
   magcal_add_test(test_cli_log SOURCES test_cli_log.cpp LIBS magcal_workflow magcal_field)

@@ -105,7 +105,7 @@ struct SensorModel {
   static SensorModel FromScaleSkew(const Eigen::Matrix3d& t, const Eigen::Vector3d& bias_nT,
                                    const Eigen::Matrix3Xd& s_nT_per_unit);
 
-  /// True if the invariants above hold; otherwise false with the reason in `why` (if given).
+  /// True if the invariants hold and the numbers are usable (sensor_model.cpp), else the reason.
   bool IsValid(std::string* why = nullptr) const;
 
   /// Parameter names for the packed view, e.g. "a", ..., "bias_x_nT", "s_x_i_px".

@@ -79,7 +79,7 @@ int TleChecksum(std::string_view line);
 /// Reads every element set of a text stream: two-line or three-line sets, mixed, blank lines and
 /// lines starting with '#' ignored. `source` names the stream in errors. `options.file` and
 /// `options.line1_number` are set per set. Throws InputError on any malformed set (file, line,
-/// columns) or if the stream holds no set.
+/// columns) or if the stream holds no set; refuses over 64 MiB, or a line over 4096 bytes.
 std::vector<Tle> ReadTleStream(std::istream& in, const std::string& source,
                                const TleParseOptions& options = {});
 

@@ -27,10 +27,10 @@ Eigen::Matrix3Xd PositionsEcefKm(const Sgp4& sgp4, const Eigen::VectorXd& unix_s
 
 /// Samples the orbit at start, start + step, ... up to and including end (UTC Unix s; end is
 /// included if it falls on a step within 1 us). Throws InputError if step_s <= 0, end < start,
-/// more than `max_points` points are asked for, or propagation fails at some time (as
-/// PositionsEcefKm).
+/// more than `max_points` points (136 bytes of memory each) are asked for, or propagation fails
+/// at some time (as PositionsEcefKm).
 std::vector<TrackPoint> SampleTrack(const Sgp4& sgp4, double start_unix_s, double end_unix_s,
-                                    double step_s, std::size_t max_points = 100000000);
+                                    double step_s, std::size_t max_points = 5000000);
 
 /// One point (throws InputError as PositionsEcefKm if propagation fails).
 TrackPoint TrackPointAt(const Sgp4& sgp4, double unix_s);

@@ -73,7 +73,7 @@ struct PassConfig {
   /// True if the orbit is the TLE's (either line non-empty), false for the circular orbit.
   bool UsesTle() const { return !tle_line1.empty() || !tle_line2.empty(); }
 
-  /// True if the configuration is usable; otherwise false with the reason in `why`.
+  /// True if usable (1..5e6 samples, finite, unique plain names; see .cpp), else the reason.
   bool IsValid(std::string* why = nullptr) const;
 };
 
