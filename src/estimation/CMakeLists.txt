@@ -4,6 +4,7 @@ add_library(magcal_estimation
   magnitude_residual.cpp
   normal_equations.cpp
   diagnostics.cpp
+  refine.cpp
   calibrate.cpp)
 add_library(magcal::estimation ALIAS magcal_estimation)
 target_link_libraries(magcal_estimation PUBLIC magcal_core PRIVATE Threads::Threads magcal_warnings)

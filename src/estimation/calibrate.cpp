@@ -16,15 +16,11 @@
 #include "magcal/estimation/closed_form.h"
 #include "magcal/estimation/magnitude_residual.h"
 #include "normal_equations.h"
+#include "refine.h"
 
 namespace magcal {
 namespace estimation_detail {
 namespace {
-
-constexpr double kHalfPi = 1.5707963267948966;
-/// Samples used for the robust σ (MAD) of the residuals and for the direction coverage: a
-/// deterministic stride subsample (1 % precision on σ; the 72 coverage cells need far fewer).
-constexpr Eigen::Index kRobustSigmaSamples = 20000;
 
 bool EstimatesScale(ModelLevel level) { return level != ModelLevel::kBias; }
 
@@ -53,183 +49,37 @@ std::vector<int> FreeParameters(ModelLevel level, int k, bool unknown_reference)
   return free;
 }
 
-/// Robust σ = 1.4826·MAD of the residuals on a deterministic subsample of the selection.
-double RobustSigma(const SensorModel& model, double reference_nT, const Dataset& data,
-                   const SampleSelection& sel, bool unknown_reference) {
-  const MagnitudeResidual res(model);
-  const Eigen::Index n = data.size();
-  const Eigen::Index stride = std::max<Eigen::Index>(1, n / kRobustSigmaSamples);
-  std::vector<double> r;
-  r.reserve(static_cast<std::size_t>(n / stride + 1));
-  const int k = data.num_channels();
-  for (Eigen::Index i = 0; i < n; i += stride) {
-    if (!sel.Uses(i)) continue;
-    const double ref = unknown_reference ? reference_nT : data.ref_nT[i];
-    const double v = res.Evaluate(data.raw_nT.col(i).data(),
-                                  k > 0 ? data.aux.col(i).data() : nullptr, ref, nullptr);
-    if (std::isfinite(v)) r.push_back(v);
-  }
-  if (r.empty()) return 0.0;
-  auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
-  std::nth_element(r.begin(), mid, r.end());
-  const double med = *mid;
-  for (double& v : r) v = std::abs(v - med);
-  std::nth_element(r.begin(), mid, r.end());
-  return 1.4826 * *mid;
-}
-
-struct LmOutcome {
-  Eigen::VectorXd ext;  // [packed model, R] at the solution
-  NormalEquations ne;   // at the solution
-  FitSummary summary;
-  int reflected_steps = 0;
-};
-
-/// Levenberg–Marquardt (Marquardt's diagonal damping, Nielsen's damping update) over the free
-/// parameters of `problem`, from `ext0`.
-LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitOptions& opt) {
-  const int k = problem.data->num_channels();
-  const int np = NumParameters(k);
-  const int p = static_cast<int>(problem.free.size());
-  LmOutcome out;
-  out.ext = ext0;
-  auto model_of = [&](const Eigen::VectorXd& ext) { return SensorModel::Unpack(ext.head(np)); };
-  auto admissible = [&](const Eigen::VectorXd& ext) {
-    const SensorModel m = model_of(ext);
-    // a, b, c > 0: a reflected solution fits the magnitudes and gets every vector wrong.
-    if (!(m.a > 0 && m.b > 0 && m.c > 0)) return false;
-    if (!(std::abs(m.rho) < kHalfPi && std::abs(m.phi) < kHalfPi && std::abs(m.lambda) < kHalfPi))
-      return false;
-    if (problem.unknown_reference && !(ext[np] > 0)) return false;
-    return ext.allFinite();
-  };
-  out.ne = Accumulate(problem, model_of(out.ext), out.ext[np], true);
-  out.summary.initial_cost = out.ne.cost;
-  if (!out.ne.finite || !std::isfinite(out.ne.cost)) {
-    out.summary.status = FitStatus::kFailed;
-    out.summary.message = "the cost at the start is not finite";
-    out.summary.final_cost = out.ne.cost;
-    return out;
-  }
-  double mu = 1e-4;
-  double nu = 2.0;
-  out.summary.status = FitStatus::kMaxIterations;
-  out.summary.message = "stopped at the iteration limit";
-  for (int iter = 1; iter <= opt.max_iterations; ++iter) {
-    out.summary.iterations = iter;
-    const Eigen::MatrixXd& h = out.ne.jtj;
-    const Eigen::VectorXd& g = out.ne.jtr;
-    const Eigen::VectorXd diag = h.diagonal().cwiseMax(1e-300);
-    Eigen::MatrixXd damped = h;
-    damped.diagonal() += mu * diag;
-    Eigen::LLT<Eigen::MatrixXd> llt(damped);
-    Eigen::VectorXd delta =
-        llt.info() == Eigen::Success ? Eigen::VectorXd(-llt.solve(g)) : Eigen::VectorXd();
-    if (delta.size() != p || !delta.allFinite()) {
-      mu *= nu;
-      nu *= 2;
-      if (mu > 1e30) {
-        out.summary.status = FitStatus::kFailed;
-        out.summary.message = "the normal matrix is singular";
-        break;
-      }
-      continue;
-    }
-    const double predicted = -(g.dot(delta) + 0.5 * delta.dot(h * delta));
-    if (!(predicted > opt.function_tolerance * out.ne.cost)) {
-      out.summary.status = FitStatus::kConverged;
-      out.summary.message = "the predicted decrease of the cost is below function_tolerance";
-      break;
-    }
-    Eigen::VectorXd trial = out.ext;
-    for (int j = 0; j < p; ++j) trial[problem.free[static_cast<std::size_t>(j)]] += delta[j];
-    if (!admissible(trial)) {
-      ++out.reflected_steps;
-      mu *= nu;
-      nu *= 2;
-      continue;
-    }
-    NormalEquations ne_trial = Accumulate(problem, model_of(trial), trial[np], true);
-    const double actual = out.ne.cost - ne_trial.cost;
-    if (ne_trial.finite && std::isfinite(ne_trial.cost) && actual > 0) {
-      const double ratio = actual / predicted;
-      mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3));
-      nu = 2.0;
-      const double old_cost = out.ne.cost;
-      double x_norm = 0.0;
-      for (int j = 0; j < p; ++j) {
-        x_norm += out.ext[problem.free[static_cast<std::size_t>(j)]] *
-                  out.ext[problem.free[static_cast<std::size_t>(j)]];
-      }
-      out.ext = trial;
-      out.ne = std::move(ne_trial);
-      if (actual <= opt.function_tolerance * old_cost) {
-        out.summary.status = FitStatus::kConverged;
-        out.summary.message = "the relative decrease of the cost is below function_tolerance";
-        break;
-      }
-      if (delta.norm() <= opt.parameter_tolerance * (std::sqrt(x_norm) + opt.parameter_tolerance)) {
-        out.summary.status = FitStatus::kConverged;
-        out.summary.message = "the relative step is below parameter_tolerance";
-        break;
-      }
-    } else {
-      mu *= nu;
-      nu *= 2;
-      if (mu > 1e20) {
-        out.summary.status = FitStatus::kConverged;
-        out.summary.message = "no step decreases the cost any further";
-        break;
-      }
-    }
-  }
-  out.summary.final_cost = out.ne.cost;
-  return out;
-}
-
 std::string Fmt(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
 }
 
-}  // namespace
-
-FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
-  namespace th = diagnostic_thresholds;
-  const auto t0 = std::chrono::steady_clock::now();
-  const int k = data.num_channels();
-  const int np = NumParameters(k);
-  const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
-
+/// The result before fitting: identity model, zero covariance, the estimated flags of `free`.
+FitResult InitResult(const Dataset& data, const FitOptions& opt, const std::vector<int>& free) {
+  const int np = NumParameters(data.num_channels());
   FitResult res;
   res.level = opt.level;
   res.reference = opt.reference;
-  res.model = SensorModel::Identity(k);
+  res.model = SensorModel::Identity(data.num_channels());
   res.channel_names = data.aux_names;
   res.parameter_names = SensorModel::ParameterNames(data.aux_names);
   res.covariance = Eigen::MatrixXd::Zero(np, np);
   res.sigma = Eigen::VectorXd::Zero(np);
   res.correlation = Eigen::MatrixXd::Identity(np, np);
-  const std::vector<int> free = FreeParameters(opt.level, k, unknown_ref);
   res.estimated.assign(static_cast<std::size_t>(np), false);
   for (int j : free) {
     if (j < np) res.estimated[static_cast<std::size_t>(j)] = true;
   }
-  const int p = static_cast<int>(free.size());
-  auto finish = [&](FitStatus status, const std::string& message) {
-    res.summary.status = status;
-    if (!message.empty()) res.summary.message = message;
-    res.summary.time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return res;
-  };
+  return res;
+}
 
-  Eigen::Index n_used = 0;
-  for (Eigen::Index i = 0; i < data.size(); ++i) n_used += sel.Uses(i) ? 1 : 0;
-  res.num_samples = n_used;
-
-  // --- Checks on the data before fitting ------------------------------------------------------
+/// Checks on the data before fitting: enough samples for the refinement and the linear start,
+/// channels excited and not collinear (when S is estimated).
+void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, int p, Eigen::Index n_used,
+                        const ChannelStats& stats, FitResult* res) {
+  namespace th = diagnostic_thresholds;
+  const int k = data.num_channels();
   const bool with_s = opt.level == ModelLevel::kFull && k > 0;
   const int linear_unknowns = (opt.level == ModelLevel::kBias        ? 4
                                : opt.level == ModelLevel::kBiasScale ? 6
@@ -237,88 +87,99 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
                               (with_s ? 4 * k + k * (k + 1) / 2 : 0) + 1;
   const int needed = std::max(p, opt.start_from_identity ? 0 : linear_unknowns);
   if (n_used < needed) {
-    res.diagnostics.push_back(MakeDiagnostic(
+    res->diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kError, "too_few_samples",
         std::to_string(n_used) + " samples cannot determine the " + std::to_string(p) +
             " parameters of the '" + std::string(ToString(opt.level)) + "' model (need at least " +
             std::to_string(needed) + "): use more data or a lower model level",
         static_cast<double>(n_used), needed));
   } else if (n_used < th::kSamplesPerParameterWarn * p) {
-    res.diagnostics.push_back(MakeDiagnostic(
+    res->diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kWarning, "too_few_samples",
         "only " + std::to_string(n_used) + " samples for " + std::to_string(p) +
             " parameters: the uncertainties will be large and the diagnostics unreliable",
         static_cast<double>(n_used), th::kSamplesPerParameterWarn * p));
   }
-  const ChannelStats stats = ComputeChannelStats(data, sel);
-  if (with_s) CheckChannels(stats, data.aux_names, &res.diagnostics);
-  if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
+  if (with_s) CheckChannels(stats, data.aux_names, &res->diagnostics);
+}
 
-  // --- Start ----------------------------------------------------------------------------------
-  Eigen::VectorXd ext = Eigen::VectorXd::Zero(np + 1);
+/// Mean |raw| (nT) over the selection: the uncalibrated reference of an unknown constant field.
+double MeanRawNorm(const Dataset& data, const SampleSelection& sel, Eigen::Index n_used) {
   double mean_raw_norm = 0.0;
   for (Eigen::Index i = 0; i < data.size(); ++i) {
     if (sel.Uses(i)) mean_raw_norm += data.raw_nT.col(i).norm();
   }
-  mean_raw_norm /= static_cast<double>(std::max<Eigen::Index>(1, n_used));
+  return mean_raw_norm / static_cast<double>(std::max<Eigen::Index>(1, n_used));
+}
+
+/// The start [packed model, R] of the refinement: the closed-form start, or the identity model
+/// (with R = mean |raw| for an unknown reference) if asked for or if the closed form fails.
+Eigen::VectorXd StartVector(const Dataset& data, const FitOptions& opt, const SampleSelection& sel,
+                            double mean_raw_norm, FitResult* res) {
+  const int k = data.num_channels();
+  const int np = NumParameters(k);
+  const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
+  Eigen::VectorXd ext = Eigen::VectorXd::Zero(np + 1);
   ext.head(np) = SensorModel::Identity(k).Pack();
   ext[np] = unknown_ref ? mean_raw_norm : 0.0;
-  if (!opt.start_from_identity) {
-    const ClosedFormResult start =
-        ClosedFormOnSelection(data, opt.level, opt.reference, kClosedFormMaxSamples, sel);
-    if (start.ok) {
-      ext.head(np) = start.model.Pack();
-      if (unknown_ref) ext[np] = start.reference_nT;
-      if (!start.positive_definite) {
-        res.diagnostics.push_back(MakeDiagnostic(
-            DiagnosticSeverity::kWarning, "closed_form_start",
-            "the linear start gave a matrix M that is not positive definite (" + start.message +
-                "): the data barely constrain the shape; check coverage and the reference",
-            0.0, 0.0));
-      }
-    } else {
-      res.diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kWarning, "closed_form_start",
-                                               "the closed-form start failed (" + start.message +
-                                                   "); refining from the identity model instead",
-                                               0.0, 0.0));
+  if (opt.start_from_identity) return ext;
+  const ClosedFormResult start =
+      ClosedFormOnSelection(data, opt.level, opt.reference, kClosedFormMaxSamples, sel);
+  if (start.ok) {
+    ext.head(np) = start.model.Pack();
+    if (unknown_ref) ext[np] = start.reference_nT;
+    if (!start.positive_definite) {
+      res->diagnostics.push_back(MakeDiagnostic(
+          DiagnosticSeverity::kWarning, "closed_form_start",
+          "the linear start gave a matrix M that is not positive definite (" + start.message +
+              "): the data barely constrain the shape; check coverage and the reference",
+          0.0, 0.0));
     }
+  } else {
+    res->diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kWarning, "closed_form_start",
+                                              "the closed-form start failed (" + start.message +
+                                                  "); refining from the identity model instead",
+                                              0.0, 0.0));
   }
+  return ext;
+}
 
-  // --- Refinement -----------------------------------------------------------------------------
-  Problem problem;
-  problem.data = &data;
-  problem.free = free;
-  problem.unknown_reference = unknown_ref;
-  problem.loss = opt.loss;
-  problem.selection = sel;
-  problem.num_threads = opt.num_threads;
-  problem.loss_scale_nT = opt.loss_scale_nT;
-  if (opt.loss != LossFunction::kSquared && problem.loss_scale_nT == 0.0) {
+/// Levenberg–Marquardt from `ext` with the loss scale chosen (when automatic) from the start's
+/// residuals and, once, re-estimated from the refined residuals.
+LmOutcome RefineWithLossScale(Problem* problem, const Eigen::VectorXd& ext, const FitOptions& opt) {
+  const Dataset& data = *problem->data;
+  const int np = NumParameters(data.num_channels());
+  const SampleSelection& sel = problem->selection;
+  const bool unknown_ref = problem->unknown_reference;
+  problem->loss_scale_nT = opt.loss_scale_nT;
+  if (opt.loss != LossFunction::kSquared && problem->loss_scale_nT == 0.0) {
     const double s =
         RobustSigma(SensorModel::Unpack(ext.head(np)), ext[np], data, sel, unknown_ref);
-    problem.loss_scale_nT = 2.5 * std::max(s, 1e-9);
+    problem->loss_scale_nT = 2.5 * std::max(s, 1e-9);
   }
-  LmOutcome lm = Refine(problem, ext, opt);
+  LmOutcome lm = Refine(*problem, ext, opt);
   if (opt.loss != LossFunction::kSquared && opt.loss_scale_nT == 0.0 && lm.summary.IsUsable()) {
     // The start's residuals overstate σ when the start is biased (e.g. by outliers): refit once
     // with the scale re-estimated from the refined residuals.
     const double s =
         RobustSigma(SensorModel::Unpack(lm.ext.head(np)), lm.ext[np], data, sel, unknown_ref);
     const double scale = 2.5 * std::max(s, 1e-9);
-    if (scale < 0.8 * problem.loss_scale_nT) {
-      problem.loss_scale_nT = scale;
+    if (scale < 0.8 * problem->loss_scale_nT) {
+      problem->loss_scale_nT = scale;
       const double first_initial = lm.summary.initial_cost;
       const int first_iterations = lm.summary.iterations;
-      lm = Refine(problem, lm.ext, opt);
+      lm = Refine(*problem, lm.ext, opt);
       lm.summary.iterations += first_iterations;
       lm.summary.initial_cost = first_initial;  // note: in the first pass's loss scale
     }
   }
-  res.summary = lm.summary;
-  res.model = SensorModel::Unpack(lm.ext.head(np));
-  if (unknown_ref) res.reference_nT = lm.ext[np];
+  return lm;
+}
+
+/// Diagnostics of the refinement itself: rejected steps, failure, iteration limit.
+void ReportRefinement(const LmOutcome& lm, const FitOptions& opt, FitResult* res) {
   if (lm.reflected_steps > 0) {
-    res.diagnostics.push_back(MakeDiagnostic(
+    res->diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kInfo, "reflected_step",
         std::to_string(lm.reflected_steps) +
             " trial steps would have made a scale factor non-positive (a reflected axis) or an "
@@ -326,28 +187,33 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
         lm.reflected_steps, 0.0));
   }
   if (lm.summary.status == FitStatus::kFailed) {
-    res.diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kError, "convergence",
-                                             "the refinement failed: " + lm.summary.message, 0.0,
-                                             0.0));
-    return finish(FitStatus::kFailed, "");
+    res->diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kError, "convergence",
+                                              "the refinement failed: " + lm.summary.message, 0.0,
+                                              0.0));
   }
   if (lm.summary.status == FitStatus::kMaxIterations) {
-    res.diagnostics.push_back(MakeDiagnostic(
+    res->diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kWarning, "convergence",
         "the refinement stopped at max_iterations (" + std::to_string(opt.max_iterations) +
             ") before meeting a tolerance: raise max_iterations, or check the data",
         opt.max_iterations, opt.max_iterations));
   }
+}
 
-  // --- Covariance -----------------------------------------------------------------------------
-  const Eigen::MatrixXd& h = lm.ne.jtj;
+/// Covariance σ²·(JᵀWJ)⁻¹ of the free parameters (pseudo-inverse after scaling to unit diagonal),
+/// scattered into the result's packed covariance, σ and correlation. Returns the condition number
+/// of the scaled normal matrix.
+double FillCovariance(const NormalEquations& ne, const std::vector<int>& free, int np,
+                      FitResult* res) {
+  const int p = static_cast<int>(free.size());
+  const Eigen::MatrixXd& h = ne.jtj;
   const Eigen::VectorXd d = h.diagonal().cwiseMax(1e-300).cwiseSqrt();
   const Eigen::MatrixXd hs = d.cwiseInverse().asDiagonal() * h * d.cwiseInverse().asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(hs);
   const Eigen::VectorXd ev = eig.eigenvalues();
   const double condition = ev[0] > 0 ? ev[p - 1] / ev[0] : std::numeric_limits<double>::infinity();
-  const double dof = lm.ne.sum_weight - p;
-  const double sigma2 = dof > 0 ? lm.ne.sum_weighted_r2 / dof : 0.0;
+  const double dof = ne.sum_weight - p;
+  const double sigma2 = dof > 0 ? ne.sum_weighted_r2 / dof : 0.0;
   Eigen::VectorXd ev_inv(p);
   for (int j = 0; j < p; ++j) ev_inv[j] = ev[j] > 0 ? 1.0 / ev[j] : 0.0;
   const Eigen::MatrixXd cov_free = sigma2 * d.cwiseInverse().asDiagonal() * eig.eigenvectors() *
@@ -356,35 +222,41 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   for (int i = 0; i < p; ++i) {
     for (int j = 0; j < p; ++j) {
       const int fi = free[static_cast<std::size_t>(i)], fj = free[static_cast<std::size_t>(j)];
-      if (fi < np && fj < np) res.covariance(fi, fj) = cov_free(i, j);
+      if (fi < np && fj < np) res->covariance(fi, fj) = cov_free(i, j);
     }
     if (free[static_cast<std::size_t>(i)] == np) {
-      res.reference_sigma_nT = std::sqrt(std::max(0.0, cov_free(i, i)));
+      res->reference_sigma_nT = std::sqrt(std::max(0.0, cov_free(i, i)));
     }
   }
-  for (int j = 0; j < np; ++j) res.sigma[j] = std::sqrt(std::max(0.0, res.covariance(j, j)));
+  for (int j = 0; j < np; ++j) res->sigma[j] = std::sqrt(std::max(0.0, res->covariance(j, j)));
   for (int i = 0; i < np; ++i) {
     for (int j = 0; j < np; ++j) {
-      if (i != j && res.sigma[i] > 0 && res.sigma[j] > 0) {
-        res.correlation(i, j) = res.covariance(i, j) / (res.sigma[i] * res.sigma[j]);
+      if (i != j && res->sigma[i] > 0 && res->sigma[j] > 0) {
+        res->correlation(i, j) = res->covariance(i, j) / (res->sigma[i] * res->sigma[j]);
       }
     }
   }
+  return condition;
+}
 
-  // --- Residual statistics, outliers, coverage ------------------------------------------------
-  const double robust_sigma = RobustSigma(res.model, res.reference_nT, data, sel, unknown_ref);
-  const double outlier_limit = opt.outlier_threshold_sigma * robust_sigma;
+/// Sums of one pass over the selected samples at the final model.
+struct PassStats {
+  double ss_all = 0, ss_in = 0, ss_before = 0, ref_ss = 0;
+  Eigen::Index n_in = 0;
+  std::vector<Eigen::Index> outliers;
+  CoverageAccumulator coverage;
+};
+
+/// One pass over the selected samples at the final model, split over the threads like the normal
+/// equations: residual sums, outliers beyond `outlier_limit`, and the direction coverage.
+PassStats ResidualPass(const Dataset& data, const SampleSelection& sel, const FitResult& res,
+                       bool unknown_ref, double mean_raw_norm, double outlier_limit,
+                       int num_threads) {
+  const int k = data.num_channels();
   const MagnitudeResidual final_res(res.model);
   const Eigen::Matrix3d a_final = res.model.Correction();
   // Coverage on a deterministic subsample (the direction histogram needs no more).
   const Eigen::Index coverage_stride = std::max<Eigen::Index>(1, data.size() / kRobustSigmaSamples);
-  // One pass over the selected samples, split over the threads like the normal equations.
-  struct PassStats {
-    double ss_all = 0, ss_in = 0, ss_before = 0, ref_ss = 0;
-    Eigen::Index n_in = 0;
-    std::vector<Eigen::Index> outliers;
-    CoverageAccumulator coverage;
-  };
   auto run = [&](Eigen::Index begin, Eigen::Index end, PassStats* st) {
     for (Eigen::Index i = begin; i < end; ++i) {
       if (!sel.Uses(i)) continue;
@@ -411,7 +283,7 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   };
   const Eigen::Index n_all = data.size();
   const int n_threads = static_cast<int>(
-      std::max<Eigen::Index>(1, std::min<Eigen::Index>(opt.num_threads, n_all / 4096 + 1)));
+      std::max<Eigen::Index>(1, std::min<Eigen::Index>(num_threads, n_all / 4096 + 1)));
   std::vector<PassStats> parts(static_cast<std::size_t>(n_threads));
   if (n_threads == 1) {
     run(0, n_all, &parts[0]);
@@ -423,30 +295,48 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
     }
     for (auto& th : pool) th.join();
   }
-  CoverageAccumulator coverage;
-  double ss_all = 0, ss_in = 0, ss_before = 0, ref_ss = 0;
-  Eigen::Index n_in = 0;
+  PassStats total;
   for (const PassStats& st : parts) {  // in sample order: the outlier list stays sorted
-    ss_all += st.ss_all;
-    ss_in += st.ss_in;
-    ss_before += st.ss_before;
-    ref_ss += st.ref_ss;
-    n_in += st.n_in;
-    res.outliers.insert(res.outliers.end(), st.outliers.begin(), st.outliers.end());
-    coverage.Merge(st.coverage);
+    total.ss_all += st.ss_all;
+    total.ss_in += st.ss_in;
+    total.ss_before += st.ss_before;
+    total.ref_ss += st.ref_ss;
+    total.n_in += st.n_in;
+    total.outliers.insert(total.outliers.end(), st.outliers.begin(), st.outliers.end());
+    total.coverage.Merge(st.coverage);
   }
-  const double nn = static_cast<double>(std::max<Eigen::Index>(1, n_used));
-  res.rmse_all_nT = std::sqrt(ss_all / nn);
-  res.rmse_after_nT = std::sqrt(ss_in / static_cast<double>(std::max<Eigen::Index>(1, n_in)));
-  res.rmse_before_nT = std::sqrt(ss_before / nn);
-  res.bic = nn * std::log(std::max(ss_all, 1e-300) / nn) + p * std::log(nn);
-  const double field_rms_nT = std::sqrt(ref_ss / nn);
+  return total;
+}
 
-  // --- Diagnostics after the fit --------------------------------------------------------------
-  CheckCoverage(coverage.Result(), &res.diagnostics);
+/// Residual statistics of the final model: RMSEs, BIC, outliers; returns the pass's coverage and
+/// the RMS reference magnitude (nT) through the out-parameters.
+void FillResidualStatistics(const Dataset& data, const SampleSelection& sel, const FitOptions& opt,
+                            int p, double mean_raw_norm, double* outlier_limit,
+                            DirectionCoverage* coverage, double* field_rms_nT, FitResult* res) {
+  const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
+  const double robust_sigma = RobustSigma(res->model, res->reference_nT, data, sel, unknown_ref);
+  *outlier_limit = opt.outlier_threshold_sigma * robust_sigma;
+  PassStats st =
+      ResidualPass(data, sel, *res, unknown_ref, mean_raw_norm, *outlier_limit, opt.num_threads);
+  res->outliers = std::move(st.outliers);
+  const double nn = static_cast<double>(std::max<Eigen::Index>(1, res->num_samples));
+  res->rmse_all_nT = std::sqrt(st.ss_all / nn);
+  res->rmse_after_nT =
+      std::sqrt(st.ss_in / static_cast<double>(std::max<Eigen::Index>(1, st.n_in)));
+  res->rmse_before_nT = std::sqrt(st.ss_before / nn);
+  res->bic = nn * std::log(std::max(st.ss_all, 1e-300) / nn) + p * std::log(nn);
+  *field_rms_nT = std::sqrt(st.ref_ss / nn);
+  *coverage = st.coverage.Result();
+}
+
+/// Diagnostics after the fit: conditioning, unsupported parameters, no improvement, outliers.
+void DiagnoseFit(const FitOptions& opt, const std::vector<int>& free, int np, double condition,
+                 const Eigen::VectorXd& ext, const ChannelStats& stats, double field_rms_nT,
+                 double outlier_limit, FitResult* res) {
+  namespace th = diagnostic_thresholds;
   if (condition > th::kConditionWarn) {
     const bool error = condition > th::kConditionError;
-    res.diagnostics.push_back(MakeDiagnostic(
+    res->diagnostics.push_back(MakeDiagnostic(
         error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning, "conditioning",
         "the normal matrix is " + std::string(error ? "numerically singular" : "ill conditioned") +
             " (condition number " + Fmt(condition) +
@@ -456,42 +346,94 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   }
   for (int j : free) {
     if (j >= np) continue;
-    const double sig = res.sigma[j];
-    const double value = lm.ext[j];
+    const double sig = res->sigma[j];
+    const double value = ext[j];
     // The field change a 1σ error of the parameter causes (nT): scale and angles act on |B|,
     // S on the channel's spread.
     double effect = sig;
     if (j < param::kBiasX) effect = sig * field_rms_nT;
     if (j >= param::kFirstS) effect = sig * stats.rms[(j - param::kFirstS) / 3];
-    if (sig > std::abs(value) && effect > res.rmse_after_nT) {
-      res.diagnostics.push_back(MakeDiagnostic(
+    if (sig > std::abs(value) && effect > res->rmse_after_nT) {
+      res->diagnostics.push_back(MakeDiagnostic(
           DiagnosticSeverity::kWarning, "unsupported_parameter",
-          "parameter " + res.parameter_names[static_cast<std::size_t>(j)] + " = " + Fmt(value) +
+          "parameter " + res->parameter_names[static_cast<std::size_t>(j)] + " = " + Fmt(value) +
               " has a 1-sigma of " + Fmt(sig) +
               ", larger than itself: the data cannot support it; use a lower model level or "
               "data that excite it",
           sig, std::abs(value)));
     }
   }
-  if (!(res.rmse_after_nT < th::kNoImprovementRatio * res.rmse_before_nT)) {
-    res.diagnostics.push_back(MakeDiagnostic(
+  if (!(res->rmse_after_nT < th::kNoImprovementRatio * res->rmse_before_nT)) {
+    res->diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kWarning, "no_improvement",
-        "the calibration does not improve the magnitude residual (RMSE " + Fmt(res.rmse_before_nT) +
-            " nT -> " + Fmt(res.rmse_after_nT) +
+        "the calibration does not improve the magnitude residual (RMSE " +
+            Fmt(res->rmse_before_nT) + " nT -> " + Fmt(res->rmse_after_nT) +
             " nT): the sensor may already be calibrated, or the reference magnitude is wrong",
-        res.rmse_after_nT / std::max(res.rmse_before_nT, 1e-300), th::kNoImprovementRatio));
+        res->rmse_after_nT / std::max(res->rmse_before_nT, 1e-300), th::kNoImprovementRatio));
   }
-  if (!res.outliers.empty()) {
-    const double frac = static_cast<double>(res.outliers.size()) / nn;
-    res.diagnostics.push_back(MakeDiagnostic(
+  if (!res->outliers.empty()) {
+    const double nn = static_cast<double>(std::max<Eigen::Index>(1, res->num_samples));
+    const double frac = static_cast<double>(res->outliers.size()) / nn;
+    res->diagnostics.push_back(MakeDiagnostic(
         frac > th::kOutlierFractionWarn ? DiagnosticSeverity::kWarning : DiagnosticSeverity::kInfo,
         "outliers",
-        std::to_string(res.outliers.size()) + " samples (" + Fmt(100 * frac) +
+        std::to_string(res->outliers.size()) + " samples (" + Fmt(100 * frac) +
             " %) have residuals beyond " + Fmt(opt.outlier_threshold_sigma) + " robust sigma (" +
             Fmt(outlier_limit) + " nT)" +
             (opt.loss == LossFunction::kSquared ? ": consider --loss huber or cauchy" : ""),
         frac, th::kOutlierFractionWarn));
   }
+}
+
+}  // namespace
+
+FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int k = data.num_channels();
+  const int np = NumParameters(k);
+  const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
+  const std::vector<int> free = FreeParameters(opt.level, k, unknown_ref);
+  const int p = static_cast<int>(free.size());
+  FitResult res = InitResult(data, opt, free);
+  auto finish = [&](FitStatus status, const std::string& message) {
+    res.summary.status = status;
+    if (!message.empty()) res.summary.message = message;
+    res.summary.time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  };
+  Eigen::Index n_used = 0;
+  for (Eigen::Index i = 0; i < data.size(); ++i) n_used += sel.Uses(i) ? 1 : 0;
+  res.num_samples = n_used;
+
+  const ChannelStats stats = ComputeChannelStats(data, sel);
+  CheckDataBeforeFit(data, opt, p, n_used, stats, &res);
+  if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
+
+  const double mean_raw_norm = MeanRawNorm(data, sel, n_used);
+  const Eigen::VectorXd ext = StartVector(data, opt, sel, mean_raw_norm, &res);
+
+  Problem problem;
+  problem.data = &data;
+  problem.free = free;
+  problem.unknown_reference = unknown_ref;
+  problem.loss = opt.loss;
+  problem.selection = sel;
+  problem.num_threads = opt.num_threads;
+  const LmOutcome lm = RefineWithLossScale(&problem, ext, opt);
+  res.summary = lm.summary;
+  res.model = SensorModel::Unpack(lm.ext.head(np));
+  if (unknown_ref) res.reference_nT = lm.ext[np];
+  ReportRefinement(lm, opt, &res);
+  if (lm.summary.status == FitStatus::kFailed) return finish(FitStatus::kFailed, "");
+
+  const double condition = FillCovariance(lm.ne, free, np, &res);
+  double outlier_limit = 0.0, field_rms_nT = 0.0;
+  DirectionCoverage coverage;
+  FillResidualStatistics(data, sel, opt, p, mean_raw_norm, &outlier_limit, &coverage, &field_rms_nT,
+                         &res);
+  CheckCoverage(coverage, &res.diagnostics);
+  DiagnoseFit(opt, free, np, condition, lm.ext, stats, field_rms_nT, outlier_limit, &res);
   if (res.HasErrors()) {
     return finish(
         FitStatus::kRefused,

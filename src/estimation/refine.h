@@ -1,0 +1,33 @@
+#pragma once
+// Levenberg–Marquardt refinement of the magnitude residual over the free parameters of a
+// Problem, and the robust σ of the residuals. Internal to magcal_estimation.
+
+#include <Eigen/Core>
+
+#include "magcal/core/dataset.h"
+#include "magcal/core/sensor_model.h"
+#include "magcal/estimation/calibrate.h"
+#include "normal_equations.h"
+
+namespace magcal::estimation_detail {
+
+/// Samples used for the robust σ (MAD) of the residuals and for the direction coverage: a
+/// deterministic stride subsample (1 % precision on σ; the 72 coverage cells need far fewer).
+constexpr Eigen::Index kRobustSigmaSamples = 20000;
+
+/// Robust σ = 1.4826·MAD of the residuals (nT) on a deterministic subsample of the selection.
+double RobustSigma(const SensorModel& model, double reference_nT, const Dataset& data,
+                   const SampleSelection& sel, bool unknown_reference);
+
+struct LmOutcome {
+  Eigen::VectorXd ext;  ///< [packed model, R] at the solution
+  NormalEquations ne;   ///< at the solution
+  FitSummary summary;
+  int reflected_steps = 0;  ///< trial steps rejected as inadmissible (a reflected axis, ...)
+};
+
+/// Levenberg–Marquardt (Marquardt's diagonal damping, Nielsen's damping update) over the free
+/// parameters of `problem`, from `ext0`.
+LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitOptions& opt);
+
+}  // namespace magcal::estimation_detail
