@@ -4,6 +4,10 @@ add_library(magcal_estimation
   magnitude_residual.cpp
   normal_equations.cpp
   diagnostics.cpp
+  terms.cpp
+  parameters.cpp
+  start.cpp
+  term_diagnostics.cpp
   refine.cpp
   calibrate.cpp)
 add_library(magcal::estimation ALIAS magcal_estimation)

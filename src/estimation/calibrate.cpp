@@ -16,38 +16,15 @@
 #include "magcal/estimation/closed_form.h"
 #include "magcal/estimation/magnitude_residual.h"
 #include "normal_equations.h"
+#include "parameters.h"
 #include "refine.h"
+#include "start.h"
+#include "term_diagnostics.h"
+#include "terms.h"
 
 namespace magcal {
 namespace estimation_detail {
 namespace {
-
-bool EstimatesScale(ModelLevel level) { return level != ModelLevel::kBias; }
-
-/// Free parameters of a level, as indices into [packed model, R].
-std::vector<int> FreeParameters(ModelLevel level, int k, bool unknown_reference) {
-  std::vector<int> free;
-  const bool scale = EstimatesScale(level);
-  if (scale) {
-    // Unknown R: the overall scale is not observable; the convention a = 1 fixes it.
-    if (!unknown_reference) free.push_back(param::kA);
-    free.push_back(param::kB);
-    free.push_back(param::kC);
-  }
-  if (level == ModelLevel::kConstant || level == ModelLevel::kFull) {
-    free.push_back(param::kRho);
-    free.push_back(param::kPhi);
-    free.push_back(param::kLambda);
-  }
-  free.push_back(param::kBiasX);
-  free.push_back(param::kBiasY);
-  free.push_back(param::kBiasZ);
-  if (level == ModelLevel::kFull) {
-    for (int j = param::kFirstS; j < NumParameters(k); ++j) free.push_back(j);
-  }
-  if (unknown_reference) free.push_back(NumParameters(k));
-  return free;
-}
 
 std::string Fmt(double v) {
   std::ostringstream os;
@@ -76,8 +53,9 @@ FitResult InitResult(const Dataset& data, const FitOptions& opt, const std::vect
 
 /// Checks on the data before fitting: enough samples for the refinement and the linear start,
 /// channels excited and not collinear (when S is estimated).
-void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, int p, Eigen::Index n_used,
-                        const ChannelStats& stats, FitResult* res) {
+void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, const ParameterPlan& plan,
+                        Eigen::Index n_used, const ChannelStats& stats, FitResult* res) {
+  const int p = static_cast<int>(plan.free.size());
   namespace th = diagnostic_thresholds;
   const int k = data.num_channels();
   const bool with_s = opt.level == ModelLevel::kFull && k > 0;
@@ -100,7 +78,9 @@ void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, int p, Eigen
             " parameters: the uncertainties will be large and the diagnostics unreliable",
         static_cast<double>(n_used), th::kSamplesPerParameterWarn * p));
   }
-  if (with_s) CheckChannels(stats, data.aux_names, &res->diagnostics);
+  bool s_free = false;
+  for (int j = param::kFirstS; j < NumParameters(k); ++j) s_free = s_free || plan.IsFree(j);
+  if (with_s && s_free) CheckChannels(stats, data.aux_names, &res->diagnostics);
 }
 
 /// Mean |raw| (nT) over the selection: the uncalibrated reference of an unknown constant field.
@@ -112,38 +92,6 @@ double MeanRawNorm(const Dataset& data, const SampleSelection& sel, Eigen::Index
   return mean_raw_norm / static_cast<double>(std::max<Eigen::Index>(1, n_used));
 }
 
-/// The start [packed model, R] of the refinement: the closed-form start, or the identity model
-/// (with R = mean |raw| for an unknown reference) if asked for or if the closed form fails.
-Eigen::VectorXd StartVector(const Dataset& data, const FitOptions& opt, const SampleSelection& sel,
-                            double mean_raw_norm, FitResult* res) {
-  const int k = data.num_channels();
-  const int np = NumParameters(k);
-  const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
-  Eigen::VectorXd ext = Eigen::VectorXd::Zero(np + 1);
-  ext.head(np) = SensorModel::Identity(k).Pack();
-  ext[np] = unknown_ref ? mean_raw_norm : 0.0;
-  if (opt.start_from_identity) return ext;
-  const ClosedFormResult start =
-      ClosedFormOnSelection(data, opt.level, opt.reference, kClosedFormMaxSamples, sel);
-  if (start.ok) {
-    ext.head(np) = start.model.Pack();
-    if (unknown_ref) ext[np] = start.reference_nT;
-    if (!start.positive_definite) {
-      res->diagnostics.push_back(MakeDiagnostic(
-          DiagnosticSeverity::kWarning, "closed_form_start",
-          "the linear start gave a matrix M that is not positive definite (" + start.message +
-              "): the data barely constrain the shape; check coverage and the reference",
-          0.0, 0.0));
-    }
-  } else {
-    res->diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kWarning, "closed_form_start",
-                                              "the closed-form start failed (" + start.message +
-                                                  "); refining from the identity model instead",
-                                              0.0, 0.0));
-  }
-  return ext;
-}
-
 /// Levenberg–Marquardt from `ext` with the loss scale chosen (when automatic) from the start's
 /// residuals and, once, re-estimated from the refined residuals.
 LmOutcome RefineWithLossScale(Problem* problem, const Eigen::VectorXd& ext, const FitOptions& opt) {
@@ -152,17 +100,18 @@ LmOutcome RefineWithLossScale(Problem* problem, const Eigen::VectorXd& ext, cons
   const SampleSelection& sel = problem->selection;
   const bool unknown_ref = problem->unknown_reference;
   problem->loss_scale_nT = opt.loss_scale_nT;
+  const ExtLayout layout{np};
   if (opt.loss != LossFunction::kSquared && problem->loss_scale_nT == 0.0) {
-    const double s =
-        RobustSigma(SensorModel::Unpack(ext.head(np)), ext[np], data, sel, unknown_ref);
+    const double s = RobustSigma(SensorModel::Unpack(ext.head(np)), ext[np], data, sel, unknown_ref,
+                                 problem->terms, TermValues::FromExt(ext, layout));
     problem->loss_scale_nT = 2.5 * std::max(s, 1e-9);
   }
   LmOutcome lm = Refine(*problem, ext, opt);
   if (opt.loss != LossFunction::kSquared && opt.loss_scale_nT == 0.0 && lm.summary.IsUsable()) {
     // The start's residuals overstate σ when the start is biased (e.g. by outliers): refit once
     // with the scale re-estimated from the refined residuals.
-    const double s =
-        RobustSigma(SensorModel::Unpack(lm.ext.head(np)), lm.ext[np], data, sel, unknown_ref);
+    const double s = RobustSigma(SensorModel::Unpack(lm.ext.head(np)), lm.ext[np], data, sel,
+                                 unknown_ref, problem->terms, TermValues::FromExt(lm.ext, layout));
     const double scale = 2.5 * std::max(s, 1e-9);
     if (scale < 0.8 * problem->loss_scale_nT) {
       problem->loss_scale_nT = scale;
@@ -224,8 +173,13 @@ double FillCovariance(const NormalEquations& ne, const std::vector<int>& free, i
       const int fi = free[static_cast<std::size_t>(i)], fj = free[static_cast<std::size_t>(j)];
       if (fi < np && fj < np) res->covariance(fi, fj) = cov_free(i, j);
     }
-    if (free[static_cast<std::size_t>(i)] == np) {
-      res->reference_sigma_nT = std::sqrt(std::max(0.0, cov_free(i, i)));
+    const int fi = free[static_cast<std::size_t>(i)];
+    const double sd = std::sqrt(std::max(0.0, cov_free(i, i)));
+    const ExtLayout layout{np};
+    if (fi == layout.R()) res->reference_sigma_nT = sd;
+    if (fi == layout.Tau()) res->time_shift_sigma_s = sd;
+    if (fi >= layout.K(0) && fi <= layout.K(2)) {
+      res->temperature_scale_sigma_per_degC[fi - layout.K(0)] = sd;
     }
   }
   for (int j = 0; j < np; ++j) res->sigma[j] = std::sqrt(std::max(0.0, res->covariance(j, j)));
@@ -250,19 +204,21 @@ struct PassStats {
 /// One pass over the selected samples at the final model, split over the threads like the normal
 /// equations: residual sums, outliers beyond `outlier_limit`, and the direction coverage.
 PassStats ResidualPass(const Dataset& data, const SampleSelection& sel, const FitResult& res,
-                       bool unknown_ref, double mean_raw_norm, double outlier_limit,
-                       int num_threads) {
-  const int k = data.num_channels();
-  const MagnitudeResidual final_res(res.model);
-  const Eigen::Matrix3d a_final = res.model.Correction();
+                       const TermSetup& terms, bool unknown_ref, double mean_raw_norm,
+                       double outlier_limit, int num_threads) {
+  TermValues values;
+  values.time_shift_s = res.time_shift_s;
+  values.temperature_scale_per_degC = res.temperature_scale_per_degC;
+  const TermResidual final_res(res.model, terms, values, data);
   // Coverage on a deterministic subsample (the direction histogram needs no more).
   const Eigen::Index coverage_stride = std::max<Eigen::Index>(1, data.size() / kRobustSigmaSamples);
   auto run = [&](Eigen::Index begin, Eigen::Index end, PassStats* st) {
     for (Eigen::Index i = begin; i < end; ++i) {
       if (!sel.Uses(i)) continue;
       const double ref = unknown_ref ? res.reference_nT : data.ref_nT[i];
-      const double* u = k > 0 ? data.aux.col(i).data() : nullptr;
-      const double r = final_res.Evaluate(data.raw_nT.col(i).data(), u, ref, nullptr);
+      Eigen::Vector3d corrected;
+      const bool cover = i % coverage_stride == 0;
+      const double r = final_res.Evaluate(i, ref, cover ? &corrected : nullptr);
       const double before = data.raw_nT.col(i).norm() - (unknown_ref ? mean_raw_norm : ref);
       st->ss_before += before * before;
       st->ref_ss += ref * ref;
@@ -274,11 +230,7 @@ PassStats ResidualPass(const Dataset& data, const SampleSelection& sel, const Fi
         st->ss_in += r * r;
         ++st->n_in;
       }
-      if (i % coverage_stride == 0) {
-        Eigen::Vector3d z = data.raw_nT.col(i) - res.model.bias_nT;
-        for (int c = 0; c < k; ++c) z -= res.model.s_nT_per_unit.col(c) * u[c];
-        st->coverage.Add(a_final.triangularView<Eigen::Lower>() * z);
-      }
+      if (cover) st->coverage.Add(corrected);
     }
   };
   const Eigen::Index n_all = data.size();
@@ -311,13 +263,18 @@ PassStats ResidualPass(const Dataset& data, const SampleSelection& sel, const Fi
 /// Residual statistics of the final model: RMSEs, BIC, outliers; returns the pass's coverage and
 /// the RMS reference magnitude (nT) through the out-parameters.
 void FillResidualStatistics(const Dataset& data, const SampleSelection& sel, const FitOptions& opt,
-                            int p, double mean_raw_norm, double* outlier_limit,
-                            DirectionCoverage* coverage, double* field_rms_nT, FitResult* res) {
+                            const TermSetup& terms, int p, double mean_raw_norm,
+                            double* outlier_limit, DirectionCoverage* coverage,
+                            double* field_rms_nT, FitResult* res) {
   const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
-  const double robust_sigma = RobustSigma(res->model, res->reference_nT, data, sel, unknown_ref);
+  TermValues values;
+  values.time_shift_s = res->time_shift_s;
+  values.temperature_scale_per_degC = res->temperature_scale_per_degC;
+  const double robust_sigma =
+      RobustSigma(res->model, res->reference_nT, data, sel, unknown_ref, terms, values);
   *outlier_limit = opt.outlier_threshold_sigma * robust_sigma;
-  PassStats st =
-      ResidualPass(data, sel, *res, unknown_ref, mean_raw_norm, *outlier_limit, opt.num_threads);
+  PassStats st = ResidualPass(data, sel, *res, terms, unknown_ref, mean_raw_norm, *outlier_limit,
+                              opt.num_threads);
   res->outliers = std::move(st.outliers);
   const double nn = static_cast<double>(std::max<Eigen::Index>(1, res->num_samples));
   res->rmse_all_nT = std::sqrt(st.ss_all / nn);
@@ -392,7 +349,8 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   const int k = data.num_channels();
   const int np = NumParameters(k);
   const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
-  const std::vector<int> free = FreeParameters(opt.level, k, unknown_ref);
+  const ParameterPlan plan = MakePlan(data, opt, sel);
+  const std::vector<int>& free = plan.free;
   const int p = static_cast<int>(free.size());
   FitResult res = InitResult(data, opt, free);
   auto finish = [&](FitStatus status, const std::string& message) {
@@ -405,13 +363,17 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   Eigen::Index n_used = 0;
   for (Eigen::Index i = 0; i < data.size(); ++i) n_used += sel.Uses(i) ? 1 : 0;
   res.num_samples = n_used;
+  if (plan.terms.temperature()) {
+    res.temperature_channel = opt.temperature_channel;
+    res.temperature_reference_degC = plan.terms.temperature_reference_degC;
+  }
 
   const ChannelStats stats = ComputeChannelStats(data, sel);
-  CheckDataBeforeFit(data, opt, p, n_used, stats, &res);
+  CheckDataBeforeFit(data, opt, plan, n_used, stats, &res);
   if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
 
   const double mean_raw_norm = MeanRawNorm(data, sel, n_used);
-  const Eigen::VectorXd ext = StartVector(data, opt, sel, mean_raw_norm, &res);
+  const Eigen::VectorXd ext = MakeStart(data, opt, sel, plan, mean_raw_norm, &res);
 
   Problem problem;
   problem.data = &data;
@@ -420,20 +382,25 @@ FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelect
   problem.loss = opt.loss;
   problem.selection = sel;
   problem.num_threads = opt.num_threads;
+  problem.terms = plan.terms;
   const LmOutcome lm = RefineWithLossScale(&problem, ext, opt);
   res.summary = lm.summary;
   res.model = SensorModel::Unpack(lm.ext.head(np));
   if (unknown_ref) res.reference_nT = lm.ext[np];
+  const TermValues values = TermValues::FromExt(lm.ext, plan.layout);
+  res.time_shift_s = values.time_shift_s;
+  res.temperature_scale_per_degC = values.temperature_scale_per_degC;
   ReportRefinement(lm, opt, &res);
   if (lm.summary.status == FitStatus::kFailed) return finish(FitStatus::kFailed, "");
 
   const double condition = FillCovariance(lm.ne, free, np, &res);
   double outlier_limit = 0.0, field_rms_nT = 0.0;
   DirectionCoverage coverage;
-  FillResidualStatistics(data, sel, opt, p, mean_raw_norm, &outlier_limit, &coverage, &field_rms_nT,
-                         &res);
+  FillResidualStatistics(data, sel, opt, plan.terms, p, mean_raw_norm, &outlier_limit, &coverage,
+                         &field_rms_nT, &res);
   CheckCoverage(coverage, &res.diagnostics);
   DiagnoseFit(opt, free, np, condition, lm.ext, stats, field_rms_nT, outlier_limit, &res);
+  DiagnoseTerms(data, sel, opt, plan, &res);
   if (res.HasErrors()) {
     return finish(
         FitStatus::kRefused,
@@ -468,17 +435,17 @@ double HoldoutRmse(const Dataset& data, const FitOptions& options) {
   double ss = 0.0;
   Eigen::Index count = 0;
   const bool unknown_ref = options.reference == ReferenceMode::kUnknownConstant;
-  const int k = data.num_channels();
   for (int parity = 0; parity < 2; ++parity) {
     sel.parity = parity;
     const FitResult fold = estimation_detail::FitImpl(data, options, sel);
     if (!fold.summary.IsUsable()) return std::numeric_limits<double>::quiet_NaN();
-    const MagnitudeResidual res(fold.model);
+    const estimation_detail::TermResidual res(fold.model,
+                                              estimation_detail::TermSetupOf(data, options, fold),
+                                              estimation_detail::TermValuesOf(fold), data);
     for (Eigen::Index i = 0; i < n; ++i) {
       if (sel.Uses(i)) continue;  // evaluate on the other fold
       const double ref = unknown_ref ? fold.reference_nT : data.ref_nT[i];
-      const double r = res.Evaluate(data.raw_nT.col(i).data(),
-                                    k > 0 ? data.aux.col(i).data() : nullptr, ref, nullptr);
+      const double r = res.Evaluate(i, ref);
       if (!std::isfinite(r)) continue;
       ss += r * r;
       ++count;

@@ -29,38 +29,6 @@ bool ReverseCholesky(const Eigen::Matrix3d& m, Eigen::Matrix3d* a_lower) {
 namespace estimation_detail {
 namespace {
 
-enum class MatrixForm { kIdentity, kDiagonal, kFull };
-
-/// What the linear system estimates.
-struct LinearSetup {
-  MatrixForm form = MatrixForm::kFull;
-  bool with_s = false;       ///< S terms (kFull with K > 0)
-  bool unknown_ref = false;  ///< R unknown constant (solved with R = 1)
-  bool identity() const { return form == MatrixForm::kIdentity; }
-};
-
-/// Deterministic subsample of the selected samples, with at least kClosedFormSamplesPerUnknown
-/// samples per unknown of the linear system.
-std::vector<Eigen::Index> SubsampleIndices(const Dataset& data, ModelLevel level,
-                                           Eigen::Index max_samples,
-                                           const SampleSelection& selection) {
-  const int k = data.num_channels();
-  const Eigen::Index n = data.size();
-  Eigen::Index n_sel = 0;
-  for (Eigen::Index i = 0; i < n; ++i) n_sel += selection.Uses(i) ? 1 : 0;
-  const int n_unknowns = 9 + (level == ModelLevel::kFull ? 4 * k + k * (k + 1) / 2 : 0);
-  const Eigen::Index target =
-      std::max<Eigen::Index>(max_samples, kClosedFormSamplesPerUnknown * n_unknowns);
-  const Eigen::Index stride = std::max<Eigen::Index>(1, (n_sel + target - 1) / target);
-  std::vector<Eigen::Index> idx;
-  idx.reserve(static_cast<std::size_t>(n_sel / stride + 1));
-  for (Eigen::Index i = 0, c = 0; i < n; ++i) {
-    if (!selection.Uses(i)) continue;
-    if (c++ % stride == 0) idx.push_back(i);
-  }
-  return idx;
-}
-
 /// Centring and scaling: ỹ = (y − ȳ)/s_y, ũ_k = (u_k − ū_k)/s_k, R̃ = R/s_y.
 struct Normalisation {
   Eigen::Vector3d y_mean;
@@ -346,23 +314,35 @@ bool ToPhysical(const ScaledShape& sh, const Normalisation& nm, const LinearSetu
 
 }  // namespace
 
-ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
-                                       ReferenceMode reference, Eigen::Index max_samples,
-                                       const SampleSelection& selection) {
+std::vector<Eigen::Index> SubsampleIndices(const Dataset& data, ModelLevel level,
+                                           Eigen::Index max_samples,
+                                           const SampleSelection& selection) {
+  const int k = data.num_channels();
+  const Eigen::Index n = data.size();
+  Eigen::Index n_sel = 0;
+  for (Eigen::Index i = 0; i < n; ++i) n_sel += selection.Uses(i) ? 1 : 0;
+  const int n_unknowns = 9 + (level == ModelLevel::kFull ? 4 * k + k * (k + 1) / 2 : 0);
+  const Eigen::Index target =
+      std::max<Eigen::Index>(max_samples, kClosedFormSamplesPerUnknown * n_unknowns);
+  const Eigen::Index stride = std::max<Eigen::Index>(1, (n_sel + target - 1) / target);
+  std::vector<Eigen::Index> idx;
+  idx.reserve(static_cast<std::size_t>(n_sel / stride + 1));
+  for (Eigen::Index i = 0, c = 0; i < n; ++i) {
+    if (!selection.Uses(i)) continue;
+    if (c++ % stride == 0) idx.push_back(i);
+  }
+  return idx;
+}
+
+ClosedFormResult ClosedFormSolve(const Dataset& data, const std::vector<Eigen::Index>& idx,
+                                 const LinearSetup& ls) {
   ClosedFormResult out;
   const int k = data.num_channels();
   out.model = SensorModel::Identity(k);
-  LinearSetup ls;
-  ls.form = level == ModelLevel::kBias        ? MatrixForm::kIdentity
-            : level == ModelLevel::kBiasScale ? MatrixForm::kDiagonal
-                                              : MatrixForm::kFull;
-  ls.with_s = level == ModelLevel::kFull && k > 0;
-  ls.unknown_ref = reference == ReferenceMode::kUnknownConstant;
   if (!ls.unknown_ref && !data.has_reference()) {
     out.message = "no reference magnitude given";
     return out;
   }
-  const std::vector<Eigen::Index> idx = SubsampleIndices(data, level, max_samples, selection);
   const Eigen::Index ns = static_cast<Eigen::Index>(idx.size());
   out.samples_used = ns;
   if (ns == 0) {
@@ -388,6 +368,29 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
   if (!ToPhysical(sh, nm, ls, intercept, k, &out)) return out;
   out.ok = true;
   return out;
+}
+
+LinearSetup SetupForLevel(ModelLevel level, ReferenceMode reference, int k) {
+  LinearSetup ls;
+  ls.form = level == ModelLevel::kBias        ? MatrixForm::kIdentity
+            : level == ModelLevel::kBiasScale ? MatrixForm::kDiagonal
+                                              : MatrixForm::kFull;
+  ls.with_s = level == ModelLevel::kFull && k > 0;
+  ls.unknown_ref = reference == ReferenceMode::kUnknownConstant;
+  return ls;
+}
+
+ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
+                                       ReferenceMode reference, Eigen::Index max_samples,
+                                       const SampleSelection& selection) {
+  const LinearSetup ls = SetupForLevel(level, reference, data.num_channels());
+  if (!ls.unknown_ref && !data.has_reference()) {
+    ClosedFormResult out;
+    out.model = SensorModel::Identity(data.num_channels());
+    out.message = "no reference magnitude given";
+    return out;
+  }
+  return ClosedFormSolve(data, SubsampleIndices(data, level, max_samples, selection), ls);
 }
 
 }  // namespace estimation_detail

@@ -45,7 +45,7 @@ constexpr int kBlock = 256;
 // Jacobian columns are array expressions over the block (structure of arrays), the normal
 // equations a blocked rank update JᵀWJ += BᵀB of the kBlock×p block B.
 void AccumulateRange(const Problem& pb, const SensorModel& model, double reference_nT,
-                     bool with_jacobian, Eigen::Index begin, Eigen::Index end,
+                     const TermValues& tv, bool with_jacobian, Eigen::Index begin, Eigen::Index end,
                      NormalEquations* out) {
   using Eigen::ArrayXd;
   const Dataset& d = *pb.data;
@@ -65,13 +65,41 @@ void AccumulateRange(const Problem& pb, const SensorModel& model, double referen
   Eigen::MatrixXd block(kBlock, p);  // one column per parameter: contiguous
   Eigen::MatrixXd zt(kBlock, 3), vt(kBlock, 3), wt(kBlock, 3);
   ArrayXd norm(kBlock), r(kBlock), sw(kBlock), row1(kBlock), row2(kBlock);
+  // Model terms (terms.h): shifted channels and their rates, temperature scaling D⁻¹.
+  const bool shift = pb.terms.time_shift();
+  const bool temp = pb.terms.temperature();
+  Eigen::MatrixXd u_sh(shift ? k : 0, shift ? kBlock : 0),
+      udot_sh(shift ? k : 0, shift ? kBlock : 0);
+  Eigen::MatrixXd dinv_t(temp ? kBlock : 0, 3), wd_t(temp ? kBlock : 0, 3),
+      sud_t(shift ? kBlock : 0, 3);
+  ArrayXd dtheta(temp ? kBlock : 0);
   for (Eigen::Index b0 = begin; b0 < end; b0 += kBlock) {
     const int cnt = static_cast<int>(std::min<Eigen::Index>(kBlock, end - b0));
     auto z = zt.topRows(cnt);
     auto v = vt.topRows(cnt);
     z = d.raw_nT.middleCols(b0, cnt).transpose();
     z.rowwise() -= model.bias_nT.transpose();
-    if (k > 0) z.noalias() -= d.aux.middleCols(b0, cnt).transpose() * s_mat.transpose();
+    if (shift) {
+      const Eigen::VectorXd& ts = *pb.terms.time_s;
+      for (int j = 0; j < cnt; ++j) {
+        InterpolateChannels(d, ts, b0 + j, ts[b0 + j] - tv.time_shift_s, u_sh.col(j).data(),
+                            udot_sh.col(j).data());
+      }
+      if (k > 0) z.noalias() -= u_sh.leftCols(cnt).transpose() * s_mat.transpose();
+    } else if (k > 0) {
+      z.noalias() -= d.aux.middleCols(b0, cnt).transpose() * s_mat.transpose();
+    }
+    if (temp) {
+      const int tc = pb.terms.temperature_channel;
+      for (int j = 0; j < cnt; ++j) {
+        const double theta = shift ? u_sh(tc, j) : d.aux(tc, b0 + j);
+        dtheta[j] = theta - pb.terms.temperature_reference_degC;
+        for (int a = 0; a < 3; ++a) {
+          dinv_t(j, a) = 1.0 / (1.0 + tv.temperature_scale_per_degC[a] * dtheta[j]);
+        }
+      }
+      z.array() *= dinv_t.topRows(cnt).array();  // z' = D⁻¹z
+    }
     v.noalias() = z * a_t;  // rows: (A·z)ᵀ
     norm.head(cnt) = v.rowwise().norm().array();
     if (has_ref) {
@@ -114,6 +142,11 @@ void AccumulateRange(const Problem& pb, const SensorModel& model, double referen
     const auto s = sw.head(cnt);
     row1.head(cnt) = sr * v0 + cr * v1;
     row2.head(cnt) = sl * v0 + sp * cl * v1 + cp * cl * v2;
+    // w' = D⁻¹w for the offset-like parameters (bias, S, τ); w itself without temperature.
+    if (temp) wd_t.topRows(cnt) = (w.array() * dinv_t.topRows(cnt).array()).matrix();
+    const auto wd = temp ? wd_t.topRows(cnt) : wt.topRows(cnt);
+    if (shift && k > 0)
+      sud_t.topRows(cnt).noalias() = udot_sh.leftCols(cnt).transpose() * s_mat.transpose();
     for (int jj = 0; jj < p; ++jj) {
       const int j = pb.free[static_cast<std::size_t>(jj)];
       auto col = block.col(jj).head(cnt).array();
@@ -137,21 +170,35 @@ void AccumulateRange(const Problem& pb, const SensorModel& model, double referen
           col = -s * w2 * (model.c * (cl * v0 - sp * sl * v1 - cp * sl * v2));
           break;
         case param::kBiasX:
-          col = -s * w0;
+          col = -s * wd.col(0).array();
           break;
         case param::kBiasY:
-          col = -s * w1;
+          col = -s * wd.col(1).array();
           break;
         case param::kBiasZ:
-          col = -s * w2;
+          col = -s * wd.col(2).array();
           break;
         default:
           if (j >= NumParameters(k)) {
-            col = -s;  // ∂r/∂R
+            const int t = j - NumParameters(k);
+            if (t == 0) {
+              col = -s;           // ∂r/∂R
+            } else if (t == 1) {  // ∂r/∂τ = w'ᵀ·S·u̇
+              const auto sud = sud_t.topRows(cnt).array();
+              col = s * (wd.col(0).array() * sud.col(0) + wd.col(1).array() * sud.col(1) +
+                         wd.col(2).array() * sud.col(2));
+            } else {  // ∂r/∂k_a = −w_a·z'_a·(θ − θ₀)
+              const int a = t - 2;
+              col = -s * w.col(a).array() * z.col(a).array() * dtheta.head(cnt);
+            }
           } else {
             const int ch = (j - param::kFirstS) / 3, axis = (j - param::kFirstS) % 3;
-            const auto u = d.aux.row(ch).segment(b0, cnt).transpose().array();
-            col = -s * w.col(axis).array() * u;
+            if (shift) {
+              col = -s * wd.col(axis).array() * u_sh.row(ch).head(cnt).transpose().array();
+            } else {
+              const auto u = d.aux.row(ch).segment(b0, cnt).transpose().array();
+              col = -s * wd.col(axis).array() * u;
+            }
           }
       }
     }
@@ -164,13 +211,13 @@ void AccumulateRange(const Problem& pb, const SensorModel& model, double referen
 }  // namespace
 
 NormalEquations Accumulate(const Problem& problem, const SensorModel& model, double reference_nT,
-                           bool with_jacobian) {
+                           bool with_jacobian, const TermValues& terms) {
   const Eigen::Index n = problem.data->size();
   const int threads = static_cast<int>(
       std::max<Eigen::Index>(1, std::min<Eigen::Index>(problem.num_threads, n / 4096 + 1)));
   std::vector<NormalEquations> parts(static_cast<std::size_t>(threads));
   if (threads == 1) {
-    AccumulateRange(problem, model, reference_nT, with_jacobian, 0, n, &parts[0]);
+    AccumulateRange(problem, model, reference_nT, terms, with_jacobian, 0, n, &parts[0]);
   } else {
     std::vector<std::thread> pool;
     pool.reserve(static_cast<std::size_t>(threads));
@@ -178,7 +225,8 @@ NormalEquations Accumulate(const Problem& problem, const SensorModel& model, dou
       const Eigen::Index begin = n * t / threads;
       const Eigen::Index end = n * (t + 1) / threads;
       pool.emplace_back(AccumulateRange, std::cref(problem), std::cref(model), reference_nT,
-                        with_jacobian, begin, end, &parts[static_cast<std::size_t>(t)]);
+                        std::cref(terms), with_jacobian, begin, end,
+                        &parts[static_cast<std::size_t>(t)]);
     }
     for (auto& th : pool) th.join();
   }

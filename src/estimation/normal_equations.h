@@ -8,6 +8,7 @@
 #include "magcal/core/dataset.h"
 #include "magcal/core/sensor_model.h"
 #include "magcal/estimation/calibrate.h"
+#include "terms.h"
 
 namespace magcal::estimation_detail {
 
@@ -23,14 +24,16 @@ struct SampleSelection {
 /// The problem the normal equations are accumulated for.
 struct Problem {
   const Dataset* data = nullptr;
-  /// Free parameters as indices into the extended vector [packed model (9 + 3K), R]; index
-  /// 9 + 3K is the unknown constant reference magnitude (kUnknownConstant only).
+  /// Free parameters as indices into the extended vector (terms.h: [packed model (9 + 3K), R, τ,
+  /// k_x, k_y, k_z]); index 9 + 3K is the unknown constant reference magnitude
+  /// (kUnknownConstant only), τ and k only with their term on.
   std::vector<int> free;
   bool unknown_reference = false;
   LossFunction loss = LossFunction::kSquared;
   double loss_scale_nT = 1.0;  ///< s of the robust loss (unused for kSquared)
   SampleSelection selection;
   int num_threads = 1;
+  TermSetup terms;  ///< the model terms switched on (none by default)
 };
 
 /// ½Σρ(r²), JᵀWJ and JᵀWr over the selected samples, W = ρ'(r²) (IRLS weights).
@@ -48,8 +51,9 @@ struct NormalEquations {
 void EvaluateLoss(LossFunction loss, double scale_nT, double r2, double* rho, double* drho);
 
 /// Accumulates the normal equations at `model` (and reference magnitude `reference_nT` when
-/// the problem has an unknown reference). With `with_jacobian` false only the cost is computed.
+/// the problem has an unknown reference) and the term values `terms` (used only for the terms
+/// the problem switches on). With `with_jacobian` false only the cost is computed.
 NormalEquations Accumulate(const Problem& problem, const SensorModel& model, double reference_nT,
-                           bool with_jacobian);
+                           bool with_jacobian, const TermValues& terms = {});
 
 }  // namespace magcal::estimation_detail

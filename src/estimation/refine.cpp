@@ -13,18 +13,17 @@ constexpr double kHalfPi = 1.5707963267948966;
 }  // namespace
 
 double RobustSigma(const SensorModel& model, double reference_nT, const Dataset& data,
-                   const SampleSelection& sel, bool unknown_reference) {
-  const MagnitudeResidual res(model);
+                   const SampleSelection& sel, bool unknown_reference, const TermSetup& terms,
+                   const TermValues& values) {
+  const TermResidual res(model, terms, values, data);
   const Eigen::Index n = data.size();
   const Eigen::Index stride = std::max<Eigen::Index>(1, n / kRobustSigmaSamples);
   std::vector<double> r;
   r.reserve(static_cast<std::size_t>(n / stride + 1));
-  const int k = data.num_channels();
   for (Eigen::Index i = 0; i < n; i += stride) {
     if (!sel.Uses(i)) continue;
     const double ref = unknown_reference ? reference_nT : data.ref_nT[i];
-    const double v = res.Evaluate(data.raw_nT.col(i).data(),
-                                  k > 0 ? data.aux.col(i).data() : nullptr, ref, nullptr);
+    const double v = res.Evaluate(i, ref);
     if (std::isfinite(v)) r.push_back(v);
   }
   if (r.empty()) return 0.0;
@@ -39,9 +38,11 @@ double RobustSigma(const SensorModel& model, double reference_nT, const Dataset&
 LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitOptions& opt) {
   const int k = problem.data->num_channels();
   const int np = NumParameters(k);
+  const ExtLayout layout{np};
   const int p = static_cast<int>(problem.free.size());
   LmOutcome out;
   out.ext = ext0;
+  auto terms_of = [&](const Eigen::VectorXd& ext) { return TermValues::FromExt(ext, layout); };
   auto model_of = [&](const Eigen::VectorXd& ext) { return SensorModel::Unpack(ext.head(np)); };
   auto admissible = [&](const Eigen::VectorXd& ext) {
     const SensorModel m = model_of(ext);
@@ -50,9 +51,16 @@ LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitO
     if (!(std::abs(m.rho) < kHalfPi && std::abs(m.phi) < kHalfPi && std::abs(m.lambda) < kHalfPi))
       return false;
     if (problem.unknown_reference && !(ext[np] > 0)) return false;
+    const TermSetup& ts = problem.terms;
+    if (ts.time_shift() && !(std::abs(ext[layout.Tau()]) <= ts.time_shift_max_s)) return false;
+    if (ts.temperature() &&
+        !(ext.segment<3>(layout.K(0)).cwiseAbs().maxCoeff() * ts.temperature_max_abs_delta_degC <
+          0.5)) {
+      return false;  // a scale factor would change by half or more over the data
+    }
     return ext.allFinite();
   };
-  out.ne = Accumulate(problem, model_of(out.ext), out.ext[np], true);
+  out.ne = Accumulate(problem, model_of(out.ext), out.ext[np], true, terms_of(out.ext));
   out.summary.initial_cost = out.ne.cost;
   if (!out.ne.finite || !std::isfinite(out.ne.cost)) {
     out.summary.status = FitStatus::kFailed;
@@ -98,7 +106,8 @@ LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitO
       nu *= 2;
       continue;
     }
-    NormalEquations ne_trial = Accumulate(problem, model_of(trial), trial[np], true);
+    NormalEquations ne_trial =
+        Accumulate(problem, model_of(trial), trial[np], true, terms_of(trial));
     const double actual = out.ne.cost - ne_trial.cost;
     if (ne_trial.finite && std::isfinite(ne_trial.cost) && actual > 0) {
       const double ratio = actual / predicted;

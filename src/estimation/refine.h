@@ -17,17 +17,19 @@ constexpr Eigen::Index kRobustSigmaSamples = 20000;
 
 /// Robust σ = 1.4826·MAD of the residuals (nT) on a deterministic subsample of the selection.
 double RobustSigma(const SensorModel& model, double reference_nT, const Dataset& data,
-                   const SampleSelection& sel, bool unknown_reference);
+                   const SampleSelection& sel, bool unknown_reference, const TermSetup& terms = {},
+                   const TermValues& values = {});
 
 struct LmOutcome {
-  Eigen::VectorXd ext;  ///< [packed model, R] at the solution
+  Eigen::VectorXd ext;  ///< the extended vector (terms.h) at the solution
   NormalEquations ne;   ///< at the solution
   FitSummary summary;
   int reflected_steps = 0;  ///< trial steps rejected as inadmissible (a reflected axis, ...)
 };
 
 /// Levenberg–Marquardt (Marquardt's diagonal damping, Nielsen's damping update) over the free
-/// parameters of `problem`, from `ext0`.
+/// parameters of `problem`, from the extended vector `ext0` (terms.h; its size is that of
+/// ExtLayout, or 9 + 3K + 1 without terms).
 LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitOptions& opt);
 
 }  // namespace magcal::estimation_detail

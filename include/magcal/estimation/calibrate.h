@@ -6,6 +6,8 @@
 // fields may be added; renaming one means changing its users in the same commit.
 
 #include <Eigen/Core>
+#include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,6 +47,32 @@ enum class LossFunction {
 std::string_view ToString(LossFunction loss);  ///< "squared", "huber", "cauchy"
 LossFunction ParseLossFunction(std::string_view name);
 
+/// Groups of sensor-model parameters a fit can hold at a prior calibration's values (staged
+/// calibration: the shape and bias from the ground, only S on flight data).
+struct ParameterGroups {
+  bool scale = false;     ///< a, b, c
+  bool angles = false;    ///< rho, phi, lambda
+  bool bias = false;      ///< bias_x_nT, bias_y_nT, bias_z_nT
+  bool channels = false;  ///< every S coefficient (s_<axis>_<channel>)
+  bool Any() const { return scale || angles || bias || channels; }
+};
+/// Parses a comma-separated list of "scale", "angles", "shape" (= scale,angles), "bias",
+/// "channels" (or "s"); throws InputError on anything else. "" gives no group.
+ParameterGroups ParseParameterGroups(std::string_view list);
+/// The inverse of ParseParameterGroups ("scale,angles,bias,channels"; "" for none).
+std::string ToString(const ParameterGroups& groups);
+
+/// One parameter held at a value during the fit.
+struct FixedParameter {
+  /// A name of FitResult::parameter_names ("a", "rho_rad", "bias_x_nT", "s_y_i_px", ...) or of
+  /// a model term ("tau_s", "k_x_per_degC", "k_y_per_degC", "k_z_per_degC").
+  std::string name;
+  /// The value in the parameter's unit; empty: the prior's value (nominal without a prior).
+  std::optional<double> value;
+};
+/// Parses "NAME" or "NAME=VALUE" (throws InputError on a malformed value).
+FixedParameter ParseFixedParameter(std::string_view text);
+
 /// Options of a fit. Plain struct with documented defaults.
 struct FitOptions {
   ModelLevel level = ModelLevel::kFull;
@@ -64,6 +92,36 @@ struct FitOptions {
   int num_threads = 1;
   /// Refine from the identity model instead of the closed-form start (for comparison only).
   bool start_from_identity = false;
+
+  // --- Staged calibration: prior values, held groups, fixed parameters ------------------------
+  /// A prior calibration (e.g. from the ground): every parameter the fit does not estimate takes
+  /// the prior's value instead of the nominal one (scale 1, angle 0, bias 0, S 0). Its channel
+  /// count must be 0 (S taken as 0) or the data's K, in the data's channel order (see
+  /// AlignPriorChannels). Unset: nominal values.
+  std::optional<SensorModel> prior;
+  /// Groups held at the prior's (or nominal) values although the level would estimate them.
+  ParameterGroups hold;
+  /// Single parameters held: at the given value, else the prior's, else the nominal one.
+  std::vector<FixedParameter> fixed;
+
+  // --- Model terms (off by default) -------------------------------------------------------------
+  /// Time shift τ (s) between the magnetometer and the telemetry channels: the channels enter
+  /// the model as u(t_i − τ), interpolated (cubic Hermite, Catmull–Rom tangents) between their
+  /// samples. Needs strictly increasing time stamps and the S terms (level full).
+  bool estimate_time_shift = false;
+  /// |τ| bound (s): the start profiles the cost over [−max, max] and the refinement stays inside.
+  double time_shift_max_s = 2.0;
+  /// Points of the start's τ profile (odd, ≥ 3); each is one closed-form solve.
+  int time_shift_grid_points = 41;
+  /// Temperature channel θ (°C), by name: with estimate_temperature_scale, the scale factors
+  /// follow a(θ) = a·(1 + k_x(θ − θ₀)) (likewise b, c): T(θ) = (I + diag(k)(θ − θ₀))·T. Without
+  /// it, the channel is only checked for an unmodelled temperature scale effect. The channel
+  /// stays an ordinary channel too (offsets linear in θ, S). Empty: channels whose name contains
+  /// "temp" or "degc" (any case) are checked.
+  std::string temperature_channel;
+  bool estimate_temperature_scale = false;
+  /// θ₀ (°C); NaN (the default) = the mean of θ over the fitted samples.
+  double temperature_reference_degC = std::numeric_limits<double>::quiet_NaN();
 
   /// True if every option is in range; otherwise false with the reason in `why`.
   bool IsValid(std::string* why = nullptr) const;
@@ -133,6 +191,18 @@ struct FitResult {
   /// Samples (0-based) whose final |residual| exceeds FitOptions::outlier_threshold_sigma × the
   /// robust σ (1.4826·MAD) of the final residuals, whatever the loss; sorted.
   std::vector<Eigen::Index> outliers;
+  /// Time shift τ (s) and its 1σ; 0 when not estimated (sigma 0 also when held by `fixed`).
+  double time_shift_s = 0.0;
+  double time_shift_sigma_s = 0.0;
+  /// The start's profile over τ: grid (s) and the RMS magnitude residual (nT) of the
+  /// closed-form solve at each point (empty without the time-shift term).
+  std::vector<double> time_shift_profile_s, time_shift_profile_rmse_nT;
+  /// Temperature scale coefficients k (1/°C) per sensor axis, their 1σ, θ₀ (°C) and the channel
+  /// (zero / empty without the temperature term).
+  Eigen::Vector3d temperature_scale_per_degC = Eigen::Vector3d::Zero();
+  Eigen::Vector3d temperature_scale_sigma_per_degC = Eigen::Vector3d::Zero();
+  double temperature_reference_degC = 0.0;
+  std::string temperature_channel;
   std::vector<Diagnostic> diagnostics;
   FitSummary summary;
 
@@ -149,6 +219,14 @@ FitResult Calibrate(const Dataset& data, const FitOptions& options = {});
 /// Fits every model level up to `options.level` (bias, bias-scale, constant, full) on the same
 /// data, in that order.
 std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions& options = {});
+
+/// A prior calibration's S columns reordered to `data_channels` by name: a data channel the prior
+/// does not have gets S = 0; a prior channel the data do not have is dropped (listed in
+/// `dropped` if given). A prior with no channels gives S = 0 throughout.
+SensorModel AlignPriorChannels(const SensorModel& prior,
+                               const std::vector<std::string>& prior_channels,
+                               const std::vector<std::string>& data_channels,
+                               std::vector<std::string>* dropped = nullptr);
 
 /// Magnitude residuals |model.Correct(raw_i, u_i)| − R_i (nT) of a data set; R_i from
 /// data.ref_nT, or `constant_reference_nT` when data has no reference.

@@ -43,6 +43,12 @@ constexpr double kSamplesPerParameterWarn = 10.0;
 constexpr double kNoImprovementRatio = 0.98;
 /// Outliers: warning (not info) if more than this fraction of the samples are outliers.
 constexpr double kOutlierFractionWarn = 0.01;
+/// Unmodelled time shift: |t| of the score test of τ at the final model, Σr·g / (σ·sqrt(Σg²))
+/// with g = ∂r/∂τ = w'ᵀ·S·u̇ (u̇ the channels' time derivative). Above: warning.
+constexpr double kTimeShiftScoreWarn = 5.0;
+/// Unmodelled temperature scale: χ² (3 degrees of freedom) of the score test of k at the final
+/// model for a temperature-like channel θ, g_j = −w_j·z_j·(θ − θ̄). Above: warning.
+constexpr double kTemperatureScoreWarn = 30.0;
 }  // namespace diagnostic_thresholds
 
 /// How well the calibrated field directions cover the sphere.
