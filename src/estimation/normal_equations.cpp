@@ -187,9 +187,17 @@ void AccumulateRange(const Problem& pb, const SensorModel& model, double referen
               const auto sud = sud_t.topRows(cnt).array();
               col = s * (wd.col(0).array() * sud.col(0) + wd.col(1).array() * sud.col(1) +
                          wd.col(2).array() * sud.col(2));
-            } else {  // ∂r/∂k_a = −w_a·z'_a·(θ − θ₀)
+              if (temp) {  // θ(t − τ) moves D too: + Σ_a w'_a·z'_a·k_a·θ̇
+                const auto theta_dot =
+                    udot_sh.row(pb.terms.temperature_channel).head(cnt).transpose().array();
+                for (int a = 0; a < 3; ++a) {
+                  col += s * wd.col(a).array() * z.col(a).array() *
+                         (tv.temperature_scale_per_degC[a] * theta_dot);
+                }
+              }
+            } else {  // ∂r/∂k_a = −w'_a·z'_a·(θ − θ₀)
               const int a = t - 2;
-              col = -s * w.col(a).array() * z.col(a).array() * dtheta.head(cnt);
+              col = -s * wd.col(a).array() * z.col(a).array() * dtheta.head(cnt);
             }
           } else {
             const int ch = (j - param::kFirstS) / 3, axis = (j - param::kFirstS) % 3;

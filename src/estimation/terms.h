@@ -10,7 +10,8 @@
 // With both terms the residual is r = |A·D⁻¹·(y − b − S·u(t − τ))| − R and, with v = A·z',
 // n = v/|v|, w = Aᵀn, w' = D⁻¹w (per axis):
 //   ∂r/∂θ_T = −wᵀ(∂T/∂θ_T)v,  ∂r/∂b = −w'ᵀ,  ∂r/∂S(:,c) = −w'ᵀu_c,
-//   ∂r/∂τ = w'ᵀ·S·u̇(t − τ),   ∂r/∂k_j = −w_j·z'_j·(θ − θ₀).
+//   ∂r/∂τ = w'ᵀ·S·u̇(t − τ) + Σ_j w'_j·z'_j·k_j·θ̇(t − τ),   ∂r/∂k_j = −w'_j·z'_j·(θ − θ₀)
+// (θ is a channel, so with both terms it is shifted too).
 
 #include <Eigen/Core>
 #include <string>

@@ -2,9 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <random>
-
 #include <memory>
+#include <random>
 
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
@@ -18,9 +17,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-constexpr double kEarthRadiusKm = 6371.2;          // geomagnetic reference radius
-constexpr double kEarthEquatorialKm = 6378.137;    // WGS84, for the eclipse cylinder
-constexpr double kMuKm3S2 = 398600.4418;           // Earth's gravitational parameter
+constexpr double kEarthRadiusKm = 6371.2;        // geomagnetic reference radius
+constexpr double kEarthEquatorialKm = 6378.137;  // WGS84, for the eclipse cylinder
+constexpr double kMuKm3S2 = 398600.4418;         // Earth's gravitational parameter
 
 // The inertial frame of the simulation is TEME; ECEF follows from GMST (orbit module).
 Eigen::Matrix3d EciToEcef(double unix_s) { return orbit::EcefFromTeme(JulianDateFromUnix(unix_s)); }
@@ -80,7 +79,7 @@ SensorModel PassConfig::DefaultTruth() {
   m.s_nT_per_unit.resize(3, 4);
   // Columns: i_px, i_nx, i_py, i_ny (nT/A), 1–3 µT/A in size, mixed signs.
   m.s_nT_per_unit << 2100.0, -1400.0, 1200.0, -2800.0,  //
-      -1700.0, 2500.0, 2900.0, 1100.0,                   //
+      -1700.0, 2500.0, 2900.0, 1100.0,                  //
       1300.0, -2200.0, -1600.0, 2400.0;
   return m;
 }
@@ -100,6 +99,18 @@ bool PassConfig::IsValid(std::string* why) const {
   if (static_cast<int>(channel_names.size()) != truth.num_channels()) {
     return fail("truth has " + std::to_string(truth.num_channels()) + " channels but " +
                 std::to_string(channel_names.size()) + " channel names are given");
+  }
+  if (!(std::isfinite(time_shift_s) && std::abs(time_shift_s) < 60.0)) {
+    return fail("time shift must be finite and below 60 s");
+  }
+  if (!(temperature_swing_degC >= 0 && std::isfinite(temperature_swing_degC) &&
+        std::isfinite(temperature_mean_degC) && temperature_period_s > 0 &&
+        temperature_scale_per_degC.allFinite() && temperature_offset_nT_per_degC.allFinite())) {
+    return fail("temperature swing must be >= 0 and period > 0, all temperature values finite");
+  }
+  if (temperature_swing_degC > 0 &&
+      !(temperature_scale_per_degC.cwiseAbs().maxCoeff() * temperature_swing_degC < 0.5)) {
+    return fail("temperature scale coefficients times the swing must stay below 0.5");
   }
   if (truth.num_channels() != 4) {
     return fail("the panel model simulates exactly four channels (±x, ±y panels)");
@@ -123,8 +134,8 @@ Eigen::Vector3d DipoleFieldEcef(double /*unix_s*/, const Eigen::Vector3d& r_ecef
 
 FieldFunction MakeFieldFunction(const std::string& field_model) {
   if (field_model == "dipole") return FieldFunction(DipoleFieldEcef);
-  auto model =
-      std::make_shared<const field::MagneticModel>(field::MagneticModel::BuiltinOrFile(field_model));
+  auto model = std::make_shared<const field::MagneticModel>(
+      field::MagneticModel::BuiltinOrFile(field_model));
   return [model](double unix_s, const Eigen::Vector3d& r_ecef_km) {
     return model->FieldEcef(DecimalYearFromUnix(unix_s), r_ecef_km);
   };
@@ -153,15 +164,25 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
 
   const Eigen::Index n = static_cast<Eigen::Index>(std::floor(config.duration_s * config.rate_hz));
   const double dt = 1.0 / config.rate_hz;
-  const int k = config.truth.num_channels();
+  const int k_panels = config.truth.num_channels();
+  const bool with_temp = config.temperature_swing_degC > 0;
+  const int k = k_panels + (with_temp ? 1 : 0);
 
   SimulatedPass out;
   out.truth = config.truth;
+  if (with_temp) {
+    out.truth.s_nT_per_unit.conservativeResize(3, k);
+    out.truth.s_nT_per_unit.col(k_panels) = config.temperature_offset_nT_per_degC;
+    out.temperature_scale_per_degC = config.temperature_scale_per_degC;
+    out.temperature_reference_degC = config.temperature_mean_degC;
+  }
+  out.time_shift_s = config.time_shift_s;
   out.data.source = "simulated RAX-like pass (seed " + std::to_string(config.seed) + ")";
   out.data.time_s.resize(n);
   out.data.raw_nT.resize(3, n);
   out.data.aux.resize(k, n);
   out.data.aux_names = config.channel_names;
+  if (with_temp) out.data.aux_names.push_back(config.temperature_channel_name);
   out.data.ref_nT.resize(n);
   out.b_sensor_nT.resize(3, n);
   out.r_ecef_km.resize(3, n);
@@ -172,7 +193,8 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
   const FieldFunction field_fn = field ? field : MakeFieldFunction(config.field_model);
   const bool use_tle = !config.tle_line1.empty() || !config.tle_line2.empty();
   const OrbitFunction orbit_fn =
-      orbit ? orbit : (use_tle ? MakeTleOrbit(config.tle_line1, config.tle_line2) : OrbitFunction());
+      orbit ? orbit
+            : (use_tle ? MakeTleOrbit(config.tle_line1, config.tle_line2) : OrbitFunction());
   const double r_orbit = kEarthEquatorialKm + config.altitude_km;
   const double mean_motion = std::sqrt(kMuKm3S2 / (r_orbit * r_orbit * r_orbit));
   const Eigen::Matrix3d orbit_plane =
@@ -182,7 +204,8 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
   auto position_ecef = [&](double t) -> Eigen::Vector3d {
     if (orbit_fn) return orbit_fn(t);
     const double u = config.arg_latitude0_deg * kDeg + mean_motion * (t - config.start_unix_s);
-    const Eigen::Vector3d r_eci = orbit_plane * Eigen::Vector3d(std::cos(u), std::sin(u), 0.0) * r_orbit;
+    const Eigen::Vector3d r_eci =
+        orbit_plane * Eigen::Vector3d(std::cos(u), std::sin(u), 0.0) * r_orbit;
     return EciToEcef(t) * r_eci;
   };
 
@@ -195,7 +218,20 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
   RigidBody body;
   body.omega_body_rad_s = config.body_rate0_deg_s * kDeg;
   constexpr int kSubsteps = 10;
-  Eigen::VectorXd u(k);
+  Eigen::VectorXd u(k), u_mag(k);
+  auto clean_currents = [&](const RigidBody& b, double t, double* cur) {
+    const Eigen::Matrix3d ecef_from_eci = EciToEcef(t);
+    const Eigen::Vector3d r_eci = ecef_from_eci.transpose() * position_ecef(t);
+    const double along = r_eci.dot(sun_eci);
+    const bool eclipse = along < 0 && (r_eci - along * sun_eci).norm() < kEarthEquatorialKm;
+    const Eigen::Vector3d sun_body =
+        b.q_inertial_from_body.toRotationMatrix().transpose() * sun_eci;
+    for (int ch = 0; ch < k_panels; ++ch) {
+      cur[ch] = eclipse
+                    ? 0.0
+                    : config.panel_current_max_A * std::max(0.0, panel_normals[ch].dot(sun_body));
+    }
+  };
   for (Eigen::Index i = 0; i < n; ++i) {
     const double t = config.start_unix_s + static_cast<double>(i) * dt;
     if (i > 0) {
@@ -212,14 +248,39 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
     const double along = r_eci.dot(sun_eci);
     const bool eclipse = along < 0 && (r_eci - along * sun_eci).norm() < kEarthEquatorialKm;
     const Eigen::Vector3d sun_body = body_from_eci * sun_eci;
-    for (int ch = 0; ch < k; ++ch) {
+    for (int ch = 0; ch < k_panels; ++ch) {
       const double cosine = eclipse ? 0.0 : std::max(0.0, panel_normals[ch].dot(sun_body));
-      const double current = config.panel_current_max_A * cosine +
-                             config.panel_current_noise_A * noise(rng);
+      const double current =
+          config.panel_current_max_A * cosine + config.panel_current_noise_A * noise(rng);
       u[ch] = std::max(0.0, current);
     }
 
-    Eigen::Vector3d y = config.truth.Distort(b_body, u);
+    auto temperature = [&](double at_s) {
+      return config.temperature_mean_degC +
+             0.5 * config.temperature_swing_degC *
+                 std::sin(2 * kPi * (at_s - config.start_unix_s) / config.temperature_period_s);
+    };
+    if (with_temp) u[k_panels] = temperature(t);
+    // What the magnetometer sees: the currents of t − τ (the body propagated back by τ).
+    u_mag = u;
+    if (config.time_shift_s != 0.0) {
+      RigidBody back = body;
+      const int steps =
+          std::max(1, static_cast<int>(std::ceil(std::abs(config.time_shift_s) / 0.05)));
+      for (int s = 0; s < steps; ++s)
+        Step(config.inertia_kg_m2, -config.time_shift_s / steps, &back);
+      clean_currents(back, t - config.time_shift_s, u_mag.data());
+      if (with_temp) u_mag[k_panels] = temperature(t - config.time_shift_s);
+    }
+    Eigen::Vector3d y;
+    if (with_temp) {
+      const Eigen::Vector3d scale =
+          Eigen::Vector3d::Ones() +
+          config.temperature_scale_per_degC * (u_mag[k_panels] - config.temperature_mean_degC);
+      y = scale.asDiagonal() * (config.truth.ScaleSkew() * b_body) + out.truth.Offset(u_mag);
+    } else {
+      y = config.truth.Distort(b_body, u_mag);
+    }
     for (int r = 0; r < 3; ++r) {
       y[r] += config.noise_nT * noise(rng);
       if (config.quantization_nT > 0) {

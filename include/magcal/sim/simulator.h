@@ -30,10 +30,10 @@ using OrbitFunction = std::function<Eigen::Vector3d(double unix_s)>;
 /// Everything the simulation depends on. Defaults describe a RAX-like pass; every field may be
 /// overridden. Units are in the names.
 struct PassConfig {
-  std::uint64_t seed = 1;                 ///< random seed (noise, current noise)
-  double start_unix_s = 1291161600.0;     ///< 2010-12-01T00:00:00Z, RAX-1's first weeks
-  double duration_s = 9000.0;             ///< about 1.5 orbits at 650 km
-  double rate_hz = 1.0;                   ///< sample rate
+  std::uint64_t seed = 1;              ///< random seed (noise, current noise)
+  double start_unix_s = 1291161600.0;  ///< 2010-12-01T00:00:00Z, RAX-1's first weeks
+  double duration_s = 9000.0;          ///< about 1.5 orbits at 650 km
+  double rate_hz = 1.0;                ///< sample rate
 
   /// Orbit: a TLE (two lines) propagated with SGP4. Both empty: the circular orbit below.
   /// The default is a synthetic RAX-like element set (catalogue number 99999, epoch
@@ -56,7 +56,7 @@ struct PassConfig {
 
   // Sun and panels. The sun direction is fixed in the inertial frame over a pass.
   Eigen::Vector3d sun_eci = Eigen::Vector3d(0.6, 0.7, 0.39);  ///< normalised before use
-  double panel_current_max_A = 0.5;   ///< current of a panel facing the sun squarely
+  double panel_current_max_A = 0.5;  ///< current of a panel facing the sun squarely
   double panel_current_noise_A = 0.002;
   std::vector<std::string> channel_names = {"i_px", "i_nx", "i_py", "i_ny"};
 
@@ -64,6 +64,20 @@ struct PassConfig {
   SensorModel truth = DefaultTruth();
   double noise_nT = 60.0;          ///< white noise, 1σ per axis
   double quantization_nT = 128.0;  ///< output resolution (0 for none)
+
+  // Model terms beyond the sensor model (off by default; see docs/estimation.md).
+  /// Time shift τ (s): the magnetometer sees the panel currents of t − τ while the telemetry
+  /// records those of t (a late magnetometer time stamp for τ > 0).
+  double time_shift_s = 0.0;
+  /// Temperature channel: with a swing > 0 a fifth channel `temperature_channel_name` is added,
+  /// θ(t) = mean + (swing/2)·sin(2π(t − start)/period) (°C), the scale factors follow
+  /// T(θ) = (I + diag(k)(θ − mean))·T and the offset gains S_θ·θ.
+  double temperature_swing_degC = 0.0;
+  double temperature_mean_degC = 20.0;
+  double temperature_period_s = 5900.0;                                      ///< about one orbit
+  Eigen::Vector3d temperature_scale_per_degC = Eigen::Vector3d::Zero();      ///< k (1/°C)
+  Eigen::Vector3d temperature_offset_nT_per_degC = Eigen::Vector3d::Zero();  ///< S_θ (nT/°C)
+  std::string temperature_channel_name = "temp_degC";
 
   /// A RAX-like sensor: scales within ±5 %, angles within ±3°, bias of a few µT, S of 1–3 µT/A.
   static SensorModel DefaultTruth();
@@ -74,11 +88,15 @@ struct PassConfig {
 
 /// The simulated data and its truth.
 struct SimulatedPass {
-  Dataset data;                  ///< raw field, panel currents, time, ref_nT = |B| (the truth)
-  SensorModel truth;             ///< the sensor model used
-  Eigen::Matrix3Xd b_sensor_nT;  ///< 3×N true field in the sensor (body) frame
-  Eigen::Matrix3Xd r_ecef_km;    ///< 3×N positions
-  std::vector<bool> in_eclipse;  ///< N flags
+  Dataset data;               ///< raw field, panel currents, time, ref_nT = |B| (the truth)
+  SensorModel truth;          ///< the sensor model used (with S_θ as its last column when
+                              ///< a temperature channel is simulated)
+  double time_shift_s = 0.0;  ///< the simulated τ (s)
+  Eigen::Vector3d temperature_scale_per_degC = Eigen::Vector3d::Zero();  ///< simulated k
+  double temperature_reference_degC = 0.0;  ///< θ₀ of k (the swing's mean), °C
+  Eigen::Matrix3Xd b_sensor_nT;             ///< 3×N true field in the sensor (body) frame
+  Eigen::Matrix3Xd r_ecef_km;               ///< 3×N positions
+  std::vector<bool> in_eclipse;             ///< N flags
   /// Per-axis noise floor of the magnitude residual, sqrt(noise² + quantization²/12) (nT).
   double noise_floor_nT = 0.0;
 };
