@@ -1,5 +1,6 @@
 // magcal calibrate: CSV -> fitted calibration (JSON) + a summary a person reads.
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "cli_common.h"
@@ -22,7 +23,37 @@ struct CalibrateFlags {
   int max_iterations = 50;
   int threads = 1;
   DatasetFlags data;
+  // Model terms (docs/estimation.md §7).
+  bool time_shift = false;
+  double time_shift_max_s = 2.0;
+  std::string temperature_scale;  // channel name
+  double temperature_ref_degC = std::numeric_limits<double>::quiet_NaN();
 };
+
+void ApplyTermFlags(const CalibrateFlags& f, FitOptions* fit) {
+  fit->estimate_time_shift = f.time_shift;
+  fit->time_shift_max_s = f.time_shift_max_s;
+  if (!f.temperature_scale.empty()) {
+    fit->temperature_channel = f.temperature_scale;
+    fit->estimate_temperature_scale = true;
+  }
+  fit->temperature_reference_degC = f.temperature_ref_degC;
+}
+
+/// The estimated terms, one line each (nothing when no term is on).
+void PrintTerms(const FitResult& r, std::ostream& os) {
+  if (r.time_shift_sigma_s > 0) {
+    os << "Time shift (magnetometer vs telemetry): tau = " << r.time_shift_s << " +/- "
+       << r.time_shift_sigma_s << " s\n";
+  }
+  if (r.temperature_scale_sigma_per_degC.maxCoeff() > 0) {
+    const Eigen::Vector3d k = r.temperature_scale_per_degC * 1e6;
+    const Eigen::Vector3d s = r.temperature_scale_sigma_per_degC * 1e6;
+    os << "Temperature scale (channel " << r.temperature_channel << ", theta0 "
+       << r.temperature_reference_degC << " degC): k = (" << k[0] << " +/- " << s[0] << ", " << k[1]
+       << " +/- " << s[1] << ", " << k[2] << " +/- " << s[2] << ") ppm/degC\n";
+  }
+}
 
 void Run(const CalibrateFlags& f) {
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
@@ -35,6 +66,7 @@ void Run(const CalibrateFlags& f) {
   fit.loss_scale_nT = f.loss_scale_nT;
   fit.max_iterations = f.max_iterations;
   fit.num_threads = f.threads;
+  ApplyTermFlags(f, &fit);
   fit.reference = opts.reference == workflow::ReferenceSource::kUnknownConstant
                       ? ReferenceMode::kUnknownConstant
                       : ReferenceMode::kGiven;
@@ -58,7 +90,7 @@ void Run(const CalibrateFlags& f) {
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
 
   const workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
-  PrintWarnings(loaded.warnings);
+  PrintDatasetNotes(loaded);
 
   std::vector<FitResult> levels;
   if (all) {
@@ -71,6 +103,7 @@ void Run(const CalibrateFlags& f) {
   const bool json_to_stdout = f.output == "-";
   std::ostream& human = json_to_stdout ? std::cerr : std::cout;
   human << workflow::FormatCalibrationSummary(file);
+  PrintTerms(file.Selected(), human);
   human.flush();
 
   const bool usable = SelectBestLevel(file.levels) >= 0;
@@ -105,6 +138,16 @@ void AddCalibrateCommand(CLI::App& app) {
                   "robust loss scale, nT (default 0: 2.5 x robust sigma of the start)");
   cmd->add_option("--max-iterations", f->max_iterations, "Levenberg-Marquardt iterations (50)");
   cmd->add_option("--threads", f->threads, "threads for the normal equations (1)");
+  cmd->add_flag("--time-shift", f->time_shift,
+                "estimate the time shift tau (s) of the telemetry channels against the "
+                "magnetometer (needs a time column and the full level)");
+  cmd->add_option("--time-shift-max", f->time_shift_max_s,
+                  "bound of |tau| and of the start's profile over tau, s (2)");
+  cmd->add_option("--temperature-scale", f->temperature_scale,
+                  "estimate scale factors linear in this temperature channel (degC; one of "
+                  "--aux)");
+  cmd->add_option("--temperature-ref", f->temperature_ref_degC,
+                  "theta0 of --temperature-scale, degC (default: the channel's mean)");
   f->data.Register(cmd, /*reference=*/true);
   cmd->callback([f] { Run(*f); });
 }

@@ -9,7 +9,9 @@ add_library(magcal_estimation
   start.cpp
   term_diagnostics.cpp
   refine.cpp
+  fit_extended.cpp
   calibrate.cpp
-  model_selection.cpp)
+  model_selection.cpp
+  partial_sums.cpp)
 add_library(magcal::estimation ALIAS magcal_estimation)
 target_link_libraries(magcal_estimation PUBLIC magcal_core PRIVATE Threads::Threads magcal_warnings)

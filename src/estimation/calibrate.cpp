@@ -8,17 +8,19 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <functional>
 #include <thread>
 
 #include "closed_form_detail.h"
 #include "diagnostics.h"
+#include "fit_extended.h"
+#include "fit_from_sums.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/closed_form.h"
 #include "magcal/estimation/magnitude_residual.h"
+#include "magcal/estimation/partial_sums.h"
 #include "normal_equations.h"
 #include "parameters.h"
-#include "refine.h"
-#include "start.h"
 #include "term_diagnostics.h"
 #include "terms.h"
 
@@ -26,38 +28,281 @@ namespace magcal {
 namespace estimation_detail {
 namespace {
 
+constexpr double kHalfPi = 1.5707963267948966;
+/// Samples used for the robust σ (MAD) of the residuals and for the direction coverage: a
+/// deterministic stride subsample (1 % precision on σ; the 72 coverage cells need far fewer).
+constexpr Eigen::Index kRobustSigmaSamples = 20000;
+
+bool EstimatesScale(ModelLevel level) { return level != ModelLevel::kBias; }
+
+/// Free parameters of a level, as indices into [packed model, R].
+std::vector<int> FreeParameters(ModelLevel level, int k, bool unknown_reference) {
+  std::vector<int> free;
+  const bool scale = EstimatesScale(level);
+  if (scale) {
+    // Unknown R: the overall scale is not observable; the convention a = 1 fixes it.
+    if (!unknown_reference) free.push_back(param::kA);
+    free.push_back(param::kB);
+    free.push_back(param::kC);
+  }
+  if (level == ModelLevel::kConstant || level == ModelLevel::kFull) {
+    free.push_back(param::kRho);
+    free.push_back(param::kPhi);
+    free.push_back(param::kLambda);
+  }
+  free.push_back(param::kBiasX);
+  free.push_back(param::kBiasY);
+  free.push_back(param::kBiasZ);
+  if (level == ModelLevel::kFull) {
+    for (int j = param::kFirstS; j < NumParameters(k); ++j) free.push_back(j);
+  }
+  if (unknown_reference) free.push_back(NumParameters(k));
+  return free;
+}
+
+/// Robust σ = 1.4826·MAD of the residuals at `ext` on a deterministic subsample of the selection
+/// (every ⌊N / kRobustSigmaSamples⌋-th sample): a median, so the subsample is gathered and its
+/// median taken here, whether the sums come from one chunk or many.
+double RobustSigma(const SumFunction& sums, SumRequest req, const Eigen::VectorXd& ext) {
+  req.pass = SumPass::kResidualSample;
+  req.x = ext;
+  req.stride = std::max<Eigen::Index>(1, req.total_samples / kRobustSigmaSamples);
+  std::vector<double> r = sums(req).residuals_nT;
+  if (r.empty()) return 0.0;
+  auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
+  std::nth_element(r.begin(), mid, r.end());
+  const double med = *mid;
+  for (double& v : r) v = std::abs(v - med);
+  std::nth_element(r.begin(), mid, r.end());
+  return 1.4826 * *mid;
+}
+
+struct LmOutcome {
+  Eigen::VectorXd ext;  // [packed model, R] at the solution
+  PartialSums ne;       // at the solution
+  FitSummary summary;
+  int reflected_steps = 0;
+};
+
+using NormalFunction = std::function<PartialSums(const Eigen::VectorXd&)>;
+
+/// Levenberg–Marquardt (Marquardt's diagonal damping, Nielsen's damping update) over the free
+/// parameters `free` of the extended vector, from `ext0`; `normal(x)` returns the sums at x.
+LmOutcome Refine(const NormalFunction& normal, const std::vector<int>& free, int k,
+                 bool unknown_reference, const Eigen::VectorXd& ext0, const FitOptions& opt) {
+  const int np = NumParameters(k);
+  const int p = static_cast<int>(free.size());
+  LmOutcome out;
+  out.ext = ext0;
+  auto model_of = [&](const Eigen::VectorXd& ext) { return SensorModel::Unpack(ext.head(np)); };
+  auto admissible = [&](const Eigen::VectorXd& ext) {
+    const SensorModel m = model_of(ext);
+    // a, b, c > 0: a reflected solution fits the magnitudes and gets every vector wrong.
+    if (!(m.a > 0 && m.b > 0 && m.c > 0)) return false;
+    if (!(std::abs(m.rho) < kHalfPi && std::abs(m.phi) < kHalfPi && std::abs(m.lambda) < kHalfPi))
+      return false;
+    if (unknown_reference && !(ext[np] > 0)) return false;
+    return ext.allFinite();
+  };
+  out.ne = normal(out.ext);
+  out.summary.initial_cost = out.ne.cost;
+  if (!out.ne.finite || !std::isfinite(out.ne.cost)) {
+    out.summary.status = FitStatus::kFailed;
+    out.summary.message = "the cost at the start is not finite";
+    out.summary.final_cost = out.ne.cost;
+    return out;
+  }
+  double mu = 1e-4;
+  double nu = 2.0;
+  out.summary.status = FitStatus::kMaxIterations;
+  out.summary.message = "stopped at the iteration limit";
+  for (int iter = 1; iter <= opt.max_iterations; ++iter) {
+    out.summary.iterations = iter;
+    const Eigen::MatrixXd& h = out.ne.jtj;
+    const Eigen::VectorXd& g = out.ne.jtr;
+    const Eigen::VectorXd diag = h.diagonal().cwiseMax(1e-300);
+    Eigen::MatrixXd damped = h;
+    damped.diagonal() += mu * diag;
+    Eigen::LLT<Eigen::MatrixXd> llt(damped);
+    Eigen::VectorXd delta =
+        llt.info() == Eigen::Success ? Eigen::VectorXd(-llt.solve(g)) : Eigen::VectorXd();
+    if (delta.size() != p || !delta.allFinite()) {
+      mu *= nu;
+      nu *= 2;
+      if (mu > 1e30) {
+        out.summary.status = FitStatus::kFailed;
+        out.summary.message = "the normal matrix is singular";
+        break;
+      }
+      continue;
+    }
+    const double predicted = -(g.dot(delta) + 0.5 * delta.dot(h * delta));
+    if (!(predicted > opt.function_tolerance * out.ne.cost)) {
+      out.summary.status = FitStatus::kConverged;
+      out.summary.message = "the predicted decrease of the cost is below function_tolerance";
+      break;
+    }
+    Eigen::VectorXd trial = out.ext;
+    for (int j = 0; j < p; ++j) trial[free[static_cast<std::size_t>(j)]] += delta[j];
+    if (!admissible(trial)) {
+      ++out.reflected_steps;
+      mu *= nu;
+      nu *= 2;
+      continue;
+    }
+    PartialSums ne_trial = normal(trial);
+    const double actual = out.ne.cost - ne_trial.cost;
+    if (ne_trial.finite && std::isfinite(ne_trial.cost) && actual > 0) {
+      const double ratio = actual / predicted;
+      mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3));
+      nu = 2.0;
+      const double old_cost = out.ne.cost;
+      double x_norm = 0.0;
+      for (int j = 0; j < p; ++j) {
+        x_norm += out.ext[free[static_cast<std::size_t>(j)]] * out.ext[free[static_cast<std::size_t>(j)]];
+      }
+      out.ext = trial;
+      out.ne = std::move(ne_trial);
+      if (actual <= opt.function_tolerance * old_cost) {
+        out.summary.status = FitStatus::kConverged;
+        out.summary.message = "the relative decrease of the cost is below function_tolerance";
+        break;
+      }
+      if (delta.norm() <= opt.parameter_tolerance * (std::sqrt(x_norm) + opt.parameter_tolerance)) {
+        out.summary.status = FitStatus::kConverged;
+        out.summary.message = "the relative step is below parameter_tolerance";
+        break;
+      }
+    } else {
+      mu *= nu;
+      nu *= 2;
+      if (mu > 1e20) {
+        out.summary.status = FitStatus::kConverged;
+        out.summary.message = "no step decreases the cost any further";
+        break;
+      }
+    }
+  }
+  out.summary.final_cost = out.ne.cost;
+  return out;
+}
+
 std::string Fmt(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
 }
 
-/// The result before fitting: identity model, zero covariance, the estimated flags of `free`.
-FitResult InitResult(const Dataset& data, const FitOptions& opt, const std::vector<int>& free) {
-  const int np = NumParameters(data.num_channels());
+}  // namespace
+
+FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
+  if (UsesExtendedModel(opt)) return FitExtended(data, opt, sel);
+  const SumFunction sums = [&](const SumRequest& req) {
+    return AccumulateChunk(data, 0, req, opt.num_threads);
+  };
+  FitResult res = FitFromSums(sums, data.aux_names, opt, sel);
+  // Warnings only: a left-out time shift or temperature scale (the sums do not see neighbours).
+  if (res.summary.IsUsable()) DiagnoseTerms(data, sel, opt, MakePlan(data, opt, sel), &res);
+  return res;
+}
+
+namespace {
+
+/// ChannelStats from the moments of the kData pass (as ComputeChannelStats computes them).
+ChannelStats StatsFromMoments(const PartialSums& d) {
+  const Eigen::Index k = d.channel_mean.size();
+  ChannelStats s;
+  s.mean = Eigen::VectorXd::Zero(k);
+  s.stddev = Eigen::VectorXd::Zero(k);
+  s.rms = Eigen::VectorXd::Zero(k);
+  s.correlation = Eigen::MatrixXd::Identity(k, k);
+  if (k == 0 || d.count == 0) return s;
+  s.mean = d.channel_mean;
+  const Eigen::MatrixXd cov = d.channel_comoment / static_cast<double>(d.count);
+  for (Eigen::Index c = 0; c < k; ++c) {
+    s.stddev[c] = std::sqrt(cov(c, c));
+    s.rms[c] = std::sqrt(cov(c, c) + s.mean[c] * s.mean[c]);
+  }
+  for (Eigen::Index c = 0; c < k; ++c) {
+    for (Eigen::Index l = 0; l < k; ++l) {
+      if (c == l) continue;
+      const double den = s.stddev[c] * s.stddev[l];
+      s.correlation(c, l) = den > 0 ? cov(c, l) / den : 0.0;
+    }
+  }
+  return s;
+}
+
+/// The closed-form start on the gathered subsample (the rows ClosedFormOnSelection would use).
+ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::Index n_used,
+                               const FitOptions& opt) {
+  const int k = req.num_channels;
+  req.pass = SumPass::kStartSample;
+  req.stride = ClosedFormStride(n_used, opt.level, k, kClosedFormMaxSamples);
+  PartialSums rows = sums(req);
+  Dataset sub;
+  sub.raw_nT = std::move(rows.sample_raw_nT);
+  sub.aux = rows.sample_aux.rows() == k ? std::move(rows.sample_aux)
+                                         : Eigen::MatrixXd(k, sub.raw_nT.cols());
+  sub.aux_names.assign(static_cast<std::size_t>(k), "");
+  sub.ref_nT = std::move(rows.sample_ref_nT);
+  // Every row once: the subsample's own stride is 1.
+  return ClosedFormOnSelection(sub, opt.level, opt.reference,
+                               std::max<Eigen::Index>(1, sub.size()), {});
+}
+
+}  // namespace
+
+FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
+                      const FitOptions& opt, const SampleSelection& sel) {
+  namespace th = diagnostic_thresholds;
+  if (UsesExtendedModel(opt)) {
+    throw InputError(
+        "the fit from partial sums supports the plain model only: a prior, held or fixed "
+        "parameters and the model terms need the data in memory (Calibrate)");
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const int k = static_cast<int>(channel_names.size());
+  const int np = NumParameters(k);
+  const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
+
   FitResult res;
   res.level = opt.level;
   res.reference = opt.reference;
-  res.model = SensorModel::Identity(data.num_channels());
-  res.channel_names = data.aux_names;
-  res.parameter_names = SensorModel::ParameterNames(data.aux_names);
+  res.model = SensorModel::Identity(k);
+  res.channel_names = channel_names;
+  res.parameter_names = SensorModel::ParameterNames(channel_names);
   res.covariance = Eigen::MatrixXd::Zero(np, np);
   res.sigma = Eigen::VectorXd::Zero(np);
   res.correlation = Eigen::MatrixXd::Identity(np, np);
+  const std::vector<int> free = FreeParameters(opt.level, k, unknown_ref);
   res.estimated.assign(static_cast<std::size_t>(np), false);
   for (int j : free) {
     if (j < np) res.estimated[static_cast<std::size_t>(j)] = true;
   }
-  return res;
-}
+  const int p = static_cast<int>(free.size());
+  auto finish = [&](FitStatus status, const std::string& message) {
+    res.summary.status = status;
+    if (!message.empty()) res.summary.message = message;
+    res.summary.time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  };
 
-/// Checks on the data before fitting: enough samples for the refinement and the linear start,
-/// channels excited and not collinear (when S is estimated).
-void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, const ParameterPlan& plan,
-                        Eigen::Index n_used, const ChannelStats& stats, FitResult* res) {
-  const int p = static_cast<int>(plan.free.size());
-  namespace th = diagnostic_thresholds;
-  const int k = data.num_channels();
+  SumRequest base;
+  base.level = opt.level;
+  base.reference = opt.reference;
+  base.loss = opt.loss;
+  base.num_channels = k;
+  base.block_length = sel.block_length;
+  base.parity = sel.parity;
+  base.pass = SumPass::kData;
+  const PartialSums data_sums = sums(base);
+  base.total_samples = data_sums.total;
+  const Eigen::Index n_used = data_sums.count;
+  res.num_samples = n_used;
+
+  // --- Checks on the data before fitting ------------------------------------------------------
   const bool with_s = opt.level == ModelLevel::kFull && k > 0;
   const int linear_unknowns = (opt.level == ModelLevel::kBias        ? 4
                                : opt.level == ModelLevel::kBiasScale ? 6
@@ -65,70 +310,82 @@ void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, const Parame
                               (with_s ? 4 * k + k * (k + 1) / 2 : 0) + 1;
   const int needed = std::max(p, opt.start_from_identity ? 0 : linear_unknowns);
   if (n_used < needed) {
-    res->diagnostics.push_back(MakeDiagnostic(
+    res.diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kError, "too_few_samples",
         std::to_string(n_used) + " samples cannot determine the " + std::to_string(p) +
             " parameters of the '" + std::string(ToString(opt.level)) + "' model (need at least " +
             std::to_string(needed) + "): use more data or a lower model level",
         static_cast<double>(n_used), needed));
   } else if (n_used < th::kSamplesPerParameterWarn * p) {
-    res->diagnostics.push_back(MakeDiagnostic(
+    res.diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kWarning, "too_few_samples",
         "only " + std::to_string(n_used) + " samples for " + std::to_string(p) +
             " parameters: the uncertainties will be large and the diagnostics unreliable",
         static_cast<double>(n_used), th::kSamplesPerParameterWarn * p));
   }
-  bool s_free = false;
-  for (int j = param::kFirstS; j < NumParameters(k); ++j) s_free = s_free || plan.IsFree(j);
-  if (with_s && s_free) CheckChannels(stats, data.aux_names, &res->diagnostics);
-}
+  const ChannelStats stats = StatsFromMoments(data_sums);
+  if (with_s) CheckChannels(stats, channel_names, &res.diagnostics);
+  if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
 
-/// Mean |raw| (nT) over the selection: the uncalibrated reference of an unknown constant field.
-double MeanRawNorm(const Dataset& data, const SampleSelection& sel, Eigen::Index n_used) {
-  double mean_raw_norm = 0.0;
-  for (Eigen::Index i = 0; i < data.size(); ++i) {
-    if (sel.Uses(i)) mean_raw_norm += data.raw_nT.col(i).norm();
+  // --- Start ----------------------------------------------------------------------------------
+  Eigen::VectorXd ext = Eigen::VectorXd::Zero(np + 1);
+  const double mean_raw_norm =
+      data_sums.sum_raw_norm_nT / static_cast<double>(std::max<Eigen::Index>(1, n_used));
+  ext.head(np) = SensorModel::Identity(k).Pack();
+  ext[np] = unknown_ref ? mean_raw_norm : 0.0;
+  if (!opt.start_from_identity) {
+    const ClosedFormResult start = StartFromSums(sums, base, n_used, opt);
+    if (start.ok) {
+      ext.head(np) = start.model.Pack();
+      if (unknown_ref) ext[np] = start.reference_nT;
+      if (!start.positive_definite) {
+        res.diagnostics.push_back(MakeDiagnostic(
+            DiagnosticSeverity::kWarning, "closed_form_start",
+            "the linear start gave a matrix M that is not positive definite (" + start.message +
+                "): the data barely constrain the shape; check coverage and the reference",
+            0.0, 0.0));
+      }
+    } else {
+      res.diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kWarning, "closed_form_start",
+                                               "the closed-form start failed (" + start.message +
+                                                   "); refining from the identity model instead",
+                                               0.0, 0.0));
+    }
   }
-  return mean_raw_norm / static_cast<double>(std::max<Eigen::Index>(1, n_used));
-}
 
-/// Levenberg–Marquardt from `ext` with the loss scale chosen (when automatic) from the start's
-/// residuals and, once, re-estimated from the refined residuals.
-LmOutcome RefineWithLossScale(Problem* problem, const Eigen::VectorXd& ext, const FitOptions& opt) {
-  const Dataset& data = *problem->data;
-  const int np = NumParameters(data.num_channels());
-  const SampleSelection& sel = problem->selection;
-  const bool unknown_ref = problem->unknown_reference;
-  problem->loss_scale_nT = opt.loss_scale_nT;
-  const ExtLayout layout{np};
-  if (opt.loss != LossFunction::kSquared && problem->loss_scale_nT == 0.0) {
-    const double s = RobustSigma(SensorModel::Unpack(ext.head(np)), ext[np], data, sel, unknown_ref,
-                                 problem->terms, TermValues::FromExt(ext, layout));
-    problem->loss_scale_nT = 2.5 * std::max(s, 1e-9);
+  // --- Refinement -----------------------------------------------------------------------------
+  SumRequest normal_req = base;
+  normal_req.pass = SumPass::kNormal;
+  normal_req.free = free;
+  normal_req.loss_scale_nT = opt.loss_scale_nT;
+  if (opt.loss != LossFunction::kSquared && normal_req.loss_scale_nT == 0.0) {
+    const double s = RobustSigma(sums, base, ext);
+    normal_req.loss_scale_nT = 2.5 * std::max(s, 1e-9);
   }
-  LmOutcome lm = Refine(*problem, ext, opt);
+  const NormalFunction normal = [&](const Eigen::VectorXd& x) {
+    normal_req.x = x;
+    return sums(normal_req);
+  };
+  LmOutcome lm = Refine(normal, free, k, unknown_ref, ext, opt);
   if (opt.loss != LossFunction::kSquared && opt.loss_scale_nT == 0.0 && lm.summary.IsUsable()) {
     // The start's residuals overstate σ when the start is biased (e.g. by outliers): refit once
     // with the scale re-estimated from the refined residuals.
-    const double s = RobustSigma(SensorModel::Unpack(lm.ext.head(np)), lm.ext[np], data, sel,
-                                 unknown_ref, problem->terms, TermValues::FromExt(lm.ext, layout));
+    const double s = RobustSigma(sums, base, lm.ext);
     const double scale = 2.5 * std::max(s, 1e-9);
-    if (scale < 0.8 * problem->loss_scale_nT) {
-      problem->loss_scale_nT = scale;
+    if (scale < 0.8 * normal_req.loss_scale_nT) {
+      normal_req.loss_scale_nT = scale;
       const double first_initial = lm.summary.initial_cost;
       const int first_iterations = lm.summary.iterations;
-      lm = Refine(*problem, lm.ext, opt);
+      lm = Refine(normal, free, k, unknown_ref, lm.ext, opt);
       lm.summary.iterations += first_iterations;
       lm.summary.initial_cost = first_initial;  // note: in the first pass's loss scale
     }
   }
-  return lm;
-}
-
-/// Diagnostics of the refinement itself: rejected steps, failure, iteration limit.
-void ReportRefinement(const LmOutcome& lm, const FitOptions& opt, FitResult* res) {
+  res.summary = lm.summary;
+  res.model = SensorModel::Unpack(lm.ext.head(np));
+  if (unknown_ref) res.reference_nT = lm.ext[np];
   if (lm.reflected_steps > 0) {
-    res->diagnostics.push_back(MakeDiagnostic(
+    res.diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kInfo, "reflected_step",
         std::to_string(lm.reflected_steps) +
             " trial steps would have made a scale factor non-positive (a reflected axis) or an "
@@ -136,33 +393,28 @@ void ReportRefinement(const LmOutcome& lm, const FitOptions& opt, FitResult* res
         lm.reflected_steps, 0.0));
   }
   if (lm.summary.status == FitStatus::kFailed) {
-    res->diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kError, "convergence",
-                                              "the refinement failed: " + lm.summary.message, 0.0,
-                                              0.0));
+    res.diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kError, "convergence",
+                                             "the refinement failed: " + lm.summary.message, 0.0,
+                                             0.0));
+    return finish(FitStatus::kFailed, "");
   }
   if (lm.summary.status == FitStatus::kMaxIterations) {
-    res->diagnostics.push_back(MakeDiagnostic(
+    res.diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kWarning, "convergence",
         "the refinement stopped at max_iterations (" + std::to_string(opt.max_iterations) +
             ") before meeting a tolerance: raise max_iterations, or check the data",
         opt.max_iterations, opt.max_iterations));
   }
-}
 
-/// Covariance σ²·(JᵀWJ)⁻¹ of the free parameters (pseudo-inverse after scaling to unit diagonal),
-/// scattered into the result's packed covariance, σ and correlation. Returns the condition number
-/// of the scaled normal matrix.
-double FillCovariance(const NormalEquations& ne, const std::vector<int>& free, int np,
-                      FitResult* res) {
-  const int p = static_cast<int>(free.size());
-  const Eigen::MatrixXd& h = ne.jtj;
+  // --- Covariance -----------------------------------------------------------------------------
+  const Eigen::MatrixXd& h = lm.ne.jtj;
   const Eigen::VectorXd d = h.diagonal().cwiseMax(1e-300).cwiseSqrt();
   const Eigen::MatrixXd hs = d.cwiseInverse().asDiagonal() * h * d.cwiseInverse().asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(hs);
   const Eigen::VectorXd ev = eig.eigenvalues();
   const double condition = ev[0] > 0 ? ev[p - 1] / ev[0] : std::numeric_limits<double>::infinity();
-  const double dof = ne.sum_weight - p;
-  const double sigma2 = dof > 0 ? ne.sum_weighted_r2 / dof : 0.0;
+  const double dof = lm.ne.sum_weight - p;
+  const double sigma2 = dof > 0 ? lm.ne.sum_weighted_r2 / dof : 0.0;
   Eigen::VectorXd ev_inv(p);
   for (int j = 0; j < p; ++j) ev_inv[j] = ev[j] > 0 ? 1.0 / ev[j] : 0.0;
   const Eigen::MatrixXd cov_free = sigma2 * d.cwiseInverse().asDiagonal() * eig.eigenvectors() *
@@ -171,129 +423,51 @@ double FillCovariance(const NormalEquations& ne, const std::vector<int>& free, i
   for (int i = 0; i < p; ++i) {
     for (int j = 0; j < p; ++j) {
       const int fi = free[static_cast<std::size_t>(i)], fj = free[static_cast<std::size_t>(j)];
-      if (fi < np && fj < np) res->covariance(fi, fj) = cov_free(i, j);
+      if (fi < np && fj < np) res.covariance(fi, fj) = cov_free(i, j);
     }
-    const int fi = free[static_cast<std::size_t>(i)];
-    const double sd = std::sqrt(std::max(0.0, cov_free(i, i)));
-    const ExtLayout layout{np};
-    if (fi == layout.R()) res->reference_sigma_nT = sd;
-    if (fi == layout.Tau()) res->time_shift_sigma_s = sd;
-    if (fi >= layout.K(0) && fi <= layout.K(2)) {
-      res->temperature_scale_sigma_per_degC[fi - layout.K(0)] = sd;
+    if (free[static_cast<std::size_t>(i)] == np) {
+      res.reference_sigma_nT = std::sqrt(std::max(0.0, cov_free(i, i)));
     }
   }
-  for (int j = 0; j < np; ++j) res->sigma[j] = std::sqrt(std::max(0.0, res->covariance(j, j)));
+  for (int j = 0; j < np; ++j) res.sigma[j] = std::sqrt(std::max(0.0, res.covariance(j, j)));
   for (int i = 0; i < np; ++i) {
     for (int j = 0; j < np; ++j) {
-      if (i != j && res->sigma[i] > 0 && res->sigma[j] > 0) {
-        res->correlation(i, j) = res->covariance(i, j) / (res->sigma[i] * res->sigma[j]);
+      if (i != j && res.sigma[i] > 0 && res.sigma[j] > 0) {
+        res.correlation(i, j) = res.covariance(i, j) / (res.sigma[i] * res.sigma[j]);
       }
     }
   }
-  return condition;
-}
 
-/// Sums of one pass over the selected samples at the final model.
-struct PassStats {
-  double ss_all = 0, ss_in = 0, ss_before = 0, ref_ss = 0;
-  Eigen::Index n_in = 0;
-  std::vector<Eigen::Index> outliers;
-  CoverageAccumulator coverage;
-};
-
-/// One pass over the selected samples at the final model, split over the threads like the normal
-/// equations: residual sums, outliers beyond `outlier_limit`, and the direction coverage.
-PassStats ResidualPass(const Dataset& data, const SampleSelection& sel, const FitResult& res,
-                       const TermSetup& terms, bool unknown_ref, double mean_raw_norm,
-                       double outlier_limit, int num_threads) {
-  TermValues values;
-  values.time_shift_s = res.time_shift_s;
-  values.temperature_scale_per_degC = res.temperature_scale_per_degC;
-  const TermResidual final_res(res.model, terms, values, data);
+  // --- Residual statistics, outliers, coverage ------------------------------------------------
+  const double robust_sigma = RobustSigma(sums, base, lm.ext);
+  const double outlier_limit = opt.outlier_threshold_sigma * robust_sigma;
+  SumRequest final_req = base;
+  final_req.pass = SumPass::kFinal;
+  final_req.x = lm.ext;
+  if (!unknown_ref) final_req.x[np] = 0.0;
+  final_req.outlier_limit_nT = outlier_limit;
+  final_req.mean_raw_norm_nT = mean_raw_norm;
   // Coverage on a deterministic subsample (the direction histogram needs no more).
-  const Eigen::Index coverage_stride = std::max<Eigen::Index>(1, data.size() / kRobustSigmaSamples);
-  auto run = [&](Eigen::Index begin, Eigen::Index end, PassStats* st) {
-    for (Eigen::Index i = begin; i < end; ++i) {
-      if (!sel.Uses(i)) continue;
-      const double ref = unknown_ref ? res.reference_nT : data.ref_nT[i];
-      Eigen::Vector3d corrected;
-      const bool cover = i % coverage_stride == 0;
-      const double r = final_res.Evaluate(i, ref, cover ? &corrected : nullptr);
-      const double before = data.raw_nT.col(i).norm() - (unknown_ref ? mean_raw_norm : ref);
-      st->ss_before += before * before;
-      st->ref_ss += ref * ref;
-      if (!std::isfinite(r)) continue;
-      st->ss_all += r * r;
-      if (std::abs(r) > outlier_limit && outlier_limit > 0) {
-        st->outliers.push_back(i);
-      } else {
-        st->ss_in += r * r;
-        ++st->n_in;
-      }
-      if (cover) st->coverage.Add(corrected);
-    }
-  };
-  const Eigen::Index n_all = data.size();
-  const int n_threads = static_cast<int>(
-      std::max<Eigen::Index>(1, std::min<Eigen::Index>(num_threads, n_all / 4096 + 1)));
-  std::vector<PassStats> parts(static_cast<std::size_t>(n_threads));
-  if (n_threads == 1) {
-    run(0, n_all, &parts[0]);
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < n_threads; ++t) {
-      pool.emplace_back(run, n_all * t / n_threads, n_all * (t + 1) / n_threads,
-                        &parts[static_cast<std::size_t>(t)]);
-    }
-    for (auto& th : pool) th.join();
-  }
-  PassStats total;
-  for (const PassStats& st : parts) {  // in sample order: the outlier list stays sorted
-    total.ss_all += st.ss_all;
-    total.ss_in += st.ss_in;
-    total.ss_before += st.ss_before;
-    total.ref_ss += st.ref_ss;
-    total.n_in += st.n_in;
-    total.outliers.insert(total.outliers.end(), st.outliers.begin(), st.outliers.end());
-    total.coverage.Merge(st.coverage);
-  }
-  return total;
-}
+  final_req.stride = std::max<Eigen::Index>(1, base.total_samples / kRobustSigmaSamples);
+  PartialSums fin = sums(final_req);
+  std::sort(fin.outliers.begin(), fin.outliers.end());
+  res.outliers = std::move(fin.outliers);
+  const CoverageAccumulator coverage = CoverageAccumulator::FromVector(fin.coverage);
+  const double ss_all = fin.ss_all, ss_in = fin.ss_inliers, ss_before = fin.ss_before;
+  const double ref_ss = fin.ref_ss;
+  const Eigen::Index n_in = fin.num_inliers;
+  const double nn = static_cast<double>(std::max<Eigen::Index>(1, n_used));
+  res.rmse_all_nT = std::sqrt(ss_all / nn);
+  res.rmse_after_nT = std::sqrt(ss_in / static_cast<double>(std::max<Eigen::Index>(1, n_in)));
+  res.rmse_before_nT = std::sqrt(ss_before / nn);
+  res.bic = nn * std::log(std::max(ss_all, 1e-300) / nn) + p * std::log(nn);
+  const double field_rms_nT = std::sqrt(ref_ss / nn);
 
-/// Residual statistics of the final model: RMSEs, BIC, outliers; returns the pass's coverage and
-/// the RMS reference magnitude (nT) through the out-parameters.
-void FillResidualStatistics(const Dataset& data, const SampleSelection& sel, const FitOptions& opt,
-                            const TermSetup& terms, int p, double mean_raw_norm,
-                            double* outlier_limit, DirectionCoverage* coverage,
-                            double* field_rms_nT, FitResult* res) {
-  const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
-  TermValues values;
-  values.time_shift_s = res->time_shift_s;
-  values.temperature_scale_per_degC = res->temperature_scale_per_degC;
-  const double robust_sigma =
-      RobustSigma(res->model, res->reference_nT, data, sel, unknown_ref, terms, values);
-  *outlier_limit = opt.outlier_threshold_sigma * robust_sigma;
-  PassStats st = ResidualPass(data, sel, *res, terms, unknown_ref, mean_raw_norm, *outlier_limit,
-                              opt.num_threads);
-  res->outliers = std::move(st.outliers);
-  const double nn = static_cast<double>(std::max<Eigen::Index>(1, res->num_samples));
-  res->rmse_all_nT = std::sqrt(st.ss_all / nn);
-  res->rmse_after_nT =
-      std::sqrt(st.ss_in / static_cast<double>(std::max<Eigen::Index>(1, st.n_in)));
-  res->rmse_before_nT = std::sqrt(st.ss_before / nn);
-  res->bic = nn * std::log(std::max(st.ss_all, 1e-300) / nn) + p * std::log(nn);
-  *field_rms_nT = std::sqrt(st.ref_ss / nn);
-  *coverage = st.coverage.Result();
-}
-
-/// Diagnostics after the fit: conditioning, unsupported parameters, no improvement, outliers.
-void DiagnoseFit(const FitOptions& opt, const std::vector<int>& free, int np, double condition,
-                 const Eigen::VectorXd& ext, const ChannelStats& stats, double field_rms_nT,
-                 double outlier_limit, FitResult* res) {
-  namespace th = diagnostic_thresholds;
+  // --- Diagnostics after the fit --------------------------------------------------------------
+  CheckCoverage(coverage.Result(), &res.diagnostics);
   if (condition > th::kConditionWarn) {
     const bool error = condition > th::kConditionError;
-    res->diagnostics.push_back(MakeDiagnostic(
+    res.diagnostics.push_back(MakeDiagnostic(
         error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning, "conditioning",
         "the normal matrix is " + std::string(error ? "numerically singular" : "ill conditioned") +
             " (condition number " + Fmt(condition) +
@@ -303,104 +477,42 @@ void DiagnoseFit(const FitOptions& opt, const std::vector<int>& free, int np, do
   }
   for (int j : free) {
     if (j >= np) continue;
-    const double sig = res->sigma[j];
-    const double value = ext[j];
+    const double sig = res.sigma[j];
+    const double value = lm.ext[j];
     // The field change a 1σ error of the parameter causes (nT): scale and angles act on |B|,
     // S on the channel's spread.
     double effect = sig;
     if (j < param::kBiasX) effect = sig * field_rms_nT;
     if (j >= param::kFirstS) effect = sig * stats.rms[(j - param::kFirstS) / 3];
-    if (sig > std::abs(value) && effect > res->rmse_after_nT) {
-      res->diagnostics.push_back(MakeDiagnostic(
+    if (sig > std::abs(value) && effect > res.rmse_after_nT) {
+      res.diagnostics.push_back(MakeDiagnostic(
           DiagnosticSeverity::kWarning, "unsupported_parameter",
-          "parameter " + res->parameter_names[static_cast<std::size_t>(j)] + " = " + Fmt(value) +
+          "parameter " + res.parameter_names[static_cast<std::size_t>(j)] + " = " + Fmt(value) +
               " has a 1-sigma of " + Fmt(sig) +
               ", larger than itself: the data cannot support it; use a lower model level or "
               "data that excite it",
           sig, std::abs(value)));
     }
   }
-  if (!(res->rmse_after_nT < th::kNoImprovementRatio * res->rmse_before_nT)) {
-    res->diagnostics.push_back(MakeDiagnostic(
+  if (!(res.rmse_after_nT < th::kNoImprovementRatio * res.rmse_before_nT)) {
+    res.diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kWarning, "no_improvement",
-        "the calibration does not improve the magnitude residual (RMSE " +
-            Fmt(res->rmse_before_nT) + " nT -> " + Fmt(res->rmse_after_nT) +
+        "the calibration does not improve the magnitude residual (RMSE " + Fmt(res.rmse_before_nT) +
+            " nT -> " + Fmt(res.rmse_after_nT) +
             " nT): the sensor may already be calibrated, or the reference magnitude is wrong",
-        res->rmse_after_nT / std::max(res->rmse_before_nT, 1e-300), th::kNoImprovementRatio));
+        res.rmse_after_nT / std::max(res.rmse_before_nT, 1e-300), th::kNoImprovementRatio));
   }
-  if (!res->outliers.empty()) {
-    const double nn = static_cast<double>(std::max<Eigen::Index>(1, res->num_samples));
-    const double frac = static_cast<double>(res->outliers.size()) / nn;
-    res->diagnostics.push_back(MakeDiagnostic(
+  if (!res.outliers.empty()) {
+    const double frac = static_cast<double>(res.outliers.size()) / nn;
+    res.diagnostics.push_back(MakeDiagnostic(
         frac > th::kOutlierFractionWarn ? DiagnosticSeverity::kWarning : DiagnosticSeverity::kInfo,
         "outliers",
-        std::to_string(res->outliers.size()) + " samples (" + Fmt(100 * frac) +
+        std::to_string(res.outliers.size()) + " samples (" + Fmt(100 * frac) +
             " %) have residuals beyond " + Fmt(opt.outlier_threshold_sigma) + " robust sigma (" +
             Fmt(outlier_limit) + " nT)" +
             (opt.loss == LossFunction::kSquared ? ": consider --loss huber or cauchy" : ""),
         frac, th::kOutlierFractionWarn));
   }
-}
-
-}  // namespace
-
-FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const int k = data.num_channels();
-  const int np = NumParameters(k);
-  const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
-  const ParameterPlan plan = MakePlan(data, opt, sel);
-  const std::vector<int>& free = plan.free;
-  const int p = static_cast<int>(free.size());
-  FitResult res = InitResult(data, opt, free);
-  auto finish = [&](FitStatus status, const std::string& message) {
-    res.summary.status = status;
-    if (!message.empty()) res.summary.message = message;
-    res.summary.time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return res;
-  };
-  Eigen::Index n_used = 0;
-  for (Eigen::Index i = 0; i < data.size(); ++i) n_used += sel.Uses(i) ? 1 : 0;
-  res.num_samples = n_used;
-  if (plan.terms.temperature()) {
-    res.temperature_channel = opt.temperature_channel;
-    res.temperature_reference_degC = plan.terms.temperature_reference_degC;
-  }
-
-  const ChannelStats stats = ComputeChannelStats(data, sel);
-  CheckDataBeforeFit(data, opt, plan, n_used, stats, &res);
-  if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
-
-  const double mean_raw_norm = MeanRawNorm(data, sel, n_used);
-  const Eigen::VectorXd ext = MakeStart(data, opt, sel, plan, mean_raw_norm, &res);
-
-  Problem problem;
-  problem.data = &data;
-  problem.free = free;
-  problem.unknown_reference = unknown_ref;
-  problem.loss = opt.loss;
-  problem.selection = sel;
-  problem.num_threads = opt.num_threads;
-  problem.terms = plan.terms;
-  const LmOutcome lm = RefineWithLossScale(&problem, ext, opt);
-  res.summary = lm.summary;
-  res.model = SensorModel::Unpack(lm.ext.head(np));
-  if (unknown_ref) res.reference_nT = lm.ext[np];
-  const TermValues values = TermValues::FromExt(lm.ext, plan.layout);
-  res.time_shift_s = values.time_shift_s;
-  res.temperature_scale_per_degC = values.temperature_scale_per_degC;
-  ReportRefinement(lm, opt, &res);
-  if (lm.summary.status == FitStatus::kFailed) return finish(FitStatus::kFailed, "");
-
-  const double condition = FillCovariance(lm.ne, free, np, &res);
-  double outlier_limit = 0.0, field_rms_nT = 0.0;
-  DirectionCoverage coverage;
-  FillResidualStatistics(data, sel, opt, plan.terms, p, mean_raw_norm, &outlier_limit, &coverage,
-                         &field_rms_nT, &res);
-  CheckCoverage(coverage, &res.diagnostics);
-  DiagnoseFit(opt, free, np, condition, lm.ext, stats, field_rms_nT, outlier_limit, &res);
-  DiagnoseTerms(data, sel, opt, plan, &res);
   if (res.HasErrors()) {
     return finish(
         FitStatus::kRefused,
@@ -439,9 +551,9 @@ double HoldoutRmse(const Dataset& data, const FitOptions& options) {
     sel.parity = parity;
     const FitResult fold = estimation_detail::FitImpl(data, options, sel);
     if (!fold.summary.IsUsable()) return std::numeric_limits<double>::quiet_NaN();
-    const estimation_detail::TermResidual res(fold.model,
-                                              estimation_detail::TermSetupOf(data, options, fold),
-                                              estimation_detail::TermValuesOf(fold), data);
+    const estimation_detail::TermResidual res(
+        fold.model, estimation_detail::TermSetupOf(data, options, fold),
+        estimation_detail::TermValuesOf(fold), data);
     for (Eigen::Index i = 0; i < n; ++i) {
       if (sel.Uses(i)) continue;  // evaluate on the other fold
       const double ref = unknown_ref ? fold.reference_nT : data.ref_nT[i];
@@ -469,10 +581,34 @@ std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions&
        {ModelLevel::kBias, ModelLevel::kBiasScale, ModelLevel::kConstant, ModelLevel::kFull}) {
     FitOptions o = options;
     o.level = level;
+    // A term enters the ladder at the levels it acts on: τ shifts S·u (full), k the scales.
+    o.estimate_time_shift = options.estimate_time_shift && level == ModelLevel::kFull;
+    o.estimate_temperature_scale =
+        options.estimate_temperature_scale && level != ModelLevel::kBias;
     out.push_back(estimation_detail::FitImpl(data, o, {}));
     out.back().holdout_rmse_nT = HoldoutRmse(data, o);
     if (level == options.level) break;
   }
+  return out;
+}
+
+LmResult MinimizeLevenbergMarquardt(const std::function<PartialSums(const Eigen::VectorXd&)>& normal,
+                                    const Eigen::VectorXd& x0, const std::vector<int>& free,
+                                    int num_channels, bool unknown_reference,
+                                    const FitOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("fit options: " + why);
+  if (x0.size() != NumParameters(num_channels) + 1) {
+    throw InputError("the start vector has " + std::to_string(x0.size()) + " values, expected " +
+                     std::to_string(NumParameters(num_channels) + 1) + " (9 + 3K + 1)");
+  }
+  estimation_detail::LmOutcome lm =
+      estimation_detail::Refine(normal, free, num_channels, unknown_reference, x0, options);
+  LmResult out;
+  out.x = std::move(lm.ext);
+  out.normal = std::move(lm.ne);
+  out.summary = lm.summary;
+  out.reflected_steps = lm.reflected_steps;
   return out;
 }
 

@@ -208,6 +208,16 @@ json LevelToJson(const FitResult& r, bool selected) {
                     {"after_at_20000_nT", Num(AngularAccuracyDeg(r.rmse_after_nT, 20000.0))},
                     {"after_at_50000_nT", Num(AngularAccuracyDeg(r.rmse_after_nT, 50000.0))}}}};
   j["outliers"] = r.outliers;
+  // The model terms (docs/estimation.md §7), only when a term is present.
+  if (r.time_shift_s != 0 || r.time_shift_sigma_s != 0 || !r.temperature_channel.empty() ||
+      r.temperature_scale_per_degC.cwiseAbs().maxCoeff() > 0) {
+    j["terms"] = {{"time_shift_s", Num(r.time_shift_s)},
+                  {"time_shift_sigma_s", Num(r.time_shift_sigma_s)},
+                  {"temperature_channel", r.temperature_channel},
+                  {"temperature_reference_degC", Num(r.temperature_reference_degC)},
+                  {"temperature_scale_per_degC", Vec(r.temperature_scale_per_degC)},
+                  {"temperature_scale_sigma_per_degC", Vec(r.temperature_scale_sigma_per_degC)}};
+  }
   json diags = json::array();
   for (const auto& d : r.diagnostics) {
     diags.push_back({{"severity", EnumName(d.severity, kSeverityNames)},
@@ -264,6 +274,25 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
   r.rmse_after_nT = rd.Double(m, "rmse_after_nT", path + ".metrics");
   r.rmse_all_nT = rd.Double(m, "rmse_all_nT", path + ".metrics");
   r.bic = rd.Double(m, "bic", path + ".metrics");
+  if (j.contains("terms")) {
+    const json& t = rd.At(j, "terms", path);
+    const std::string tp = path + ".terms";
+    r.time_shift_s = rd.Double(t, "time_shift_s", tp);
+    r.time_shift_sigma_s = rd.Double(t, "time_shift_sigma_s", tp);
+    r.temperature_channel = rd.String(t, "temperature_channel", tp);
+    r.temperature_reference_degC = rd.Double(t, "temperature_reference_degC", tp);
+    for (const char* key : {"temperature_scale_per_degC", "temperature_scale_sigma_per_degC"}) {
+      const json& v = rd.At(t, key, tp);
+      if (!v.is_array() || v.size() != 3) rd.Fail(tp + "." + key, "expected 3 numbers");
+      Eigen::Vector3d k;
+      for (int a = 0; a < 3; ++a) {
+        if (!v[static_cast<std::size_t>(a)].is_number()) rd.Fail(tp + "." + key, "expected numbers");
+        k[a] = v[static_cast<std::size_t>(a)].get<double>();
+      }
+      (std::string(key) == "temperature_scale_per_degC" ? r.temperature_scale_per_degC
+                                                        : r.temperature_scale_sigma_per_degC) = k;
+    }
+  }
   const json& out = rd.At(j, "outliers", path);
   if (!out.is_array()) rd.Fail(path + ".outliers", "expected an array of sample indices");
   for (const auto& o : out) {
