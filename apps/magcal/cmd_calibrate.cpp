@@ -5,6 +5,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "progress_display.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/workflow/calibration_json.h"
@@ -23,6 +24,7 @@ struct CalibrateFlags {
   int max_iterations = 50;
   int threads = 1;
   DatasetFlags data;
+  ProgressFlags progress;
   // Model terms (docs/estimation.md §7).
   bool time_shift = false;
   double time_shift_max_s = 2.0;
@@ -57,6 +59,7 @@ void PrintTerms(const FitResult& r, std::ostream& os) {
 
 void Run(const CalibrateFlags& f) {
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
+  opts.progress = f.progress.Callback();
   FitOptions fit;
   try {
     fit.loss = ParseLossFunction(f.loss);
@@ -149,6 +152,7 @@ void AddCalibrateCommand(CLI::App& app) {
   cmd->add_option("--temperature-ref", f->temperature_ref_degC,
                   "theta0 of --temperature-scale, degC (default: the channel's mean)");
   f->data.Register(cmd, /*reference=*/true);
+  f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });
 }
 
