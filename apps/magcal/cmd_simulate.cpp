@@ -26,7 +26,7 @@ struct SimulateFlags {
   bool print_config = false;
   sim::PassConfig c;  // flag values (applied only if given)
   std::string start_utc;
-  std::vector<double> inertia, rate0, sun, bias, scale, angles_deg;
+  std::vector<double> inertia, rate0, sun, bias, scale, angles_deg, temp_scale_ppm, temp_offset;
   std::string channels;
   std::string field;
   std::string tle, sat;
@@ -98,8 +98,15 @@ void Run(const SimulateFlags& f) {
   workflow::WriteSimulatedCsv(pass, csv);
   std::unique_ptr<io::AtomicOutputFile> truth;
   if (!truth_path.empty()) {
-    workflow::CalibrationFile tf = workflow::MakeTruthFile(
-        pass.truth, pass.data.aux_names, std::vector<std::string>(pass.data.aux_names.size(), "A"));
+    std::vector<std::string> units(pass.data.aux_names.size(), "A");
+    if (config.temperature_swing_degC > 0) units.back() = "degC";
+    workflow::CalibrationFile tf = workflow::MakeTruthFile(pass.truth, pass.data.aux_names, units);
+    tf.levels[0].time_shift_s = pass.time_shift_s;
+    tf.levels[0].temperature_scale_per_degC = pass.temperature_scale_per_degC;
+    if (config.temperature_swing_degC > 0) {
+      tf.levels[0].temperature_channel = config.temperature_channel_name;
+      tf.levels[0].temperature_reference_degC = pass.temperature_reference_degC;
+    }
     tf.meta.input_file = f.output == "-" ? "<stdout>" : f.output;
     tf.meta.field_columns = {"bx_nT", "by_nT", "bz_nT"};
     tf.meta.reference_detail = "bref_nT (simulated |B|, noise floor " +
@@ -234,6 +241,27 @@ void AddSimulateCommand(CLI::App& app) {
         p.truth.phi = fp->angles_deg[1] * kRadPerDeg;
         p.truth.lambda = fp->angles_deg[2] * kRadPerDeg;
       });
+  // Model terms (docs/estimation.md §7); their truth goes to the truth JSON's "terms".
+  s.emplace_back(cmd->add_option("--time-shift", c.time_shift_s,
+                                 "magnetometer sees the currents of t - tau, s (default 0)"),
+                 [fp](sim::PassConfig& p) { p.time_shift_s = fp->c.time_shift_s; });
+  s.emplace_back(
+      cmd->add_option("--temperature-swing", c.temperature_swing_degC,
+                      "add a temperature channel with this peak-to-peak orbital "
+                      "swing, degC (default 0: none)"),
+      [fp](sim::PassConfig& p) { p.temperature_swing_degC = fp->c.temperature_swing_degC; });
+  s.emplace_back(
+      cmd->add_option("--temperature-scale-ppm", fp->temp_scale_ppm,
+                      "truth scale coefficients k_x,k_y,k_z, ppm/degC")
+          ->delimiter(',')
+          ->expected(3),
+      [fp](sim::PassConfig& p) { p.temperature_scale_per_degC = V3(fp->temp_scale_ppm) * 1e-6; });
+  s.emplace_back(
+      cmd->add_option("--temperature-offset-nT", fp->temp_offset,
+                      "truth offset per degC x,y,z, nT/degC")
+          ->delimiter(',')
+          ->expected(3),
+      [fp](sim::PassConfig& p) { p.temperature_offset_nT_per_degC = V3(fp->temp_offset); });
   cmd->callback([f] { Run(*f); });
 }
 

@@ -4,6 +4,12 @@ add_library(magcal_estimation
   magnitude_residual.cpp
   normal_equations.cpp
   diagnostics.cpp
+  terms.cpp
+  parameters.cpp
+  start.cpp
+  term_diagnostics.cpp
+  refine.cpp
+  fit_extended.cpp
   calibrate.cpp
   model_selection.cpp
   partial_sums.cpp)

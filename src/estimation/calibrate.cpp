@@ -13,12 +13,16 @@
 
 #include "closed_form_detail.h"
 #include "diagnostics.h"
+#include "fit_extended.h"
 #include "fit_from_sums.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/closed_form.h"
 #include "magcal/estimation/magnitude_residual.h"
 #include "magcal/estimation/partial_sums.h"
 #include "normal_equations.h"
+#include "parameters.h"
+#include "term_diagnostics.h"
+#include "terms.h"
 
 namespace magcal {
 namespace estimation_detail {
@@ -193,10 +197,14 @@ std::string Fmt(double v) {
 }  // namespace
 
 FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
+  if (UsesExtendedModel(opt)) return FitExtended(data, opt, sel);
   const SumFunction sums = [&](const SumRequest& req) {
     return AccumulateChunk(data, 0, req, opt.num_threads);
   };
-  return FitFromSums(sums, data.aux_names, opt, sel);
+  FitResult res = FitFromSums(sums, data.aux_names, opt, sel);
+  // Warnings only: a left-out time shift or temperature scale (the sums do not see neighbours).
+  if (res.summary.IsUsable()) DiagnoseTerms(data, sel, opt, MakePlan(data, opt, sel), &res);
+  return res;
 }
 
 namespace {
@@ -249,6 +257,11 @@ ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::I
 FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                       const FitOptions& opt, const SampleSelection& sel) {
   namespace th = diagnostic_thresholds;
+  if (UsesExtendedModel(opt)) {
+    throw InputError(
+        "the fit from partial sums supports the plain model only: a prior, held or fixed "
+        "parameters and the model terms need the data in memory (Calibrate)");
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const int k = static_cast<int>(channel_names.size());
   const int np = NumParameters(k);
@@ -538,17 +551,17 @@ double HoldoutRmse(const Dataset& data, const FitOptions& options) {
   double ss = 0.0;
   Eigen::Index count = 0;
   const bool unknown_ref = options.reference == ReferenceMode::kUnknownConstant;
-  const int k = data.num_channels();
   for (int parity = 0; parity < 2; ++parity) {
     sel.parity = parity;
     const FitResult fold = estimation_detail::FitImpl(data, options, sel);
     if (!fold.summary.IsUsable()) return std::numeric_limits<double>::quiet_NaN();
-    const MagnitudeResidual res(fold.model);
+    const estimation_detail::TermResidual res(
+        fold.model, estimation_detail::TermSetupOf(data, options, fold),
+        estimation_detail::TermValuesOf(fold), data);
     for (Eigen::Index i = 0; i < n; ++i) {
       if (sel.Uses(i)) continue;  // evaluate on the other fold
       const double ref = unknown_ref ? fold.reference_nT : data.ref_nT[i];
-      const double r = res.Evaluate(data.raw_nT.col(i).data(),
-                                    k > 0 ? data.aux.col(i).data() : nullptr, ref, nullptr);
+      const double r = res.Evaluate(i, ref);
       if (!std::isfinite(r)) continue;
       ss += r * r;
       ++count;
@@ -572,6 +585,10 @@ std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions&
        {ModelLevel::kBias, ModelLevel::kBiasScale, ModelLevel::kConstant, ModelLevel::kFull}) {
     FitOptions o = options;
     o.level = level;
+    // A term enters the ladder at the levels it acts on: τ shifts S·u (full), k the scales.
+    o.estimate_time_shift = options.estimate_time_shift && level == ModelLevel::kFull;
+    o.estimate_temperature_scale =
+        options.estimate_temperature_scale && level != ModelLevel::kBias;
     out.push_back(estimation_detail::FitImpl(data, o, {}));
     out.back().holdout_rmse_nT = HoldoutRmse(data, o);
     if (level == options.level) break;

@@ -48,6 +48,12 @@ constexpr double kOutlierFractionWarn = 0.01;
 /// reference magnitude or the field unit is wrong (a fit against a wrong reference "succeeds" by
 /// scaling the sensor).
 constexpr double kScaleFactorWarn = 2.0;
+/// Unmodelled time shift: |t| of the score test of τ at the final model, Σr·g / (σ·sqrt(Σg²))
+/// with g = ∂r/∂τ = w'ᵀ·S·u̇ (u̇ the channels' time derivative). Above: warning.
+constexpr double kTimeShiftScoreWarn = 5.0;
+/// Unmodelled temperature scale: χ² (3 degrees of freedom) of the score test of k at the final
+/// model for a temperature-like channel θ, g_j = −w_j·z_j·(θ − θ̄). Above: warning.
+constexpr double kTemperatureScoreWarn = 30.0;
 }  // namespace diagnostic_thresholds
 
 /// How well the calibrated field directions cover the sphere.
