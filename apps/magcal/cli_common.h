@@ -30,7 +30,11 @@ struct DatasetFlags {
   double counts_scale_nT = 0.0;
   bool no_unit_check = false;
   std::string time_column;
+  std::string time_units;
+  std::string time_offset;
   std::string aux;
+  std::string aux_units;
+  bool skip_bad_rows = false;
   std::string telemetry;
   std::string telemetry_time_column;
   double max_gap_s = 0.0;
@@ -40,7 +44,10 @@ struct DatasetFlags {
   bool ref_unknown = false;
   std::string ref_model;
   std::string tle;
+  std::string sat;
+  double tle_max_age_days = 14.0;
   std::string position_columns;
+  std::string position_units;
 
   /// Registers the flags on `cmd`; `reference` adds the --ref-* flags, `aux` the --aux flag.
   void Register(CLI::App* cmd, bool reference, bool aux = true);
@@ -48,6 +55,13 @@ struct DatasetFlags {
   /// contradictory reference flags or a missing one when `require_reference`.
   workflow::DatasetOptions Resolve(bool require_reference) const;
 };
+
+/// The options of a command that reads data sets for a calibration (validate, report, track):
+/// the flags, and for everything they leave out what the calibration file records (columns,
+/// units, channels and their units, time base, telemetry merge, reference model and TLE).
+/// Throws CLI::ValidationError (exit 2) when no reference results.
+workflow::DatasetOptions ResolveForCalibration(const DatasetFlags& flags,
+                                               const workflow::CalibrationMetadata& meta);
 
 /// Prints each warning as "magcal: warning: ..." on stderr.
 void PrintWarnings(const std::vector<std::string>& warnings);
@@ -86,9 +100,20 @@ inline void DatasetFlags::Register(CLI::App* cmd, bool reference, bool with_aux)
   cmd->add_option(
       "--time-column", time_column,
       "time column, seconds or ISO 8601 UTC (default: detect unix_s, time_s, time, ...)");
+  cmd->add_option("--time-units", time_units,
+                  "unit of numeric times: s, ms, us, ns (default: from the column name, e.g. "
+                  "time_us, TimeUS; else s)");
+  cmd->add_option("--time-offset", time_offset,
+                  "UTC of time zero for relative (boot) times: ISO 8601 or Unix seconds");
   if (with_aux) {
     cmd->add_option("--aux", aux, "telemetry channels of the time-varying bias, e.g. i_px,i_nx");
+    cmd->add_option("--aux-units", aux_units,
+                    "units of the --aux channels, e.g. A,mA (default: from the names, e.g. "
+                    "i_bat_mA, \"current [A]\")");
   }
+  cmd->add_flag("--skip-bad-rows", skip_bad_rows,
+                "skip rows with an empty, malformed or NaN cell (reported with their lines) "
+                "instead of refusing the file");
   cmd->add_option("--telemetry", telemetry,
                   "second CSV with the --aux channels at another rate, merged by time");
   cmd->add_option("--telemetry-time-column", telemetry_time_column,
@@ -106,8 +131,16 @@ inline void DatasetFlags::Register(CLI::App* cmd, bool reference, bool with_aux)
                   "or --tle");
   cmd->add_option("--tle", tle,
                   "TLE file: positions from SGP4 at each sample's time (--ref-model)");
+  cmd->add_option("--sat", sat,
+                  "the satellite of a multi-satellite TLE file: name or catalogue number");
+  cmd->add_option("--tle-max-age", tle_max_age_days,
+                  "refuse a TLE whose epoch is more than this many days from the data "
+                  "(default 14; warning beyond 3; 0 = never refuse)");
   cmd->add_option("--position-columns", position_columns,
-                  "lat_deg,lon_deg,alt_km or ECEF x,y,z km (default: detect)");
+                  "latitude,longitude,height or ECEF x,y,z (default: detect lat,lon,alt / "
+                  "ecef_x,... with unit suffixes, e.g. lat_deg,lon_deg,alt_m)");
+  cmd->add_option("--position-units", position_units,
+                  "units of the positions, e.g. deg,m or rad,km or m (default: from the names)");
 }
 
 inline workflow::DatasetOptions DatasetFlags::Resolve(bool require_reference) const {
@@ -117,7 +150,14 @@ inline workflow::DatasetOptions DatasetFlags::Resolve(bool require_reference) co
   o.counts_scale_nT = counts_scale_nT;
   o.check_units = !no_unit_check;
   o.time_column = time_column;
+  o.time_units = time_units;
+  o.time_offset = time_offset;
   o.aux_columns = SplitList(aux);
+  o.aux_units = SplitList(aux_units);
+  o.skip_bad_rows = skip_bad_rows;
+  o.tle_satellite = sat;
+  o.tle_max_age_days = tle_max_age_days;
+  o.position_units = position_units;
   o.telemetry_file = telemetry;
   o.telemetry_time_column = telemetry_time_column;
   o.max_gap_s = max_gap_s;
@@ -144,6 +184,8 @@ inline workflow::DatasetOptions DatasetFlags::Resolve(bool require_reference) co
     ++n;
   } else if (!tle.empty()) {
     throw CLI::ValidationError("--tle", "needs --ref-model (igrf, wmm or a coefficient file)");
+  } else if (!sat.empty()) {
+    throw CLI::ValidationError("--sat", "needs --tle and --ref-model");
   }
   if (n > 1) {
     throw CLI::ValidationError("--ref-*",
@@ -154,6 +196,21 @@ inline workflow::DatasetOptions DatasetFlags::Resolve(bool require_reference) co
     throw CLI::ValidationError("--ref-*",
                                "no reference magnitude: give --ref-column NAME, --ref-constant "
                                "NT, --ref-unknown, or --ref-model igrf|wmm|FILE");
+  }
+  std::string why;
+  if (!o.IsValid(&why)) throw CLI::ValidationError("options", why);
+  return o;
+}
+
+inline workflow::DatasetOptions ResolveForCalibration(const DatasetFlags& flags,
+                                                      const workflow::CalibrationMetadata& meta) {
+  workflow::DatasetOptions o =
+      workflow::OptionsFromCalibration(meta, flags.Resolve(/*require_reference=*/false));
+  if (o.reference == workflow::ReferenceSource::kNone) {
+    throw CLI::ValidationError("--ref-*", "the calibration's reference (" +
+                                              meta.reference_source +
+                                              ") cannot be reused: give --ref-column, "
+                                              "--ref-constant, --ref-unknown or --ref-model");
   }
   std::string why;
   if (!o.IsValid(&why)) throw CLI::ValidationError("options", why);

@@ -9,6 +9,7 @@
 #include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/calibration_summary.h"
 #include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/plausibility.h"
 
 namespace magcal::cli {
 namespace {
@@ -66,6 +67,7 @@ void Run(const CalibrateFlags& f) {
   } else {
     levels.push_back(Calibrate(loaded.data, fit));
   }
+  workflow::AddPlausibilityDiagnostics(loaded.data, loaded.meta, &levels);
   workflow::CalibrationFile file =
       workflow::MakeCalibrationFile(loaded.meta, std::move(levels), all ? -1 : 0);
   const bool json_to_stdout = f.output == "-";

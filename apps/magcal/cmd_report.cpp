@@ -29,28 +29,7 @@ struct ReportFlags {
 
 // How to read the data sets: the flags, else what the calibration file recorded (as `validate`).
 workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::CalibrationFile& cal) {
-  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
-  if (opts.reference == workflow::ReferenceSource::kNone) {
-    const auto& m = cal.meta;
-    if (m.reference_source == "column" && !m.reference_detail.empty()) {
-      opts.reference = workflow::ReferenceSource::kColumn;
-      opts.ref_column = m.reference_detail;
-    } else if (m.reference_source == "constant") {
-      opts.reference = workflow::ReferenceSource::kConstant;
-      opts.ref_constant_nT = m.reference_constant_nT;
-    } else if (m.reference_source == "unknown-constant") {
-      opts.reference = workflow::ReferenceSource::kUnknownConstant;
-    } else {
-      throw CLI::ValidationError("--ref-*", "the calibration's reference (" + m.reference_source +
-                                                ") cannot be reused: give --ref-column, "
-                                                "--ref-constant, --ref-unknown or --ref-model");
-    }
-  }
-  if (opts.aux_columns.empty()) opts.aux_columns = cal.meta.channel_names;
-  if (opts.field_columns.empty() && opts.units.empty() && cal.meta.field_unit != "nT") {
-    opts.units = cal.meta.field_unit;
-    opts.counts_scale_nT = cal.meta.field_unit == "counts" ? cal.meta.field_scale_to_nT : 0.0;
-  }
+  workflow::DatasetOptions opts = ResolveForCalibration(f.data, cal.meta);
   opts.compute_checksum = !cal.meta.input_sha256.empty();  // to recognise the fitted file
   return opts;
 }

@@ -24,29 +24,7 @@ void Run(const ValidateFlags& f) {
     throw CLI::ValidationError("--format", "expected text or csv");
   }
   const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
-  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/false);
-  if (opts.reference == workflow::ReferenceSource::kNone) {
-    // Without a reference flag, use the calibration's own reference column if it had one.
-    if (cal.meta.reference_source == "column" && !cal.meta.reference_detail.empty()) {
-      opts.reference = workflow::ReferenceSource::kColumn;
-      opts.ref_column = cal.meta.reference_detail;
-    } else if (cal.meta.reference_source == "constant") {
-      opts.reference = workflow::ReferenceSource::kConstant;
-      opts.ref_constant_nT = cal.meta.reference_constant_nT;
-    } else if (cal.meta.reference_source == "unknown-constant") {
-      opts.reference = workflow::ReferenceSource::kUnknownConstant;
-    } else {
-      throw CLI::ValidationError("--ref-*", "the calibration's reference (" +
-                                                cal.meta.reference_source +
-                                                ") cannot be reused: give --ref-column, "
-                                                "--ref-constant, --ref-unknown or --ref-model");
-    }
-  }
-  if (opts.aux_columns.empty()) opts.aux_columns = cal.meta.channel_names;
-  if (opts.field_columns.empty() && opts.units.empty() && cal.meta.field_unit != "nT") {
-    opts.units = cal.meta.field_unit;
-    opts.counts_scale_nT = cal.meta.field_unit == "counts" ? cal.meta.field_scale_to_nT : 0.0;
-  }
+  workflow::DatasetOptions opts = ResolveForCalibration(f.data, cal.meta);
   opts.compute_checksum = false;
   std::vector<Dataset> sets;
   for (const auto& path : f.inputs) {

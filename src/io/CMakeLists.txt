@@ -8,6 +8,8 @@ add_library(magcal_io
   columns.cpp
   telemetry.cpp
   atomic_file.cpp
-  sha256.cpp)
+  sha256.cpp
+  time_column.cpp
+  row_order.cpp)
 add_library(magcal::io ALIAS magcal_io)
 target_link_libraries(magcal_io PUBLIC magcal_core PRIVATE OpenSSL::Crypto magcal_warnings)

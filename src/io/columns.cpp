@@ -22,8 +22,16 @@ const std::vector<std::array<std::string, 3>>& DefaultFieldColumnNames() {
 
 const std::vector<std::string>& DefaultTimeColumnNames() {
   static const std::vector<std::string> kNames = {
-      "unix_s", "time_s", "time", "t", "timestamp", "time_utc", "utc", "datetime", "date"};
+      "unix_s",  "time_s", "time",      "t",           "timestamp",   "time_utc",
+      "utc",     "datetime", "date",    "time_us",     "time_ms",     "timeus",
+      "timems",  "time_usec", "time_boot_ms", "timestamp_us"};
   return kNames;
+}
+
+std::string TimeColumnNamesText() {
+  std::string s;
+  for (const auto& n : DefaultTimeColumnNames()) s += (s.empty() ? "" : ", ") + n;
+  return s;
 }
 
 int FindName(const std::vector<std::string>& header, const std::string& name) {
@@ -74,8 +82,8 @@ std::array<int, 3> FindFieldColumns(const std::vector<std::string>& header,
   }
   throw InputError(
       "missing field columns: none of bx,by,bz / mag_x,mag_y,mag_z / b_x,b_y,b_z / "
-      "magx,magy,magz / mx,my,mz / x,y,z (optionally with a unit suffix such as "
-      "_nT) is in the header (" +
+      "magx,magy,magz / mx,my,mz / x,y,z (optionally with a unit such as _nT or "
+      "\" [uT]\") is in the header (" +
           HeaderList(header) + "); name them with --field-columns",
       source);
 }

@@ -7,6 +7,8 @@
 #include "magcal/core/error.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
+#include "magcal/io/row_order.h"
+#include "magcal/io/time_column.h"
 
 namespace magcal::io {
 
@@ -20,40 +22,76 @@ bool MergeOptions::IsValid(std::string* why) const {
 
 TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string>& columns,
                           const std::string& time_column) {
+  TimeSeriesOptions o;
+  o.time_column = time_column;
+  return ReadTimeSeries(path, columns, o);
+}
+
+TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string>& columns,
+                          const TimeSeriesOptions& options) {
   CsvReader reader(path);
   TimeSeries ts;
   ts.source = reader.source();
-  const int tcol = FindTimeColumn(reader.header(), time_column, reader.source());
+  const int tcol = FindTimeColumn(reader.header(), options.time_column, reader.source());
   if (tcol < 0) {
-    throw InputError(
-        "no time column in the telemetry file (tried unix_s, time_s, time, t, "
-        "timestamp, time_utc, utc, datetime, date); name it with --telemetry-time",
-        reader.source());
+    throw InputError("no time column in the telemetry file (tried " + TimeColumnNamesText() +
+                         "); name it with --telemetry-time-column",
+                     reader.source());
   }
+  ts.time_column = reader.header()[static_cast<std::size_t>(tcol)];
+  TimeBase base = ResolveTimeBase(ts.time_column, options.time_units, options.time_offset,
+                                  reader.source());
   std::vector<int> cols;
   for (const auto& c : columns) {
     cols.push_back(reader.RequireColumn(c, "telemetry channel"));
     ts.names.push_back(reader.header()[static_cast<std::size_t>(cols.back())]);
   }
-  std::vector<double> values;
+  std::vector<double> values, times, row(cols.size());
+  std::vector<std::uint64_t> hashes;
+  std::vector<std::size_t> lines, skipped;
   while (reader.Next()) {
-    const double t = reader.TimeSeconds(tcol);
-    if (!ts.time_s.empty() && !(t > ts.time_s.back())) {
-      reader.Fail(tcol,
-                  "telemetry times must strictly increase: this time is not after the "
-                  "previous row's");
+    double t = 0.0;
+    try {
+      t = base.Read(reader, tcol);
+      for (std::size_t k = 0; k < cols.size(); ++k) row[k] = reader.Number(cols[k]);
+    } catch (const InputError& e) {
+      if (!options.skip_bad_rows) {
+        throw InputError(e.message() + " (--skip-bad-rows skips such rows, reporting them)",
+                         e.file(), e.line(), e.column());
+      }
+      skipped.push_back(reader.line());
+      continue;
     }
-    ts.time_s.push_back(t);
-    for (int c : cols) values.push_back(reader.Number(c));
+    times.push_back(t);
+    values.insert(values.end(), row.begin(), row.end());
+    hashes.push_back(RowHash(reader.row_text()));
+    lines.push_back(reader.line());
   }
-  if (ts.time_s.size() < 2) {
-    throw InputError("the telemetry file has " + std::to_string(ts.time_s.size()) +
-                         " data rows: at least two are needed to interpolate",
+  if (!skipped.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < skipped.size() && i < 50; ++i) {
+      list += (i ? ", " : "") + std::to_string(skipped[i]);
+    }
+    if (skipped.size() > 50) list += ", ...";
+    ts.warnings.push_back(ts.source + ": skipped " + std::to_string(skipped.size()) +
+                          " telemetry row(s) with a bad cell (lines " + list + ")");
+  }
+  const RowOrder order = OrderRows(times, hashes, lines, ts.source);
+  for (auto& w : order.Warnings(ts.source)) ts.warnings.push_back(w);
+  if (order.keep.size() < 2) {
+    throw InputError("the telemetry file has " + std::to_string(order.keep.size()) +
+                         " usable data rows: at least two are needed to interpolate",
                      reader.source());
   }
-  const Eigen::Index k = static_cast<Eigen::Index>(cols.size());
-  const Eigen::Index m = static_cast<Eigen::Index>(ts.time_s.size());
-  ts.values = Eigen::Map<Eigen::MatrixXd>(values.data(), k, m);
+  const std::size_t k = cols.size();
+  ts.values.resize(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(order.keep.size()));
+  for (std::size_t j = 0; j < order.keep.size(); ++j) {
+    const std::size_t i = order.keep[j];
+    ts.time_s.push_back(times[i]);
+    for (std::size_t c = 0; c < k; ++c) {
+      ts.values(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(j)) = values[i * k + c];
+    }
+  }
   return ts;
 }
 

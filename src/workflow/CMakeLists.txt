@@ -8,7 +8,8 @@ add_library(magcal_workflow
   cross_validation.cpp
   apply.cpp
   simulated_csv.cpp
-  pass_config_json.cpp)
+  pass_config_json.cpp
+  plausibility.cpp)
 add_library(magcal::workflow ALIAS magcal_workflow)
 # `apply` corrects through the real-time Corrector so that a calibrated stream equals flight
 # code's output bit for bit.

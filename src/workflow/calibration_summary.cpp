@@ -42,27 +42,32 @@ std::string FormatAccuracyTable(const CalibrationFile& file) {
   std::string s;
   char buf[256];
   s += "Resulting magnetometer accuracy (RMSE of |B| - R; angle = RMSE/|B|):\n";
-  std::snprintf(buf, sizeof buf, "  %-14s %6s %12s %14s %14s %14s  %s\n", "model", "params",
-                "RMSE (nT)", "at 20 uT (deg)", "at 50 uT (deg)", "BIC", "status");
+  std::snprintf(buf, sizeof buf, "  %-14s %6s %12s %12s %14s %14s %14s  %s\n", "model",
+                "params", "RMSE (nT)", "all (nT)", "at 20 uT (deg)", "at 50 uT (deg)", "BIC",
+                "status");
   s += buf;
   if (!file.levels.empty()) {
     const double before = file.levels.front().rmse_before_nT;
-    std::snprintf(buf, sizeof buf, "  %-14s %6d %12.1f %14.3f %14.3f %14s  %s\n", "uncalibrated", 0,
-                  before, AngularAccuracyDeg(before, 20000), AngularAccuracyDeg(before, 50000), "",
-                  "");
+    std::snprintf(buf, sizeof buf, "  %-14s %6d %12.1f %12.1f %14.3f %14.3f %14s  %s\n",
+                  "uncalibrated", 0, before, before, AngularAccuracyDeg(before, 20000),
+                  AngularAccuracyDeg(before, 50000), "", "");
     s += buf;
   }
   for (std::size_t i = 0; i < file.levels.size(); ++i) {
     const FitResult& r = file.levels[i];
     std::string name = kLevelNames[static_cast<int>(r.level)];
     if (static_cast<int>(i) == file.selected) name += " *";
-    std::snprintf(buf, sizeof buf, "  %-14s %6d %12.1f %14.3f %14.3f %14.1f  %s\n", name.c_str(),
-                  NumEstimated(r), r.rmse_after_nT, AngularAccuracyDeg(r.rmse_after_nT, 20000),
+    std::snprintf(buf, sizeof buf, "  %-14s %6d %12.1f %12.1f %14.3f %14.3f %14.1f  %s\n",
+                  name.c_str(), NumEstimated(r), r.rmse_after_nT, r.rmse_all_nT,
+                  AngularAccuracyDeg(r.rmse_after_nT, 20000),
                   AngularAccuracyDeg(r.rmse_after_nT, 50000), r.bic,
                   kStatusNames[static_cast<int>(r.summary.status)]);
     s += buf;
   }
-  s += "  (* = selected level)\n";
+  s += "  (* = selected level. RMSE leaves out the outliers (residual beyond 5 robust sigma);\n"
+       "  all = every sample. The angle is a magnitude metric: a magnitude fit cannot see a\n"
+       "  rotation, so the corrected vectors may be 1-2 deg off the body frame; align the frame\n"
+       "  with attitude data if it matters.)\n";
   return s;
 }
 
@@ -77,12 +82,43 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
             ? m.field_columns[0] + "," + m.field_columns[1] + "," + m.field_columns[2]
             : std::string("?")) +
        " in " + m.field_unit + "\n";
+  if (!m.skipped_lines.empty() || m.duplicate_rows_dropped > 0 || m.rows_sorted) {
+    s += "Rows: ";
+    if (!m.skipped_lines.empty()) {
+      s += std::to_string(m.skipped_lines.size()) + " skipped for bad cells (lines";
+      for (std::size_t i = 0; i < m.skipped_lines.size() && i < 10; ++i) {
+        s += " " + std::to_string(m.skipped_lines[i]);
+      }
+      s += m.skipped_lines.size() > 10 ? " ...); " : "); ";
+    }
+    if (m.duplicate_rows_dropped > 0) {
+      s += std::to_string(m.duplicate_rows_dropped) + " exact duplicates dropped; ";
+    }
+    if (m.rows_sorted) s += "sorted by time; ";
+    s.resize(s.size() - 2);
+    s += "\n";
+  }
   std::string ch;
-  for (const auto& c : m.channel_names) ch += (ch.empty() ? "" : ",") + c;
+  for (std::size_t i = 0; i < m.channel_names.size(); ++i) {
+    ch += (ch.empty() ? "" : ",") + m.channel_names[i];
+    if (i < m.channel_units.size()) {
+      ch += " [" + (m.channel_units[i].empty() ? std::string("unit unknown") : m.channel_units[i]) +
+            "]";
+    }
+  }
   s += "Channels: " + (ch.empty() ? std::string("none") : ch) + "\n";
   s += "Reference: " + m.reference_source;
   if (!m.reference_detail.empty()) s += " " + m.reference_detail;
   if (m.reference_source == "constant") s += " " + Fmt("%.1f", m.reference_constant_nT) + " nT";
+  if (!m.position_columns.empty()) {
+    s += " at positions " + m.position_columns[0];
+    for (std::size_t i = 1; i < m.position_columns.size(); ++i) s += "," + m.position_columns[i];
+    s += " (" + m.position_units + ")";
+  }
+  if (!m.time_column.empty()) {
+    s += "; time " + m.time_column + " in " + m.time_unit;
+    if (!m.time_offset.empty()) s += " + offset " + m.time_offset;
+  }
   s += "\n\n";
   if (file.levels.empty()) return s + "No fit.\n";
 
@@ -113,8 +149,11 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     if (i < param::kBiasX) {
       std::snprintf(buf, sizeof buf, "  %-16s %14.6f %s %-12.6f%s\n", name.c_str(), p[i] * scale,
                     est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
-    } else {
+    } else if (i < param::kFirstS) {
       std::snprintf(buf, sizeof buf, "  %-16s %14.1f %s %-12.1f%s\n", name.c_str(), p[i],
+                    est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
+    } else {  // S per channel unit: nT/mA is small; four significant digits whatever the unit
+      std::snprintf(buf, sizeof buf, "  %-16s %14.4g %s %-12.3g%s\n", name.c_str(), p[i],
                     est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
     }
     s += buf;

@@ -90,14 +90,34 @@ TEST(Telemetry, ReadsFileAndRefusesNonIncreasingTimes) {
   ASSERT_EQ(s.time_s.size(), 2u);
   EXPECT_EQ(s.time_s[1] - s.time_s[0], 10.0);
   EXPECT_EQ(s.values(0, 1), 0.3);
+  // Two different rows at one time: refused naming both lines.
   const std::string bad = dir.Write("bad.csv", "t,i\n0,1\n1,2\n1,3\n");
   try {
     ReadTimeSeries(bad, {"i"});
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(":4:"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("strictly increase"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("lines 3 and 4"), std::string::npos) << e.what();
   }
+  // Out of order and duplicated (a logger that wrote a packet twice): sorted and dropped.
+  const std::string messy = dir.Write("messy.csv", "t,i\n0,1\n2,3\n1,2\n2,3\n");
+  const TimeSeries m = ReadTimeSeries(messy, {"i"});
+  ASSERT_EQ(m.time_s, (std::vector<double>{0, 1, 2}));
+  EXPECT_EQ(m.values(0, 1), 2.0);
+  ASSERT_EQ(m.warnings.size(), 2u);
+  EXPECT_NE(m.warnings[0].find("duplicate row (lines 5)"), std::string::npos) << m.warnings[0];
+  EXPECT_NE(m.warnings[1].find("sorted"), std::string::npos) << m.warnings[1];
+  // Boot milliseconds (time_boot_ms, as MAVLink logs them) with the UTC of boot.
+  const std::string ms = dir.Write("ms.csv", "time_boot_ms,i\n1500,1\n2500,2\nx,3\n");
+  TimeSeriesOptions o;
+  o.time_offset = "2025-01-01T00:00:00Z";
+  EXPECT_THROW(ReadTimeSeries(ms, {"i"}, o), InputError);  // "x" is not a time
+  o.skip_bad_rows = true;
+  const TimeSeries b = ReadTimeSeries(ms, {"i"}, o);
+  ASSERT_EQ(b.time_s.size(), 2u);
+  EXPECT_DOUBLE_EQ(b.time_s[0], 1735689601.5);
+  EXPECT_EQ(b.time_column, "time_boot_ms");
+  EXPECT_NE(b.warnings[0].find("lines 4"), std::string::npos) << b.warnings[0];
   const std::string one = dir.Write("one.csv", "t,i\n0,1\n");
   EXPECT_THROW(ReadTimeSeries(one, {"i"}), InputError);
 }

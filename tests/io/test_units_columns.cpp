@@ -2,6 +2,7 @@
 
 #include "magcal/core/error.h"
 #include "magcal/io/columns.h"
+#include "magcal/io/time_column.h"
 #include "magcal/io/units.h"
 
 namespace magcal::io {
@@ -33,6 +34,58 @@ TEST(Units, FromColumnSuffix) {
   EXPECT_FALSE(UnitFromColumnName("mag_x").has_value());
   EXPECT_EQ(StripUnitSuffix("BX_uT"), "bx");
   EXPECT_EQ(StripUnitSuffix("mag_x"), "mag_x");
+}
+
+TEST(Units, OneVocabularyForEveryColumn) {
+  // Ground-software and autopilot spellings of a column's unit.
+  EXPECT_EQ(UnitFromColumnName("MAG_X [uT]"), FieldUnit::kMicrotesla);
+  EXPECT_EQ(UnitFromColumnName("mag_x (uT)"), FieldUnit::kMicrotesla);
+  EXPECT_EQ(StripUnitSuffix("MAG_X [uT]"), "mag_x");
+  EXPECT_EQ(StripUnitSuffix("mag_x (uT)"), "mag_x");
+  EXPECT_EQ(StripUnitSuffix("x_km"), "x_km");  // only field units are stripped for the field
+  const ColumnUnit t = SplitColumnUnit("TimeUS");
+  EXPECT_EQ(t.base, "time");
+  ASSERT_TRUE(t.unit.has_value());
+  EXPECT_EQ(t.unit->symbol, "us");
+  EXPECT_EQ(t.unit->to_base, 1e-6);
+  EXPECT_EQ(SplitColumnUnit("time_usec").unit->symbol, "us");
+  EXPECT_EQ(SplitColumnUnit("TimeMS").unit->to_base, 1e-3);
+  EXPECT_FALSE(SplitColumnUnit("timestamp").unit.has_value());
+  EXPECT_FALSE(SplitColumnUnit("bus").unit.has_value());
+  const ColumnUnit alt = SplitColumnUnit("alt_ft");
+  EXPECT_EQ(alt.base, "alt");
+  EXPECT_EQ(alt.unit->quantity, Quantity::kLength);
+  EXPECT_DOUBLE_EQ(alt.unit->to_base, 0.0003048);  // 1 ft = 0.3048 m exactly (km base)
+  EXPECT_EQ(SplitColumnUnit("i_bat [mA]").unit->to_base, 1e-3);
+  EXPECT_EQ(SplitColumnUnit("i_bat [mA]").base, "i_bat");
+  EXPECT_EQ(SplitColumnUnit("temp (degC)").unit->quantity, Quantity::kTemperature);
+  EXPECT_EQ(SplitColumnUnit("lat_degE7").unit->to_base, 1e-7);
+  EXPECT_EQ(SplitColumnUnit("q_w").unit, std::nullopt);  // lower-case w is not watts
+  EXPECT_EQ(SplitColumnUnit("rpm [rpm]").unit_text, "rpm");
+  EXPECT_FALSE(SplitColumnUnit("rpm [rpm]").unit.has_value());
+  // Channel units: from the name, or the flag; contradictions refused.
+  EXPECT_EQ(ResolveChannelUnit("i_bat_mA", "", "f.csv"), "mA");
+  EXPECT_EQ(ResolveChannelUnit("i_bat", "", "f.csv"), "");
+  EXPECT_EQ(ResolveChannelUnit("i_bat", "amps", "f.csv"), "A");
+  EXPECT_EQ(ResolveChannelUnit("thr [%]", "", "f.csv"), "%");
+  EXPECT_THROW(ResolveChannelUnit("i_bat_mA", "A", "f.csv"), InputError);
+  EXPECT_THROW(ResolveChannelUnit("i_bat", "furlong", "f.csv"), InputError);
+  EXPECT_THROW(ParseUnit("m", Quantity::kTime, "--time-units"), InputError);
+  EXPECT_EQ(ParseUnit("ms", Quantity::kTime, "--time-units").to_base, 1e-3);
+}
+
+TEST(TimeColumn, DecimalYearsSecondsAndIsoToldApart) {
+  // A "date" column: 1900.0 is a year (as Unix seconds it would be 1970-01-01T00:31:40Z).
+  EXPECT_EQ(DecimalYearOfCell("1900.0", DateColumnKind::kEither, "f"), 1900.0);
+  EXPECT_NEAR(DecimalYearOfCell("1735689600", DateColumnKind::kEither, "f"), 2025.0, 1e-9);
+  EXPECT_NEAR(DecimalYearOfCell("2025-07-02T12:00:00Z", DateColumnKind::kEither, "f"), 2025.5,
+              1e-9);
+  EXPECT_THROW(DecimalYearOfCell("123456", DateColumnKind::kEither, "f"), InputError);
+  EXPECT_THROW(DecimalYearOfCell("1735689600", DateColumnKind::kYears, "f"), InputError);
+  EXPECT_THROW(DecimalYearOfCell("2010.5", DateColumnKind::kSeconds, "f"), InputError);
+  EXPECT_EQ(DateKindOfColumn("Year"), DateColumnKind::kYears);
+  EXPECT_EQ(DateKindOfColumn("unix_s"), DateColumnKind::kSeconds);
+  EXPECT_EQ(DateKindOfColumn("date"), DateColumnKind::kEither);
 }
 
 TEST(Units, ImplausibleMagnitudeNamesTheLikelyUnit) {

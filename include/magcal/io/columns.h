@@ -7,12 +7,16 @@
 
 namespace magcal::io {
 
-/// Field column triples tried, in order, when the user names none (case-insensitive; a unit
-/// suffix such as _nT, _uT, _mG, _G, _counts may follow): bx,by,bz; mag_x,mag_y,mag_z;
-/// b_x,b_y,b_z; magx,magy,magz; mx,my,mz; x,y,z.
+/// Field column triples tried, in order, when the user names none (case-insensitive; a field
+/// unit may follow as a suffix, _nT, _uT, _mG, _G, _counts, or in brackets, "MAG_X [uT]",
+/// "mag_x (uT)"): bx,by,bz; mag_x,mag_y,mag_z; b_x,b_y,b_z; magx,magy,magz; mx,my,mz; x,y,z.
 const std::vector<std::array<std::string, 3>>& DefaultFieldColumnNames();
-/// Time columns tried, in order: unix_s, time_s, time, t, timestamp, time_utc, utc, datetime, date.
+/// Time columns tried, in order: unix_s, time_s, time, t, timestamp, time_utc, utc, datetime,
+/// date, then the autopilot logs' clocks (units from the name, see time_column.h): time_us,
+/// time_ms, timeus (ArduPilot TimeUS), timems, time_usec, time_boot_ms, timestamp_us.
 const std::vector<std::string>& DefaultTimeColumnNames();
+/// The default time column names as a list for messages ("unix_s, time_s, ...").
+std::string TimeColumnNamesText();
 
 /// The indices of the field columns in `header`: the three `requested` names if given (all three
 /// required), else the first default triple present. Throws InputError (naming `source` and the

@@ -16,11 +16,29 @@ struct TimeSeries {
   std::vector<std::string> names;  ///< K channel names
   Eigen::MatrixXd values;          ///< K×M, one column per time
   std::string source;              ///< file name, for messages
+  std::string time_column;         ///< the time column's name as written
+  std::vector<std::string> warnings;  ///< rows skipped, duplicates dropped, rows sorted
 };
 
-/// Reads `columns` (and the time column `time_column`; empty = detect) from a CSV. Throws
-/// InputError for a missing column, a malformed or non-finite value, times that do not strictly
-/// increase (naming the line), or fewer than two rows.
+/// How a telemetry file is read. Plain struct with documented defaults.
+struct TimeSeriesOptions {
+  std::string time_column;  ///< "" detects (columns.h)
+  /// Unit of the time numbers: "" = from the column name (time_us, TimeUS, ...), else s, ms, us.
+  std::string time_units;
+  /// UTC of time zero (Unix seconds or ISO 8601); "" = the numbers are already Unix seconds.
+  std::string time_offset;
+  /// Skip (and report) rows with a bad cell instead of refusing the file.
+  bool skip_bad_rows = false;
+};
+
+/// Reads `columns` and the time column from a CSV. Rows out of time order are sorted and exact
+/// duplicate rows dropped (both reported in `warnings`); rows with a bad cell are refused, or
+/// skipped with options.skip_bad_rows. Throws InputError for a missing column, a malformed or
+/// non-finite value, two different rows at the same time (naming both lines), or fewer than two
+/// usable rows.
+TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string>& columns,
+                          const TimeSeriesOptions& options);
+/// As above with the default options and the time column `time_column` ("" = detect).
 TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string>& columns,
                           const std::string& time_column = {});
 

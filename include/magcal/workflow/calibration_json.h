@@ -6,6 +6,7 @@
 // Round trip: ReadCalibrationJson(WriteCalibrationJson(f)) reproduces every number bit for bit
 // (doubles are written in their shortest round-trip form; non-finite numbers as null -> NaN).
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -39,6 +40,23 @@ struct CalibrationMetadata {
   std::string reference_source = "column";
   std::string reference_detail;
   double reference_constant_nT = 0.0;  ///< the constant, for reference_source "constant"
+  /// How the data were read, so that another data set with the same columns is read the same
+  /// way (OptionsFromCalibration). Empty / 0 when not used.
+  std::string time_column;  ///< the time column as written
+  std::string time_unit;    ///< unit of its numbers: s, ms, us, ns
+  std::string time_offset;  ///< --time-offset as given (not reused: each log has its own)
+  std::string telemetry_time_column;
+  double max_gap_s = 0.0;
+  std::vector<std::string> position_columns;  ///< the three position columns as written
+  std::string position_units;                 ///< "deg,m", "km", ...
+  std::string reference_model;                ///< igrf, wmm or a coefficient file
+  std::string tle_file;
+  std::string tle_satellite;
+  /// What the reader did to messy rows: lines skipped for a bad cell, exact duplicates dropped,
+  /// rows sorted by time.
+  std::vector<std::size_t> skipped_lines;
+  std::size_t duplicate_rows_dropped = 0;
+  bool rows_sorted = false;
 };
 
 /// A calibration file: the metadata, every fitted level, and which level is the chosen one.
