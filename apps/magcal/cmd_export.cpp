@@ -7,6 +7,7 @@
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/realtime/export.h"
+#include "magcal/workflow/export_calibration.h"
 #include "magcal/workflow/calibration_json.h"
 
 namespace magcal::cli {
@@ -18,6 +19,7 @@ struct ExportFlags {
   std::string format = "json";
   std::string level;
   std::string comp_type = "current";
+  std::string comp_unit;
   ExportOptions options;
 };
 
@@ -43,9 +45,13 @@ void Run(ExportFlags& f) {
     if (!level) throw InputError("the calibration has no level '" + f.level + "'", f.calibration);
   }
   if (f.options.source.empty()) f.options.source = f.calibration;
-  std::vector<std::string> names = level->channel_names;
-  if (names.empty()) names = cal.meta.channel_names;
-  const std::string text = ExportCalibration(level->model, names, format, f.options);
+  workflow::ExportRequest req;
+  req.format = format;
+  req.options = f.options;
+  req.compensation_unit = f.comp_unit;
+  std::vector<std::string> warnings;
+  const std::string text = workflow::ExportLevel(cal, *level, req, &warnings);
+  PrintWarnings(warnings);
   io::AtomicOutputFile out(f.output);
   out.Write(text);
   out.Commit();
@@ -73,7 +79,11 @@ void AddExportCommand(CLI::App& app) {
                   "PX4 / ArduPilot: the one channel exported as current or throttle compensation "
                   "(default: none)");
   cmd->add_option("--comp-type", f->comp_type,
-                  "current (channel in A; default) or throttle (channel 0..1)");
+                  "current (default; the channel must be a current, converted to A) or "
+                  "throttle (the channel must be a fraction 0..1 or %)");
+  cmd->add_option("--comp-unit", f->comp_unit,
+                  "unit of the --comp-channel when the calibration does not record it (A, mA, "
+                  "cA; 1 or % for throttle); S is converted to per A (or per unit throttle)");
   cmd->add_option("--px4-battery", f->options.px4_battery_instance,
                   "PX4: battery_status instance of the current, 0 or 1 (CAL_MAG_COMP_TYP 2 or 3)");
   cmd->callback([f] { Run(*f); });

@@ -106,6 +106,18 @@ std::vector<std::string> NamesOrDefault(const SensorModel& model,
   return out;
 }
 
+std::string UnitOrUnknown(const ExportOptions& o, int k) {
+  const auto i = static_cast<std::size_t>(k);
+  return i < o.channel_units.size() && !o.channel_units[i].empty() ? o.channel_units[i]
+                                                                   : std::string("unit unknown");
+}
+
+std::string NotesComment(const ExportOptions& o) {
+  std::string s;
+  for (const auto& n : o.notes) s += "# NOTE: " + CommentSafe(n) + "\n";
+  return s;
+}
+
 void CheckModelAndOptions(const SensorModel& model, const ExportOptions& options) {
   std::string why;
   if (!model.IsValid(&why)) throw InputError("cannot export the calibration: " + why);
@@ -270,9 +282,15 @@ std::string ExportCHeader(const SensorModel& model, const std::vector<std::strin
         " * in its own unit; A = T^-1 (lower-triangular, dimensionless); bias_nT (nT); S (nT per\n"
         " * channel unit). C99, no allocation. Gives the same bits as magcal::Corrector when\n"
         " * compiled without floating-point contraction (-ffp-contract=off on GCC/Clang).\n";
-  os << " *\n * Channels (u[k]):";
+  os << " *\n * Channels (u[k]), each in the unit S was fitted in:";
   if (k == 0) os << " none.";
-  for (int i = 0; i < k; ++i) os << "\n *   u[" << i << "] = " << CommentSafe(names[i]);
+  for (int i = 0; i < k; ++i) {
+    os << "\n *   u[" << i << "] = " << CommentSafe(names[i]) << " ["
+       << CommentSafe(UnitOrUnknown(options, i)) << "]";
+  }
+  os << "\n *\n * A magnitude fit cannot see a rotation: the corrected vectors may be 1-2 deg off "
+        "the body\n * frame (align the frame with attitude data if it matters).";
+  for (const auto& n : options.notes) os << "\n * NOTE: " << CommentSafe(n);
   os << "\n */\n";
   os << "#ifndef " << upper << "_H_\n#define " << upper << "_H_\n\n";
   os << "#define " << upper << "_NUM_CHANNELS " << k << "\n";
@@ -353,6 +371,7 @@ std::string ExportPx4Params(const SensorModel& model, const std::vector<std::str
      << options.instance
      << "_ID and _ROT: this file does not set the device id or the board rotation.\n";
   os << LimitsComment(f, "PX4");
+  os << NotesComment(options);
   os << "# Vehicle-Id\tComponent-Id\tName\tValue\tType\n";
   auto row = [&os](const std::string& name, const std::string& value, int type) {
     os << "1\t1\t" << name << '\t' << value << '\t' << type << '\n';
@@ -401,6 +420,7 @@ std::string ExportArduPilotParams(const SensorModel& model,
         "mGauss at full throttle).\n"
         "# COMPASS_SCALE is not set (leave it at 0 or 1: no extra scaling).\n";
   os << LimitsComment(f, "ArduPilot");
+  os << NotesComment(options);
   const char axes[3] = {'X', 'Y', 'Z'};
   for (int i = 0; i < 3; ++i) {
     os << "COMPASS_OFS" << n << '_' << axes[i] << ','
@@ -436,6 +456,15 @@ std::string ExportCorrectorJson(const SensorModel& model,
   j["equation"] = "field_nT = A * (raw_nT - bias_nT - S * u)";
   if (!options.source.empty()) j["source"] = options.source;
   j["channels"] = names;
+  {
+    std::vector<std::string> units;
+    for (int k = 0; k < model.num_channels(); ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      units.push_back(i < options.channel_units.size() ? options.channel_units[i] : "");
+    }
+    j["channel_units"] = units;
+  }
+  if (!options.notes.empty()) j["notes"] = options.notes;
   j["a_matrix"] = nlohmann::ordered_json::array();
   for (int r = 0; r < 3; ++r) j["a_matrix"].push_back({a(r, 0), a(r, 1), a(r, 2)});
   j["bias_nT"] = {model.bias_nT.x(), model.bias_nT.y(), model.bias_nT.z()};

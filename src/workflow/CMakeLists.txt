@@ -9,7 +9,8 @@ add_library(magcal_workflow
   apply.cpp
   simulated_csv.cpp
   pass_config_json.cpp
-  plausibility.cpp)
+  plausibility.cpp
+  export_calibration.cpp)
 add_library(magcal::workflow ALIAS magcal_workflow)
 # `apply` corrects through the real-time Corrector so that a calibrated stream equals flight
 # code's output bit for bit.

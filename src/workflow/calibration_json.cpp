@@ -362,7 +362,22 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
                 {"scale_to_nT", Num(m.field_scale_to_nT)}};
   j["reference"] = {{"source", m.reference_source},
                     {"detail", m.reference_detail},
-                    {"constant_nT", Num(m.reference_constant_nT)}};
+                    {"constant_nT", Num(m.reference_constant_nT)},
+                    {"model", m.reference_model},
+                    {"tle_file", m.tle_file},
+                    {"tle_satellite", m.tle_satellite}};
+  // How the data were read (reused by apply, validate, report and track) and what was done to
+  // messy rows.
+  j["read"] = {{"time_column", m.time_column},
+               {"time_unit", m.time_unit},
+               {"time_offset", m.time_offset},
+               {"telemetry_time_column", m.telemetry_time_column},
+               {"max_gap_s", Num(m.max_gap_s)},
+               {"position_columns", m.position_columns},
+               {"position_units", m.position_units},
+               {"skipped_lines", m.skipped_lines},
+               {"duplicate_rows_dropped", m.duplicate_rows_dropped},
+               {"rows_sorted", m.rows_sorted}};
   const std::string sel =
       file.levels.empty() ? std::string() : EnumName(file.Selected().level, kLevelNames);
   j["selected_level"] = sel;
@@ -415,6 +430,36 @@ CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string
   m.reference_source = rd.String(ref, "source", "$.reference");
   m.reference_detail = rd.String(ref, "detail", "$.reference");
   m.reference_constant_nT = rd.Double(ref, "constant_nT", "$.reference");
+  m.reference_model = rd.OptString(ref, "model");
+  m.tle_file = rd.OptString(ref, "tle_file");
+  m.tle_satellite = rd.OptString(ref, "tle_satellite");
+  if (auto r = j.find("read"); r != j.end() && r->is_object()) {  // optional: older files lack it
+    const json& rj = *r;
+    m.time_column = rd.OptString(rj, "time_column");
+    m.time_unit = rd.OptString(rj, "time_unit");
+    m.time_offset = rd.OptString(rj, "time_offset");
+    m.telemetry_time_column = rd.OptString(rj, "telemetry_time_column");
+    m.position_units = rd.OptString(rj, "position_units");
+    if (auto g = rj.find("max_gap_s"); g != rj.end() && g->is_number()) {
+      m.max_gap_s = g->get<double>();
+    }
+    if (auto pc = rj.find("position_columns"); pc != rj.end()) {
+      m.position_columns = rd.Strings(*pc, "$.read.position_columns");
+    }
+    if (auto s = rj.find("skipped_lines"); s != rj.end()) {
+      if (!s->is_array()) rd.Fail("$.read.skipped_lines", "expected an array of line numbers");
+      for (const auto& l : *s) {
+        if (!l.is_number_unsigned()) rd.Fail("$.read.skipped_lines", "expected line numbers");
+        m.skipped_lines.push_back(l.get<std::size_t>());
+      }
+    }
+    if (auto d = rj.find("duplicate_rows_dropped"); d != rj.end() && d->is_number_unsigned()) {
+      m.duplicate_rows_dropped = d->get<std::size_t>();
+    }
+    if (auto s = rj.find("rows_sorted"); s != rj.end() && s->is_boolean()) {
+      m.rows_sorted = s->get<bool>();
+    }
+  }
   const json& levels = rd.At(j, "levels", "$");
   if (!levels.is_array() || levels.empty()) rd.Fail("$.levels", "expected a non-empty array");
   int selected = -1;

@@ -95,6 +95,7 @@ TEST_F(RealtimeCli, ExportWritesWhatTheLibraryWrites) {
   const FitResult& level = cal.Selected();
   ExportOptions options;
   options.source = "pass.truth.json";
+  options.channel_units = cal.meta.channel_units;  // the truth records A
   for (const char* format : {"json", "c-header", "px4", "ardupilot"}) {
     ASSERT_EQ(Run(std::string("export pass.truth.json --format ") + format + " -o out.txt"), 0)
         << Err();

@@ -13,6 +13,8 @@
 #include "magcal/estimation/calibrate.h"
 #include "magcal/estimation/model_selection.h"
 #include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/export_calibration.h"
+#include "magcal/workflow/calibration_summary.h"
 #include "magcal/workflow/plausibility.h"
 
 namespace magcal::workflow {
@@ -279,6 +281,78 @@ TEST(RealData, GroundSoftwareColumnNames) {
   // MagX without a unit is nT (the documented default).
   const std::string p = dir.Write("x.csv", "MagX,MagY,MagZ\n30000,-20000,10000\n");
   EXPECT_EQ(LoadDataset(p, {}).data.raw_nT(1, 0), -20000.0);
+}
+
+// The value of one parameter in a PX4 parameter file ("1\t1\tNAME\tVALUE\t9").
+double Px4Value(const std::string& text, const std::string& name) {
+  const std::size_t at = text.find("\t" + name + "\t");
+  if (at == std::string::npos) return std::nan("");
+  return std::stod(text.substr(at + name.size() + 2));
+}
+
+TEST(RealData, ExportsConvertTheChannelUnitToTheAutopilots) {
+  // The same drone recorded with the current in mA and in A: the PX4 and ArduPilot
+  // compensation must come out the same (the autopilots multiply by amperes).
+  testing::RigConfig c;
+  c.samples = 1200;
+  const SensorModel truth = testing::DroneTruth();
+  const testing::RigData d = testing::MakeRig(c, truth);
+  TempDir dir;
+  auto fit = [&](const std::string& header, double factor) {
+    const std::string p = dir.Write("f.csv", Csv("time_utc,bx_nT,by_nT,bz_nT," + header,
+                                                 c.samples, [&](int i) {
+      return FormatIso8601Utc(d.unix_s[static_cast<std::size_t>(i)], 3) + "," +
+             Num(d.raw_nT(0, i)) + "," + Num(d.raw_nT(1, i)) + "," + Num(d.raw_nT(2, i)) + "," +
+             Num(d.current_A(0, i) * factor);
+    }));
+    DatasetOptions o;
+    o.aux_columns = {header};
+    o.reference = ReferenceSource::kConstant;
+    o.ref_constant_nT = d.field_nT;
+    const LoadedDataset L = LoadDataset(p, o);
+    FitOptions fo;
+    fo.level = ModelLevel::kFull;
+    std::vector<FitResult> levels{Calibrate(L.data, fo)};
+    AddPlausibilityDiagnostics(L.data, L.meta, &levels);
+    return MakeCalibrationFile(L.meta, std::move(levels), 0);
+  };
+  const CalibrationFile ma = fit("i_bat [mA]", 1000.0);
+  const CalibrationFile a = fit("i_bat_A", 1.0);
+  ASSERT_EQ(ma.meta.channel_units, (std::vector<std::string>{"mA"}));
+  ExportRequest req;
+  req.format = ExportFormat::kPx4;
+  req.options.compensation_channel = "i_bat [mA]";
+  std::vector<std::string> warnings;
+  const std::string px4_ma = ExportLevel(ma, ma.Selected(), req, &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_TRUE(Has(warnings[0], "converted from nT/mA to nT/A (x1000)")) << warnings[0];
+  req.options.compensation_channel = "i_bat_A";
+  const std::string px4_a = ExportLevel(a, a.Selected(), req, nullptr);
+  for (const char* p : {"CAL_MAG0_XCOMP", "CAL_MAG0_YCOMP", "CAL_MAG0_ZCOMP"}) {
+    const double v = Px4Value(px4_a, p);
+    // COMP = -S (G/kA): the truth's S in nT/A times 1000/1e5.
+    const int axis = p[9] - 'X';
+    EXPECT_NEAR(v, -truth.s_nT_per_unit(axis, 0) * 1e-2, 5e-3) << p;  // 0.5 nT/A
+    EXPECT_NEAR(Px4Value(px4_ma, p), v, 1e-6 * std::abs(v) + 1e-9) << p;
+  }
+  // A throttle compensation from a channel in amperes: refused.
+  req.options.compensation_type = CompensationType::kThrottle;
+  std::string w = What([&] { ExportLevel(a, a.Selected(), req, nullptr); });
+  EXPECT_TRUE(Has(w, "throttle compensation needs a fraction")) << w;
+  // A channel whose unit nobody recorded: refused, unless --comp-unit names it.
+  CalibrationFile unknown = a;
+  unknown.meta.channel_units = {""};
+  req.options.compensation_type = CompensationType::kCurrent;
+  w = What([&] { ExportLevel(unknown, unknown.Selected(), req, nullptr); });
+  EXPECT_TRUE(Has(w, "does not record the unit")) << w;
+  req.compensation_unit = "A";
+  EXPECT_EQ(ExportLevel(unknown, unknown.Selected(), req, nullptr), px4_a);
+  // The C header names each channel's unit and the rotation caveat.
+  ExportRequest h;
+  h.format = ExportFormat::kCHeader;
+  const std::string header = ExportLevel(ma, ma.Selected(), h, nullptr);
+  EXPECT_TRUE(Has(header, "u[0] = i_bat [mA] [mA]")) << header;
+  EXPECT_TRUE(Has(header, "cannot see a rotation")) << header;
 }
 
 }  // namespace

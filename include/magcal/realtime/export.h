@@ -51,6 +51,13 @@ struct ExportOptions {
   int px4_battery_instance = 0;
   /// Name of the calibration's source (a file), written into comments.
   std::string source;
+  /// Units of the channels (K entries or empty; "" = unknown), written beside the channel names
+  /// (C header, JSON). The exporters do not convert: the workflow layer (workflow/export_calibration.h)
+  /// converts the compensation channel to the autopilot's unit before calling them.
+  std::vector<std::string> channel_units;
+  /// Notes written into the output (comments; a "notes" array in JSON), e.g. coefficients the
+  /// data could not support.
+  std::vector<std::string> notes;
 
   bool IsValid(std::string* why = nullptr) const;
 };
