@@ -47,7 +47,8 @@ void AddApplyCommand(CLI::App& app) {
   cmd->add_option("input", f->input, "data CSV (default '-': stdin)");
   cmd->add_option("-o,--output", f->output, "calibrated CSV (default: stdout)");
   cmd->add_option("--level", f->opts.level,
-                  "level to apply: bias, bias-scale, constant, full (default: the selected one)");
+                  "level to apply: bias, bias-scale, constant, full (default: the selected one; "
+                  "a level without S needs no channels)");
   cmd->add_option("--field-columns", f->field_columns, "field columns x,y,z (default: detect)");
   cmd->add_option("--units", f->opts.units,
                   "field unit (default: the columns' suffix, else the calibration's)");
@@ -60,6 +61,10 @@ void AddApplyCommand(CLI::App& app) {
   cmd->add_option("--time-column", f->opts.time_column, "time column (default: detect)");
   cmd->add_option("--telemetry-time-column", f->opts.telemetry_time_column,
                   "telemetry time column (default: detect)");
+  cmd->add_option("--time-units", f->opts.time_units,
+                  "unit of numeric times: s, ms, us, ns (default: from the column names)");
+  cmd->add_option("--time-offset", f->opts.time_offset,
+                  "UTC of time zero of relative times (ISO 8601 or Unix s), both files");
   cmd->add_option("--max-gap", f->opts.max_gap_s,
                   "largest telemetry gap interpolated across, s (0: 3 x median spacing)");
   cmd->add_flag("--no-unit-check", f->no_unit_check,

@@ -15,6 +15,7 @@
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/csv_reader.h"
+#include "magcal/io/time_column.h"
 
 namespace magcal::cli {
 namespace {
@@ -140,11 +141,14 @@ void RunCsv(io::CsvReader& csv, const FieldFlags& f, Evaluator& ev) {
     double year;
     if (fixed_year) {
       year = *fixed_year;
-    } else if (c_year >= 0) {
-      year = ParseYear(std::string(csv.field(c_year)), csv.source(), csv.line(),
-                       csv.ColumnLabel(c_year));
     } else {
-      year = DecimalYearFromUnix(csv.TimeSeconds(c_time));
+      // Decimal years, Unix seconds and ISO 8601 told apart by the column's name and the value,
+      // or refused as ambiguous (io/time_column.h).
+      const int col = c_year >= 0 ? c_year : c_time;
+      const io::DateColumnKind kind =
+          c_year >= 0 ? io::DateColumnKind::kYears : io::DateKindOfColumn(csv.header()[static_cast<std::size_t>(col)]);
+      year = io::DecimalYearOfCell(csv.field(col), kind, csv.source(), csv.line(),
+                                   csv.ColumnLabel(col));
     }
     const double lat = csv.Number(c_lat);
     const double lon = csv.Number(c_lon);

@@ -11,6 +11,7 @@
 #include "magcal/io/atomic_file.h"
 #include "magcal/orbit/sgp4.h"
 #include "magcal/orbit/tle.h"
+#include "magcal/workflow/reference_model.h"
 #include "magcal/orbit/track.h"
 #include "magcal/sim/simulator.h"
 #include "magcal/workflow/calibration_json.h"
@@ -33,6 +34,8 @@ struct SimulateFlags {
   std::string channels;
   std::string field = "dipole";
   std::string tle;
+  std::string sat;
+  double tle_max_age_days = 14.0;
   std::vector<std::pair<CLI::Option*, std::function<void(sim::PassConfig&)>>> setters;
 };
 
@@ -58,6 +61,12 @@ void Run(SimulateFlags& f) {
   std::unique_ptr<field::MagneticModel> model;
   if (f.field != "dipole") {
     model = std::make_unique<field::MagneticModel>(field::MagneticModel::BuiltinOrFile(f.field));
+    // A model is not extrapolated silently: the pass must lie within its validity.
+    for (double t : {config.start_unix_s, config.start_unix_s + config.duration_s}) {
+      model->CheckDate(DecimalYearFromUnix(t), field::DatePolicy::kError,
+                       "--field " + f.field + " (use --field igrf, or a --start inside the "
+                       "model's validity)");
+    }
     const field::MagneticModel* m = model.get();
     field_fn = [m](double unix_s, const Eigen::Vector3d& r_ecef_km) {
       return m->FieldEcef(DecimalYearFromUnix(unix_s), r_ecef_km);
@@ -67,7 +76,15 @@ void Run(SimulateFlags& f) {
   std::unique_ptr<orbit::Sgp4> sgp4;
   if (!f.tle.empty()) {
     const std::vector<orbit::Tle> sets = orbit::ReadTleFile(f.tle);
-    sgp4 = std::make_unique<orbit::Sgp4>(orbit::SelectTle(sets, "", f.tle));
+    const orbit::Tle& tle = orbit::SelectTle(sets, f.sat, f.tle);
+    workflow::TleOptions age;
+    age.file = f.tle;
+    age.max_days = f.tle_max_age_days;
+    std::vector<std::string> warnings;
+    const Eigen::Vector2d span(config.start_unix_s, config.start_unix_s + config.duration_s);
+    workflow::CheckTleAge(tle.epoch_unix_s, span, age, &warnings);
+    PrintWarnings(warnings);
+    sgp4 = std::make_unique<orbit::Sgp4>(tle);
     const orbit::Sgp4* s = sgp4.get();
     orbit_fn = [s](double unix_s) { return orbit::TrackPointAt(*s, unix_s).r_ecef_km; };
   }
@@ -119,6 +136,10 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--tle", f->tle,
                   "TLE file: SGP4 orbit instead of the circular one (use --start "
                   "near its epoch)");
+  cmd->add_option("--sat", f->sat, "the satellite of a multi-satellite TLE file (name or number)");
+  cmd->add_option("--tle-max-age", f->tle_max_age_days,
+                  "refuse a TLE whose epoch is more than this many days from the pass (14; 0 = "
+                  "never)");
   cmd->add_flag("--print-config", f->print_config,
                 "print the effective settings as JSON (for --config) and exit");
   auto& s = f->setters;

@@ -5,6 +5,7 @@ add_library(magcal_estimation
   normal_equations.cpp
   diagnostics.cpp
   calibrate.cpp
-  model_selection.cpp)
+  model_selection.cpp
+  partial_sums.cpp)
 add_library(magcal::estimation ALIAS magcal_estimation)
 target_link_libraries(magcal_estimation PUBLIC magcal_core PRIVATE Threads::Threads magcal_warnings)

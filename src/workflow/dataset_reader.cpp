@@ -9,11 +9,13 @@
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
+#include "magcal/io/flight_log.h"
 #include "magcal/io/row_order.h"
 #include "magcal/io/sha256.h"
 #include "magcal/io/telemetry.h"
 #include "magcal/io/time_column.h"
 #include "magcal/io/units.h"
+#include "magcal/workflow/log_dataset.h"
 #include "magcal/workflow/reference_model.h"
 
 namespace magcal::workflow {
@@ -46,14 +48,6 @@ struct RowColumns {
   bool has_pos = false;
 };
 
-// One row read into a sample's values; false (with the message) if a cell is bad.
-struct RowValues {
-  std::array<double, 3> raw{};
-  std::vector<double> aux;
-  double ref = 0.0, time = 0.0;
-  std::array<double, 3> pos{};
-};
-
 }  // namespace
 
 bool DatasetOptions::IsValid(std::string* why) const {
@@ -80,6 +74,7 @@ bool DatasetOptions::IsValid(std::string* why) const {
                 std::to_string(aux_units.size()));
   }
   if (!(std::isfinite(max_gap_s) && max_gap_s >= 0)) return fail("--max-gap must be >= 0");
+  if (log_instance < 0) return fail("--log-instance must be >= 0");
   if (!(std::isfinite(tle_max_age_days) && tle_max_age_days >= 0)) {
     return fail("--tle-max-age must be >= 0 days (0: never refuse)");
   }
@@ -141,6 +136,7 @@ namespace {
 // The state of one load, shared by its steps.
 struct Loader {
   const DatasetOptions& o;
+  std::string path;
   io::CsvReader reader;
   LoadedDataset out;
   RowColumns cols;
@@ -150,16 +146,21 @@ struct Loader {
   std::vector<int> aux_here;  // per channel: column in this file or -1
   std::unique_ptr<PositionColumns> positions;
   io::TimeBase time_base;
-  // Per sample, as read.
-  std::vector<double> raw, aux, ref, time, pos;
-  std::vector<std::uint64_t> hashes;
-  std::vector<std::size_t> skipped;  // lines of skipped rows
+  // The columns read, per sample (filled by Read, reordered by Reorder).
+  Eigen::MatrixXd aux_read;  // k_here x N
+  Eigen::VectorXd ref, time;
+  Eigen::Matrix3Xd raw, pos;
+  std::vector<std::uint64_t> hashes;  // of each row's values, to find exact duplicates
+  std::vector<std::size_t> skipped;   // lines of skipped rows
 
-  Loader(const std::string& path, const DatasetOptions& options) : o(options), reader(path) {}
+  Loader(const std::string& p, const DatasetOptions& options, const io::CsvOptions& csv)
+      : o(options), path(p), reader(p, csv) {}
   const std::string& src() const { return reader.source(); }
 
   void ResolveColumns();
-  void ReadRows();
+  std::vector<io::CsvColumn> Wanted() const;
+  io::CsvColumns ReadSkippingBadRows(const std::vector<io::CsvColumn>& want);
+  void Read();
   void Reorder();
   void MergeTelemetry(Dataset& d, std::vector<bool>* keep);
   void Reference(Dataset& d);
@@ -187,6 +188,24 @@ void Loader::ResolveColumns() {
   if (cols.time >= 0) {
     time_base = io::ResolveTimeBase(header[static_cast<std::size_t>(cols.time)], o.time_units,
                                     o.time_offset, src());
+    // ISO 8601 cells are absolute UTC: no unit, no offset. The first data row tells (a peek
+    // with a second reader; stdin is taken as numeric).
+    if (path != "-") {
+      io::CsvOptions peek_options;
+      peek_options.compute_sha256 = false;
+      io::CsvReader peek(path, peek_options);
+      double v = 0.0;
+      if (peek.Next() && !io::ParseFiniteDouble(peek.field(cols.time), &v)) {
+        time_base.saw_iso = true;
+        time_base.seconds_per_unit = 1.0;
+        if (time_base.has_offset) {
+          out.warnings.push_back("--time-offset ignored: the times are ISO 8601 UTC");
+          time_base.has_offset = false;
+          time_base.offset_s = 0.0;
+        }
+      }
+    }
+    time_base.saw_number = !time_base.saw_iso;
     meta.time_column = header[static_cast<std::size_t>(cols.time)];
     meta.time_unit = time_base.unit;
     meta.time_offset = o.time_offset;
@@ -230,81 +249,125 @@ void Loader::ResolveColumns() {
   }
 }
 
-void Loader::ReadRows() {
-  constexpr std::size_t kMaxSkippedListed = 50;
-  RowValues v;
-  v.aux.resize(cols.aux.size());
+std::vector<io::CsvColumn> Loader::Wanted() const {
+  std::vector<io::CsvColumn> want;
+  for (int c : cols.field) want.push_back({c, false, scale, false});
+  for (int c : cols.aux) want.push_back({c, false, 1.0, false});
+  if (cols.ref >= 0) want.push_back({cols.ref, false, ref_scale, false});
+  if (cols.time >= 0) want.push_back({cols.time, true, time_base.seconds_per_unit, time_optional});
+  if (cols.has_pos) {
+    for (int c : cols.pos) want.push_back({c, false, 1.0, false});
+  }
+  return want;
+}
+
+// The slow path for --skip-bad-rows: row by row, a row with a bad cell skipped and its line kept.
+io::CsvColumns Loader::ReadSkippingBadRows(const std::vector<io::CsvColumn>& want) {
+  io::CsvColumns t;
+  t.width = want.size();
+  t.dropped.assign(want.size(), std::string());
+  t.blocks.emplace_back();
+  io::CsvBlock& b = t.blocks.back();
+  std::vector<double> row(want.size());
   while (reader.Next()) {
-    bool time_ok = true;
     try {
-      for (int k = 0; k < 3; ++k) v.raw[k] = reader.Number(cols.field[k]) * scale;
-      for (std::size_t k = 0; k < cols.aux.size(); ++k) v.aux[k] = reader.Number(cols.aux[k]);
-      if (cols.ref >= 0) v.ref = reader.Number(cols.ref) * ref_scale;
-      if (cols.has_pos) {
-        for (int k = 0; k < 3; ++k) v.pos[k] = reader.Number(cols.pos[k]);
-      }
-      if (cols.time >= 0) {
-        try {
-          v.time = time_base.Read(reader, cols.time);
-        } catch (const InputError& e) {
-          if (!time_optional) throw;
-          out.warnings.push_back("times ignored (not needed): " + std::string(e.what()));
-          cols.time = -1;
-          time.clear();
-          out.meta.time_column.clear();
-          time_ok = false;
-        }
+      for (std::size_t k = 0; k < want.size(); ++k) {
+        const io::CsvColumn& c = want[k];
+        row[k] = (c.time ? reader.TimeSeconds(c.column) : reader.Number(c.column)) * c.scale;
       }
     } catch (const InputError& e) {
-      if (!o.skip_bad_rows) {
-        throw InputError(e.message() + " (--skip-bad-rows skips such rows, reporting them)",
-                         e.file(), e.line(), e.column());
-      }
       skipped.push_back(reader.line());
       if (skipped.size() <= 3) out.warnings.push_back("skipped: " + std::string(e.what()));
       continue;
     }
-    raw.insert(raw.end(), v.raw.begin(), v.raw.end());
-    aux.insert(aux.end(), v.aux.begin(), v.aux.end());
-    if (cols.ref >= 0) ref.push_back(v.ref);
-    if (cols.time >= 0 && time_ok) time.push_back(v.time);
-    if (cols.has_pos) pos.insert(pos.end(), v.pos.begin(), v.pos.end());
-    hashes.push_back(io::RowHash(reader.row_text()));
-    out.lines.push_back(reader.line());
+    b.values.insert(b.values.end(), row.begin(), row.end());
+    b.lines.push_back(reader.line());
+    ++b.rows;
   }
-  if (!skipped.empty()) {
-    std::string list;
-    for (std::size_t i = 0; i < skipped.size() && i < kMaxSkippedListed; ++i) {
-      list += (i ? ", " : "") + std::to_string(skipped[i]);
+  t.rows = b.rows;
+  return t;
+}
+
+// Reads the columns (in parallel unless bad rows are skipped) into the per-sample arrays.
+void Loader::Read() {
+  const std::vector<io::CsvColumn> want = Wanted();
+  io::CsvColumns table;
+  if (o.skip_bad_rows) {
+    table = ReadSkippingBadRows(want);
+  } else {
+    try {
+      table = reader.ReadColumns(want);
+    } catch (const InputError& e) {
+      throw InputError(e.message() + " (--skip-bad-rows skips such rows, reporting them)",
+                       e.file(), e.line(), e.column());
     }
-    if (skipped.size() > kMaxSkippedListed) list += ", ...";
+  }
+  if (o.compute_checksum && path != "-") out.meta.input_sha256 = reader.Sha256Hex();
+  const std::size_t time_at = 3 + cols.aux.size() + (cols.ref >= 0 ? 1 : 0);
+  const std::size_t pos_at = time_at + (cols.time >= 0 ? 1 : 0);
+  bool has_time = cols.time >= 0;
+  if (has_time && !table.dropped[time_at].empty()) {
+    out.warnings.push_back("times ignored (not needed): " + table.dropped[time_at]);
+    has_time = false;
+    out.meta.time_column.clear();
+  }
+  const Eigen::Index N = static_cast<Eigen::Index>(table.rows);
+  const std::size_t k_here = cols.aux.size();
+  raw.resize(3, N);
+  aux_read.resize(static_cast<Eigen::Index>(k_here), N);
+  if (cols.ref >= 0) ref.resize(N);
+  if (has_time) time.resize(N);
+  pos.resize(3, cols.has_pos ? N : 0);
+  out.lines.resize(table.rows);
+  hashes.resize(table.rows);
+  const std::size_t w = table.width;
+  Eigen::Index i = 0;
+  for (io::CsvBlock& b : table.blocks) {  // each block freed once copied
+    for (std::size_t r = 0; r < b.rows; ++r, ++i) {
+      const double* v = b.values.data() + r * w;
+      for (int a = 0; a < 3; ++a) raw(a, i) = v[a];
+      for (std::size_t a = 0; a < k_here; ++a) aux_read(static_cast<Eigen::Index>(a), i) = v[3 + a];
+      if (cols.ref >= 0) ref[i] = v[3 + k_here];
+      if (has_time) time[i] = v[time_at] + time_base.offset_s;
+      if (cols.has_pos) {
+        for (int a = 0; a < 3; ++a) pos(a, i) = v[pos_at + static_cast<std::size_t>(a)];
+      }
+      out.lines[static_cast<std::size_t>(i)] = b.lines[r];
+      hashes[static_cast<std::size_t>(i)] = io::RowHash(std::string_view(
+          reinterpret_cast<const char*>(v), w * sizeof(double)));
+    }
+    b = io::CsvBlock();
+  }
+  if (!has_time) cols.time = -1;
+  if (!skipped.empty()) {
+    constexpr std::size_t kMaxListed = 50;
+    std::string list;
+    for (std::size_t j = 0; j < skipped.size() && j < kMaxListed; ++j) {
+      list += (j ? ", " : "") + std::to_string(skipped[j]);
+    }
+    if (skipped.size() > kMaxListed) list += ", ...";
     out.warnings.push_back("skipped " + Plural(skipped.size(), "row") +
                            " with an empty, malformed or non-finite cell (lines " + list + ")");
     out.meta.skipped_lines = skipped;
   }
 }
 
-// Sorts the samples by time, dropping exact duplicates (rows equal in text and time).
+// Sorts the samples by time, dropping exact duplicates (rows equal in time and every value read).
 void Loader::Reorder() {
   const std::size_t n = out.lines.size();
-  if (cols.time < 0 || time.size() != n || n < 2) return;
-  const io::RowOrder order = io::OrderRows(time, hashes, out.lines, src());
+  if (cols.time < 0 || n < 2) return;
+  const std::vector<double> t(time.data(), time.data() + time.size());
+  const io::RowOrder order = io::OrderRows(t, hashes, out.lines, src());
   for (auto& w : order.Warnings(src())) out.warnings.push_back(w);
   out.meta.duplicate_rows_dropped = order.duplicates;
   out.meta.rows_sorted = order.sorted();
   if (order.keep.size() == n && !order.sorted()) return;
-  auto pick = [&](std::vector<double>& v, std::size_t width) {
-    if (v.empty()) return;
-    std::vector<double> w;
-    w.reserve(order.keep.size() * width);
-    for (std::size_t i : order.keep) w.insert(w.end(), v.begin() + i * width, v.begin() + (i + 1) * width);
-    v = std::move(w);
-  };
-  pick(raw, 3);
-  pick(aux, cols.aux.size());
-  pick(ref, 1);
-  pick(time, 1);
-  pick(pos, 3);
+  std::vector<Eigen::Index> idx(order.keep.begin(), order.keep.end());
+  raw = Eigen::Matrix3Xd(raw(Eigen::all, idx));
+  aux_read = Eigen::MatrixXd(aux_read(Eigen::all, idx));
+  if (ref.size()) ref = Eigen::VectorXd(ref(idx));
+  time = Eigen::VectorXd(time(idx));
+  if (pos.cols()) pos = Eigen::Matrix3Xd(pos(Eigen::all, idx));
   std::vector<std::size_t> lines;
   for (std::size_t i : order.keep) lines.push_back(out.lines[i]);
   out.lines = std::move(lines);
@@ -380,9 +443,8 @@ void Loader::Reference(Dataset& d) {
       const field::MagneticModel model = field::MagneticModel::BuiltinOrFile(o.ref_model);
       CheckModelTimes(time_base, d.time_s, model.valid_from_year(), model.valid_to_year(),
                       model.name(), src());
-      Eigen::Map<Eigen::Matrix3Xd> p(pos.data(), 3, positions ? static_cast<Eigen::Index>(n) : 0);
       Eigen::Matrix3Xd deg_km(3, 0);
-      if (positions) deg_km = CheckedPositions(*positions, p, d.time_s, src());
+      if (positions) deg_km = CheckedPositions(*positions, pos, d.time_s, src());
       TleOptions tle;
       tle.file = o.tle_file;
       tle.satellite = o.tle_satellite;
@@ -403,13 +465,15 @@ void Loader::Reference(Dataset& d) {
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  Loader L(path, options);
+  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) return LoadLogDataset(path, options);
+  io::CsvOptions csv;
+  csv.compute_sha256 = options.compute_checksum && path != "-";
+  Loader L(path, options, csv);
   const std::string& src = L.src();
   const auto& header = L.reader.header();
-  CalibrationMetadata& meta = L.out.meta;
-  meta.input_file = path == "-" ? "<stdin>" : path;
+  L.out.meta.input_file = path == "-" ? "<stdin>" : path;
   L.ResolveColumns();
-  L.ReadRows();
+  L.Read();
   if (L.out.lines.empty()) {
     throw InputError(L.skipped.empty()
                          ? "no data rows: the file has a header but no samples"
@@ -419,42 +483,34 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   }
   L.Reorder();
   const std::size_t n = L.out.lines.size();
+  LoadedDataset& out = L.out;
+  CalibrationMetadata& meta = out.meta;
 
   // Plausibility of the unit, on the median magnitude as written in the file.
   if (options.check_units) {
     std::vector<double> mag(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double* r = &L.raw[3 * i];
-      mag[i] = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) / L.scale;
+    for (std::size_t j = 0; j < n; ++j) {
+      mag[j] = L.raw.col(static_cast<Eigen::Index>(j)).norm() / L.scale;
     }
     io::CheckFieldMagnitude(Median(std::move(mag)), io::ParseFieldUnit(meta.field_unit),
                             options.counts_scale_nT, src);
   }
 
-  LoadedDataset& out = L.out;
   Dataset& d = out.data;
   d.source = src;
-  d.raw_nT = Eigen::Map<Eigen::Matrix3Xd>(L.raw.data(), 3, static_cast<Eigen::Index>(n));
-  if (L.cols.time >= 0) {
-    d.time_s = Eigen::Map<Eigen::VectorXd>(L.time.data(), static_cast<Eigen::Index>(n));
-  }
+  d.raw_nT = std::move(L.raw);
+  if (L.cols.time >= 0) d.time_s = std::move(L.time);
   const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
-  const std::size_t k_here = L.cols.aux.size();
-  d.aux.setZero(K, static_cast<Eigen::Index>(n));
-  for (const auto& name : options.aux_columns) {
-    const int c = L.reader.FindColumn(name);
-    d.aux_names.push_back(c >= 0 ? header[static_cast<std::size_t>(c)] : name);
-  }
+  const Eigen::Index N = static_cast<Eigen::Index>(n);
+  d.aux.setZero(K, N);
   for (Eigen::Index k = 0, here = 0; k < K; ++k) {
-    if (L.aux_here[static_cast<std::size_t>(k)] < 0) continue;
-    for (std::size_t i = 0; i < n; ++i) {
-      d.aux(k, static_cast<Eigen::Index>(i)) = L.aux[i * k_here + static_cast<std::size_t>(here)];
-    }
-    ++here;
+    const int c = L.aux_here[static_cast<std::size_t>(k)];
+    d.aux_names.push_back(c >= 0 ? header[static_cast<std::size_t>(c)]
+                                 : options.aux_columns[static_cast<std::size_t>(k)]);
+    if (c >= 0) d.aux.row(k) = L.aux_read.row(here++);
   }
-  if (L.cols.ref >= 0) {
-    d.ref_nT = Eigen::Map<Eigen::VectorXd>(L.ref.data(), static_cast<Eigen::Index>(n));
-  }
+  L.aux_read.resize(0, 0);
+  if (L.cols.ref >= 0) d.ref_nT = std::move(L.ref);
 
   std::vector<bool> keep(n, true);
   if (!options.telemetry_file.empty() && !L.aux_far.empty()) {
@@ -486,7 +542,6 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   // Non-finite values were refused by the reader; this checks the assembled set (e.g. a model).
   d.Validate();
   meta.channel_names = d.aux_names;
-  if (options.compute_checksum && path != "-") meta.input_sha256 = io::Sha256HexOfFile(path);
   return std::move(out);
 }
 
