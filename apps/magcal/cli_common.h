@@ -60,13 +60,6 @@ struct DatasetFlags {
   workflow::DatasetOptions Resolve(bool require_reference) const;
 };
 
-/// The options of a command that reads data sets for a calibration (validate, report, track):
-/// the flags, and for everything they leave out what the calibration file records (columns,
-/// units, channels and their units, time base, telemetry merge, reference model and TLE).
-/// Throws CLI::ValidationError (exit 2) when no reference results.
-workflow::DatasetOptions ResolveForCalibration(const DatasetFlags& flags,
-                                               const workflow::CalibrationMetadata& meta);
-
 /// Prints each warning as "magcal: warning: ..." on stderr.
 void PrintWarnings(const std::vector<std::string>& warnings);
 void PrintDatasetNotes(const workflow::LoadedDataset& d);
@@ -211,21 +204,6 @@ inline workflow::DatasetOptions DatasetFlags::Resolve(bool require_reference) co
     throw CLI::ValidationError("--ref-*",
                                "no reference magnitude: give --ref-column NAME, --ref-constant "
                                "NT, --ref-unknown, or --ref-model igrf|wmm|FILE");
-  }
-  std::string why;
-  if (!o.IsValid(&why)) throw CLI::ValidationError("options", why);
-  return o;
-}
-
-inline workflow::DatasetOptions ResolveForCalibration(const DatasetFlags& flags,
-                                                      const workflow::CalibrationMetadata& meta) {
-  workflow::DatasetOptions o =
-      workflow::OptionsFromCalibration(meta, flags.Resolve(/*require_reference=*/false));
-  if (o.reference == workflow::ReferenceSource::kNone) {
-    throw CLI::ValidationError("--ref-*", "the calibration's reference (" +
-                                              meta.reference_source +
-                                              ") cannot be reused: give --ref-column, "
-                                              "--ref-constant, --ref-unknown or --ref-model");
   }
   std::string why;
   if (!o.IsValid(&why)) throw CLI::ValidationError("options", why);

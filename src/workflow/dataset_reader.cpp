@@ -296,7 +296,7 @@ void Loader::Read() {
     table = ReadSkippingBadRows(want);
   } else {
     try {
-      table = reader.ReadColumns(want);
+      table = reader.ReadColumns(want, o.progress);
     } catch (const InputError& e) {
       throw InputError(e.message() + " (--skip-bad-rows skips such rows, reporting them)",
                        e.file(), e.line(), e.column());
