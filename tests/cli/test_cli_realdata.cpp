@@ -133,8 +133,8 @@ TEST_F(CliRealData, StaleAndMultiSatelliteTles) {
   s << t.rdbuf();
   // Two satellites in one file (the second one a copy under another name and number).
   std::string two = s.str() + "OTHER\n" +
-                    "1 99998U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n" +
-                    "2 99998  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
+                    "1 99998U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2921\n" +
+                    "2 99998  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563531\n";
   Write("two.tle", two);
   // 60 days after the epoch.
   Result r = Run("simulate --field igrf --tle '" + iss +
