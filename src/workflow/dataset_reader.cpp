@@ -547,8 +547,10 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
 
 DatasetOptions OptionsFromCalibration(const CalibrationMetadata& m, const DatasetOptions& flags) {
   DatasetOptions o = flags;
-  if (o.field_columns.empty() && m.field_columns.size() == 3) o.field_columns = m.field_columns;
-  if (o.units.empty() && !m.field_unit.empty() && m.field_unit != "nT") {
+  // The field columns are detected again (a flight log records topic.field labels, not column
+  // names); their unit is reused when neither the columns nor the unit are given.
+  if (o.field_columns.empty() && o.units.empty() && !m.field_unit.empty() &&
+      m.field_unit != "nT") {
     o.units = m.field_unit;
     if (m.field_unit == "counts" && !(o.counts_scale_nT > 0)) {
       o.counts_scale_nT = m.field_scale_to_nT;

@@ -16,7 +16,7 @@ namespace magcal::workflow {
 /// Completes `options` (what the user gave) with what the calibration's metadata recorded about
 /// reading the fitted file (OptionsFromCalibration): the reference (a column, a constant,
 /// unknown-constant, or a model with its position columns and units or TLE and satellite) when
-/// the options name none, the field columns and unit, the channels and their units, the time
+/// the options name none, the field unit (columns are detected again), the channels and their units, the time
 /// column and unit, the telemetry time column and maximum gap, each where the options are silent
 /// (the time offset is never reused: each log has its own). Returns false, with the reason in
 /// `why`, when no reference results. Thread-safe (no state).
