@@ -70,9 +70,15 @@ void BindFiles(py::module_& m) {
           throw InputError("unknown position frame '" + frame + "' (expected geodetic or ecef)");
         }
         cols.index = {0, 1, 2};
+        cols.angle_unit_explicit = true;  // the arrays are in degrees and km, as documented
         py::gil_scoped_release release;
-        return wf::ReferenceMagnitudes(model, tle_file, pos ? &cols : nullptr, values, t,
-                                       "<array>");
+        wf::TleOptions tle;
+        tle.file = tle_file;
+        // Implausible positions are refused as for a CSV; a stale TLE is refused beyond 14 days.
+        const Eigen::Matrix3Xd checked =
+            pos ? wf::CheckedPositions(cols, values, t, "<array>") : values;
+        std::vector<std::string> warnings;
+        return wf::ReferenceMagnitudes(model, tle, cols.kind, checked, t, "<array>", &warnings);
       },
       py::arg("model"), py::arg("tle_file"), py::arg("positions"), py::arg("frame"),
       py::arg("unix_s"),
