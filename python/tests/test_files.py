@@ -29,7 +29,9 @@ def test_read_cli_file_and_round_trip(sim_csv, cli_fit, tmp_path):
     assert exported[0] == exported[1]
 
 
-@pytest.mark.parametrize("fmt,extra", [("json", []), ("c-header", []), ("px4", ["--comp-channel", "i_px"]),
+# The simulated channels carry no unit in their names: the CLI export needs --comp-unit.
+@pytest.mark.parametrize("fmt,extra", [("json", []), ("c-header", []),
+                                       ("px4", ["--comp-channel", "i_px", "--comp-unit", "A"]),
                                        ("ardupilot", [])])
 def test_export_same_text_as_cli(cli_fit, fmt, extra):
     cal = magcal.read_calibration(cli_fit["path"])
