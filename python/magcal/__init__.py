@@ -53,6 +53,8 @@ from ._magcal import (  # noqa: F401  (re-exported)
 from . import _magcal as _core
 
 LEVELS = ("bias", "bias-scale", "constant", "full")
+#: Channels the real-time Corrector (the C API's fixed-size struct) holds.
+MAX_CORRECTOR_CHANNELS = 16
 
 
 def _frame_columns(df, names, what):
@@ -116,6 +118,33 @@ def make_dataset(raw_nT=None, channels=None, *, data=None, channel_names: Sequen
     elif reference_nT is not None:
         ref = _arrays.vector(reference_nT, n, "reference_nT")
     return Dataset(raw, aux, list(channel_names or []), ref, t, source)
+
+
+def load_dataset(path: str, *, field_columns: Sequence[str] = (), units: str = "",
+                 counts_scale_nT: float = 0.0, check_units: bool = True, time_column: str = "",
+                 aux: Sequence[str] = (), telemetry_file: str = "",
+                 telemetry_time_column: str = "", max_gap_s: float = 0.0,
+                 ref_column: str | None = None, ref_constant_nT: float | None = None,
+                 ref_unknown: bool = False, ref_model: str | None = None, tle_file: str = "",
+                 position_columns: Sequence[str] = (), compute_checksum: bool = True):
+    """Reads a CSV with the CLI's reader (the flags of `magcal calibrate`, same names):
+    returns (Dataset, CalibrationMetadata, warnings). Field columns in any supported unit are
+    converted to nT; channels by name (aux), from the file or a telemetry CSV merged by time."""
+    if ref_column:
+        reference = "column"
+    elif ref_constant_nT is not None:
+        reference = "constant"
+    elif ref_unknown:
+        reference = "unknown"
+    elif ref_model:
+        reference = "model"
+    else:
+        reference = "none"
+    return _core.load_dataset(str(path), list(field_columns), units, counts_scale_nT,
+                              check_units, time_column, list(aux), telemetry_file,
+                              telemetry_time_column, max_gap_s, reference, ref_column or "",
+                              ref_constant_nT or 0.0, ref_model or "", tle_file,
+                              list(position_columns), compute_checksum)
 
 
 def fit_options(level: str = "full", *, reference: str = "given", loss: str = "squared",
@@ -189,13 +218,19 @@ def correct(calibration, raw_nT, channels=None) -> _np.ndarray:
     channel order (or a DataFrame, whose columns are picked by the calibration's channel names).
     Runs the library's Corrector (the C API's arithmetic) with the GIL released.
     """
-    c = corrector(calibration)
+    if isinstance(calibration, Corrector):
+        c, names = calibration, list(calibration.channel_names)
+    else:
+        model, names = _model_and_names(calibration)
+        # The Corrector (the C API's arithmetic) holds up to MAX_CORRECTOR_CHANNELS channels;
+        # beyond, SensorModel.correct (the same formula in the library's model class).
+        c = Corrector(model, names) if model.num_channels <= MAX_CORRECTOR_CHANNELS else model
     transposed = _arrays.was_columns(raw_nT)
     raw = _arrays.rows3(raw_nT, "raw_nT")
     aux = None
     if channels is not None:
-        if hasattr(channels, "columns") and c.channel_names:
-            channels = _frame_columns(channels, c.channel_names, "channels")
+        if hasattr(channels, "columns") and names:
+            channels = _frame_columns(channels, names, "channels")
         aux = _arrays.rows_k(channels, raw.shape[0])
     out = c.correct(raw, aux)
     return out.T if transposed else out
