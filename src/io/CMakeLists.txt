@@ -10,6 +10,8 @@ add_library(magcal_io
   telemetry.cpp
   atomic_file.cpp
   sha256.cpp
+  time_column.cpp
+  row_order.cpp
   flight_log.cpp
   ulog.cpp
   dataflash.cpp

@@ -10,6 +10,8 @@ add_library(magcal_workflow
   apply.cpp
   simulated_csv.cpp
   pass_config_json.cpp
+  plausibility.cpp
+  export_calibration.cpp
   calibration_reuse.cpp
   field_table.cpp
   orbit_table.cpp)

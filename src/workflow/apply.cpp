@@ -2,17 +2,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "magcal/core/error.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_writer.h"
 #include "magcal/io/telemetry.h"
+#include "magcal/io/time_column.h"
 #include "magcal/io/units.h"
 #include "magcal/realtime/corrector.h"
 #include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::workflow {
+namespace {
+std::string ShortSeconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g s", s);
+  return b;
+}
+}  // namespace
 
 bool ApplyOptions::IsValid(std::string* why) const {
   if (decimals < 0 || decimals > 12) {
@@ -40,14 +49,22 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
       throw InputError("the calibration has no level '" + options.level + "'", "--level");
     }
   }
+  const std::string level_name(ToString(level->level));
   if (!level->model.IsValid(&why)) {
-    throw InputError("the level '" + options.level + "' is not a valid sensor model: " + why);
+    throw InputError("the " + level_name + " level is not a valid sensor model: " + why);
   }
-  const SensorModel& model = level->model;
-  // The same arithmetic as flight code: the allocation-free Corrector (and so the C API and the
-  // exported C header), bit for bit.
-  const Corrector corrector(model);
+  // A level without time-varying terms (S = 0: bias, bias-scale, constant) needs no channels.
+  SensorModel model = level->model;
+  if (model.num_channels() > 0 && model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0) {
+    model.s_nT_per_unit.resize(3, 0);
+  }
   const int K = model.num_channels();
+  // The same arithmetic as flight code: the allocation-free Corrector (and so the C API and the
+  // exported C header), bit for bit, up to its compile-time maximum of channels
+  // (MAGCAL_C_MAX_CHANNELS); more channels are corrected with SensorModel::Correct (the same
+  // formula, not necessarily the same last bit).
+  std::unique_ptr<Corrector> corrector;
+  if (K <= Corrector::kMaxChannels) corrector = std::make_unique<Corrector>(model);
 
   const auto& header = in.header();
   const std::array<int, 3> fc = io::FindFieldColumns(header, options.field_columns, in.source());
@@ -82,6 +99,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
   // Channels: from this file, else from the telemetry file.
   std::vector<std::string> names =
       options.aux_columns.empty() ? cal.meta.channel_names : options.aux_columns;
+  if (K == 0) names.clear();
   if (static_cast<int>(names.size()) != K) {
     throw InputError("the calibration has " + std::to_string(K) + " channels but " +
                          std::to_string(names.size()) + " were named",
@@ -102,17 +120,41 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
   std::unique_ptr<io::TimeSeries> ts;
   int tcol = -1;
   double max_gap = 0;
+  io::TimeBase time_base;
   if (!far.empty()) {
-    ts = std::make_unique<io::TimeSeries>(
-        io::ReadTimeSeries(options.telemetry_file, far, options.telemetry_time_column));
-    tcol = io::FindTimeColumn(header, options.time_column, in.source());
+    io::TimeSeriesOptions to;
+    // What the calibration file recorded, unless the options say otherwise.
+    const bool reuse_time = options.time_column.empty() && !cal.meta.time_column.empty() &&
+                            in.FindColumn(cal.meta.time_column) >= 0;
+    const std::string time_column = reuse_time ? cal.meta.time_column : options.time_column;
+    const std::string time_units =
+        options.time_units.empty() && reuse_time ? cal.meta.time_unit : options.time_units;
+    to.time_column = options.telemetry_time_column.empty() ? cal.meta.telemetry_time_column
+                                                           : options.telemetry_time_column;
+    to.time_units = options.time_units;
+    to.time_offset = options.time_offset;
+    ts = std::make_unique<io::TimeSeries>(io::ReadTimeSeries(options.telemetry_file, far, to));
+    tcol = io::FindTimeColumn(header, time_column, in.source());
     if (tcol < 0) throw InputError("no time column to merge the telemetry on", in.source());
-    max_gap = io::EffectiveMaxGap(*ts, options.max_gap_s);
+    time_base = io::ResolveTimeBase(header[static_cast<std::size_t>(tcol)], time_units,
+                                    options.time_offset, in.source());
+    max_gap = io::EffectiveMaxGap(*ts, options.max_gap_s > 0 ? options.max_gap_s
+                                                             : cal.meta.max_gap_s);
   }
 
   ApplySummary sum;
   std::string line = in.header_line_text();
-  for (const char* n : {"bx_cal_nT", "by_cal_nT", "bz_cal_nT", "b_cal_nT"}) {
+  // With an unknown constant reference the overall scale is the raw x axis's, not nT.
+  const bool relative = level->reference == ReferenceMode::kUnknownConstant;
+  if (relative) {
+    sum.warnings.push_back(
+        "the calibration estimated an unknown constant |B| (--ref-unknown): the corrected field "
+        "is in the raw x axis's units, not nT; the columns are named bx_cal_xunit, ...");
+  }
+  static constexpr const char* kNt[] = {"bx_cal_nT", "by_cal_nT", "bz_cal_nT", "b_cal_nT"};
+  static constexpr const char* kRel[] = {"bx_cal_xunit", "by_cal_xunit", "bz_cal_xunit",
+                                         "b_cal_xunit"};
+  for (const char* n : relative ? kRel : kNt) {
     line.push_back(',');
     line.append(n);
   }
@@ -133,7 +175,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
       if (sum.rows_in == kCheckRows) check_units();
     }
     if (ts) {
-      const double t = in.TimeSeconds(tcol);
+      const double t = time_base.Read(in, tcol);
       if (!io::InterpolateAt(*ts, t, max_gap, &hint, uf)) {
         ++sum.rows_dropped;
         if (t < ts->time_s.front() || t > ts->time_s.back())
@@ -148,7 +190,11 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
       u[k] = c >= 0 ? in.Number(c) : uf[f++];
     }
     Eigen::Vector3d b;
-    corrector.Correct(raw.data(), u.data(), b.data());
+    if (corrector) {
+      corrector->Correct(raw.data(), u.data(), b.data());
+    } else {
+      b = model.Correct(raw, u);
+    }
     if (!b.allFinite() || !std::isfinite(b.norm())) {
       in.Fail(-1, "the calibrated field overflows (not a finite number): the values of this row "
                   "or the calibration's parameters are too extreme");
@@ -180,8 +226,8 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
     sum.warnings.push_back(
         "dropped " + std::to_string(sum.rows_dropped) + " of " + std::to_string(sum.rows_in) +
         " rows without telemetry: " + std::to_string(outside) + " outside its time span, " +
-        std::to_string(gap) + " in gaps longer than " + std::to_string(max_gap) +
-        " s (never extrapolated)");
+        std::to_string(gap) + " in gaps longer than " + ShortSeconds(max_gap) +
+        " (never extrapolated)");
   }
   return sum;
 }

@@ -6,29 +6,16 @@ namespace magcal::workflow {
 
 bool CompleteFromCalibration(const CalibrationMetadata& meta, DatasetOptions* options,
                              std::string* why) {
-  DatasetOptions& o = *options;
-  if (o.reference == ReferenceSource::kNone) {
-    if (meta.reference_source == "column" && !meta.reference_detail.empty()) {
-      o.reference = ReferenceSource::kColumn;
-      o.ref_column = meta.reference_detail;
-    } else if (meta.reference_source == "constant") {
-      o.reference = ReferenceSource::kConstant;
-      o.ref_constant_nT = meta.reference_constant_nT;
-    } else if (meta.reference_source == "unknown-constant") {
-      o.reference = ReferenceSource::kUnknownConstant;
-    } else {
-      if (why) {
-        *why = "the calibration's reference (" + meta.reference_source +
-               ") cannot be reused: give --ref-column, --ref-constant, --ref-unknown or "
-               "--ref-model";
-      }
-      return false;
+  // Everything the file records (columns, units, channels and their units, time base,
+  // telemetry merge, reference with its model, positions or TLE), where the options are silent.
+  *options = OptionsFromCalibration(meta, *options);
+  if (options->reference == ReferenceSource::kNone) {
+    if (why) {
+      *why = "the calibration's reference (" + meta.reference_source +
+             ") cannot be reused: give --ref-column, --ref-constant, --ref-unknown or "
+             "--ref-model";
     }
-  }
-  if (o.aux_columns.empty()) o.aux_columns = meta.channel_names;
-  if (o.field_columns.empty() && o.units.empty() && meta.field_unit != "nT") {
-    o.units = meta.field_unit;
-    o.counts_scale_nT = meta.field_unit == "counts" ? meta.field_scale_to_nT : 0.0;
+    return false;
   }
   return true;
 }

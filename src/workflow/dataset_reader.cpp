@@ -2,13 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <optional>
 
 #include "magcal/core/error.h"
+#include "magcal/field/magnetic_model.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/flight_log.h"
+#include "magcal/io/row_order.h"
+#include "magcal/io/sha256.h"
 #include "magcal/io/telemetry.h"
+#include "magcal/io/time_column.h"
 #include "magcal/io/units.h"
 #include "magcal/workflow/log_dataset.h"
 #include "magcal/workflow/reference_model.h"
@@ -26,6 +31,22 @@ double Median(std::vector<double> v) {
 std::string Plural(std::size_t n, const char* word) {
   return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
 }
+
+std::string Seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g s", s);
+  return b;
+}
+
+// The columns of one pass over the rows, in the order they are stored per sample.
+struct RowColumns {
+  std::array<int, 3> field{-1, -1, -1};
+  std::vector<int> aux;  // channels in this file
+  int ref = -1;
+  int time = -1;
+  std::array<int, 3> pos{-1, -1, -1};
+  bool has_pos = false;
+};
 
 }  // namespace
 
@@ -47,8 +68,16 @@ bool DatasetOptions::IsValid(std::string* why) const {
       return fail(e.message());
     }
   }
+  if (!aux_units.empty() && aux_units.size() != aux_columns.size()) {
+    return fail("--aux-units needs one unit per --aux channel (" +
+                std::to_string(aux_columns.size()) + "), got " +
+                std::to_string(aux_units.size()));
+  }
   if (!(std::isfinite(max_gap_s) && max_gap_s >= 0)) return fail("--max-gap must be >= 0");
   if (log_instance < 0) return fail("--log-instance must be >= 0");
+  if (!(std::isfinite(tle_max_age_days) && tle_max_age_days >= 0)) {
+    return fail("--tle-max-age must be >= 0 days (0: never refuse)");
+  }
   switch (reference) {
     case ReferenceSource::kColumn:
       if (ref_column.empty()) return fail("a reference column needs its name (--ref-column)");
@@ -102,221 +131,394 @@ double ResolveFieldScale(const DatasetOptions& options, const std::vector<std::s
   return io::NanoteslaPerUnit(unit, options.counts_scale_nT);
 }
 
-LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError(why);
-  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) return LoadLogDataset(path, options);
-  io::CsvOptions csv;
-  csv.compute_sha256 = options.compute_checksum;
-  io::CsvReader reader(path, csv);
-  const std::string& src = reader.source();
-  const auto& header = reader.header();
+namespace {
 
+// The state of one load, shared by its steps.
+struct Loader {
+  const DatasetOptions& o;
+  std::string path;
+  io::CsvReader reader;
   LoadedDataset out;
-  CalibrationMetadata& meta = out.meta;
-  meta.input_file = path == "-" ? "<stdin>" : path;
+  RowColumns cols;
+  double scale = 1.0, ref_scale = 1.0;
+  bool ref_far = false, time_optional = false;
+  std::vector<std::string> aux_far;
+  std::vector<int> aux_here;  // per channel: column in this file or -1
+  std::unique_ptr<PositionColumns> positions;
+  io::TimeBase time_base;
+  // The columns read, per sample (filled by Read, reordered by Reorder).
+  Eigen::MatrixXd aux_read;  // k_here x N
+  Eigen::VectorXd ref, time;
+  Eigen::Matrix3Xd raw, pos;
+  std::vector<std::uint64_t> hashes;  // of each row's values, to find exact duplicates
+  std::vector<std::size_t> skipped;   // lines of skipped rows
 
-  const std::array<int, 3> fc = io::FindFieldColumns(header, options.field_columns, src);
+  Loader(const std::string& p, const DatasetOptions& options, const io::CsvOptions& csv)
+      : o(options), path(p), reader(p, csv) {}
+  const std::string& src() const { return reader.source(); }
+
+  void ResolveColumns();
+  std::vector<io::CsvColumn> Wanted() const;
+  io::CsvColumns ReadSkippingBadRows(const std::vector<io::CsvColumn>& want);
+  void Read();
+  void Reorder();
+  void MergeTelemetry(Dataset& d, std::vector<bool>* keep);
+  void Reference(Dataset& d);
+};
+
+void Loader::ResolveColumns() {
+  const auto& header = reader.header();
+  CalibrationMetadata& meta = out.meta;
+  cols.field = io::FindFieldColumns(header, o.field_columns, src());
   std::vector<std::string> field_names;
-  for (int c : fc) field_names.push_back(header[static_cast<std::size_t>(c)]);
+  for (int c : cols.field) field_names.push_back(header[static_cast<std::size_t>(c)]);
   meta.field_columns = field_names;
-  const double scale = ResolveFieldScale(options, field_names, src, &meta.field_unit);
+  scale = ResolveFieldScale(o, field_names, src(), &meta.field_unit);
   meta.field_scale_to_nT = scale;
 
-  const bool need_time =
-      !options.telemetry_file.empty() || options.reference == ReferenceSource::kModel;
-  int tcol = io::FindTimeColumn(header, options.time_column, src);
-  // A detected time column nothing needs is optional: if a cell cannot be read as a time (e.g. a
-  // local-format "date"), the times are ignored with a warning instead of failing the read.
-  const bool time_optional = !need_time && options.time_column.empty();
-  if (need_time && tcol < 0) {
+  const bool need_time = !o.telemetry_file.empty() || o.reference == ReferenceSource::kModel;
+  cols.time = io::FindTimeColumn(header, o.time_column, src());
+  time_optional = !need_time && o.time_column.empty();
+  if (need_time && cols.time < 0) {
     throw InputError(
-        "no time column (tried unix_s, time_s, time, t, timestamp, time_utc, utc, "
-        "datetime, date): a telemetry merge or a field model needs one; name it "
-        "with --time-column",
-        src);
+        "no time column (tried " + io::TimeColumnNamesText() +
+            "): a telemetry merge or a field model needs one; name it with --time-column",
+        src());
+  }
+  if (cols.time >= 0) {
+    time_base = io::ResolveTimeBase(header[static_cast<std::size_t>(cols.time)], o.time_units,
+                                    o.time_offset, src());
+    // ISO 8601 cells are absolute UTC: no unit, no offset. The first data row tells (a peek
+    // with a second reader; stdin is taken as numeric).
+    if (path != "-") {
+      io::CsvOptions peek_options;
+      peek_options.compute_sha256 = false;
+      io::CsvReader peek(path, peek_options);
+      double v = 0.0;
+      if (peek.Next() && !io::ParseFiniteDouble(peek.field(cols.time), &v)) {
+        time_base.saw_iso = true;
+        time_base.seconds_per_unit = 1.0;
+        if (time_base.has_offset) {
+          out.warnings.push_back("--time-offset ignored: the times are ISO 8601 UTC");
+          time_base.has_offset = false;
+          time_base.offset_s = 0.0;
+        }
+      }
+    }
+    time_base.saw_number = !time_base.saw_iso;
+    meta.time_column = header[static_cast<std::size_t>(cols.time)];
+    meta.time_unit = time_base.unit;
+    meta.time_offset = o.time_offset;
   }
 
-  // Telemetry channels: in this file, else in the telemetry file.
-  std::vector<int> aux_here;         // column per channel in this file, -1 if elsewhere
-  std::vector<std::string> aux_far;  // channels read from the telemetry file
-  for (const auto& name : options.aux_columns) {
+  for (std::size_t k = 0; k < o.aux_columns.size(); ++k) {
+    const std::string& name = o.aux_columns[k];
     const int c = reader.FindColumn(name);
-    if (c < 0 && options.telemetry_file.empty()) reader.RequireColumn(name, "telemetry channel");
+    if (c < 0 && o.telemetry_file.empty()) reader.RequireColumn(name, "telemetry channel");
     aux_here.push_back(c);
+    if (c >= 0) cols.aux.push_back(c);
     if (c < 0) aux_far.push_back(name);
+    meta.channel_units.push_back(
+        io::ResolveChannelUnit(name, o.aux_units.empty() ? std::string() : o.aux_units[k],
+                               src()));
   }
-  int ref_col = -1;
-  double ref_scale = scale;
-  bool ref_far = false;
-  if (options.reference == ReferenceSource::kColumn) {
-    ref_col = reader.FindColumn(options.ref_column);
-    if (ref_col < 0 && options.telemetry_file.empty()) {
-      reader.RequireColumn(options.ref_column, "reference magnitude");
+  ref_scale = scale;
+  if (o.reference == ReferenceSource::kColumn) {
+    cols.ref = reader.FindColumn(o.ref_column);
+    if (cols.ref < 0 && o.telemetry_file.empty()) {
+      reader.RequireColumn(o.ref_column, "reference magnitude");
     }
-    if (ref_col < 0) {
+    if (cols.ref < 0) {
       ref_far = true;
-      aux_far.push_back(options.ref_column);
+      aux_far.push_back(o.ref_column);
     }
-    if (auto u = io::UnitFromColumnName(options.ref_column))
-      ref_scale = io::NanoteslaPerUnit(*u, options.counts_scale_nT);
+    if (auto u = io::UnitFromColumnName(o.ref_column))
+      ref_scale = io::NanoteslaPerUnit(*u, o.counts_scale_nT);
     if (!(ref_scale > 0)) {
-      throw InputError("the reference column is in counts: name its unit (e.g. bref_nT)", src, 0,
-                       options.ref_column);
+      throw InputError("the reference column is in counts: name its unit (e.g. bref_nT)", src(),
+                       0, o.ref_column);
     }
   }
-
-  std::unique_ptr<PositionColumns> positions;
-  if (options.reference == ReferenceSource::kModel && options.tle_file.empty()) {
+  if (o.reference == ReferenceSource::kModel && o.tle_file.empty()) {
     positions = std::make_unique<PositionColumns>(
-        FindPositionColumns(header, options.position_columns, src));
+        FindPositionColumns(header, o.position_columns, o.position_units, src()));
+    cols.pos = positions->index;
+    cols.has_pos = true;
+    meta.position_columns.assign(positions->names.begin(), positions->names.end());
+    meta.position_units = positions->UnitsText();
   }
+}
 
-  // One pass over the rows, converting only the columns this data set uses (in parallel).
-  const std::size_t k_here = static_cast<std::size_t>(
-      std::count_if(aux_here.begin(), aux_here.end(), [](int c) { return c >= 0; }));
+std::vector<io::CsvColumn> Loader::Wanted() const {
   std::vector<io::CsvColumn> want;
-  for (int c : fc) want.push_back({c, false, scale, false});
-  for (int c : aux_here) {
-    if (c >= 0) want.push_back({c, false, 1.0, false});
+  for (int c : cols.field) want.push_back({c, false, scale, false});
+  for (int c : cols.aux) want.push_back({c, false, 1.0, false});
+  if (cols.ref >= 0) want.push_back({cols.ref, false, ref_scale, false});
+  if (cols.time >= 0) want.push_back({cols.time, true, time_base.seconds_per_unit, time_optional});
+  if (cols.has_pos) {
+    for (int c : cols.pos) want.push_back({c, false, 1.0, false});
   }
-  if (ref_col >= 0) want.push_back({ref_col, false, ref_scale, false});
-  const std::size_t time_at = want.size();
-  if (tcol >= 0) want.push_back({tcol, true, 1.0, time_optional});
-  const std::size_t pos_at = want.size();
-  if (positions) {
-    for (int c : positions->index) want.push_back({c, false, 1.0, false});
-  }
-  io::CsvColumns table = reader.ReadColumns(want, options.progress);
-  if (options.compute_checksum) meta.input_sha256 = reader.Sha256Hex();
-  if (tcol >= 0 && !table.dropped[time_at].empty()) {
-    out.warnings.push_back("times ignored (not needed): " + table.dropped[time_at]);
-    tcol = -1;
-  }
-  const std::size_t n = table.rows;
-  if (n == 0) {
-    throw InputError("no data rows: the file has a header but no samples", src);
-  }
+  return want;
+}
 
-  // Into the final arrays, one block at a time (each freed once copied).
-  Dataset& d = out.data;
-  d.source = src;
-  const Eigen::Index N = static_cast<Eigen::Index>(n);
-  const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
-  d.raw_nT.resize(3, N);
-  d.aux.setZero(K, N);
-  if (ref_col >= 0) d.ref_nT.resize(N);
-  if (tcol >= 0) d.time_s.resize(N);
-  Eigen::Matrix3Xd pos(3, positions ? N : 0);
-  out.lines.resize(n);
-  std::vector<Eigen::Index> aux_row;  // row of d.aux for each column read here
-  for (Eigen::Index k = 0; k < K; ++k) {
-    if (aux_here[static_cast<std::size_t>(k)] >= 0) aux_row.push_back(k);
+// The slow path for --skip-bad-rows: row by row, a row with a bad cell skipped and its line kept.
+io::CsvColumns Loader::ReadSkippingBadRows(const std::vector<io::CsvColumn>& want) {
+  io::CsvColumns t;
+  t.width = want.size();
+  t.dropped.assign(want.size(), std::string());
+  t.blocks.emplace_back();
+  io::CsvBlock& b = t.blocks.back();
+  std::vector<double> row(want.size());
+  while (reader.Next()) {
+    try {
+      for (std::size_t k = 0; k < want.size(); ++k) {
+        const io::CsvColumn& c = want[k];
+        row[k] = (c.time ? reader.TimeSeconds(c.column) : reader.Number(c.column)) * c.scale;
+      }
+    } catch (const InputError& e) {
+      skipped.push_back(reader.line());
+      if (skipped.size() <= 3) out.warnings.push_back("skipped: " + std::string(e.what()));
+      continue;
+    }
+    b.values.insert(b.values.end(), row.begin(), row.end());
+    b.lines.push_back(reader.line());
+    ++b.rows;
   }
+  t.rows = b.rows;
+  return t;
+}
+
+// Reads the columns (in parallel unless bad rows are skipped) into the per-sample arrays.
+void Loader::Read() {
+  const std::vector<io::CsvColumn> want = Wanted();
+  io::CsvColumns table;
+  if (o.skip_bad_rows) {
+    table = ReadSkippingBadRows(want);
+  } else {
+    try {
+      table = reader.ReadColumns(want, o.progress);
+    } catch (const InputError& e) {
+      throw InputError(e.message() + " (--skip-bad-rows skips such rows, reporting them)",
+                       e.file(), e.line(), e.column());
+    }
+  }
+  if (o.compute_checksum && path != "-") out.meta.input_sha256 = reader.Sha256Hex();
+  const std::size_t time_at = 3 + cols.aux.size() + (cols.ref >= 0 ? 1 : 0);
+  const std::size_t pos_at = time_at + (cols.time >= 0 ? 1 : 0);
+  bool has_time = cols.time >= 0;
+  if (has_time && !table.dropped[time_at].empty()) {
+    out.warnings.push_back("times ignored (not needed): " + table.dropped[time_at]);
+    has_time = false;
+    out.meta.time_column.clear();
+  }
+  const Eigen::Index N = static_cast<Eigen::Index>(table.rows);
+  const std::size_t k_here = cols.aux.size();
+  raw.resize(3, N);
+  aux_read.resize(static_cast<Eigen::Index>(k_here), N);
+  if (cols.ref >= 0) ref.resize(N);
+  if (has_time) time.resize(N);
+  pos.resize(3, cols.has_pos ? N : 0);
+  out.lines.resize(table.rows);
+  hashes.resize(table.rows);
   const std::size_t w = table.width;
   Eigen::Index i = 0;
-  for (io::CsvBlock& b : table.blocks) {
+  for (io::CsvBlock& b : table.blocks) {  // each block freed once copied
     for (std::size_t r = 0; r < b.rows; ++r, ++i) {
       const double* v = b.values.data() + r * w;
-      d.raw_nT(0, i) = v[0];
-      d.raw_nT(1, i) = v[1];
-      d.raw_nT(2, i) = v[2];
-      for (std::size_t a = 0; a < k_here; ++a) d.aux(aux_row[a], i) = v[3 + a];
-      if (ref_col >= 0) d.ref_nT[i] = v[3 + k_here];
-      if (tcol >= 0) d.time_s[i] = v[time_at];
-      if (positions) {
-        pos(0, i) = v[pos_at];
-        pos(1, i) = v[pos_at + 1];
-        pos(2, i) = v[pos_at + 2];
+      for (int a = 0; a < 3; ++a) raw(a, i) = v[a];
+      for (std::size_t a = 0; a < k_here; ++a) aux_read(static_cast<Eigen::Index>(a), i) = v[3 + a];
+      if (cols.ref >= 0) ref[i] = v[3 + k_here];
+      if (has_time) time[i] = v[time_at] + time_base.offset_s;
+      if (cols.has_pos) {
+        for (int a = 0; a < 3; ++a) pos(a, i) = v[pos_at + static_cast<std::size_t>(a)];
       }
       out.lines[static_cast<std::size_t>(i)] = b.lines[r];
+      hashes[static_cast<std::size_t>(i)] = io::RowHash(std::string_view(
+          reinterpret_cast<const char*>(v), w * sizeof(double)));
     }
     b = io::CsvBlock();
   }
-
-  // Plausibility of the unit, on the median magnitude as written in the file.
-  if (options.check_units) {
-    std::vector<double> mag(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      const Eigen::Index c = static_cast<Eigen::Index>(j);
-      mag[j] = std::sqrt(d.raw_nT(0, c) * d.raw_nT(0, c) + d.raw_nT(1, c) * d.raw_nT(1, c) +
-                         d.raw_nT(2, c) * d.raw_nT(2, c)) /
-               scale;
+  if (!has_time) cols.time = -1;
+  if (!skipped.empty()) {
+    constexpr std::size_t kMaxListed = 50;
+    std::string list;
+    for (std::size_t j = 0; j < skipped.size() && j < kMaxListed; ++j) {
+      list += (j ? ", " : "") + std::to_string(skipped[j]);
     }
-    io::CheckFieldMagnitude(Median(std::move(mag)), io::ParseFieldUnit(meta.field_unit),
-                            options.counts_scale_nT, src);
+    if (skipped.size() > kMaxListed) list += ", ...";
+    out.warnings.push_back("skipped " + Plural(skipped.size(), "row") +
+                           " with an empty, malformed or non-finite cell (lines " + list + ")");
+    out.meta.skipped_lines = skipped;
   }
+}
 
-  for (const auto& name : options.aux_columns) {
-    const int c = reader.FindColumn(name);
-    d.aux_names.push_back(c >= 0 ? header[static_cast<std::size_t>(c)] : name);
+// Sorts the samples by time, dropping exact duplicates (rows equal in time and every value read).
+void Loader::Reorder() {
+  const std::size_t n = out.lines.size();
+  if (cols.time < 0 || n < 2) return;
+  const std::vector<double> t(time.data(), time.data() + time.size());
+  const io::RowOrder order = io::OrderRows(t, hashes, out.lines, src());
+  for (auto& w : order.Warnings(src())) out.warnings.push_back(w);
+  out.meta.duplicate_rows_dropped = order.duplicates;
+  out.meta.rows_sorted = order.sorted();
+  if (order.keep.size() == n && !order.sorted()) return;
+  std::vector<Eigen::Index> idx(order.keep.begin(), order.keep.end());
+  raw = Eigen::Matrix3Xd(raw(Eigen::all, idx));
+  aux_read = Eigen::MatrixXd(aux_read(Eigen::all, idx));
+  if (ref.size()) ref = Eigen::VectorXd(ref(idx));
+  time = Eigen::VectorXd(time(idx));
+  if (pos.cols()) pos = Eigen::Matrix3Xd(pos(Eigen::all, idx));
+  std::vector<std::size_t> lines;
+  for (std::size_t i : order.keep) lines.push_back(out.lines[i]);
+  out.lines = std::move(lines);
+}
+
+void Loader::MergeTelemetry(Dataset& d, std::vector<bool>* keep) {
+  const std::size_t n = out.lines.size();
+  const Eigen::Index K = static_cast<Eigen::Index>(o.aux_columns.size());
+  io::TimeSeriesOptions to;
+  to.time_column = o.telemetry_time_column;
+  to.time_units = o.time_units;
+  to.time_offset = o.time_offset;
+  to.skip_bad_rows = o.skip_bad_rows;
+  const io::TimeSeries ts = io::ReadTimeSeries(o.telemetry_file, aux_far, to);
+  for (const auto& w : ts.warnings) out.warnings.push_back(w);
+  out.meta.telemetry_time_column = ts.time_column;
+  out.meta.max_gap_s = o.max_gap_s;
+  io::MergeOptions mo;
+  mo.max_gap_s = o.max_gap_s;
+  const io::MergeResult mr = io::Interpolate(ts, d.time_s, mo);
+  Eigen::Index far = 0;
+  for (Eigen::Index k = 0; k < K; ++k) {
+    if (aux_here[static_cast<std::size_t>(k)] >= 0) continue;
+    d.aux.row(k) = mr.values.row(far);
+    d.aux_names[static_cast<std::size_t>(k)] = ts.names[static_cast<std::size_t>(far)];
+    ++far;
   }
-
-  // Telemetry merge.
-  std::vector<bool> keep(n, true);
-  if (!options.telemetry_file.empty() && !aux_far.empty()) {
-    const io::TimeSeries ts =
-        io::ReadTimeSeries(options.telemetry_file, aux_far, options.telemetry_time_column);
-    io::MergeOptions mo;
-    mo.max_gap_s = options.max_gap_s;
-    const io::MergeResult mr = io::Interpolate(ts, d.time_s, mo);
-    Eigen::Index far = 0;
-    for (Eigen::Index k = 0; k < K; ++k) {
-      if (aux_here[static_cast<std::size_t>(k)] >= 0) continue;
-      d.aux.row(k) = mr.values.row(far);
-      d.aux_names[static_cast<std::size_t>(k)] = ts.names[static_cast<std::size_t>(far)];
-      ++far;
-    }
-    if (ref_far) d.ref_nT = mr.values.row(far).transpose() * ref_scale;
-    for (std::size_t i = 0; i < n; ++i) keep[i] = mr.valid[i];
-    const std::size_t dropped = mr.outside_span + mr.in_gap;
-    if (dropped == n) {
-      throw InputError("no sample remains after merging the telemetry from " + ts.source + ": " +
-                           Plural(mr.outside_span, "sample") +
-                           " lie outside the telemetry's time span and " +
-                           Plural(mr.in_gap, "sample") + " in gaps longer than " +
-                           std::to_string(mr.max_gap_used_s) +
-                           " s (telemetry is never extrapolated; check that both files use the "
-                           "same time base, or raise --max-gap)",
-                       src);
-    }
-    if (dropped > 0) {
-      out.warnings.push_back("dropped " + Plural(dropped, "sample") + " of " + std::to_string(n) +
-                             " without telemetry: " + std::to_string(mr.outside_span) +
-                             " outside the telemetry's time span, " + std::to_string(mr.in_gap) +
-                             " in " + Plural(mr.num_gaps, "gap") + " longer than " +
-                             std::to_string(mr.max_gap_used_s) + " s (never extrapolated)");
-    }
-  } else if (!aux_far.empty()) {
-    throw InputError("internal: telemetry channel without a telemetry file", src);
+  if (ref_far) d.ref_nT = mr.values.row(far).transpose() * ref_scale;
+  for (std::size_t i = 0; i < n; ++i) (*keep)[i] = mr.valid[i];
+  const std::size_t dropped = mr.outside_span + mr.in_gap;
+  if (dropped == n) {
+    throw InputError("no sample remains after merging the telemetry from " + ts.source + ": " +
+                         Plural(mr.outside_span, "sample") +
+                         " lie outside the telemetry's time span and " +
+                         Plural(mr.in_gap, "sample") + " in gaps longer than " +
+                         Seconds(mr.max_gap_used_s) +
+                         " (telemetry is never extrapolated; check that both files use the "
+                         "same time base, or raise --max-gap)",
+                     src());
   }
+  if (dropped > 0) {
+    out.warnings.push_back("dropped " + Plural(dropped, "sample") + " of " + std::to_string(n) +
+                           " without telemetry: " + std::to_string(mr.outside_span) +
+                           " outside the telemetry's time span, " + std::to_string(mr.in_gap) +
+                           " in " + Plural(mr.num_gaps, "gap") + " longer than " +
+                           Seconds(mr.max_gap_used_s) + " (never extrapolated)");
+  }
+}
 
-  // Reference magnitude.
-  switch (options.reference) {
+void Loader::Reference(Dataset& d) {
+  CalibrationMetadata& meta = out.meta;
+  const std::size_t n = out.lines.size();
+  switch (o.reference) {
     case ReferenceSource::kColumn:
       meta.reference_source = "column";
-      meta.reference_detail = options.ref_column;
+      meta.reference_detail = o.ref_column;
       break;
     case ReferenceSource::kConstant:
       meta.reference_source = "constant";
-      meta.reference_constant_nT = options.ref_constant_nT;
-      d.ref_nT = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), options.ref_constant_nT);
+      meta.reference_constant_nT = o.ref_constant_nT;
+      d.ref_nT = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), o.ref_constant_nT);
       break;
     case ReferenceSource::kUnknownConstant:
       meta.reference_source = "unknown-constant";
       break;
     case ReferenceSource::kModel: {
       meta.reference_source = "model";
-      meta.reference_detail = options.ref_model;
-      if (!options.tle_file.empty()) meta.reference_detail += " along TLE " + options.tle_file;
-      d.ref_nT = ReferenceMagnitudes(options.ref_model, options.tle_file, positions.get(), pos,
-                                     d.time_s, src);
+      meta.reference_detail = o.ref_model;
+      meta.reference_model = o.ref_model;
+      meta.tle_file = o.tle_file;
+      meta.tle_satellite = o.tle_satellite;
+      if (!o.tle_file.empty()) meta.reference_detail += " along TLE " + o.tle_file;
+      const field::MagneticModel model = field::MagneticModel::BuiltinOrFile(o.ref_model);
+      CheckModelTimes(time_base, d.time_s, model.valid_from_year(), model.valid_to_year(),
+                      model.name(), src());
+      Eigen::Matrix3Xd deg_km(3, 0);
+      if (positions) deg_km = CheckedPositions(*positions, pos, d.time_s, src());
+      TleOptions tle;
+      tle.file = o.tle_file;
+      tle.satellite = o.tle_satellite;
+      tle.max_days = o.tle_max_age_days;
+      d.ref_nT = ReferenceMagnitudes(
+          o.ref_model, tle, positions ? positions->kind : PositionColumns::Kind::kEcef, deg_km,
+          d.time_s, src(), &out.warnings);
       break;
     }
     case ReferenceSource::kNone:
       meta.reference_source = "none";
       break;
   }
+}
+
+}  // namespace
+
+LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) return LoadLogDataset(path, options);
+  io::CsvOptions csv;
+  csv.compute_sha256 = options.compute_checksum && path != "-";
+  Loader L(path, options, csv);
+  const std::string& src = L.src();
+  const auto& header = L.reader.header();
+  L.out.meta.input_file = path == "-" ? "<stdin>" : path;
+  L.ResolveColumns();
+  L.Read();
+  if (L.out.lines.empty()) {
+    throw InputError(L.skipped.empty()
+                         ? "no data rows: the file has a header but no samples"
+                         : "no data rows left: all " + std::to_string(L.skipped.size()) +
+                               " rows were skipped for bad cells",
+                     src);
+  }
+  L.Reorder();
+  const std::size_t n = L.out.lines.size();
+  LoadedDataset& out = L.out;
+  CalibrationMetadata& meta = out.meta;
+
+  // Plausibility of the unit, on the median magnitude as written in the file.
+  if (options.check_units) {
+    std::vector<double> mag(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      mag[j] = L.raw.col(static_cast<Eigen::Index>(j)).norm() / L.scale;
+    }
+    io::CheckFieldMagnitude(Median(std::move(mag)), io::ParseFieldUnit(meta.field_unit),
+                            options.counts_scale_nT, src);
+  }
+
+  Dataset& d = out.data;
+  d.source = src;
+  d.raw_nT = std::move(L.raw);
+  if (L.cols.time >= 0) d.time_s = std::move(L.time);
+  const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
+  const Eigen::Index N = static_cast<Eigen::Index>(n);
+  d.aux.setZero(K, N);
+  for (Eigen::Index k = 0, here = 0; k < K; ++k) {
+    const int c = L.aux_here[static_cast<std::size_t>(k)];
+    d.aux_names.push_back(c >= 0 ? header[static_cast<std::size_t>(c)]
+                                 : options.aux_columns[static_cast<std::size_t>(k)]);
+    if (c >= 0) d.aux.row(k) = L.aux_read.row(here++);
+  }
+  L.aux_read.resize(0, 0);
+  if (L.cols.ref >= 0) d.ref_nT = std::move(L.ref);
+
+  std::vector<bool> keep(n, true);
+  if (!options.telemetry_file.empty() && !L.aux_far.empty()) {
+    L.MergeTelemetry(d, &keep);
+  } else if (!L.aux_far.empty()) {
+    throw std::logic_error("telemetry channel without a telemetry file");
+  }
+  L.Reference(d);
 
   // Drop samples without telemetry.
   if (std::find(keep.begin(), keep.end(), false) != keep.end()) {
@@ -340,8 +542,50 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   // Non-finite values were refused by the reader; this checks the assembled set (e.g. a model).
   d.Validate();
   meta.channel_names = d.aux_names;
-  meta.channel_units.assign(d.aux_names.size(), "");
-  return out;
+  return std::move(out);
+}
+
+DatasetOptions OptionsFromCalibration(const CalibrationMetadata& m, const DatasetOptions& flags) {
+  DatasetOptions o = flags;
+  // The field columns are detected again (a flight log records topic.field labels, not column
+  // names); their unit is reused when neither the columns nor the unit are given.
+  if (o.field_columns.empty() && o.units.empty() && !m.field_unit.empty() &&
+      m.field_unit != "nT") {
+    o.units = m.field_unit;
+    if (m.field_unit == "counts" && !(o.counts_scale_nT > 0)) {
+      o.counts_scale_nT = m.field_scale_to_nT;
+    }
+  }
+  if (o.time_column.empty()) o.time_column = m.time_column;
+  if (o.time_units.empty() && !m.time_column.empty()) o.time_units = m.time_unit;
+  if (o.aux_columns.empty()) {
+    o.aux_columns = m.channel_names;
+    if (o.aux_units.empty()) o.aux_units = m.channel_units;
+  }
+  if (o.aux_units.size() != o.aux_columns.size()) o.aux_units.clear();
+  if (o.telemetry_time_column.empty()) o.telemetry_time_column = m.telemetry_time_column;
+  if (o.max_gap_s == 0.0) o.max_gap_s = m.max_gap_s;
+  if (o.reference == ReferenceSource::kNone) {
+    if (m.reference_source == "column" && !m.reference_detail.empty()) {
+      o.reference = ReferenceSource::kColumn;
+      o.ref_column = m.reference_detail;
+    } else if (m.reference_source == "constant") {
+      o.reference = ReferenceSource::kConstant;
+      o.ref_constant_nT = m.reference_constant_nT;
+    } else if (m.reference_source == "unknown-constant") {
+      o.reference = ReferenceSource::kUnknownConstant;
+    } else if (m.reference_source == "model" && !m.reference_model.empty()) {
+      o.reference = ReferenceSource::kModel;
+      o.ref_model = m.reference_model;
+      if (o.tle_file.empty()) o.tle_file = m.tle_file;
+      if (o.tle_satellite.empty()) o.tle_satellite = m.tle_satellite;
+    }
+  }
+  if (o.reference == ReferenceSource::kModel && o.tle_file.empty()) {
+    if (o.position_columns.empty()) o.position_columns = m.position_columns;
+    if (o.position_units.empty()) o.position_units = m.position_units;
+  }
+  return o;
 }
 
 }  // namespace magcal::workflow

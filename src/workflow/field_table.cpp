@@ -8,6 +8,7 @@
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/io/columns.h"
+#include "magcal/io/time_column.h"
 
 namespace magcal::workflow {
 namespace {
@@ -102,10 +103,15 @@ FieldTableSummary WriteFieldTable(const field::MagneticModel& model, io::CsvRead
     double year;
     if (fixed_year) {
       year = *fixed_year;
-    } else if (c_year >= 0) {
-      year = ParseDecimalYear(csv.field(c_year), csv.source(), csv.line(), csv.ColumnLabel(c_year));
     } else {
-      year = DecimalYearFromUnix(csv.TimeSeconds(c_time));
+      // Decimal years, Unix seconds and ISO 8601 told apart by the column's name and the value,
+      // or refused as ambiguous (io/time_column.h): a "date" of 1900.0 is a year, not 1970.
+      const int col = c_year >= 0 ? c_year : c_time;
+      const io::DateColumnKind kind =
+          c_year >= 0 ? io::DateColumnKind::kYears
+                      : io::DateKindOfColumn(csv.header()[static_cast<std::size_t>(col)]);
+      year = io::DecimalYearOfCell(csv.field(col), kind, csv.source(), csv.line(),
+                                   csv.ColumnLabel(col));
     }
     const double lat = csv.Number(c_lat);
     const double lon = csv.Number(c_lon);

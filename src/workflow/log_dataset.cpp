@@ -505,14 +505,21 @@ LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& opti
   } else if (options.reference == ReferenceSource::kModel) {
     meta.reference_source = "model";
     meta.reference_detail = options.ref_model + " at the log's GNSS positions";
-    PositionColumns pc;
-    pc.names = {"lat_deg", "lon_deg", "alt_km"};
-    const Eigen::Matrix3Xd p = pos(Eigen::all, idx);
-    d.ref_nT = ReferenceMagnitudes(options.ref_model, "", &pc, p, d.time_s, log.name);
+    const Eigen::Matrix3Xd p = pos(Eigen::all, idx);  // lat, lon (deg), height (km)
+    d.ref_nT = ReferenceMagnitudes(options.ref_model, TleOptions{},
+                                   PositionColumns::Kind::kGeodetic, p, d.time_s, log.name,
+                                   &out.warnings);
   }
   d.Validate();
   meta.channel_names = d.aux_names;
-  meta.channel_units.assign(d.aux_names.size(), "");
+  // The logs' current channels are converted to amperes on reading (ChannelSpec scale).
+  meta.channel_units.clear();
+  for (const auto& name : d.aux_names) {
+    const bool current = name == "battery_current" || name.find(".current_a") != std::string::npos ||
+                         name.find("BAT.Curr") != std::string::npos ||
+                         name.find("CURR.Curr") != std::string::npos;
+    meta.channel_units.push_back(current ? "A" : "");
+  }
   if (options.compute_checksum) meta.input_sha256 = io::Sha256HexOfFile(path);
   return out;
 }

@@ -1,7 +1,8 @@
 #pragma once
 // Applying a calibration to a CSV stream, row by row in constant memory: every input column is
 // kept and bx_cal_nT, by_cal_nT, bz_cal_nT, b_cal_nT (the calibrated field and its magnitude, nT)
-// are appended.
+// are appended (bx_cal_xunit, ... for a calibration against an unknown constant |B|, whose scale
+// is the raw x axis's). Any number of channels; a level without S needs none.
 
 #include <cstddef>
 #include <string>
@@ -28,6 +29,10 @@ struct ApplyOptions {
   std::string telemetry_file;
   std::string time_column;
   std::string telemetry_time_column;
+  /// Unit of numeric times ("" = from the column names) and UTC of time zero ("" = none), for
+  /// the telemetry merge (both files).
+  std::string time_units;
+  std::string time_offset;
   double max_gap_s = 0.0;  ///< 0 = 3 × the median telemetry spacing
   /// Digits after the point of the calibrated values (nT).
   int decimals = 3;

@@ -14,11 +14,12 @@
 namespace magcal::workflow {
 
 /// Completes `options` (what the user gave) with what the calibration's metadata recorded about
-/// reading the fitted file: the reference (a column, a constant or unknown-constant) when the
-/// options name none, the channel names when they name none, and the field unit (and counts
-/// scale) when they name neither the field columns nor the unit. Returns false, with the reason
-/// in `why`, when the options name no reference and the calibration's cannot be reused (a model
-/// along positions, or none): the caller must then ask for a reference. Thread-safe (no state).
+/// reading the fitted file (OptionsFromCalibration): the reference (a column, a constant,
+/// unknown-constant, or a model with its position columns and units or TLE and satellite) when
+/// the options name none, the field unit (columns are detected again), the channels and their units, the time
+/// column and unit, the telemetry time column and maximum gap, each where the options are silent
+/// (the time offset is never reused: each log has its own). Returns false, with the reason in
+/// `why`, when no reference results. Thread-safe (no state).
 bool CompleteFromCalibration(const CalibrationMetadata& meta, DatasetOptions* options,
                              std::string* why = nullptr);
 
