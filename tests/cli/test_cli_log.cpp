@@ -203,7 +203,8 @@ TEST_F(CliLogJobs, ArduPilotLogCalibrateAndExportBesideCompassOffsets) {
   auto r = RunCli("calibrate '" + log + "' --ref-model igrf --aux battery_current -o '" + cal + "'",
                   true);
   ASSERT_EQ(r.status, 0) << r.out;
-  const auto& p = magcal::workflow::ReadCalibrationJson(cal).Selected().model;
+  const magcal::workflow::CalibrationFile file = magcal::workflow::ReadCalibrationJson(cal);
+  const auto& p = file.Selected().model;
   EXPECT_NEAR((p.bias_nT - truth.bias_nT).cwiseAbs().maxCoeff(), 0.0, 40.0) << p.bias_nT;
   r = RunCli("export '" + cal + "' --format ardupilot", true);
   ASSERT_EQ(r.status, 0) << r.out;
