@@ -33,33 +33,6 @@ constexpr double kHalfPi = 1.5707963267948966;
 /// deterministic stride subsample (1 % precision on σ; the 72 coverage cells need far fewer).
 constexpr Eigen::Index kRobustSigmaSamples = 20000;
 
-bool EstimatesScale(ModelLevel level) { return level != ModelLevel::kBias; }
-
-/// Free parameters of a level, as indices into [packed model, R].
-std::vector<int> FreeParameters(ModelLevel level, int k, bool unknown_reference) {
-  std::vector<int> free;
-  const bool scale = EstimatesScale(level);
-  if (scale) {
-    // Unknown R: the overall scale is not observable; the convention a = 1 fixes it.
-    if (!unknown_reference) free.push_back(param::kA);
-    free.push_back(param::kB);
-    free.push_back(param::kC);
-  }
-  if (level == ModelLevel::kConstant || level == ModelLevel::kFull) {
-    free.push_back(param::kRho);
-    free.push_back(param::kPhi);
-    free.push_back(param::kLambda);
-  }
-  free.push_back(param::kBiasX);
-  free.push_back(param::kBiasY);
-  free.push_back(param::kBiasZ);
-  if (level == ModelLevel::kFull) {
-    for (int j = param::kFirstS; j < NumParameters(k); ++j) free.push_back(j);
-  }
-  if (unknown_reference) free.push_back(NumParameters(k));
-  return free;
-}
-
 /// Robust σ = 1.4826·MAD of the residuals at `ext` on a deterministic subsample of the selection
 /// (every ⌊N / kRobustSigmaSamples⌋-th sample): a median, so the subsample is gathered and its
 /// median taken here, whether the sums come from one chunk or many.
@@ -276,7 +249,7 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   res.covariance = Eigen::MatrixXd::Zero(np, np);
   res.sigma = Eigen::VectorXd::Zero(np);
   res.correlation = Eigen::MatrixXd::Identity(np, np);
-  const std::vector<int> free = FreeParameters(opt.level, k, unknown_ref);
+  const std::vector<int> free = LevelParameters(opt.level, k, unknown_ref);
   res.estimated.assign(static_cast<std::size_t>(np), false);
   for (int j : free) {
     if (j < np) res.estimated[static_cast<std::size_t>(j)] = true;
@@ -555,9 +528,9 @@ double HoldoutRmse(const Dataset& data, const FitOptions& options) {
     sel.parity = parity;
     const FitResult fold = estimation_detail::FitImpl(data, options, sel);
     if (!fold.summary.IsUsable()) return std::numeric_limits<double>::quiet_NaN();
-    const estimation_detail::TermResidual res(
-        fold.model, estimation_detail::TermSetupOf(data, options, fold),
-        estimation_detail::TermValuesOf(fold), data);
+    const estimation_detail::TermResidual res(fold.model,
+                                              estimation_detail::TermSetupOf(data, options, fold),
+                                              estimation_detail::TermValuesOf(fold), data);
     for (Eigen::Index i = 0; i < n; ++i) {
       if (sel.Uses(i)) continue;  // evaluate on the other fold
       const double ref = unknown_ref ? fold.reference_nT : data.ref_nT[i];
@@ -587,8 +560,7 @@ std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions&
     o.level = level;
     // A term enters the ladder at the levels it acts on: τ shifts S·u (full), k the scales.
     o.estimate_time_shift = options.estimate_time_shift && level == ModelLevel::kFull;
-    o.estimate_temperature_scale =
-        options.estimate_temperature_scale && level != ModelLevel::kBias;
+    o.estimate_temperature_scale = options.estimate_temperature_scale && level != ModelLevel::kBias;
     out.push_back(estimation_detail::FitImpl(data, o, {}));
     out.back().holdout_rmse_nT = HoldoutRmse(data, o);
     if (level == options.level) break;

@@ -11,30 +11,6 @@ namespace {
 
 bool EstimatesScale(ModelLevel level) { return level != ModelLevel::kBias; }
 
-/// Free parameters of a level, as indices into the extended vector (before holds and fixes).
-std::vector<int> LevelParameters(ModelLevel level, int k, bool unknown_reference) {
-  std::vector<int> free;
-  if (EstimatesScale(level)) {
-    // Unknown R: the overall scale is not observable; the convention a = 1 fixes it.
-    if (!unknown_reference) free.push_back(param::kA);
-    free.push_back(param::kB);
-    free.push_back(param::kC);
-  }
-  if (level == ModelLevel::kConstant || level == ModelLevel::kFull) {
-    free.push_back(param::kRho);
-    free.push_back(param::kPhi);
-    free.push_back(param::kLambda);
-  }
-  free.push_back(param::kBiasX);
-  free.push_back(param::kBiasY);
-  free.push_back(param::kBiasZ);
-  if (level == ModelLevel::kFull) {
-    for (int j = param::kFirstS; j < NumParameters(k); ++j) free.push_back(j);
-  }
-  if (unknown_reference) free.push_back(NumParameters(k));
-  return free;
-}
-
 bool InHeldGroup(const ParameterGroups& g, int j) {
   if (j <= param::kC) return g.scale;
   if (j <= param::kLambda) return g.angles;
@@ -97,6 +73,29 @@ TermSetup MakeTerms(const Dataset& data, const FitOptions& opt, const SampleSele
 }
 
 }  // namespace
+
+std::vector<int> LevelParameters(ModelLevel level, int k, bool unknown_reference) {
+  std::vector<int> free;
+  if (EstimatesScale(level)) {
+    // Unknown R: the overall scale is not observable; the convention a = 1 fixes it.
+    if (!unknown_reference) free.push_back(param::kA);
+    free.push_back(param::kB);
+    free.push_back(param::kC);
+  }
+  if (level == ModelLevel::kConstant || level == ModelLevel::kFull) {
+    free.push_back(param::kRho);
+    free.push_back(param::kPhi);
+    free.push_back(param::kLambda);
+  }
+  free.push_back(param::kBiasX);
+  free.push_back(param::kBiasY);
+  free.push_back(param::kBiasZ);
+  if (level == ModelLevel::kFull) {
+    for (int j = param::kFirstS; j < NumParameters(k); ++j) free.push_back(j);
+  }
+  if (unknown_reference) free.push_back(NumParameters(k));
+  return free;
+}
 
 bool ParameterPlan::IsFree(int j) const { return std::binary_search(free.begin(), free.end(), j); }
 

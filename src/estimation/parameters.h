@@ -14,6 +14,10 @@
 
 namespace magcal::estimation_detail {
 
+/// Free parameters of a level, as indices into [packed model, R] (the extended vector before holds
+/// and fixes): a is held at 1 with an unknown reference, whose R is then the last free entry.
+std::vector<int> LevelParameters(ModelLevel level, int k, bool unknown_reference);
+
 /// The parameter set of one fit.
 struct ParameterPlan {
   ExtLayout layout;
