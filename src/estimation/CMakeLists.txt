@@ -12,6 +12,11 @@ add_library(magcal_estimation
   fit_extended.cpp
   calibrate.cpp
   model_selection.cpp
-  partial_sums.cpp)
+  partial_sums.cpp
+  bins.cpp
+  block_normal.cpp
+  binned_problem.cpp
+  binned_refine.cpp
+  binned_fit.cpp)
 add_library(magcal::estimation ALIAS magcal_estimation)
 target_link_libraries(magcal_estimation PUBLIC magcal_core PRIVATE Threads::Threads $<BUILD_INTERFACE:magcal_warnings>)

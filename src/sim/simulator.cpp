@@ -161,6 +161,7 @@ bool PassConfig::IsValid(std::string* why) const {
       !(temperature_scale_per_degC.cwiseAbs().maxCoeff() * temperature_swing_degC < 0.5)) {
     return fail("temperature scale coefficients times the swing must stay below 0.5");
   }
+  if (!bias_drift_nT_per_day.allFinite()) return fail("the bias drift must be finite");
   if (truth.num_channels() != 4) {
     return fail("the panel model simulates exactly four channels (±x, ±y panels)");
   }
@@ -226,6 +227,7 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
     out.temperature_reference_degC = config.temperature_mean_degC;
   }
   out.time_shift_s = config.time_shift_s;
+  out.bias_drift_nT_per_day = config.bias_drift_nT_per_day;
   out.data.source = "simulated RAX-like pass (seed " + std::to_string(config.seed) + ")";
   out.data.time_s.resize(n);
   out.data.raw_nT.resize(3, n);
@@ -330,6 +332,7 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
     } else {
       y = config.truth.Distort(b_body, u_mag);
     }
+    y += config.bias_drift_nT_per_day * ((t - config.start_unix_s) / 86400.0);
     for (int r = 0; r < 3; ++r) {
       y[r] += config.noise_nT * noise(rng);
       if (config.quantization_nT > 0) {

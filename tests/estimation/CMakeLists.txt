@@ -3,3 +3,6 @@ magcal_add_test(test_estimation
   test_normal_equations.cpp test_staged.cpp test_terms.cpp
   test_partial_sums.cpp
   LIBS magcal_estimation magcal_sim)
+magcal_add_test(test_binned
+  SOURCES test_binned.cpp test_bins.cpp
+  LIBS magcal_estimation magcal_sim)

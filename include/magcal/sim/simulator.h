@@ -80,6 +80,8 @@ struct PassConfig {
   Eigen::Vector3d temperature_scale_per_degC = Eigen::Vector3d::Zero();      ///< k (1/°C)
   Eigen::Vector3d temperature_offset_nT_per_degC = Eigen::Vector3d::Zero();  ///< S_θ (nT/°C)
   std::string temperature_channel_name = "temp_degC";
+  /// Slow linear drift of the bias (nT/day): bias(t) = truth.bias_nT + drift·(t − start)/86400.
+  Eigen::Vector3d bias_drift_nT_per_day = Eigen::Vector3d::Zero();
 
   /// A RAX-like sensor: scales within ±5 %, angles within ±3°, bias of a few µT, S of 1–3 µT/A.
   static SensorModel DefaultTruth();
@@ -99,6 +101,8 @@ struct SimulatedPass {
   double time_shift_s = 0.0;  ///< the simulated τ (s)
   Eigen::Vector3d temperature_scale_per_degC = Eigen::Vector3d::Zero();  ///< simulated k
   double temperature_reference_degC = 0.0;  ///< θ₀ of k (the swing's mean), °C
+  /// The simulated bias drift (nT/day) from truth.bias_nT at the start (PassConfig).
+  Eigen::Vector3d bias_drift_nT_per_day = Eigen::Vector3d::Zero();
   Eigen::Matrix3Xd b_sensor_nT;             ///< 3×N true field in the sensor (body) frame
   Eigen::Matrix3Xd r_ecef_km;               ///< 3×N positions
   std::vector<bool> in_eclipse;             ///< N flags
