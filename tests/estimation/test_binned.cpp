@@ -204,8 +204,7 @@ TEST(BinnedFit, ThirtyDaysOfDriftingBiasRecoveredAndBetterThanDailyFits) {
   ASSERT_EQ(fit.bins.size(), 30u);
 
   // Each day's bias against the truth: the simulated bias averaged over the day's samples.
-  double chi2 = 0.0;
-  std::vector<double> day_mid, bias_x;
+  double chi2 = 0.0, max_z = 0.0, mean_sigma = 0.0;
   for (int j = 0; j < 30; ++j) {
     const BinFit& b = fit.bins[j];
     double mean_days = 0.0;
@@ -220,8 +219,12 @@ TEST(BinnedFit, ThirtyDaysOfDriftingBiasRecoveredAndBetterThanDailyFits) {
       const double z = (b.model.bias_nT[a] - truth[a]) / sigma;
       EXPECT_LT(std::abs(z), 3.0) << "day " << j << " axis " << a << " sigma " << sigma;
       chi2 += z * z;
+      max_z = std::max(max_z, std::abs(z));
+      mean_sigma += sigma / 90.0;
     }
   }
+  std::printf("daily bias: chi2/90 = %.3f, max |z| = %.2f, mean 1-sigma %.2f nT\n", chi2 / 90.0,
+              max_z, mean_sigma);
   EXPECT_GT(chi2 / 90.0, 0.5);  // the 1σ are neither far too large ...
   EXPECT_LT(chi2 / 90.0, 1.6);  // ... nor too small
   // The shared S against the truth, within 3σ.
@@ -236,10 +239,7 @@ TEST(BinnedFit, ThirtyDaysOfDriftingBiasRecoveredAndBetterThanDailyFits) {
   double ss = 0.0;
   FitOptions daily;
   for (int j = 0; j < 30; ++j) {
-    std::vector<Eigen::Index> tr, ho;
     Dataset day_train, day_hold;
-    const BinAssignment one = AssignTimeBins(train.time_s, BinSpec::Parse("day"));
-    Eigen::VectorXd t_train = train.time_s;
     // Day j's samples of each set.
     auto pick = [&](const Dataset& d, const std::vector<int>& bin_of) {
       std::vector<int> in(bin_of.size());
@@ -249,7 +249,7 @@ TEST(BinnedFit, ThirtyDaysOfDriftingBiasRecoveredAndBetterThanDailyFits) {
       a.bin_of = in;
       return estimation_detail::MakeBinnedProblem(d, a, opt).bin_data[0];
     };
-    day_train = pick(train, one.bin_of);
+    day_train = pick(train, bins.bin_of);
     day_hold = pick(hold, hold_bin);
     const FitResult f = Calibrate(day_train, daily);
     ASSERT_TRUE(f.summary.IsUsable()) << "day " << j;
