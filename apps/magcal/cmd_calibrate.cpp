@@ -1,12 +1,15 @@
 // magcal calibrate: CSV -> fitted calibration (JSON) + a summary a person reads.
 #include <iostream>
+#include <algorithm>
 #include <limits>
+#include <optional>
 #include <memory>
 
 #include "cli_common.h"
 #include "commands.h"
 #include "progress_display.h"
 #include "magcal/core/error.h"
+#include "magcal/estimation/binned_fit.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/workflow/calibration_json.h"
@@ -32,7 +35,57 @@ struct CalibrateFlags {
   double time_shift_max_s = 2.0;
   std::string temperature_scale;  // channel name
   double temperature_ref_degC = std::numeric_limits<double>::quiet_NaN();
+  // Parameters that change with time (docs/estimation.md, binned fit).
+  std::string bins;        // day | week | month | a number of days
+  std::string bin_column;  // a column whose values are the bins (pass id, data-set id)
+  std::string per_bin = "bias";
 };
+
+/// The bins the flags ask for (none: nullopt). Usage errors (exit 2) for contradictory flags.
+std::optional<BinSpec> BinSpecOf(const CalibrateFlags& f, const workflow::DatasetOptions& opts,
+                                 bool all) {
+  if (f.bins.empty() && f.bin_column.empty()) return std::nullopt;
+  if (!f.bins.empty() && !f.bin_column.empty()) {
+    throw CLI::ValidationError("--bins", "give --bins or --bin-column, not both");
+  }
+  if (all) throw CLI::ValidationError("--bins", "a binned fit needs one --level, not all");
+  BinSpec spec;
+  if (!f.bin_column.empty()) {
+    spec.kind = BinKind::kColumn;
+    spec.column = f.bin_column;
+    if (std::find(opts.aux_columns.begin(), opts.aux_columns.end(), f.bin_column) !=
+        opts.aux_columns.end()) {
+      throw CLI::ValidationError("--bin-column", "'" + f.bin_column + "' is also a --aux channel");
+    }
+  } else {
+    spec = BinSpec::Parse(f.bins);
+    if (spec.kind == BinKind::kColumn) {
+      throw CLI::ValidationError(
+          "--bins", "'" + f.bins + "': expected day, week, month or a number of days (bins by a "
+                    "column: --bin-column NAME)");
+    }
+  }
+  std::string why;
+  if (!spec.IsValid(&why)) throw CLI::ValidationError("--bins", why);
+  return spec;
+}
+
+/// The binned fit: the bin column taken out of the channels, the bins assigned, the joint fit.
+workflow::CalibrationBins FitBinned(const CalibrateFlags& f, const BinSpec& spec,
+                                    const FitOptions& fit, workflow::LoadedDataset* loaded,
+                                    std::vector<FitResult>* levels) {
+  BinnedFitOptions bo;
+  bo.fit = fit;
+  bo.per_bin = ParseParameterGroups(f.per_bin);
+  std::string why;
+  if (!bo.IsValid(&why)) throw CLI::ValidationError("--bins", why);
+  Eigen::VectorXd column;
+  if (spec.kind == BinKind::kColumn) column = workflow::TakeChannel(loaded, spec.column);
+  const BinAssignment bins = workflow::AssignDatasetBins(loaded->data, spec, column);
+  const BinnedFitResult r = CalibrateBinned(loaded->data, bins, bo);
+  levels->push_back(r.fit);
+  return workflow::CalibrationBins::FromFit(r);
+}
 
 void ApplyTermFlags(const CalibrateFlags& f, FitOptions* fit) {
   fit->estimate_time_shift = f.time_shift;
@@ -93,13 +146,25 @@ void Run(const CalibrateFlags& f) {
   }
   std::string why;
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
+  const std::optional<BinSpec> bin_spec = BinSpecOf(f, opts, all);
+  if (bin_spec && bin_spec->kind == BinKind::kColumn) opts.aux_columns.push_back(f.bin_column);
+  if (bin_spec) {
+    try {
+      ParseParameterGroups(f.per_bin);
+    } catch (const InputError& e) {
+      throw CLI::ValidationError("--per-bin", e.message());
+    }
+  }
 
   io::CheckOutputPaths({f.output}, {f.input, opts.telemetry_file, opts.tle_file, opts.ref_model});
-  const workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
+  workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
   PrintDatasetNotes(loaded);
 
   std::vector<FitResult> levels;
-  if (all) {
+  std::optional<workflow::CalibrationBins> bins;
+  if (bin_spec) {
+    bins = FitBinned(f, *bin_spec, fit, &loaded, &levels);
+  } else if (all) {
     levels = CompareModelLevels(loaded.data, fit);
   } else {
     levels.push_back(Calibrate(loaded.data, fit));
@@ -107,10 +172,12 @@ void Run(const CalibrateFlags& f) {
   workflow::AddPlausibilityDiagnostics(loaded.data, loaded.meta, &levels);
   workflow::CalibrationFile file =
       workflow::MakeCalibrationFile(loaded.meta, std::move(levels), all ? -1 : 0);
+  file.bins = std::move(bins);
   const bool json_to_stdout = f.output == "-";
   std::ostream& human = json_to_stdout ? std::cerr : std::cout;
   human << workflow::FormatCalibrationSummary(file);
   PrintTerms(file.Selected(), human);
+  if (file.bins) human << workflow::FormatBinsTable(*file.bins, file.meta.channel_names);
   human.flush();
 
   const bool usable = SelectBestLevel(file.levels) >= 0;
@@ -155,6 +222,15 @@ void AddCalibrateCommand(CLI::App& app) {
                   "--aux)");
   cmd->add_option("--temperature-ref", f->temperature_ref_degC,
                   "theta0 of --temperature-scale, degC (default: the channel's mean)");
+  cmd->add_option("--bins", f->bins,
+                  "parameters that change with time: bins of day, week (ISO), month (UTC) or a "
+                  "number of days; the --per-bin groups are fitted per bin, the rest shared "
+                  "(needs a time column)");
+  cmd->add_option("--bin-column", f->bin_column,
+                  "bins by the values of this column (a pass or data-set id) instead of time");
+  cmd->add_option("--per-bin", f->per_bin,
+                  "parameter groups fitted per bin with --bins/--bin-column: comma list of "
+                  "scale, angles, shape, bias, channels (default bias)");
   f->data.Register(cmd, /*reference=*/true);
   f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });

@@ -26,7 +26,7 @@ struct SimulateFlags {
   bool print_config = false;
   sim::PassConfig c;  // flag values (applied only if given)
   std::string start_utc;
-  std::vector<double> inertia, rate0, sun, bias, scale, angles_deg, temp_scale_ppm, temp_offset;
+  std::vector<double> inertia, rate0, sun, bias, drift, scale, angles_deg, temp_scale_ppm, temp_offset;
   std::string channels;
   std::string field;
   std::string tle, sat;
@@ -112,6 +112,11 @@ void Run(const SimulateFlags& f) {
     tf.meta.reference_detail = "bref_nT (simulated |B|, noise floor " +
                                std::to_string(pass.noise_floor_nT) + " nT per axis)";
     tf.levels[0].num_samples = pass.data.size();
+    if (pass.bias_drift_nT_per_day.cwiseAbs().maxCoeff() > 0) {
+      // A drifting bias: the truth per UTC day (the bias at the mean time of the day's samples).
+      tf.bins = workflow::DriftTruthBins(pass.truth, pass.bias_drift_nT_per_day,
+                                         config.start_unix_s, pass.data.time_s);
+    }
     truth = std::make_unique<io::AtomicOutputFile>(truth_path);
     truth->Write(workflow::CalibrationToJsonText(tf));
   }
@@ -224,6 +229,12 @@ void AddSimulateCommand(CLI::App& app) {
                      ->delimiter(',')
                      ->expected(3),
                  [fp](sim::PassConfig& p) { p.truth.bias_nT = V3(fp->bias); });
+  s.emplace_back(cmd->add_option("--bias-drift-nT-per-day", fp->drift,
+                                 "truth bias drift x,y,z, nT/day: bias(t) = bias + drift * days "
+                                 "since the start (truth JSON: the bias per UTC day in \"bins\")")
+                     ->delimiter(',')
+                     ->expected(3),
+                 [fp](sim::PassConfig& p) { p.bias_drift_nT_per_day = V3(fp->drift); });
   s.emplace_back(cmd->add_option("--scale", fp->scale, "truth scale factors a,b,c")
                      ->delimiter(',')
                      ->expected(3),

@@ -42,6 +42,12 @@ void Run(TrackFlags& f) {
   std::unique_ptr<RecursivePrior> prior;
   if (!f.prior.empty()) {
     const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.prior);
+    if (cal.bins) {
+      throw InputError("the calibration's parameters change with time (" + cal.bins->Describe() +
+                           "): a tracking prior is one constant model; use a calibration "
+                           "without --bins",
+                       f.prior);
+    }
     const FitResult& level = cal.Selected();
     prior = std::make_unique<RecursivePrior>();
     prior->model = level.model;

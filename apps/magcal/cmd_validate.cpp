@@ -38,14 +38,19 @@ void Run(const ValidateFlags& f) {
     throw CLI::ValidationError("--ref-*", why);
   }
   opts.compute_checksum = false;
+  // A binned calibration by a column: that column is read with the channels and taken out.
+  const bool bin_column = cal.bins && cal.bins->spec.kind == BinKind::kColumn;
+  if (bin_column) opts.aux_columns.push_back(cal.bins->spec.column);
   std::vector<Dataset> sets;
+  std::vector<Eigen::VectorXd> bin_values;
   for (const auto& path : f.inputs) {
     workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
     PrintDatasetNotes(d);
+    if (bin_column) bin_values.push_back(workflow::TakeChannel(&d, cal.bins->spec.column));
     d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
     sets.push_back(std::move(d.data));
   }
-  const workflow::CrossValidationTable t = workflow::CrossValidate(cal, sets);
+  const workflow::CrossValidationTable t = workflow::CrossValidate(cal, sets, bin_values);
   io::AtomicOutputFile out(f.output);
   out.Write(f.format == "csv" ? t.FormatCsv() : t.Format());
   out.Commit();

@@ -5,6 +5,7 @@ add_library(magcal_workflow
   log_dataset.cpp
   reference_model.cpp
   calibration_json.cpp
+  calibration_bins.cpp
   calibration_summary.cpp
   cross_validation.cpp
   apply.cpp

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "magcal/core/error.h"
+#include "magcal/core/time.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_writer.h"
 #include "magcal/io/telemetry.h"
@@ -21,6 +22,79 @@ std::string ShortSeconds(double s) {
   std::snprintf(b, sizeof b, "%.3g s", s);
   return b;
 }
+
+/// The correction of each row: one model, or the bin's model of a binned calibration chosen by
+/// the row's time or bin column. Rows outside every bin are refused (never extrapolated).
+class RowCorrection {
+ public:
+  RowCorrection(const CalibrationFile& cal, const SensorModel& model, const io::CsvReader& in,
+                const ApplyOptions& options) {
+    models_.push_back(model);
+    if (cal.bins) InitBins(cal, model.num_channels(), in, options);
+    // The same arithmetic as flight code: the allocation-free Corrector (and so the C API and
+    // the exported C header), bit for bit, up to its compile-time maximum of channels
+    // (MAGCAL_C_MAX_CHANNELS); more channels are corrected with SensorModel::Correct (the same
+    // formula, not necessarily the same last bit).
+    if (model.num_channels() <= Corrector::kMaxChannels) {
+      for (const SensorModel& m : models_) correctors_.push_back(std::make_unique<Corrector>(m));
+    }
+  }
+  void Correct(const io::CsvReader& in, const Eigen::Vector3d& raw, const Eigen::VectorXd& u,
+               Eigen::Vector3d* b) {
+    std::size_t j = 0;
+    if (bins_) {
+      const double key = by_column_ ? in.Number(column_) : time_base_.Read(in, column_);
+      const int found = bins_->Find(key);
+      if (found < 0) {
+        in.Fail(column_, (by_column_ ? "value " + std::to_string(key) : "time " + FormatIso8601Utc(key)) +
+                             " is in no bin of the binned calibration (" + bins_->Describe() +
+                             "): it is not applied outside its bins");
+      }
+      j = static_cast<std::size_t>(found);
+    }
+    if (!correctors_.empty()) {
+      correctors_[j]->Correct(raw.data(), u.data(), b->data());
+    } else {
+      *b = models_[j].Correct(raw, u);
+    }
+  }
+
+ private:
+  void InitBins(const CalibrationFile& cal, int k, const io::CsvReader& in,
+                const ApplyOptions& options) {
+    bins_ = &*cal.bins;
+    models_.clear();
+    for (const BinFit& f : bins_->bins) {
+      SensorModel m = f.model;
+      if (k == 0) m.s_nT_per_unit.resize(3, 0);
+      models_.push_back(m);
+    }
+    by_column_ = bins_->spec.kind == BinKind::kColumn;
+    if (by_column_) {
+      column_ = in.RequireColumn(bins_->spec.column, "bin column of the binned calibration");
+      return;
+    }
+    const std::string requested =
+        options.time_column.empty() ? cal.meta.time_column : options.time_column;
+    column_ = io::FindTimeColumn(in.header(), requested, in.source());
+    if (column_ < 0) {
+      throw InputError("the calibration's parameters change with time (" + bins_->Describe() +
+                           "): the data need a time column (--time-col)",
+                       in.source());
+    }
+    const std::string units = options.time_units.empty() ? cal.meta.time_unit : options.time_units;
+    time_base_ = io::ResolveTimeBase(in.header()[static_cast<std::size_t>(column_)], units,
+                                     options.time_offset, in.source());
+  }
+
+  std::vector<SensorModel> models_;
+  std::vector<std::unique_ptr<Corrector>> correctors_;
+  const CalibrationBins* bins_ = nullptr;
+  bool by_column_ = false;
+  int column_ = -1;
+  io::TimeBase time_base_;
+};
+
 }  // namespace
 
 bool ApplyOptions::IsValid(std::string* why) const {
@@ -55,16 +129,19 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
   }
   // A level without time-varying terms (S = 0: bias, bias-scale, constant) needs no channels.
   SensorModel model = level->model;
-  if (model.num_channels() > 0 && model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0) {
-    model.s_nT_per_unit.resize(3, 0);
+  bool s_zero = model.num_channels() > 0 && model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0;
+  if (cal.bins) {
+    if (level != &cal.Selected()) {
+      throw InputError("the calibration's parameters change with time: only its binned level '" +
+                           std::string(ToString(cal.Selected().level)) + "' can be applied",
+                       "--level");
+    }
+    for (const BinFit& f : cal.bins->bins) {
+      s_zero = s_zero && f.model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0;
+    }
   }
+  if (s_zero) model.s_nT_per_unit.resize(3, 0);
   const int K = model.num_channels();
-  // The same arithmetic as flight code: the allocation-free Corrector (and so the C API and the
-  // exported C header), bit for bit, up to its compile-time maximum of channels
-  // (MAGCAL_C_MAX_CHANNELS); more channels are corrected with SensorModel::Correct (the same
-  // formula, not necessarily the same last bit).
-  std::unique_ptr<Corrector> corrector;
-  if (K <= Corrector::kMaxChannels) corrector = std::make_unique<Corrector>(model);
 
   const auto& header = in.header();
   const std::array<int, 3> fc = io::FindFieldColumns(header, options.field_columns, in.source());
@@ -142,6 +219,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
                                                              : cal.meta.max_gap_s);
   }
 
+  RowCorrection correction(cal, model, in, options);
   ApplySummary sum;
   std::string line = in.header_line_text();
   // With an unknown constant reference the overall scale is the raw x axis's, not nT.
@@ -190,11 +268,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
       u[k] = c >= 0 ? in.Number(c) : uf[f++];
     }
     Eigen::Vector3d b;
-    if (corrector) {
-      corrector->Correct(raw.data(), u.data(), b.data());
-    } else {
-      b = model.Correct(raw, u);
-    }
+    correction.Correct(in, raw, u, &b);
     if (!b.allFinite() || !std::isfinite(b.norm())) {
       in.Fail(-1, "the calibrated field overflows (not a finite number): the values of this row "
                   "or the calibration's parameters are too extreme");

@@ -347,6 +347,82 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
   return r;
 }
 
+constexpr BinKind kBinKinds[] = {BinKind::kDays, BinKind::kWeek, BinKind::kMonth,
+                                 BinKind::kColumn};
+
+// The per-bin part (binned fits): what the bins are, and each bin's bounds, model and σ.
+json BinsToJson(const CalibrationBins& b, const std::vector<std::string>& channels) {
+  json j;
+  j["by"] = EnumName(b.spec.kind);
+  j["width_days"] = Num(b.spec.kind == BinKind::kDays ? b.spec.width_days : 0.0);
+  j["column"] = b.spec.column;
+  j["per_bin"] = ToString(b.per_bin);
+  json flags = json::array();
+  for (bool f : b.per_bin_parameters) flags.push_back(f);
+  j["per_bin_parameters"] = flags;
+  json list = json::array();
+  for (const BinFit& f : b.bins) {
+    const bool timed = b.spec.kind != BinKind::kColumn || f.info.end_s > f.info.begin_s;
+    list.push_back({{"label", f.info.label},
+                    {"begin_s", Num(f.info.begin_s)},
+                    {"end_s", Num(f.info.end_s)},
+                    {"begin_utc", timed ? FormatIso8601Utc(f.info.begin_s, 3) : ""},
+                    {"end_utc", timed ? FormatIso8601Utc(f.info.end_s, 3) : ""},
+                    {"column_value", Num(f.info.column_value)},
+                    {"num_samples", f.info.num_samples},
+                    {"rmse_nT", Num(f.rmse_nT)},
+                    {"reference_nT", Num(f.reference_nT)},
+                    {"parameters", NamedParameters(f.model, f.model.Pack(), channels)},
+                    {"sigma", NamedParameters(f.model, f.sigma, channels)}});
+  }
+  j["list"] = list;
+  return j;
+}
+
+CalibrationBins BinsFromJson(const Reader& rd, const json& j,
+                             const std::vector<std::string>& channels) {
+  CalibrationBins b;
+  b.spec.kind = ParseEnum(rd.String(j, "by", "$.bins"), kBinKinds, "$.bins.by", rd.source);
+  b.spec.width_days = rd.Double(j, "width_days", "$.bins");
+  if (b.spec.kind != BinKind::kDays) b.spec.width_days = 1.0;
+  b.spec.column = rd.String(j, "column", "$.bins");
+  try {
+    b.per_bin = ParseParameterGroups(rd.String(j, "per_bin", "$.bins"));
+  } catch (const InputError& e) {
+    rd.Fail("$.bins.per_bin", e.message());
+  }
+  const int np = NumParameters(static_cast<int>(channels.size()));
+  const json& flags = rd.At(j, "per_bin_parameters", "$.bins");
+  if (!flags.is_array() || static_cast<int>(flags.size()) != np) {
+    rd.Fail("$.bins.per_bin_parameters", "expected " + std::to_string(np) + " booleans");
+  }
+  for (const auto& f : flags) {
+    if (!f.is_boolean()) rd.Fail("$.bins.per_bin_parameters", "expected booleans");
+    b.per_bin_parameters.push_back(f.get<bool>());
+  }
+  const json& list = rd.At(j, "list", "$.bins");
+  if (!list.is_array()) rd.Fail("$.bins.list", "expected an array");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string p = "$.bins.list[" + std::to_string(i) + "]";
+    BinFit f;
+    f.info.label = rd.String(list[i], "label", p);
+    f.info.begin_s = rd.Double(list[i], "begin_s", p);
+    f.info.end_s = rd.Double(list[i], "end_s", p);
+    f.info.column_value = rd.Double(list[i], "column_value", p);
+    const json& n = rd.At(list[i], "num_samples", p);
+    if (!n.is_number_unsigned()) rd.Fail(p + ".num_samples", "expected a count");
+    f.info.num_samples = n.get<Eigen::Index>();
+    f.rmse_nT = rd.Double(list[i], "rmse_nT", p);
+    f.reference_nT = rd.Double(list[i], "reference_nT", p);
+    f.model = SensorModel::Unpack(
+        ReadNamed(rd, rd.At(list[i], "parameters", p), p + ".parameters", channels));
+    f.sigma = ReadNamed(rd, rd.At(list[i], "sigma", p), p + ".sigma", channels);
+    b.bins.push_back(std::move(f));
+  }
+  b.Check(static_cast<int>(channels.size()), rd.source);
+  return b;
+}
+
 std::string NowIso() {
   const std::time_t now = std::time(nullptr);
   return FormatIso8601Utc(static_cast<double>(now), 0);
@@ -441,6 +517,7 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
     levels.push_back(LevelToJson(file.levels[i], static_cast<int>(i) == file.selected));
   }
   j["levels"] = levels;
+  if (file.bins) j["bins"] = BinsToJson(*file.bins, m.channel_names);
   return j.dump(2) + "\n";
 }
 
@@ -535,6 +612,9 @@ CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string
   const std::string sel = rd.String(j, "selected_level", "$");
   if (sel != EnumName(f.levels[static_cast<std::size_t>(selected)].level)) {
     rd.Fail("$.selected_level", "'" + sel + "' disagrees with the level marked selected");
+  }
+  if (auto b = j.find("bins"); b != j.end() && !b->is_null()) {
+    f.bins = BinsFromJson(rd, *b, m.channel_names);
   }
   return f;
 }

@@ -144,15 +144,18 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     const double sig = r.sigma.size() == p.size() ? r.sigma[i] * scale : 0.0;
     const bool est = static_cast<std::size_t>(i) < r.estimated.size() &&
                      r.estimated[static_cast<std::size_t>(i)];
+    const bool per_bin = file.bins && static_cast<std::size_t>(i) < file.bins->per_bin_parameters.size() &&
+                         file.bins->per_bin_parameters[static_cast<std::size_t>(i)];
+    const char* note = est ? "" : per_bin ? " (per bin: mean, see below)" : " (fixed)";
     if (i < param::kBiasX) {
       std::snprintf(buf, sizeof buf, "  %-16s %14.6f %s %-12.6f%s\n", name.c_str(), p[i] * scale,
-                    est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
+                    est ? "+/-" : "   ", sig, note);
     } else if (i < param::kFirstS) {
       std::snprintf(buf, sizeof buf, "  %-16s %14.1f %s %-12.1f%s\n", name.c_str(), p[i],
-                    est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
+                    est ? "+/-" : "   ", sig, note);
     } else {  // S per channel unit: nT/mA is small; four significant digits whatever the unit
       std::snprintf(buf, sizeof buf, "  %-16s %14.4g %s %-12.3g%s\n", name.c_str(), p[i],
-                    est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
+                    est ? "+/-" : "   ", sig, note);
     }
     s += buf;
   }

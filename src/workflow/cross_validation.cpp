@@ -24,7 +24,46 @@ double MagnitudeRmse(const SensorModel& model, const Dataset& data) {
   return std::sqrt(r.squaredNorm() / static_cast<double>(n));
 }
 
-CrossValidationTable CrossValidate(const CalibrationFile& cal, const std::vector<Dataset>& sets) {
+namespace {
+
+/// The binned calibration's RMSE on `data`: each sample under its bin's model.
+double BinnedRmse(const CalibrationBins& bins, const Dataset& data, const Eigen::VectorXd& values) {
+  const std::vector<int> bin_of = SampleBins(bins, data, values);
+  double ss = 0.0;
+  Eigen::Index outside = 0;
+  for (std::size_t j = 0; j < bins.bins.size(); ++j) {
+    std::vector<Eigen::Index> idx;
+    for (Eigen::Index i = 0; i < data.size(); ++i) {
+      if (bin_of[static_cast<std::size_t>(i)] == static_cast<int>(j)) idx.push_back(i);
+    }
+    if (idx.empty()) continue;
+    Dataset sub;
+    sub.raw_nT.resize(3, static_cast<Eigen::Index>(idx.size()));
+    sub.aux.resize(data.num_channels(), sub.raw_nT.cols());
+    if (data.has_reference()) sub.ref_nT.resize(sub.raw_nT.cols());
+    for (Eigen::Index c = 0; c < sub.raw_nT.cols(); ++c) {
+      const Eigen::Index i = idx[static_cast<std::size_t>(c)];
+      sub.raw_nT.col(c) = data.raw_nT.col(i);
+      if (data.num_channels() > 0) sub.aux.col(c) = data.aux.col(i);
+      if (data.has_reference()) sub.ref_nT[c] = data.ref_nT[i];
+    }
+    const double r = MagnitudeRmse(bins.bins[j].model, sub);
+    ss += r * r * static_cast<double>(sub.size());
+  }
+  for (int b : bin_of) outside += b < 0 ? 1 : 0;
+  if (outside > 0) {
+    throw InputError(std::to_string(outside) + " of " + std::to_string(data.size()) +
+                         " samples are in no bin of the binned calibration (" + bins.Describe() +
+                         "): it is not applied outside its bins",
+                     data.source);
+  }
+  return std::sqrt(ss / static_cast<double>(std::max<Eigen::Index>(1, data.size())));
+}
+
+}  // namespace
+
+CrossValidationTable CrossValidate(const CalibrationFile& cal, const std::vector<Dataset>& sets,
+                                   const std::vector<Eigen::VectorXd>& bin_values) {
   CrossValidationTable t;
   for (const auto& l : cal.levels) t.level_names.push_back(std::string(ToString(l.level)));
   t.selected = cal.selected;
@@ -36,7 +75,13 @@ CrossValidationTable CrossValidate(const CalibrationFile& cal, const std::vector
     row.set = d.source;
     row.num_samples = d.size();
     row.rmse_before_nT = MagnitudeRmse(SensorModel::Identity(d.num_channels()), d);
-    for (const auto& l : cal.levels) row.rmse_after_nT.push_back(MagnitudeRmse(l.model, d));
+    for (std::size_t l = 0; l < cal.levels.size(); ++l) {
+      const bool binned = cal.bins && static_cast<int>(l) == cal.selected;
+      const std::size_t s = t.rows.size();
+      row.rmse_after_nT.push_back(
+          binned ? BinnedRmse(*cal.bins, d, s < bin_values.size() ? bin_values[s] : Eigen::VectorXd())
+                 : MagnitudeRmse(cal.levels[l].model, d));
+    }
     t.rows.push_back(std::move(row));
   }
   return t;

@@ -62,6 +62,11 @@ std::string ExportLevel(const CalibrationFile& cal, const FitResult& level,
                         const ExportRequest& request, std::vector<std::string>* warnings) {
   std::vector<std::string> local;
   if (!warnings) warnings = &local;
+  if (cal.bins) {
+    throw InputError("the calibration's parameters change with time (" + cal.bins->Describe() +
+                     "): an export holds one constant model; calibrate without --bins, or "
+                     "apply the bins with magcal apply");
+  }
   if (!IsUsableFit(level)) {
     throw InputError("the " + std::string(ToString(level.level)) + " level was " +
                      std::string(ToString(level.summary.status)) +

@@ -7,12 +7,14 @@
 // (doubles are written in their shortest round-trip form; non-finite numbers as null -> NaN).
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "magcal/core/sensor_model.h"
 #include "magcal/estimation/calibrate.h"
+#include "magcal/workflow/calibration_bins.h"
 
 namespace magcal::workflow {
 
@@ -64,6 +66,10 @@ struct CalibrationFile {
   CalibrationMetadata meta;
   std::vector<FitResult> levels;
   int selected = 0;  ///< index into levels of the chosen (best) level
+  /// Parameters that change with time (a binned fit): the selected level's model then only
+  /// summarises the bins (per-bin values averaged) and readers must use the sample's bin
+  /// (CalibrationBins::Find), refusing samples outside every bin. Empty for a constant model.
+  std::optional<CalibrationBins> bins;
 
   /// The chosen level; throws InputError if `levels` is empty or `selected` out of range.
   const FitResult& Selected() const;

@@ -35,8 +35,12 @@ struct CrossValidationTable {
 double MagnitudeRmse(const SensorModel& model, const Dataset& data);
 
 /// Applies every level of `calibration` to each data set. The data sets' channels must be the
-/// calibration's (same names, same order); throws InputError otherwise.
+/// calibration's (same names, same order); throws InputError otherwise. A binned calibration
+/// (CalibrationFile::bins) applies each sample's bin, chosen by its time or by the set's values
+/// of the bin column (`bin_values`, one vector per set, for column bins); a sample outside every
+/// bin is refused (InputError naming the set and the bins).
 CrossValidationTable CrossValidate(const CalibrationFile& calibration,
-                                   const std::vector<Dataset>& sets);
+                                   const std::vector<Dataset>& sets,
+                                   const std::vector<Eigen::VectorXd>& bin_values = {});
 
 }  // namespace magcal::workflow
