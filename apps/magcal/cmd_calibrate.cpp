@@ -147,7 +147,10 @@ void Run(const CalibrateFlags& f) {
   std::string why;
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
   const std::optional<BinSpec> bin_spec = BinSpecOf(f, opts, all);
-  if (bin_spec && bin_spec->kind == BinKind::kColumn) opts.aux_columns.push_back(f.bin_column);
+  if (bin_spec && bin_spec->kind == BinKind::kColumn) {
+    opts.aux_columns.push_back(f.bin_column);
+    if (!opts.aux_units.empty()) opts.aux_units.push_back("");
+  }
   if (bin_spec) {
     try {
       ParseParameterGroups(f.per_bin);

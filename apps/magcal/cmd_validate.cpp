@@ -40,7 +40,10 @@ void Run(const ValidateFlags& f) {
   opts.compute_checksum = false;
   // A binned calibration by a column: that column is read with the channels and taken out.
   const bool bin_column = cal.bins && cal.bins->spec.kind == BinKind::kColumn;
-  if (bin_column) opts.aux_columns.push_back(cal.bins->spec.column);
+  if (bin_column) {
+    opts.aux_columns.push_back(cal.bins->spec.column);
+    if (!opts.aux_units.empty()) opts.aux_units.push_back("");
+  }
   std::vector<Dataset> sets;
   std::vector<Eigen::VectorXd> bin_values;
   for (const auto& path : f.inputs) {
