@@ -70,6 +70,12 @@ BinnedProblem MakeBinnedProblem(const Dataset& data, const BinAssignment& bins,
     (InGroup(options.per_bin, pb.free[c], pb.np) ? pb.local : pb.shared)
         .push_back(static_cast<int>(c));
   }
+  if (pb.local.empty()) {
+    throw InputError("none of the per-bin groups (" + ToString(options.per_bin) +
+                         ") is estimated at level '" + std::string(ToString(options.fit.level)) +
+                         "': the bins would have no parameters of their own",
+                     data.source);
+  }
   std::vector<std::vector<Eigen::Index>> members(bins.bins.size());
   for (Eigen::Index i = 0; i < data.size(); ++i) {
     const int b = bins.bin_of[static_cast<std::size_t>(i)];

@@ -270,6 +270,10 @@ TEST(BinnedFit, RefusesTermsAndBinsWithTooFewSamples) {
   opt.min_samples_per_parameter = 20.0;  // 60 samples < 20 × 6 own parameters
   const BinnedFitResult r = CalibrateBinned(s.data, s.bins, opt);
   EXPECT_EQ(r.fit.summary.status, FitStatus::kRefused);
+  opt = s.options;
+  opt.fit.level = ModelLevel::kBias;
+  opt.per_bin = ParseParameterGroups("scale");  // the bias level has no scale factors
+  EXPECT_THROW(CalibrateBinned(s.data, s.bins, opt), InputError);
   BinAssignment wrong = s.bins;
   wrong.bin_of.pop_back();
   EXPECT_THROW(CalibrateBinned(s.data, wrong, s.options), InputError);
