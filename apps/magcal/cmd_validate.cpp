@@ -21,6 +21,7 @@ struct ValidateFlags {
   std::string format = "text";
   DatasetFlags data;
   ProgressFlags progress;
+  bool refit_per_bin = false;
 };
 
 void Run(const ValidateFlags& f) {
@@ -44,8 +45,13 @@ void Run(const ValidateFlags& f) {
     opts.aux_columns.push_back(cal.bins->spec.column);
     if (!opts.aux_units.empty()) opts.aux_units.push_back("");
   }
+  if (f.refit_per_bin && !cal.bins) {
+    throw CLI::ValidationError("--refit-per-bin", "the calibration has no bins (calibrate --bins)");
+  }
   std::vector<Dataset> sets;
-  std::vector<Eigen::VectorXd> bin_values;
+  workflow::CrossValidationOptions cv;
+  cv.refit_per_bin = f.refit_per_bin;
+  std::vector<Eigen::VectorXd>& bin_values = cv.bin_values;
   for (const auto& path : f.inputs) {
     workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
     PrintDatasetNotes(d);
@@ -53,7 +59,7 @@ void Run(const ValidateFlags& f) {
     d.data.aux_names = cal.meta.channel_names;  // --aux may name them differently in the files
     sets.push_back(std::move(d.data));
   }
-  const workflow::CrossValidationTable t = workflow::CrossValidate(cal, sets, bin_values);
+  const workflow::CrossValidationTable t = workflow::CrossValidate(cal, sets, cv);
   io::AtomicOutputFile out(f.output);
   out.Write(f.format == "csv" ? t.FormatCsv() : t.Format());
   out.Commit();
@@ -71,6 +77,10 @@ void AddValidateCommand(CLI::App& app) {
   cmd->add_option("inputs", f->inputs, "data CSVs")->required();
   cmd->add_option("-o,--output", f->output, "table file (default: stdout)");
   cmd->add_option("--format", f->format, "text (default) or csv");
+  cmd->add_flag("--refit-per-bin", f->refit_per_bin,
+                "binned calibration: add the column 'shared-refit', the per-bin groups "
+                "refitted on each set with the shared parameters held (validates the shared part "
+                "on sets outside the bins)");
   f->data.Register(cmd, /*reference=*/true);
   f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });

@@ -62,11 +62,27 @@ double BinnedRmse(const CalibrationBins& bins, const Dataset& data, const Eigen:
 
 }  // namespace
 
+double SharedPartRmse(const CalibrationFile& cal, const Dataset& data) {
+  if (!cal.bins) throw InputError("the calibration has no bins: there is no shared part");
+  const FitResult& level = cal.Selected();
+  const ParameterGroups& per_bin = cal.bins->per_bin;
+  FitOptions fit;
+  fit.level = level.level;
+  fit.reference = data.has_reference() ? ReferenceMode::kGiven : ReferenceMode::kUnknownConstant;
+  fit.prior = level.model;
+  fit.hold = {!per_bin.scale, !per_bin.angles, !per_bin.bias, !per_bin.channels};
+  const FitResult r = Calibrate(data, fit);
+  return r.summary.IsUsable() ? r.rmse_all_nT : std::nan("");
+}
+
 CrossValidationTable CrossValidate(const CalibrationFile& cal, const std::vector<Dataset>& sets,
-                                   const std::vector<Eigen::VectorXd>& bin_values) {
+                                   const CrossValidationOptions& options) {
+  const std::vector<Eigen::VectorXd>& bin_values = options.bin_values;
+  const bool refit = options.refit_per_bin && cal.bins.has_value();
   CrossValidationTable t;
   for (const auto& l : cal.levels) t.level_names.push_back(std::string(ToString(l.level)));
   t.selected = cal.selected;
+  if (refit) t.level_names.push_back("shared-refit");
   for (const auto& d : sets) {
     if (d.aux_names != cal.meta.channel_names) {
       throw InputError("the data set's channels differ from the calibration's", d.source);
@@ -78,10 +94,22 @@ CrossValidationTable CrossValidate(const CalibrationFile& cal, const std::vector
     for (std::size_t l = 0; l < cal.levels.size(); ++l) {
       const bool binned = cal.bins && static_cast<int>(l) == cal.selected;
       const std::size_t s = t.rows.size();
-      row.rmse_after_nT.push_back(
-          binned ? BinnedRmse(*cal.bins, d, s < bin_values.size() ? bin_values[s] : Eigen::VectorXd())
-                 : MagnitudeRmse(cal.levels[l].model, d));
+      const Eigen::VectorXd values = s < bin_values.size() ? bin_values[s] : Eigen::VectorXd();
+      double rmse = 0.0;
+      if (!binned) {
+        rmse = MagnitudeRmse(cal.levels[l].model, d);
+      } else if (!refit) {
+        rmse = BinnedRmse(*cal.bins, d, values);
+      } else {  // a set outside the bins is judged by the shared part alone
+        try {
+          rmse = BinnedRmse(*cal.bins, d, values);
+        } catch (const InputError&) {
+          rmse = std::nan("");
+        }
+      }
+      row.rmse_after_nT.push_back(rmse);
     }
+    if (refit) row.rmse_after_nT.push_back(SharedPartRmse(cal, d));
     t.rows.push_back(std::move(row));
   }
   return t;

@@ -112,6 +112,16 @@ TEST_F(CliBins, DailyBinsRecoverTheSimulatedDriftAndApplyOnlyInsideTheirBins) {
   EXPECT_NE(a.err.find("is in no bin of the binned calibration"), std::string::npos) << a.err;
   EXPECT_FALSE(fs::exists(dir_ / "late_applied.csv"));
   EXPECT_EQ(Run("validate cal.json late.csv").status, 1);
+  // The shared part on the other day: its bias refitted with the shape and S held, at the
+  // noise floor (about 70.5 nT); the binned level itself has no bin for that day (nan).
+  const auto shared = Run("validate cal.json late.csv --refit-per-bin --format csv");
+  ASSERT_EQ(shared.status, 0) << shared.err;
+  EXPECT_NE(shared.out.find("rmse_after_shared-refit_nT"), std::string::npos) << shared.out;
+  const std::string row = shared.out.substr(shared.out.find("late.csv"));
+  EXPECT_NE(row.find("nan"), std::string::npos) << row;
+  const double refit = std::stod(row.substr(row.rfind(',') + 1));
+  EXPECT_GT(refit, 60.0);
+  EXPECT_LT(refit, 75.0);
   EXPECT_EQ(Run("export cal.json --format px4 -o px4.params").status, 1);
   EXPECT_FALSE(fs::exists(dir_ / "px4.params"));
 }

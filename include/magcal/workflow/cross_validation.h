@@ -34,13 +34,29 @@ struct CrossValidationTable {
 /// |B| about its mean, which is what an unknown-constant calibration can be judged by).
 double MagnitudeRmse(const SensorModel& model, const Dataset& data);
 
+/// Options of CrossValidate for binned calibrations. Plain struct with documented defaults.
+struct CrossValidationOptions {
+  /// Column bins: each set's values of the bin column (one vector per set); empty for time bins.
+  std::vector<Eigen::VectorXd> bin_values;
+  /// Add a column "shared-refit": the binned calibration's shared parameters held, its
+  /// per-bin groups refitted on each whole set (a staged fit, FitOptions::prior and hold), so a
+  /// set from another period validates the shared part (default false).
+  bool refit_per_bin = false;
+};
+
 /// Applies every level of `calibration` to each data set. The data sets' channels must be the
 /// calibration's (same names, same order); throws InputError otherwise. A binned calibration
 /// (CalibrationFile::bins) applies each sample's bin, chosen by its time or by the set's values
-/// of the bin column (`bin_values`, one vector per set, for column bins); a sample outside every
-/// bin is refused (InputError naming the set and the bins).
+/// of the bin column; a sample outside every bin is refused (InputError naming the set and the
+/// bins) unless only the shared part is evaluated (refit_per_bin: then the binned level's column
+/// is NaN for such a set).
 CrossValidationTable CrossValidate(const CalibrationFile& calibration,
                                    const std::vector<Dataset>& sets,
-                                   const std::vector<Eigen::VectorXd>& bin_values = {});
+                                   const CrossValidationOptions& options = {});
+
+/// The shared part of a binned calibration on `data`: its per-bin groups refitted on the whole
+/// set with every shared parameter held at the calibration's value; the RMSE (nT) of that fit
+/// over every sample, NaN if the fit is not usable. Throws InputError without bins.
+double SharedPartRmse(const CalibrationFile& calibration, const Dataset& data);
 
 }  // namespace magcal::workflow
