@@ -88,6 +88,56 @@ double NanoteslaPerUnit(FieldUnit unit, double counts_scale_nT) {
   return 1.0;
 }
 
+namespace {
+
+/// The name of the field unit in which `magnitude` (given in `unit`) is an Earth-like field
+/// (10..100 µT), or none.
+std::optional<FieldUnit> EarthLikeUnit(double magnitude, FieldUnit unit) {
+  const FieldUnit candidates[] = {FieldUnit::kNanotesla, FieldUnit::kMicrotesla,
+                                  FieldUnit::kMilligauss, FieldUnit::kGauss};
+  for (FieldUnit c : candidates) {
+    if (c == unit) continue;
+    const double v = magnitude * NanoteslaPerUnit(c);
+    if (v >= 1.0e4 && v <= 1.0e5) return c;
+  }
+  return std::nullopt;
+}
+
+const char* LongName(FieldUnit unit) {
+  switch (unit) {
+    case FieldUnit::kNanotesla:
+      return "nanotesla";
+    case FieldUnit::kMicrotesla:
+      return "microtesla";
+    case FieldUnit::kMilligauss:
+      return "milligauss";
+    case FieldUnit::kGauss:
+      return "gauss";
+    case FieldUnit::kCounts:
+      return "counts";
+  }
+  return "";
+}
+
+}  // namespace
+
+void CheckReferenceMagnitude(double median_nT, const std::string& what,
+                             const std::string& how_to_fix, const std::string& source) {
+  if (std::isfinite(median_nT) && median_nT >= kPlausibleMinReferenceNT &&
+      median_nT <= kPlausibleMaxReferenceNT) {
+    return;
+  }
+  std::string msg = "implausible reference magnitude: the median of " + what + " is " +
+                    Format(median_nT) + " nT, outside the geomagnetic " +
+                    Format(kPlausibleMinReferenceNT) + ".." + Format(kPlausibleMaxReferenceNT) +
+                    " nT";
+  if (auto c = EarthLikeUnit(median_nT, FieldUnit::kNanotesla)) {
+    msg += ": this is almost certainly " + std::string(LongName(*c)) + " (" +
+           Format(median_nT * NanoteslaPerUnit(*c)) + " nT)";
+  }
+  throw InputError(msg + "; " + how_to_fix, source);
+}
+
 void CheckFieldMagnitude(double median_magnitude, FieldUnit unit, double counts_scale_nT,
                          const std::string& source) {
   const double median_nT = median_magnitude * NanoteslaPerUnit(unit, counts_scale_nT);
@@ -100,20 +150,11 @@ void CheckFieldMagnitude(double median_magnitude, FieldUnit unit, double counts_
                     " nT), outside " + Format(kPlausibleMinFieldNT) + ".." +
                     Format(kPlausibleMaxFieldNT) + " nT";
   // Name the unit in which the numbers look like the Earth's field (10..100 µT).
-  const FieldUnit candidates[] = {FieldUnit::kNanotesla, FieldUnit::kMicrotesla,
-                                  FieldUnit::kMilligauss, FieldUnit::kGauss};
-  for (FieldUnit c : candidates) {
-    if (c == unit) continue;
-    const double v = median_magnitude * NanoteslaPerUnit(c);
-    if (v >= 1.0e4 && v <= 1.0e5) {
-      msg += ": this is almost certainly " +
-             std::string(c == FieldUnit::kNanotesla    ? "nanotesla"
-                         : c == FieldUnit::kMicrotesla ? "microtesla"
-                         : c == FieldUnit::kMilligauss ? "milligauss"
-                                                       : "gauss") +
-             " (" + Format(v) + " nT); pass --units " + std::string(ToString(c));
-      throw InputError(msg, source);
-    }
+  if (auto c = EarthLikeUnit(median_magnitude, unit)) {
+    msg += ": this is almost certainly " + std::string(LongName(*c)) + " (" +
+           Format(median_magnitude * NanoteslaPerUnit(*c)) + " nT); pass --units " +
+           std::string(ToString(*c));
+    throw InputError(msg, source);
   }
   msg += ": check --units (nT, uT, mG, G, or counts with --counts-scale)";
   throw InputError(msg, source);

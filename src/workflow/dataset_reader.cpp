@@ -460,6 +460,26 @@ void Loader::Reference(Dataset& d) {
   }
 }
 
+/// Refuses a column or constant reference whose median is not an Earth-like field in nT: the
+/// unit of an unsuffixed column is taken to be the field's, and a µT column read as nT (or a
+/// constant given in µT) would otherwise be fitted into scale factors of ~1000.
+void CheckReferenceUnit(const DatasetOptions& o, const Dataset& d, const std::string& src) {
+  if (o.reference == ReferenceSource::kConstant) {
+    io::CheckReferenceMagnitude(o.ref_constant_nT, "--ref-constant",
+                                "give --ref-constant in nT (48 uT is 48000)", src);
+  } else if (o.reference == ReferenceSource::kColumn && d.ref_nT.size() > 0) {
+    std::vector<double> r(d.ref_nT.data(), d.ref_nT.data() + d.ref_nT.size());
+    const std::string base = io::StripUnitSuffix(o.ref_column);
+    io::CheckReferenceMagnitude(
+        Median(std::move(r)), "the reference column '" + o.ref_column + "'",
+        io::UnitFromColumnName(o.ref_column)
+            ? "check the column's unit suffix, or pass --no-unit-check for a weak field"
+            : "the column has no unit, so it was read in the field's unit: name it with its "
+              "unit (" + base + "_nT, " + base + "_uT)",
+        src);
+  }
+}
+
 }  // namespace
 
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
@@ -519,6 +539,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
     throw std::logic_error("telemetry channel without a telemetry file");
   }
   L.Reference(d);
+  if (options.check_units) CheckReferenceUnit(options, d, src);
 
   // Drop samples without telemetry.
   if (std::find(keep.begin(), keep.end(), false) != keep.end()) {

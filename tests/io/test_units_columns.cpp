@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "magcal/core/error.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/time_column.h"
@@ -108,6 +110,25 @@ TEST(Units, ImplausibleMagnitudeNamesTheLikelyUnit) {
   EXPECT_NO_THROW(CheckFieldMagnitude(45.0, FieldUnit::kMicrotesla, 0, "f.csv"));
   EXPECT_NO_THROW(CheckFieldMagnitude(450.0, FieldUnit::kMilligauss, 0, "f.csv"));
   EXPECT_THROW(CheckFieldMagnitude(45000.0, FieldUnit::kGauss, 0, "f.csv"), InputError);
+}
+
+TEST(Units, ImplausibleReferenceNamesTheLikelyUnit) {
+  EXPECT_NO_THROW(CheckReferenceMagnitude(48500.0, "r", "fix", "f.csv"));
+  EXPECT_NO_THROW(CheckReferenceMagnitude(kPlausibleMinReferenceNT, "r", "fix", "f.csv"));
+  EXPECT_NO_THROW(CheckReferenceMagnitude(kPlausibleMaxReferenceNT, "r", "fix", "f.csv"));
+  for (double bad : {48.5, 0.485, 4.85e6, std::nan(""), -48500.0}) {
+    try {
+      CheckReferenceMagnitude(bad, "the reference column 'bref'", "name it bref_uT", "f.csv");
+      FAIL() << bad;
+    } catch (const InputError& e) {
+      const std::string w = e.what();
+      EXPECT_NE(w.find("f.csv"), std::string::npos) << w;
+      EXPECT_NE(w.find("'bref'"), std::string::npos) << w;
+      EXPECT_NE(w.find("name it bref_uT"), std::string::npos) << w;
+      if (bad == 48.5) EXPECT_NE(w.find("almost certainly microtesla"), std::string::npos) << w;
+      if (bad == 0.485) EXPECT_NE(w.find("almost certainly gauss"), std::string::npos) << w;
+    }
+  }
 }
 
 TEST(Columns, DetectsCommonFieldNames) {

@@ -105,6 +105,34 @@ TEST(LoadDataset, ConstantReference) {
   EXPECT_EQ(d.meta.reference_constant_nT, 48500.0);
 }
 
+TEST(LoadDataset, ReferenceInTheWrongUnitIsRefused) {
+  // An unsuffixed reference column is read in the field's unit (nT here): µT numbers would be
+  // a 40 nT reference, fitted into scale factors of ~1000. Refused, naming the column and the
+  // unit the numbers are in; a suffix (bref_uT) or --no-unit-check accepts them.
+  TempDir dir;
+  const std::string p = dir.Write("r.csv", "bx,by,bz,bref\n30000,1,1,40.0\n1,30000,1,40.1\n");
+  DatasetOptions o;
+  o.reference = ReferenceSource::kColumn;
+  o.ref_column = "bref";
+  const std::string w = What([&] { LoadDataset(p, o); });
+  EXPECT_NE(w.find("reference column 'bref'"), std::string::npos) << w;
+  EXPECT_NE(w.find("almost certainly microtesla"), std::string::npos) << w;
+  EXPECT_NE(w.find("bref_uT"), std::string::npos) << w;
+  const std::string u = dir.Write("u.csv", "bx,by,bz,bref_uT\n30000,1,1,40.0\n1,30000,1,40.1\n");
+  o.ref_column = "bref_uT";
+  EXPECT_EQ(LoadDataset(u, o).data.ref_nT[1], 40100.0);
+  o.ref_column = "bref";
+  o.check_units = false;
+  EXPECT_EQ(LoadDataset(p, o).data.ref_nT[0], 40.0);
+  // A constant is in nT: 48.5 is a µT value.
+  DatasetOptions c;
+  c.reference = ReferenceSource::kConstant;
+  c.ref_constant_nT = 48.5;
+  EXPECT_NE(What([&] { LoadDataset(u, c); }).find("--ref-constant"), std::string::npos);
+  c.ref_constant_nT = 48500;
+  EXPECT_NO_THROW(LoadDataset(u, c));
+}
+
 TEST(LoadDataset, TelemetryMergedByTimeDropsSamplesWithoutIt) {
   TempDir dir;
   // Field at 1 Hz for t = 0..9; telemetry at 0.5 Hz from t = 2 to 8 with a gap from 4 to 8.

@@ -214,6 +214,8 @@ TEST(RealData, ScaleFarFromOneNamesTheUnit) {
   DatasetOptions o;
   o.reference = ReferenceSource::kConstant;
   o.ref_constant_nT = d.field_nT / 1000.0;
+  EXPECT_THROW(LoadDataset(p, o), InputError);  // the reader refuses it first ...
+  o.check_units = false;                        // ... and the fit's plausibility check after
   const LoadedDataset L = LoadDataset(p, o);
   FitOptions fo;
   fo.level = ModelLevel::kConstant;

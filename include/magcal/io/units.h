@@ -41,6 +41,21 @@ inline constexpr double kPlausibleMaxFieldNT = 5.0e5;
 void CheckFieldMagnitude(double median_magnitude, FieldUnit unit, double counts_scale_nT,
                          const std::string& source);
 
+/// Range of the median reference magnitude (nT) accepted by CheckReferenceMagnitude. The
+/// geomagnetic field is 22..67 µT at the surface and 15..50 µT in low Earth orbit; a reference
+/// outside 1..100 µT is almost always a unit error (a µT column read as nT gives ~50 nT).
+/// Data from high orbits or shielded rooms turn the check off (--no-unit-check).
+inline constexpr double kPlausibleMinReferenceNT = 1.0e3;
+inline constexpr double kPlausibleMaxReferenceNT = 1.0e5;
+
+/// Throws InputError if the median reference magnitude `median_nT` (as read, in nT) lies
+/// outside [kPlausibleMinReferenceNT, kPlausibleMaxReferenceNT]. `what` names the reference
+/// ("the reference column 'bref'", "--ref-constant"), `how_to_fix` the way to give its unit
+/// ("name the column with its unit, e.g. bref_uT"); the message names the unit in which the
+/// numbers are an Earth-like field (10..100 µT).
+void CheckReferenceMagnitude(double median_nT, const std::string& what,
+                             const std::string& how_to_fix, const std::string& source);
+
 
 // ---- The unit vocabulary of every column: one table (units.cpp) ------------------------------
 
