@@ -2,6 +2,7 @@
 #include "bindings.h"
 #include "magcal/core/dataset.h"
 #include "magcal/estimation/calibrate.h"
+#include "magcal/estimation/model_selection.h"
 
 namespace magcal::python {
 
@@ -179,8 +180,7 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       },
       py::arg("model"), py::arg("data"), py::arg("constant_reference_nT") = 0.0,
       "|model.Correct(raw_i, u_i)| − R_i (nT) per sample.");
-  m.def("angular_accuracy_deg", &FitResult::AngularAccuracyDeg, py::arg("rmse_nT"),
-        py::arg("field_nT"));
+  m.def("angular_accuracy_deg", &AngularAccuracyDeg, py::arg("rmse_nT"), py::arg("field_nT"));
 }
 
 }  // namespace magcal::python

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "magcal/core/angles.h"
 #include "magcal/estimation/magnitude_residual.h"
 
 namespace magcal {
 
 int CoverageCell(const Eigen::Vector3d& n) {
-  constexpr double kPi = 3.14159265358979323846;
   // Bands equal in z = sin(latitude) have equal area (Archimedes); 6 bands × 12 sectors.
   int band = static_cast<int>(std::floor((n.z() + 1.0) * 3.0));
   band = std::min(5, std::max(0, band));

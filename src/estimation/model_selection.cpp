@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "magcal/core/angles.h"
+
 namespace magcal {
 
 bool IsUsableFit(const FitResult& fit) {
@@ -28,7 +30,6 @@ int SelectBestLevel(const std::vector<FitResult>& levels) {
 
 double AngularAccuracyDeg(double rmse_nT, double field_nT) {
   if (!(field_nT > 0)) return std::numeric_limits<double>::quiet_NaN();
-  constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
   return rmse_nT / field_nT * kDegPerRad;
 }
 

@@ -230,12 +230,6 @@ std::string FitSummary::BriefReport() const {
   return os.str();
 }
 
-double FitResult::AngularAccuracyDeg(double rmse_nT, double field_nT) {
-  constexpr double kRadToDeg = 57.29577951308232;
-  if (!(field_nT > 0)) return std::numeric_limits<double>::quiet_NaN();
-  return rmse_nT / field_nT * kRadToDeg;
-}
-
 bool FitResult::HasErrors() const {
   for (const Diagnostic& d : diagnostics) {
     if (d.severity == DiagnosticSeverity::kError) return true;

@@ -4,6 +4,8 @@
 #include <limits>
 #include <numbers>
 
+#include "magcal/core/angles.h"
+
 namespace magcal::field {
 
 FieldElements ElementsFromNed(const Eigen::Vector3d& b, const Eigen::Vector3d& bdot) {
@@ -29,7 +31,7 @@ FieldElements ElementsFromNed(const Eigen::Vector3d& b, const Eigen::Vector3d& b
 }
 
 double GridVariation_rad(double lat_rad, double lon_rad, double declination_rad) {
-  constexpr double k55 = 55.0 * std::numbers::pi / 180.0;
+  constexpr double k55 = 55.0 * kRadPerDeg;
   double gv;
   if (lat_rad >= k55) {
     gv = declination_rad - lon_rad;
@@ -38,8 +40,8 @@ double GridVariation_rad(double lat_rad, double lon_rad, double declination_rad)
   } else {
     return std::numeric_limits<double>::quiet_NaN();
   }
-  gv = std::remainder(gv, 2.0 * std::numbers::pi);
-  if (gv <= -std::numbers::pi) gv += 2.0 * std::numbers::pi;
+  gv = std::remainder(gv, kTwoPi);
+  if (gv <= -kPi) gv += kTwoPi;
   return gv;
 }
 

@@ -8,6 +8,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 #include "magcal/field/model_file.h"
@@ -68,10 +69,10 @@ void RequireFinite(double v, const char* what) {
 
 void CheckLatitude(double lat_rad, const char* what) {
   RequireFinite(lat_rad, what);
-  if (std::abs(lat_rad) > std::numbers::pi / 2 + kLatitudeSlack_rad) {
-    throw InputError("latitude " + std::to_string(lat_rad * 180.0 / std::numbers::pi) +
-                         " deg is outside [-90, 90] deg",
-                     {}, 0, what);
+  if (std::abs(lat_rad) > kHalfPi + kLatitudeSlack_rad) {
+    throw InputError(
+        "latitude " + std::to_string(lat_rad * kDegPerRad) + " deg is outside [-90, 90] deg", {}, 0,
+        what);
   }
 }
 
@@ -80,7 +81,7 @@ SynthesisPoint GeodeticPoint(const geo::Geodetic& p, double* cos_psi, double* si
   CheckLatitude(p.lat_rad, "lat");
   RequireFinite(p.lon_rad, "lon");
   RequireFinite(p.height_km, "height");
-  const double lat = std::clamp(p.lat_rad, -std::numbers::pi / 2, std::numbers::pi / 2);
+  const double lat = std::clamp(p.lat_rad, -kHalfPi, kHalfPi);
   const double sphi = std::sin(lat), cphi = std::cos(lat);
   const double n_km = geo::kWgs84A_km / std::sqrt(1.0 - geo::kWgs84E2 * sphi * sphi);
   const double inner_km = n_km * (1.0 - geo::kWgs84E2);
@@ -113,7 +114,7 @@ SynthesisPoint GeocentricPoint(const geo::GeocentricSpherical& p) {
   }
   CheckLatitude(p.lat_rad, "lat");
   RequireFinite(p.lon_rad, "lon");
-  const double lat = std::clamp(p.lat_rad, -std::numbers::pi / 2, std::numbers::pi / 2);
+  const double lat = std::clamp(p.lat_rad, -kHalfPi, kHalfPi);
   SynthesisPoint s;
   s.radius_km = p.radius_km;
   s.sin_lat = std::sin(lat);

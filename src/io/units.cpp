@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <sstream>
+#include <vector>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/io/csv_reader.h"
 
@@ -212,7 +213,7 @@ constexpr Spelling kVocabulary[] = {
     // Angle (base deg). degE7: the integer 1e-7 degrees of PX4 and MAVLink GPS messages.
     {"deg", false, {"deg", Quantity::kAngle, 1.0}},
     {"degrees", false, {"deg", Quantity::kAngle, 1.0}},
-    {"rad", false, {"rad", Quantity::kAngle, 57.29577951308232}},
+    {"rad", false, {"rad", Quantity::kAngle, kDegPerRad}},
     {"degE7", false, {"degE7", Quantity::kAngle, 1e-7}},
     // Electric current (base A).
     {"A", true, {"A", Quantity::kCurrent, 1.0}},
@@ -227,7 +228,10 @@ constexpr Spelling kVocabulary[] = {
     {"mV", false, {"mV", Quantity::kVoltage, 1e-3}},
     // Temperature (base degC).
     {"degC", false, {"degC", Quantity::kTemperature, 1.0}},
-    {"\xc2\xb0" "C", false, {"degC", Quantity::kTemperature, 1.0}},
+    {"\xc2\xb0"
+     "C",
+     false,
+     {"degC", Quantity::kTemperature, 1.0}},
     {"celsius", false, {"degC", Quantity::kTemperature, 1.0}},
     // Dimensionless fractions (base 1: throttle 0..1).
     {"1", false, {"1", Quantity::kFraction, 1.0}},

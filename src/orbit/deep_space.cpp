@@ -7,11 +7,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "magcal/core/angles.h"
+
 namespace magcal::orbit::detail {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kX2o3 = 2.0 / 3.0;
 
 // Solar and lunar constants (Spacetrack Report #3).

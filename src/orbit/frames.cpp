@@ -6,10 +6,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "magcal/core/angles.h"
+
 namespace magcal::orbit {
 namespace {
-
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 /// R3(theta)^T: rotation of coordinates about z by -theta; r_pef = R3(gmst) r_teme.
 Eigen::Matrix3d Rot3(double theta_rad) {
@@ -35,7 +35,7 @@ double GmstRad(const JulianDate& ut1) {
   // Seconds of time; 1 s of time = 1/240 degree.
   double gmst_s = -6.2e-6 * tut1 * tut1 * tut1 + 0.093104 * tut1 * tut1 +
                   (876600.0 * 3600.0 + 8640184.812866) * tut1 + 67310.54841;
-  double gmst = std::fmod(gmst_s * (std::numbers::pi / 180.0) / 240.0, kTwoPi);
+  double gmst = std::fmod(gmst_s * kRadPerDeg / 240.0, kTwoPi);
   if (gmst < 0.0) gmst += kTwoPi;
   return gmst;
 }

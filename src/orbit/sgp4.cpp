@@ -7,14 +7,13 @@
 #include <numbers>
 
 #include "deep_space.h"
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/orbit/frames.h"
 
 namespace magcal::orbit {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kX2o3 = 2.0 / 3.0;
 
 struct GravityConstants {

@@ -8,13 +8,12 @@
 #include <fstream>
 #include <numbers>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 
 namespace magcal::orbit {
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 std::string_view TrimRight(std::string_view s) {
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
@@ -155,7 +154,7 @@ class LineContext {
       Fail(first_col, last_col,
            std::string(what) + ": expected degrees in [0, " + std::to_string(int(max_deg)) +
                "], found " + Quoted(first_col, last_col));
-    return deg * kDegToRad;
+    return deg * kRadPerDeg;
   }
 
   void CheckChecksum() const {

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <utility>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/realtime/corrector.h"
 
@@ -19,7 +20,6 @@ namespace {
 
 constexpr double kNanoteslaPerGauss = 1e5;
 constexpr double kNanoteslaPerMilligauss = 100.0;
-constexpr double kPi = 3.14159265358979323846;
 
 // Shortest text that reads back as the same double (tries 15, 16, then 17 digits).
 std::string Exact(double v) {
@@ -171,7 +171,7 @@ std::string LimitsComment(const AutopilotForm& f, const std::string& autopilot) 
         "every field magnitude is\n"
         "#    corrected exactly as by A; corrected vectors are those of magcal rotated by U^T, "
         "a rotation of "
-     << Fixed(f.polar.rotation_angle_rad * 180.0 / kPi, 4)
+     << Fixed(f.polar.rotation_angle_rad * kDegPerRad, 4)
      << " deg,\n"
         "#    which attitude-independent calibration cannot observe (align the frame with "
         "attitude data if it matters).\n";

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 
 namespace magcal::report {
@@ -20,7 +21,6 @@ void SphereCoverage::Direction(const Eigen::Vector3d& v, double* lon_rad, double
 }
 
 void SphereCoverage::Add(const Eigen::Ref<const Eigen::Matrix3Xd>& v) {
-  constexpr double kPi = std::numbers::pi;
   for (Eigen::Index k = 0; k < v.cols(); ++k) {
     const Eigen::Vector3d col = v.col(k);
     const double n = col.norm();

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <tuple>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/report/ticks.h"
 
@@ -429,7 +430,7 @@ void Figure::Render(void* context) const {
       for (std::size_t i = 0; i < s.x.size(); ++i) {
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
         cairo_new_sub_path(cr);
-        cairo_arc(cr, tf.X(s.x[i]), tf.Y(s.y[i]), s.size_px, 0, 2 * std::numbers::pi);
+        cairo_arc(cr, tf.X(s.x[i]), tf.Y(s.y[i]), s.size_px, 0, kTwoPi);
       }
       cairo_fill(cr);
     }
@@ -472,7 +473,7 @@ void Figure::Render(void* context) const {
   if (!y_label_.empty()) {
     cairo_save(cr);
     cairo_translate(cr, kPad, tf.top + tf.height / 2);
-    cairo_rotate(cr, -std::numbers::pi / 2);
+    cairo_rotate(cr, -kHalfPi);
     DrawText(cr, y_label_, 0, 0, 0.5, 0.0);
     cairo_restore(cr);
   }
@@ -489,8 +490,7 @@ void Figure::Render(void* context) const {
       cairo_rectangle(cr, p.x + 4, mid - 6, swatch - 8, 12);
       cairo_fill(cr);
     } else if (p.s->kind == Kind::kPoints) {
-      cairo_arc(cr, p.x + swatch / 2, mid, std::max(3.0, p.s->size_px + 1), 0,
-                2 * std::numbers::pi);
+      cairo_arc(cr, p.x + swatch / 2, mid, std::max(3.0, p.s->size_px + 1), 0, kTwoPi);
       cairo_fill(cr);
     } else {
       cairo_set_line_width(cr, std::max(2.0, p.s->size_px));

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <numeric>
 
+#include "magcal/core/angles.h"
+
 namespace magcal::report {
 namespace {
 
@@ -172,8 +174,7 @@ Figure ResidualHistogramFigure(const ReportInput& input, const ReportAnalysis& a
     for (int i = 0; i <= 400; ++i) {
       const double v = -half + 2 * half * i / 400.0;
       x.push_back(v);
-      y.push_back(n * width * std::exp(-0.5 * v * v / (s * s)) /
-                  (s * std::sqrt(2 * std::numbers::pi)));
+      y.push_back(n * width * std::exp(-0.5 * v * v / (s * s)) / (s * std::sqrt(kTwoPi)));
     }
     f.AddLine(x, y, label, color, 2.2, dashed);
   };
@@ -208,7 +209,6 @@ std::optional<Figure> CurrentBiasFigure(const ReportInput& input, const ReportAn
 
 Figure CoverageFigure(const ReportInput& /*input*/, const ReportAnalysis& analysis,
                       FigureSize size) {
-  constexpr double kDeg = 180.0 / std::numbers::pi;
   const SphereCoverage& cov = analysis.coverage;
   Figure f(size.width_px, size.height_px);
   f.SetTitle("Direction coverage of the calibrated field: " +
@@ -220,7 +220,7 @@ Figure CoverageFigure(const ReportInput& /*input*/, const ReportAnalysis& analys
   std::vector<Tick> x_ticks, y_ticks;
   for (int lon = -180; lon <= 180; lon += 60) x_ticks.push_back({double(lon), std::to_string(lon)});
   for (int lat = -90; lat <= 90; lat += 30) {
-    y_ticks.push_back({std::sin(lat / kDeg), std::to_string(lat)});
+    y_ticks.push_back({std::sin(lat * kRadPerDeg), std::to_string(lat)});
   }
   f.SetXTicks(x_ticks).SetYTicks(y_ticks);
 
@@ -249,7 +249,7 @@ Figure CoverageFigure(const ReportInput& /*input*/, const ReportAnalysis& analys
   for (Eigen::Index k = 0; k < n; k += stride) {
     double lon, lat;
     SphereCoverage::Direction(analysis.calibrated_nT.col(k), &lon, &lat);
-    x.push_back(lon * kDeg);
+    x.push_back(lon * kDegPerRad);
     y.push_back(std::sin(lat));
   }
   f.AddPoints(x, y,

@@ -5,12 +5,13 @@
 #include <cstdio>
 #include <numbers>
 
+#include "magcal/core/angles.h"
+#include "magcal/estimation/model_selection.h"
 #include "magcal/report/figures.h"
 
 namespace magcal::report {
 namespace {
 
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr double kThresholdHeldOutRatio = 2.0;  // held-out RMSE / fit RMSE that draws a warning
 
 std::string Fixed(double v, int decimals) {
@@ -191,8 +192,8 @@ Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
   {
     const double before = chosen.rmse_before_nT;
     acc.rows.push_back({"uncalibrated", "0", "", Fixed(before, 1),
-                        Fixed(FitResult::AngularAccuracyDeg(before, 20000.0), 2),
-                        Fixed(FitResult::AngularAccuracyDeg(before, 50000.0), 2), "", ""});
+                        Fixed(AngularAccuracyDeg(before, 20000.0), 2),
+                        Fixed(AngularAccuracyDeg(before, 50000.0), 2), "", ""});
   }
   for (std::size_t i = 0; i < input.levels.size(); ++i) {
     const FitResult& f = input.levels[i];
@@ -200,9 +201,9 @@ Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
         static_cast<long>(std::count(f.estimated.begin(), f.estimated.end(), true));
     acc.rows.push_back({std::string(ToString(f.level)), std::to_string(estimated),
                         std::string(ToString(f.summary.status)), Fixed(f.rmse_after_nT, 1),
-                        Fixed(FitResult::AngularAccuracyDeg(f.rmse_after_nT, 20000.0), 2),
-                        Fixed(FitResult::AngularAccuracyDeg(f.rmse_after_nT, 50000.0), 2),
-                        Fixed(f.bic, 1), static_cast<int>(i) == input.selected ? "yes" : ""});
+                        Fixed(AngularAccuracyDeg(f.rmse_after_nT, 20000.0), 2),
+                        Fixed(AngularAccuracyDeg(f.rmse_after_nT, 50000.0), 2), Fixed(f.bic, 1),
+                        static_cast<int>(i) == input.selected ? "yes" : ""});
   }
   doc.AddTable(std::move(acc));
 
@@ -249,9 +250,8 @@ Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
     std::vector<std::string> row = {ev.name, ev.is_fit_set ? "fit" : "held out",
                                     std::to_string(ev.num_samples), Fixed(ev.rmse_raw_nT, 1)};
     for (double v : ev.rmse_nT) row.push_back(Fixed(v, 1));
-    row.push_back(Fixed(FitResult::AngularAccuracyDeg(
-                            ev.rmse_nT[static_cast<std::size_t>(input.selected)], 50000.0),
-                        2));
+    row.push_back(Fixed(
+        AngularAccuracyDeg(ev.rmse_nT[static_cast<std::size_t>(input.selected)], 50000.0), 2));
     cv.rows.push_back(std::move(row));
   }
   doc.AddTable(std::move(cv));

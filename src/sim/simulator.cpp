@@ -3,11 +3,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
-#include <random>
-
 #include <memory>
 #include <random>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/field/magnetic_model.h"
@@ -18,8 +17,6 @@
 namespace magcal::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 constexpr double kEarthRadiusKm = 6371.2;        // geomagnetic reference radius
 constexpr double kEarthEquatorialKm = 6378.137;  // WGS84, for the eclipse cylinder
 constexpr double kMuKm3S2 = 398600.4418;         // Earth's gravitational parameter
@@ -75,9 +72,9 @@ SensorModel PassConfig::DefaultTruth() {
   m.a = 1.032;
   m.b = 0.968;
   m.c = 1.021;
-  m.rho = 1.7 * kDeg;
-  m.phi = -2.3 * kDeg;
-  m.lambda = 2.6 * kDeg;
+  m.rho = 1.7 * kRadPerDeg;
+  m.phi = -2.3 * kRadPerDeg;
+  m.lambda = 2.6 * kRadPerDeg;
   m.bias_nT = Eigen::Vector3d(2400.0, -3100.0, 1800.0);
   m.s_nT_per_unit.resize(3, 4);
   // Columns: i_px, i_nx, i_py, i_ny (nT/A), 1–3 µT/A in size, mixed signs.
@@ -247,12 +244,13 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
   const double r_orbit = kEarthEquatorialKm + config.altitude_km;
   const double mean_motion = std::sqrt(kMuKm3S2 / (r_orbit * r_orbit * r_orbit));
   const Eigen::Matrix3d orbit_plane =
-      (Eigen::AngleAxisd(config.raan_deg * kDeg, Eigen::Vector3d::UnitZ()) *
-       Eigen::AngleAxisd(config.inclination_deg * kDeg, Eigen::Vector3d::UnitX()))
+      (Eigen::AngleAxisd(config.raan_deg * kRadPerDeg, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(config.inclination_deg * kRadPerDeg, Eigen::Vector3d::UnitX()))
           .toRotationMatrix();
   auto position_ecef = [&](double t) -> Eigen::Vector3d {
     if (orbit_fn) return orbit_fn(t);
-    const double u = config.arg_latitude0_deg * kDeg + mean_motion * (t - config.start_unix_s);
+    const double u =
+        config.arg_latitude0_deg * kRadPerDeg + mean_motion * (t - config.start_unix_s);
     const Eigen::Vector3d r_eci =
         orbit_plane * Eigen::Vector3d(std::cos(u), std::sin(u), 0.0) * r_orbit;
     return EciToEcef(t) * r_eci;
@@ -265,7 +263,7 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
                                             Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitY()};
 
   RigidBody body;
-  body.omega_body_rad_s = config.body_rate0_deg_s * kDeg;
+  body.omega_body_rad_s = config.body_rate0_deg_s * kRadPerDeg;
   constexpr int kSubsteps = 10;
   Eigen::VectorXd u(k), u_mag(k);
   auto clean_currents = [&](const RigidBody& b, double t, double* cur) {

@@ -12,6 +12,7 @@
 #include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
+#include "magcal/estimation/model_selection.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/bounded_json.h"
 #include "magcal/io/units.h"
@@ -123,11 +124,6 @@ struct Reader {
     return out;
   }
 };
-
-double AngularAccuracyDeg(double rmse_nT, double field_nT) {
-  // The angle a magnitude error subtends at the field: rmse / |B| rad (small-angle), in degrees.
-  return rmse_nT / field_nT * 180.0 / 3.14159265358979323846;
-}
 
 json NamedParameters(const SensorModel& m, const Eigen::VectorXd& packed,
                      const std::vector<std::string>& channels) {

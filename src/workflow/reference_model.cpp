@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string_view>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/field/magnetic_model.h"
@@ -18,9 +19,6 @@
 
 namespace magcal::workflow {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
 
 std::string Fmt(double v, const char* f = "%.6g") {
   char b[64];
@@ -243,7 +241,7 @@ Eigen::Matrix3Xd CheckedPositions(const PositionColumns& pc,
     const double span_s = unix_s.maxCoeff() - unix_s.minCoeff();
     if (span_s >= 10.0) {
       auto ecef = [&](Eigen::Index i) {
-        return geo::GeodeticToEcef({p(0, i) * kDegToRad, p(1, i) * kDegToRad, p(2, i)});
+        return geo::GeodeticToEcef({p(0, i) * kRadPerDeg, p(1, i) * kRadPerDeg, p(2, i)});
       };
       Eigen::Index a = 0, b = 0;
       for (Eigen::Index i = 1; i < n; ++i) {
@@ -345,8 +343,8 @@ Eigen::VectorXd ReferenceMagnitudes(const std::string& model, const TleOptions& 
     return field::FieldMagnitudeAlong(m, t, r);
   }
   if (kind == PositionColumns::Kind::kGeodetic) {
-    const Eigen::VectorXd lat = positions.row(0).transpose() * kDegToRad;
-    const Eigen::VectorXd lon = positions.row(1).transpose() * kDegToRad;
+    const Eigen::VectorXd lat = positions.row(0).transpose() * kRadPerDeg;
+    const Eigen::VectorXd lon = positions.row(1).transpose() * kRadPerDeg;
     const Eigen::VectorXd h = positions.row(2).transpose();
     return field::FieldMagnitudeAlongGeodetic(m, t, lat, lon, h);
   }

@@ -1,15 +1,14 @@
 #include "magcal/workflow/simulated_csv.h"
 
-#include "magcal/core/time.h"
-#include "magcal/field/magnetic_model.h"
-#include "magcal/orbit/tle.h"
-#include "magcal/workflow/orbit_table.h"
-
 #include <cmath>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/time.h"
+#include "magcal/field/magnetic_model.h"
 #include "magcal/geo/wgs84.h"
 #include "magcal/io/csv_writer.h"
+#include "magcal/orbit/tle.h"
+#include "magcal/workflow/orbit_table.h"
 
 namespace magcal::workflow {
 
@@ -26,7 +25,6 @@ std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& cha
 void WriteSimulatedCsv(const sim::SimulatedPass& pass, io::AtomicOutputFile& out) {
   const Dataset& d = pass.data;
   out.Write(io::HeaderLine(SimulatedCsvColumns(d.aux_names)));
-  constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
   std::string line;
   for (Eigen::Index i = 0; i < d.size(); ++i) {
     line.clear();
@@ -56,9 +54,9 @@ void WriteSimulatedCsv(const sim::SimulatedPass& pass, io::AtomicOutputFile& out
     }
     const geo::Geodetic g = geo::EcefToGeodetic(r);
     line += ',';
-    io::AppendNumber(&line, g.lat_rad * kRadToDeg);
+    io::AppendNumber(&line, g.lat_rad * kDegPerRad);
     line += ',';
-    io::AppendNumber(&line, g.lon_rad * kRadToDeg);
+    io::AppendNumber(&line, g.lon_rad * kDegPerRad);
     line += ',';
     io::AppendNumber(&line, g.height_km);
     for (int k = 0; k < 3; ++k) {

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "magcal/estimation/calibrate.h"
+#include "magcal/estimation/model_selection.h"
 #include "magcal/sim/simulator.h"
 #include "test_helpers.h"
 
@@ -106,7 +107,7 @@ TEST_F(RaxPass, TwoThreadsGiveTheSameFit) {
 TEST_F(RaxPass, AngularAccuracyOfTheFit) {
   const FitResult fit = Calibrate(pass_->data);
   // RMSE/|B| in rad shown in degrees: about 0.08° at 50 µT for 70 nT.
-  EXPECT_NEAR(FitResult::AngularAccuracyDeg(fit.rmse_after_nT, 50000.0),
+  EXPECT_NEAR(AngularAccuracyDeg(fit.rmse_after_nT, 50000.0),
               pass_->noise_floor_nT / 50000.0 / kDeg,
               0.03 * pass_->noise_floor_nT / 50000.0 / kDeg);
 }

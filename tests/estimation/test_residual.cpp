@@ -8,6 +8,7 @@
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/estimation/magnitude_residual.h"
+#include "magcal/estimation/model_selection.h"
 
 namespace magcal {
 namespace {
@@ -95,8 +96,8 @@ TEST(Names, RoundTripAndRejectUnknown) {
 
 TEST(AngularAccuracy, SmallAngleOfTheSeedTable) {
   // 903 nT at 50 µT: atan is not used, the ratio in rad shown in degrees: 1.0348°.
-  EXPECT_NEAR(FitResult::AngularAccuracyDeg(903.0, 50000.0), 903.0 / 50000.0 * 180.0 / M_PI, 1e-12);
-  EXPECT_NEAR(FitResult::AngularAccuracyDeg(903.0, 20000.0), 2.587, 1e-3);
+  EXPECT_NEAR(AngularAccuracyDeg(903.0, 50000.0), 903.0 / 50000.0 * 180.0 / M_PI, 1e-12);
+  EXPECT_NEAR(AngularAccuracyDeg(903.0, 20000.0), 2.587, 1e-3);
 }
 
 TEST(FitOptions, IsValidNamesTheProblem) {

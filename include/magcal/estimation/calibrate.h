@@ -209,10 +209,6 @@ struct FitResult {
   std::string temperature_channel;
   std::vector<Diagnostic> diagnostics;
   FitSummary summary;
-
-  /// Angle (deg) that a magnitude error of `rmse_nT` subtends at a field of `field_nT`: the
-  /// attitude accuracy a calibrated magnetometer can support (rmse / |B| in radians, in degrees).
-  static double AngularAccuracyDeg(double rmse_nT, double field_nT);
   bool HasErrors() const;  ///< any diagnostic of severity kError
 };
 
