@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <sstream>
+#include <vector>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/io/csv_reader.h"
 
@@ -88,6 +89,56 @@ double NanoteslaPerUnit(FieldUnit unit, double counts_scale_nT) {
   return 1.0;
 }
 
+namespace {
+
+/// The name of the field unit in which `magnitude` (given in `unit`) is an Earth-like field
+/// (10..100 µT), or none.
+std::optional<FieldUnit> EarthLikeUnit(double magnitude, FieldUnit unit) {
+  const FieldUnit candidates[] = {FieldUnit::kNanotesla, FieldUnit::kMicrotesla,
+                                  FieldUnit::kMilligauss, FieldUnit::kGauss};
+  for (FieldUnit c : candidates) {
+    if (c == unit) continue;
+    const double v = magnitude * NanoteslaPerUnit(c);
+    if (v >= 1.0e4 && v <= 1.0e5) return c;
+  }
+  return std::nullopt;
+}
+
+const char* LongName(FieldUnit unit) {
+  switch (unit) {
+    case FieldUnit::kNanotesla:
+      return "nanotesla";
+    case FieldUnit::kMicrotesla:
+      return "microtesla";
+    case FieldUnit::kMilligauss:
+      return "milligauss";
+    case FieldUnit::kGauss:
+      return "gauss";
+    case FieldUnit::kCounts:
+      return "counts";
+  }
+  return "";
+}
+
+}  // namespace
+
+void CheckReferenceMagnitude(double median_nT, const std::string& what,
+                             const std::string& how_to_fix, const std::string& source) {
+  if (std::isfinite(median_nT) && median_nT >= kPlausibleMinReferenceNT &&
+      median_nT <= kPlausibleMaxReferenceNT) {
+    return;
+  }
+  std::string msg = "implausible reference magnitude: the median of " + what + " is " +
+                    Format(median_nT) + " nT, outside the geomagnetic " +
+                    Format(kPlausibleMinReferenceNT) + ".." + Format(kPlausibleMaxReferenceNT) +
+                    " nT";
+  if (auto c = EarthLikeUnit(median_nT, FieldUnit::kNanotesla)) {
+    msg += ": this is almost certainly " + std::string(LongName(*c)) + " (" +
+           Format(median_nT * NanoteslaPerUnit(*c)) + " nT)";
+  }
+  throw InputError(msg + "; " + how_to_fix, source);
+}
+
 void CheckFieldMagnitude(double median_magnitude, FieldUnit unit, double counts_scale_nT,
                          const std::string& source) {
   const double median_nT = median_magnitude * NanoteslaPerUnit(unit, counts_scale_nT);
@@ -100,20 +151,11 @@ void CheckFieldMagnitude(double median_magnitude, FieldUnit unit, double counts_
                     " nT), outside " + Format(kPlausibleMinFieldNT) + ".." +
                     Format(kPlausibleMaxFieldNT) + " nT";
   // Name the unit in which the numbers look like the Earth's field (10..100 µT).
-  const FieldUnit candidates[] = {FieldUnit::kNanotesla, FieldUnit::kMicrotesla,
-                                  FieldUnit::kMilligauss, FieldUnit::kGauss};
-  for (FieldUnit c : candidates) {
-    if (c == unit) continue;
-    const double v = median_magnitude * NanoteslaPerUnit(c);
-    if (v >= 1.0e4 && v <= 1.0e5) {
-      msg += ": this is almost certainly " +
-             std::string(c == FieldUnit::kNanotesla    ? "nanotesla"
-                         : c == FieldUnit::kMicrotesla ? "microtesla"
-                         : c == FieldUnit::kMilligauss ? "milligauss"
-                                                       : "gauss") +
-             " (" + Format(v) + " nT); pass --units " + std::string(ToString(c));
-      throw InputError(msg, source);
-    }
+  if (auto c = EarthLikeUnit(median_magnitude, unit)) {
+    msg += ": this is almost certainly " + std::string(LongName(*c)) + " (" +
+           Format(median_magnitude * NanoteslaPerUnit(*c)) + " nT); pass --units " +
+           std::string(ToString(*c));
+    throw InputError(msg, source);
   }
   msg += ": check --units (nT, uT, mG, G, or counts with --counts-scale)";
   throw InputError(msg, source);
@@ -171,7 +213,7 @@ constexpr Spelling kVocabulary[] = {
     // Angle (base deg). degE7: the integer 1e-7 degrees of PX4 and MAVLink GPS messages.
     {"deg", false, {"deg", Quantity::kAngle, 1.0}},
     {"degrees", false, {"deg", Quantity::kAngle, 1.0}},
-    {"rad", false, {"rad", Quantity::kAngle, 57.29577951308232}},
+    {"rad", false, {"rad", Quantity::kAngle, kDegPerRad}},
     {"degE7", false, {"degE7", Quantity::kAngle, 1e-7}},
     // Electric current (base A).
     {"A", true, {"A", Quantity::kCurrent, 1.0}},
@@ -186,7 +228,10 @@ constexpr Spelling kVocabulary[] = {
     {"mV", false, {"mV", Quantity::kVoltage, 1e-3}},
     // Temperature (base degC).
     {"degC", false, {"degC", Quantity::kTemperature, 1.0}},
-    {"\xc2\xb0" "C", false, {"degC", Quantity::kTemperature, 1.0}},
+    {"\xc2\xb0"
+     "C",
+     false,
+     {"degC", Quantity::kTemperature, 1.0}},
     {"celsius", false, {"degC", Quantity::kTemperature, 1.0}},
     // Dimensionless fractions (base 1: throttle 0..1).
     {"1", false, {"1", Quantity::kFraction, 1.0}},
