@@ -3,11 +3,10 @@
 #include <cmath>
 
 #include "binned_problem.h"
+#include "magcal/core/angles.h"
 
 namespace magcal::estimation_detail {
 namespace {
-
-constexpr double kHalfPi = 1.5707963267948966;
 
 bool Admissible(const BinnedProblem& pb, const BinnedState& st) {
   for (int j = 0; j < pb.num_bins(); ++j) {
