@@ -55,8 +55,14 @@ std::string FormatAccuracyTable(const CalibrationFile& file) {
     const FitResult& r = file.levels[i];
     std::string name(ToString(r.level));
     if (static_cast<int>(i) == file.selected) name += " *";
+    int params = NumEstimated(r);
+    if (file.bins && static_cast<int>(i) == file.selected) {  // plus every bin's own parameters
+      for (bool b : file.bins->per_bin_parameters) {
+        params += b ? static_cast<int>(file.bins->bins.size()) : 0;
+      }
+    }
     std::snprintf(buf, sizeof buf, "  %-14s %6d %12.1f %12.1f %14.3f %14.3f %14.1f  %s\n",
-                  name.c_str(), NumEstimated(r), r.rmse_after_nT, r.rmse_all_nT,
+                  name.c_str(), params, r.rmse_after_nT, r.rmse_all_nT,
                   AngularAccuracyDeg(r.rmse_after_nT, 20000),
                   AngularAccuracyDeg(r.rmse_after_nT, 50000), r.bic,
                   std::string(ToString(r.summary.status)).c_str());
