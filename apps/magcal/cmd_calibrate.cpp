@@ -13,6 +13,7 @@
 #include "magcal/workflow/calibration_summary.h"
 #include "magcal/workflow/dataset_reader.h"
 #include "magcal/workflow/plausibility.h"
+#include "magcal/workflow/staged_fit.h"
 
 namespace magcal::cli {
 namespace {
@@ -32,7 +33,41 @@ struct CalibrateFlags {
   double time_shift_max_s = 2.0;
   std::string temperature_scale;  // channel name
   double temperature_ref_degC = std::numeric_limits<double>::quiet_NaN();
+  // Staged calibration (docs/cli.md "Staged calibration").
+  std::string prior;             // calibration JSON whose values the held parameters take
+  std::vector<std::string> fix;  // GROUPS or NAME[=VALUE], comma lists, repeatable
 };
+
+/// The --fix items; a malformed value is a usage error.
+workflow::FixRequest ParseFixFlags(const CalibrateFlags& f) {
+  try {
+    return workflow::ParseFixItems(f.fix);
+  } catch (const InputError& e) {
+    throw CLI::ValidationError("--fix", e.message());
+  }
+}
+
+/// Sets the prior, held groups and fixed parameters on `fit` for the loaded data; returns what
+/// the calibration file records. Unknown --fix names are a usage error listing the valid ones.
+workflow::StagedFitRecord ApplyStagedFlags(const CalibrateFlags& f, const workflow::FixRequest& fix,
+                                 const workflow::LoadedDataset& loaded, FitOptions* fit) {
+  if (f.prior.empty() && f.fix.empty()) return {};
+  const std::vector<std::string> unknown =
+      workflow::UnknownFixedNames(fix, loaded.data.aux_names);
+  if (!unknown.empty()) {
+    std::string valid = "scale, angles, shape, bias, channels";
+    for (const auto& n : workflow::FixableParameterNames(loaded.data.aux_names)) valid += ", " + n;
+    throw CLI::ValidationError("--fix", "'" + unknown.front() +
+                                            "' is neither a parameter group nor a parameter of "
+                                            "this model; valid: " + valid);
+  }
+  workflow::StagedFit st =
+      workflow::PrepareStagedFit(f.prior, fix, loaded.data, loaded.meta.channel_units, fit);
+  PrintWarnings(st.warnings);
+  std::string why;
+  if (!fit->IsValid(&why)) throw CLI::ValidationError("--prior/--fix", why);
+  return st.record;
+}
 
 void ApplyTermFlags(const CalibrateFlags& f, FitOptions* fit) {
   fit->estimate_time_shift = f.time_shift;
@@ -94,9 +129,12 @@ void Run(const CalibrateFlags& f) {
   std::string why;
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
 
-  io::CheckOutputPaths({f.output}, {f.input, opts.telemetry_file, opts.tle_file, opts.ref_model});
+  const workflow::FixRequest fix = ParseFixFlags(f);
+  io::CheckOutputPaths({f.output},
+                       {f.input, opts.telemetry_file, opts.tle_file, opts.ref_model, f.prior});
   const workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
   PrintDatasetNotes(loaded);
+  const workflow::StagedFitRecord staged = ApplyStagedFlags(f, fix, loaded, &fit);
 
   std::vector<FitResult> levels;
   if (all) {
@@ -107,6 +145,7 @@ void Run(const CalibrateFlags& f) {
   workflow::AddPlausibilityDiagnostics(loaded.data, loaded.meta, &levels);
   workflow::CalibrationFile file =
       workflow::MakeCalibrationFile(loaded.meta, std::move(levels), all ? -1 : 0);
+  file.meta.staged = staged;
   const bool json_to_stdout = f.output == "-";
   std::ostream& human = json_to_stdout ? std::cerr : std::cout;
   human << workflow::FormatCalibrationSummary(file);
@@ -155,6 +194,14 @@ void AddCalibrateCommand(CLI::App& app) {
                   "--aux)");
   cmd->add_option("--temperature-ref", f->temperature_ref_degC,
                   "theta0 of --temperature-scale, degC (default: the channel's mean)");
+  cmd->add_option("--prior", f->prior,
+                  "calibration JSON (e.g. a ground calibration) whose values the parameters "
+                  "held by --fix (and those the level does not fit) take; channels map by name");
+  cmd->add_option("--fix", f->fix,
+                  "hold parameters: groups scale, angles, shape (= scale,angles), bias, channels "
+                  "at the --prior values, or NAME[=VALUE] (e.g. bias_x_nT=120, rho_rad); comma "
+                  "lists, repeatable. Example: --prior ground.json --fix shape,bias fits only S")
+      ->expected(1);
   f->data.Register(cmd, /*reference=*/true);
   f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });

@@ -13,6 +13,7 @@ add_library(magcal_workflow
   plausibility.cpp
   export_calibration.cpp
   calibration_reuse.cpp
+  staged_fit.cpp
   field_table.cpp
   orbit_table.cpp)
 add_library(magcal::workflow ALIAS magcal_workflow)

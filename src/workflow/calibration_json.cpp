@@ -347,6 +347,48 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
   return r;
 }
 
+json StagedToJson(const StagedFitRecord& st) {
+  json fixed = json::array();
+  for (const FixedParameter& f : st.fixed) {
+    fixed.push_back({{"name", f.name}, {"value", f.value ? Num(*f.value) : json(nullptr)}});
+  }
+  return {{"prior_file", st.prior_file},
+          {"prior_sha256", st.prior_sha256},
+          {"prior_level", st.prior_level},
+          {"dropped_prior_channels", st.dropped_prior_channels},
+          {"channels_not_in_prior", st.channels_not_in_prior},
+          {"hold", ToString(st.hold)},
+          {"fixed", fixed}};
+}
+
+StagedFitRecord StagedFromJson(const Reader& rd, const json& j) {
+  const std::string p = "$.staged";
+  StagedFitRecord st;
+  st.prior_file = rd.String(j, "prior_file", p);
+  st.prior_sha256 = rd.String(j, "prior_sha256", p);
+  st.prior_level = rd.String(j, "prior_level", p);
+  st.dropped_prior_channels =
+      rd.Strings(rd.At(j, "dropped_prior_channels", p), p + ".dropped_prior_channels");
+  st.channels_not_in_prior =
+      rd.Strings(rd.At(j, "channels_not_in_prior", p), p + ".channels_not_in_prior");
+  try {
+    st.hold = ParseParameterGroups(rd.String(j, "hold", p));
+  } catch (const InputError& e) {
+    rd.Fail(p + ".hold", e.message());
+  }
+  const json& fixed = rd.At(j, "fixed", p);
+  if (!fixed.is_array()) rd.Fail(p + ".fixed", "expected an array");
+  for (std::size_t i = 0; i < fixed.size(); ++i) {
+    const std::string fp = p + ".fixed[" + std::to_string(i) + "]";
+    FixedParameter f;
+    f.name = rd.String(fixed[i], "name", fp);
+    const json& v = rd.At(fixed[i], "value", fp);
+    if (!v.is_null()) f.value = rd.Double(v, fp + ".value");
+    st.fixed.push_back(std::move(f));
+  }
+  return st;
+}
+
 std::string NowIso() {
   const std::time_t now = std::time(nullptr);
   return FormatIso8601Utc(static_cast<double>(now), 0);
@@ -429,6 +471,7 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
                {"skipped_lines", m.skipped_lines},
                {"duplicate_rows_dropped", m.duplicate_rows_dropped},
                {"rows_sorted", m.rows_sorted}};
+  if (m.staged.Any()) j["staged"] = StagedToJson(m.staged);
   const std::string sel =
       file.levels.empty() ? std::string() : EnumName(file.Selected().level);
   j["selected_level"] = sel;
@@ -512,6 +555,7 @@ CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string
       m.rows_sorted = s->get<bool>();
     }
   }
+  if (auto st = j.find("staged"); st != j.end()) m.staged = StagedFromJson(rd, *st);
   const json& levels = rd.At(j, "levels", "$");
   if (!levels.is_array() || levels.empty()) rd.Fail("$.levels", "expected a non-empty array");
   int selected = -1;

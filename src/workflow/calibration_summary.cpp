@@ -1,5 +1,6 @@
 #include "magcal/workflow/calibration_summary.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -22,6 +23,34 @@ std::string Fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+
+/// "Staged: prior FILE (level L, sha256 …); held: GROUPS; fixed: NAME=VALUE ..." ("" if none).
+std::string StagedLine(const StagedFitRecord& st) {
+  if (!st.Any()) return "";
+  std::string s = "Staged fit: prior ";
+  if (st.prior_file.empty()) {
+    s += "none (held parameters at nominal values)";
+  } else {
+    s += st.prior_file + " (level " + st.prior_level + ", sha256 " +
+         st.prior_sha256.substr(0, 12) + "...)";
+  }
+  if (st.hold.Any()) s += "; held: " + ToString(st.hold);
+  if (!st.fixed.empty()) {
+    s += "; fixed:";
+    for (const FixedParameter& f : st.fixed) {
+      s += " " + f.name + (f.value ? "=" + Fmt("%.9g", *f.value) : std::string(" (prior)"));
+    }
+  }
+  if (!st.dropped_prior_channels.empty()) {
+    s += "; prior channels not in the data (dropped):";
+    for (const auto& c : st.dropped_prior_channels) s += " " + c;
+  }
+  if (!st.channels_not_in_prior.empty()) {
+    s += "; channels not in the prior (S = 0 where held):";
+    for (const auto& c : st.channels_not_in_prior) s += " " + c;
+  }
+  return s + "\n";
 }
 
 }  // namespace
@@ -72,7 +101,6 @@ std::string FormatAccuracyTable(const CalibrationFile& file) {
 std::string FormatCalibrationSummary(const CalibrationFile& file) {
   const CalibrationMetadata& m = file.meta;
   std::string s;
-  char buf[512];
   const Eigen::Index n = file.levels.empty() ? 0 : file.levels.front().num_samples;
   s += "Data: " + (m.input_file.empty() ? std::string("<memory>") : m.input_file) + ", " +
        std::to_string(n) + " samples, field " +
@@ -117,7 +145,7 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     s += "; time " + m.time_column + " in " + m.time_unit;
     if (!m.time_offset.empty()) s += " + offset " + m.time_offset;
   }
-  s += "\n\n";
+  s += "\n" + StagedLine(m.staged) + "\n";
   if (file.levels.empty()) return s + "No fit.\n";
 
   const FitResult& r = file.Selected();
@@ -144,17 +172,21 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     const double sig = r.sigma.size() == p.size() ? r.sigma[i] * scale : 0.0;
     const bool est = static_cast<std::size_t>(i) < r.estimated.size() &&
                      r.estimated[static_cast<std::size_t>(i)];
-    if (i < param::kBiasX) {
-      std::snprintf(buf, sizeof buf, "  %-16s %14.6f %s %-12.6f%s\n", name.c_str(), p[i] * scale,
-                    est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
-    } else if (i < param::kFirstS) {
-      std::snprintf(buf, sizeof buf, "  %-16s %14.1f %s %-12.1f%s\n", name.c_str(), p[i],
-                    est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
-    } else {  // S per channel unit: nT/mA is small; four significant digits whatever the unit
-      std::snprintf(buf, sizeof buf, "  %-16s %14.4g %s %-12.3g%s\n", name.c_str(), p[i],
-                    est ? "+/-" : "   ", sig, est ? "" : " (fixed)");
+    // Value and 1 sigma formats: shape 6 decimals, bias 0.1 nT, S four significant digits (nT/mA
+    // is small whatever the unit).
+    const char* vf = i < param::kBiasX ? "%14.6f" : i < param::kFirstS ? "%14.1f" : "%14.4g";
+    const char* sf = i < param::kBiasX ? "%-12.6f" : i < param::kFirstS ? "%-12.1f" : "%-12.3g";
+    const double v = p[i] * scale;
+    name.resize(std::max<std::size_t>(name.size(), 16), ' ');
+    std::string line = "  " + name + " " + Fmt(vf, v);
+    if (est) {
+      line += " +/- " + Fmt(sf, sig);
+    } else if (m.staged.Any()) {
+      line += "     (held)";  // held at the prior's or a --fix value: no 1 sigma
+    } else {
+      line += "     " + Fmt(sf, sig) + " (fixed)";
     }
-    s += buf;
+    s += line + "\n";
   }
   s += "\n" + FormatAccuracyTable(file);
   bool any = false;

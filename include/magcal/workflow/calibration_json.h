@@ -19,6 +19,21 @@ namespace magcal::workflow {
 /// Schema identifier written to and required in every file.
 inline constexpr std::string_view kCalibrationSchema = "magcal-calibration/1";
 
+/// What a staged fit held (`magcal calibrate --prior/--fix`): the prior calibration it started
+/// from and the groups and single parameters held. Empty when the fit held nothing.
+struct StagedFitRecord {
+  std::string prior_file;    ///< the prior calibration file as the user named it ("" = none)
+  std::string prior_sha256;  ///< lowercase hex SHA-256 of that file
+  std::string prior_level;   ///< the prior's selected level ("full", ...)
+  /// Prior channels the data lack (their S was dropped) and data channels the prior lacks (S
+  /// taken as 0 where held).
+  std::vector<std::string> dropped_prior_channels;
+  std::vector<std::string> channels_not_in_prior;
+  ParameterGroups hold;               ///< groups held at the prior's (or nominal) values
+  std::vector<FixedParameter> fixed;  ///< single parameters held (value empty: the prior's)
+  bool Any() const { return !prior_file.empty() || hold.Any() || !fixed.empty(); }
+};
+
 /// Where the fitted data came from and how it was read.
 struct CalibrationMetadata {
   /// "calibration" (a fit) or "truth" (the model a simulation used).
@@ -57,6 +72,8 @@ struct CalibrationMetadata {
   std::vector<std::size_t> skipped_lines;
   std::size_t duplicate_rows_dropped = 0;
   bool rows_sorted = false;
+  /// The prior and the held parameters of a staged fit (JSON "staged"; absent when none).
+  StagedFitRecord staged;
 };
 
 /// A calibration file: the metadata, every fitted level, and which level is the chosen one.

@@ -1,0 +1,176 @@
+// Staged calibration on the command line (`calibrate --prior/--fix`): a ground calibration, then
+// only the current terms on flight data, as drone users work; and `track` started from a
+// calibration file.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "common/realdata_gen.h"
+#include "common/run_cli.h"
+#include "magcal/io/sha256.h"
+#include "magcal/workflow/calibration_json.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using magcal::SensorModel;
+using magcal::testing::Csv;
+using magcal::testing::Num;
+namespace param = magcal::param;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+bool Has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+class CliStaged : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string templ = (fs::temp_directory_path() / "magcal_staged_XXXXXX").string();
+    dir_ = ::mkdtemp(templ.data());
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  Result Run(const std::string& args) {
+    magcal::testing::CliOptions o;
+    o.workdir = dir_.string();
+    const magcal::testing::CliResult c = magcal::testing::RunCli(args, o);
+    return {c.status, c.out, c.err};
+  }
+  std::string Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+    return (dir_ / name).string();
+  }
+  std::string P(const std::string& name) const { return (dir_ / name).string(); }
+
+  /// A recording of the drone truth with `channels` (columns "<name>_A"); no channels: a ground
+  /// recording with the motors off. Returns |B| at the place (nT).
+  double RigCsv(const std::string& name, const std::vector<std::string>& channels, int samples,
+                std::uint64_t seed, const SensorModel& truth) {
+    magcal::testing::RigConfig c;
+    c.seed = seed;
+    c.samples = samples;
+    c.channels = channels;
+    const magcal::testing::RigData d = magcal::testing::MakeRig(c, truth);
+    std::string header = "unix_s,bx_nT,by_nT,bz_nT";
+    for (const auto& ch : channels) header += "," + ch + "_A";
+    Write(name, Csv(header, samples, [&](int i) {
+            std::string row = Num(d.unix_s[static_cast<std::size_t>(i)]);
+            for (int a = 0; a < 3; ++a) row += "," + Num(d.raw_nT(a, i));
+            for (std::size_t k = 0; k < channels.size(); ++k) {
+              row += "," + Num(d.current_A(static_cast<Eigen::Index>(k), i));
+            }
+            return row;
+          }));
+    return d.field_nT;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(CliStaged, GroundThenFlightRecoversSWithShapeAndBiasHeld) {
+  // Ground: motors off (no channel), many orientations: the shape and the bias.
+  const double f_nT = RigCsv("ground.csv", {}, 6000, 11, magcal::testing::DroneTruth(0));
+  const std::string ref = " --ref-constant " + Num(f_nT);
+  Result r = Run("calibrate ground.csv --level constant" + ref + " -o ground.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Flight: the current varies; hold what the ground gave, fit only S.
+  const SensorModel truth = magcal::testing::DroneTruth(1);
+  RigCsv("flight.csv", {"i_bat"}, 1500, 12, truth);
+  r = Run("calibrate flight.csv --aux i_bat_A" + ref +
+          " --prior ground.json --fix shape,bias -o flight.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Has(r.out, "Staged fit: prior ground.json (level constant")) << r.out;
+  EXPECT_TRUE(Has(r.out, "held: scale,angles,bias")) << r.out;
+  EXPECT_TRUE(Has(r.out, "(held)")) << r.out;
+  const auto ground = magcal::workflow::ReadCalibrationJson(P("ground.json"));
+  const auto flight = magcal::workflow::ReadCalibrationJson(P("flight.json"));
+  const magcal::FitResult& g = ground.Selected();
+  const magcal::FitResult& s = flight.Selected();
+  // The held parameters are the prior's, bit for bit, with no σ; S is fitted, within 3σ.
+  const Eigen::VectorXd gp = g.model.Pack(), sp = s.model.Pack();
+  for (int j = 0; j < param::kFirstS; ++j) {
+    EXPECT_EQ(sp[j], gp[j]) << j;
+    EXPECT_FALSE(s.estimated[static_cast<std::size_t>(j)]) << j;
+    EXPECT_EQ(s.sigma[j], 0.0) << j;
+  }
+  for (int a = 0; a < 3; ++a) {
+    const int j = param::S(0, a);
+    EXPECT_TRUE(s.estimated[static_cast<std::size_t>(j)]);
+    ASSERT_GT(s.sigma[j], 0.0);
+    EXPECT_NEAR(sp[j], truth.s_nT_per_unit(a, 0), 3 * s.sigma[j]) << "axis " << a;
+  }
+  // The file records the prior (name, SHA-256, level) and what was held.
+  EXPECT_EQ(flight.meta.staged.prior_file, "ground.json");
+  EXPECT_EQ(flight.meta.staged.prior_sha256.size(), 64u);
+  EXPECT_EQ(flight.meta.staged.prior_sha256, magcal::io::Sha256HexOfFile(P("ground.json")));
+  EXPECT_EQ(flight.meta.staged.prior_level, "constant");
+  EXPECT_EQ(magcal::ToString(flight.meta.staged.hold), "scale,angles,bias");
+  // Without the prior the shape and bias are held at nominal values (a = 1, bias 0): said so,
+  // and the residual far above the floor is flagged.
+  r = Run("calibrate flight.csv --aux i_bat_A" + ref + " --fix shape,bias -o nominal.json");
+  EXPECT_TRUE(Has(r.err, "without --prior")) << r.err;
+  EXPECT_TRUE(Has(r.out, "large_residual")) << r.out;
+}
+
+TEST_F(CliStaged, PriorChannelsMapByNameAndDroppedOnesAreNamed) {
+  // A prior with two channels, i_esc (A) then i_bat (mA), each with its own S.
+  SensorModel prior = magcal::testing::DroneTruth(2);
+  prior.s_nT_per_unit.col(0) = Eigen::Vector3d(5, 6, 7);
+  prior.s_nT_per_unit.col(1) = Eigen::Vector3d(0.035, -0.022, 0.048);  // nT/mA
+  magcal::workflow::CalibrationFile pf =
+      magcal::workflow::MakeTruthFile(prior, {"i_esc_A", "i_bat [mA]"}, {"A", "mA"});
+  magcal::workflow::WriteCalibrationJson(pf, P("prior.json"));
+  // Flight data with i_bat only, in A (the truth: 35, -22, 48 nT/A). With S held at the prior's,
+  // i_bat's column must map by base name and convert per mA -> per A; the bias then comes out
+  // at the truth (taken by position, i_esc's S would leave it hundreds of nT off).
+  const SensorModel truth = magcal::testing::DroneTruth(1);
+  RigCsv("flight.csv", {"i_bat"}, 1500, 5, truth);
+  Result r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --prior prior.json "
+                 "--fix channels -o out.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Has(r.err, "i_esc_A")) << r.err;
+  EXPECT_TRUE(Has(r.err, "its S is dropped")) << r.err;
+  const auto out = magcal::workflow::ReadCalibrationJson(P("out.json"));
+  EXPECT_EQ(out.meta.staged.dropped_prior_channels, (std::vector<std::string>{"i_esc_A"}));
+  const magcal::FitResult& f = out.Selected();
+  EXPECT_NEAR(f.model.s_nT_per_unit(0, 0), 35.0, 1e-12);
+  EXPECT_NEAR(f.model.s_nT_per_unit(1, 0), -22.0, 1e-12);
+  EXPECT_NEAR(f.model.s_nT_per_unit(2, 0), 48.0, 1e-12);
+  for (int a = 0; a < 3; ++a) {
+    const int j = param::kBiasX + a;
+    EXPECT_NEAR(f.model.bias_nT[a], truth.bias_nT[a], 3 * f.sigma[j] + 1.0) << a;
+  }
+}
+
+TEST_F(CliStaged, BadFixNamesAreRefusedListingTheValidOnes) {
+  RigCsv("flight.csv", {"i_bat"}, 300, 3, magcal::testing::DroneTruth(1));
+  Result r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --fix bias_w_nT -o c.json");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "'bias_w_nT'")) << r.err;
+  EXPECT_TRUE(Has(r.err, "bias_x_nT")) << r.err;
+  EXPECT_TRUE(Has(r.err, "s_y_i_bat_A")) << r.err;
+  EXPECT_FALSE(fs::exists(P("c.json")));
+  r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --fix rho_rad=abc -o c.json");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "not a finite number")) << r.err;
+  // A prior that is not a calibration file: bad data, exit 1, naming the file.
+  Write("bad.json", "{\"schema\": 3}\n");
+  r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --prior bad.json --fix bias "
+          "-o c.json");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(Has(r.err, "bad.json")) << r.err;
+  EXPECT_FALSE(fs::exists(P("c.json")));
+}
+
+}  // namespace
