@@ -150,6 +150,39 @@ TEST(CalibrationJson, RoundTripIsBitExact) {
   EXPECT_EQ(CalibrationToJsonText(g), testing::ReadAll(path));
 }
 
+TEST(CalibrationJson, StagedRecordRoundTrips) {
+  std::mt19937_64 rng(5);
+  CalibrationFile f;
+  f.meta.channel_names = {"i_bat"};
+  f.meta.channel_units = {"A"};
+  f.meta.field_columns = {"bx", "by", "bz"};
+  f.levels.push_back(RandomFit(ModelLevel::kFull, f.meta.channel_names, rng));
+  StagedFitRecord& st = f.meta.staged;
+  st.prior_file = "ground.json";
+  st.prior_sha256 = std::string(64, 'b');
+  st.prior_level = "constant";
+  st.dropped_prior_channels = {"i_esc"};
+  st.channels_not_in_prior = {"i_bat"};
+  st.hold = ParseParameterGroups("shape,bias");
+  st.fixed = {ParseFixedParameter("tau_s=0.1"), ParseFixedParameter("s_x_i_bat")};
+  const CalibrationFile g = CalibrationFromJsonText(CalibrationToJsonText(f), "mem");
+  const StagedFitRecord& h = g.meta.staged;
+  EXPECT_EQ(h.prior_file, st.prior_file);
+  EXPECT_EQ(h.prior_sha256, st.prior_sha256);
+  EXPECT_EQ(h.prior_level, "constant");
+  EXPECT_EQ(h.dropped_prior_channels, st.dropped_prior_channels);
+  EXPECT_EQ(h.channels_not_in_prior, st.channels_not_in_prior);
+  EXPECT_EQ(ToString(h.hold), "scale,angles,bias");
+  ASSERT_EQ(h.fixed.size(), 2u);
+  EXPECT_EQ(h.fixed[0].name, "tau_s");
+  ASSERT_TRUE(h.fixed[0].value.has_value());
+  EXPECT_TRUE(SameBits(*h.fixed[0].value, 0.1));
+  EXPECT_FALSE(h.fixed[1].value.has_value());
+  // Without a staged fit the key is absent (files stay as they were).
+  f.meta.staged = {};
+  EXPECT_EQ(CalibrationToJsonText(f).find("\"staged\""), std::string::npos);
+}
+
 TEST(CalibrationJson, MatrixOffsetFormMatchesTheModel) {
   std::mt19937_64 rng(7);
   CalibrationFile f;
