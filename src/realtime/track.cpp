@@ -24,6 +24,30 @@ void AppendShortest(std::string* out, double v) {
   out->append(buf);
 }
 
+/// Samples of the warm-up fit: those within options.warmup_s of the first sample's time, else
+/// the first options.warmup_samples.
+Eigen::Index WarmupLength(const Dataset& data, const TrackOptions& options) {
+  if (!(options.warmup_s > 0)) return std::min(options.warmup_samples, data.size());
+  if (data.time_s.size() != data.size() || data.size() == 0) {
+    throw InputError("a warm-up in seconds needs time stamps (a time column); give it in samples",
+                     data.source);
+  }
+  const double end_s = data.time_s[0] + options.warmup_s;
+  Eigen::Index n = 0;
+  while (n < data.size() && data.time_s[n] < end_s) ++n;
+  return n;
+}
+
+std::string WarmupText(Eigen::Index n, const TrackOptions& options) {
+  std::string s = "the first " + std::to_string(n) + " samples";
+  if (options.warmup_s > 0) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " (%g s)", options.warmup_s);
+    s += buf;
+  }
+  return s;
+}
+
 }  // namespace
 
 bool TrackOptions::IsValid(std::string* why) const {
@@ -36,6 +60,9 @@ bool TrackOptions::IsValid(std::string* why) const {
     return fail("output interval must be finite and >= 0");
   }
   if (warmup_samples < 0) return fail("warm-up samples must be >= 0");
+  if (!(warmup_s >= 0) || !std::isfinite(warmup_s)) {
+    return fail("warm-up time must be finite and >= 0 s");
+  }
   if (!(prior_inflation >= 1) || !std::isfinite(prior_inflation)) {
     return fail("prior inflation must be a finite number >= 1");
   }
@@ -65,13 +92,13 @@ TrackSummary TrackDataset(const Dataset& data, const RecursivePrior* prior,
         RecursivePrior::FromCalibration(prior->model, prior->covariance, options.prior_inflation);
     summary.start = "prior";
   } else {
-    const Eigen::Index n = std::min(options.warmup_samples, data.size());
+    const Eigen::Index n = WarmupLength(data, options);
     FitOptions fit;
     fit.level = k > 0 ? ModelLevel::kFull : ModelLevel::kConstant;
     const FitResult r = Calibrate(data.Slice(0, n), fit);
     if (!r.summary.IsUsable() || r.HasErrors()) {
       summary.status = TrackStatus::kFailed;
-      summary.message = "the warm-up fit of the first " + std::to_string(n) + " samples was " +
+      summary.message = "the warm-up fit of " + WarmupText(n, options) + " was " +
                         std::string(ToString(r.summary.status)) +
                         (r.HasErrors() ? " with errors" : "") + ": " + r.summary.message +
                         "; give a prior calibration (--prior) or more warm-up samples";
@@ -83,7 +110,7 @@ TrackSummary TrackDataset(const Dataset& data, const RecursivePrior* prior,
     start = RecursivePrior::FromCalibration(r.model, r.covariance, options.prior_inflation);
     first = n;
     summary.warmup_samples_used = n;
-    summary.start = "warm-up fit of the first " + std::to_string(n) + " samples";
+    summary.start = "warm-up fit of " + WarmupText(n, options);
   }
 
   RecursiveEstimator ekf(start, options.filter);

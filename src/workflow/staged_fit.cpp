@@ -116,6 +116,8 @@ AlignedPrior AlignPrior(const CalibrationFile& prior, const std::vector<std::str
   out.model = level.model;
   out.model.s_nT_per_unit = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(channels.size()));
   std::vector<bool> matched(channels.size(), false);
+  out.prior_channel.assign(channels.size(), -1);
+  out.unit_factor.assign(channels.size(), 0.0);
   for (std::size_t p = 0; p < names.size(); ++p) {
     const int c = MatchChannel(names[p], channels);
     if (c < 0 || matched[static_cast<std::size_t>(c)]) {
@@ -131,11 +133,33 @@ AlignedPrior AlignPrior(const CalibrationFile& prior, const std::vector<std::str
                                      source, &out.warnings);
     out.model.s_nT_per_unit.col(c) = level.model.s_nT_per_unit.col(static_cast<Eigen::Index>(p)) *
                                      factor;
+    out.prior_channel[static_cast<std::size_t>(c)] = static_cast<int>(p);
+    out.unit_factor[static_cast<std::size_t>(c)] = factor;
   }
   for (std::size_t c = 0; c < channels.size(); ++c) {
     if (!matched[c]) out.not_in_prior.push_back(channels[c]);
   }
   return out;
+}
+
+Eigen::MatrixXd AlignPriorCovariance(const Eigen::MatrixXd& covariance,
+                                     const AlignedPrior& aligned) {
+  const int kd = static_cast<int>(aligned.prior_channel.size());
+  const Eigen::Index np = covariance.rows();
+  if (covariance.cols() != np || np < param::kFirstS || (np - param::kFirstS) % 3 != 0) {
+    throw InputError("the prior's covariance is not square over 9 + 3K parameters");
+  }
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(NumParameters(kd), np);
+  j.topLeftCorner(param::kFirstS, param::kFirstS).setIdentity();
+  for (int c = 0; c < kd; ++c) {
+    const int p = aligned.prior_channel[static_cast<std::size_t>(c)];
+    if (p < 0) continue;
+    if (param::S(p, 2) >= np) throw InputError("the prior's covariance lacks a channel's S");
+    for (int a = 0; a < 3; ++a) {
+      j(param::S(c, a), param::S(p, a)) = aligned.unit_factor[static_cast<std::size_t>(c)];
+    }
+  }
+  return j * covariance * j.transpose();
 }
 
 StagedFit PrepareStagedFit(const std::string& prior_file, const FixRequest& request,

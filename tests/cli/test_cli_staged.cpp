@@ -7,10 +7,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "common/realdata_gen.h"
 #include "common/run_cli.h"
+#include "magcal/io/csv_reader.h"
 #include "magcal/io/sha256.h"
 #include "magcal/workflow/calibration_json.h"
 
@@ -171,6 +173,71 @@ TEST_F(CliStaged, BadFixNamesAreRefusedListingTheValidOnes) {
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_TRUE(Has(r.err, "bad.json")) << r.err;
   EXPECT_FALSE(fs::exists(P("c.json")));
+}
+
+/// The last row of a track CSV: column name -> value.
+std::map<std::string, double> LastTrackRow(const std::string& path) {
+  magcal::io::CsvReader in(path);
+  std::map<std::string, double> row;
+  const std::vector<std::string> names = in.header();
+  while (in.Next()) {
+    for (std::size_t c = 0; c + 1 < names.size(); ++c) {
+      row[names[c]] = in.Number(static_cast<int>(c));
+    }
+  }
+  return row;
+}
+
+TEST_F(CliStaged, TrackWarmupInSecondsOfDataTime) {
+  ASSERT_EQ(Run("simulate --rate 2 --duration 800 -o pass.csv").code, 0);
+  const std::string base = "track pass.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT ";
+  Result r = Run(base + "--warmup 300s --rate 0 -o t.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // 300 s at 2 Hz: 600 samples; the first row is the warm-up's last sample.
+  EXPECT_TRUE(Has(r.err, "warm-up fit of the first 600 samples (300 s)")) << r.err;
+  magcal::io::CsvReader in(P("t.csv"));
+  const int sample = in.RequireColumn("sample");
+  ASSERT_TRUE(in.Next());
+  EXPECT_EQ(in.Number(sample), 599);
+  r = Run(base + "--warmup 400 --rate 0 -o t.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Has(r.err, "warm-up fit of the first 400 samples;")) << r.err;
+  EXPECT_EQ(Run(base + "--warmup 10x -o t2.csv").code, 2);
+  EXPECT_EQ(Run(base + "--warmup 1.5 -o t2.csv").code, 2);
+  EXPECT_FALSE(fs::exists(P("t2.csv")));
+}
+
+TEST_F(CliStaged, TrackStartsFromACalibrationFileReadTheSameWay) {
+  ASSERT_EQ(Run("simulate --seed 3 --duration 3000 -o a.csv").code, 0);
+  ASSERT_EQ(Run("simulate --seed 4 --duration 3000 --start 2010-12-01T06:00:00Z -o b.csv").code,
+            0);
+  // The calibration lists the channels in another order than the data's columns.
+  Result r = Run("calibrate a.csv --aux i_ny,i_py,i_nx,i_px --ref-column bref_nT -o cal.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Nothing but the calibration file: columns, channels and reference come from it.
+  r = Run("track b.csv --prior cal.json -o t.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Has(r.err, "started from prior")) << r.err;
+  // --aux in the data's order: the prior's S map by name; the filter ends at the truth.
+  r = Run("track b.csv --prior cal.json --aux i_px,i_nx,i_py,i_ny -o t2.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto truth = magcal::workflow::ReadCalibrationJson(P("b.truth.json"));
+  const SensorModel& m = truth.Selected().model;
+  const std::vector<std::string> names = SensorModel::ParameterNames(truth.meta.channel_names);
+  const Eigen::VectorXd t = m.Pack();
+  for (const auto& row : {LastTrackRow(P("t.csv")), LastTrackRow(P("t2.csv"))}) {
+    for (std::size_t j = param::kBiasX; j < names.size(); ++j) {
+      ASSERT_EQ(row.count(names[j]), 1u) << names[j];
+      EXPECT_NEAR(row.at(names[j]), t[static_cast<Eigen::Index>(j)],
+                  4 * row.at("sigma_" + names[j]))
+          << names[j];
+    }
+  }
+  // A prior channel the data lack is refused (the filter would lose its S), nothing written.
+  r = Run("track b.csv --prior cal.json --aux i_px,i_nx,i_py -o t3.csv");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(Has(r.err, "i_ny")) << r.err;
+  EXPECT_FALSE(fs::exists(P("t3.csv")));
 }
 
 }  // namespace

@@ -23,6 +23,9 @@ struct TrackOptions {
   double output_interval_s = 60.0;
   /// Without a prior: the first this many samples are fitted in batch to start the filter.
   Eigen::Index warmup_samples = 600;
+  /// Without a prior, if > 0: the warm-up is the samples within this many seconds of data time
+  /// from the first sample instead (warmup_samples is then ignored); needs time stamps.
+  double warmup_s = 0.0;
   /// Variance multiplier (≥ 1) applied to a given prior's covariance.
   double prior_inflation = 1.0;
 

@@ -37,11 +37,21 @@ struct AlignedPrior {
   std::vector<std::string> dropped;         ///< prior channels the data lack
   std::vector<std::string> not_in_prior;    ///< data channels the prior lacks (S = 0)
   std::vector<std::string> warnings;        ///< units that could not be checked, ...
+  /// Per data channel: the prior's channel index it took S from (−1: none) and the factor
+  /// applied (S per data unit / S per prior unit).
+  std::vector<int> prior_channel;
+  std::vector<double> unit_factor;
 };
 /// Throws InputError (naming `source`) when a matched pair's units measure different
 /// quantities (A against V) or the prior has no usable level.
 AlignedPrior AlignPrior(const CalibrationFile& prior, const std::vector<std::string>& channels,
                         const std::vector<std::string>& channel_units, const std::string& source);
+
+/// `covariance` over the prior's packed parameters (9 + 3K_prior) mapped as AlignPrior mapped
+/// the model: the shape and bias entries as they are, the S entries of matched channels moved
+/// to the data's order and scaled by the unit factor, zero rows and columns for channels the
+/// prior lacks. Throws InputError if the covariance has the wrong size.
+Eigen::MatrixXd AlignPriorCovariance(const Eigen::MatrixXd& covariance, const AlignedPrior& aligned);
 
 /// What the staged fit holds, for the fit options and the calibration file.
 struct StagedFit {
