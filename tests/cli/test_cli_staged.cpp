@@ -191,14 +191,14 @@ std::map<std::string, double> LastTrackRow(const std::string& path) {
 TEST_F(CliStaged, TrackWarmupInSecondsOfDataTime) {
   ASSERT_EQ(Run("simulate --rate 2 --duration 800 -o pass.csv").code, 0);
   const std::string base = "track pass.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT ";
-  Result r = Run(base + "--warmup 300s --rate 0 -o t.csv");
+  Result r = Run(base + "--warmup 250s --rate 0 -o t.csv");
   ASSERT_EQ(r.code, 0) << r.err;
-  // 300 s at 2 Hz: 600 samples; the first row is the warm-up's last sample.
-  EXPECT_TRUE(Has(r.err, "warm-up fit of the first 600 samples (300 s)")) << r.err;
+  // 250 s at 2 Hz: 500 samples; the first row is the warm-up's last sample.
+  EXPECT_TRUE(Has(r.err, "warm-up fit of the first 500 samples (250 s)")) << r.err;
   magcal::io::CsvReader in(P("t.csv"));
   const int sample = in.RequireColumn("sample");
   ASSERT_TRUE(in.Next());
-  EXPECT_EQ(in.Number(sample), 599);
+  EXPECT_EQ(in.Number(sample), 499);
   r = Run(base + "--warmup 400 --rate 0 -o t.csv");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(Has(r.err, "warm-up fit of the first 400 samples;")) << r.err;
