@@ -28,6 +28,21 @@ double Median(std::vector<double> v) {
   return *mid;
 }
 
+/// Makes a series of angles continuous (steps of more than half a turn are taken as wraps), so
+/// that interpolation does not cross the whole circle at ±180°.
+void UnwrapAngles(Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> a, double turn) {
+  for (Eigen::Index i = 1; i < a.size(); ++i) {
+    a[i] -= turn * std::round((a[i] - a[i - 1]) / turn);
+  }
+}
+
+/// Angles back into [−half turn, half turn).
+void WrapAngles(Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> a, double turn) {
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    if (std::isfinite(a[i])) a[i] -= turn * std::floor(a[i] / turn + 0.5);
+  }
+}
+
 std::string Plural(std::size_t n, const char* word) {
   return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
 }
@@ -145,6 +160,7 @@ struct Loader {
   std::vector<std::string> aux_far;
   std::vector<int> aux_here;  // per channel: column in this file or -1
   std::unique_ptr<PositionColumns> positions;
+  bool positions_far = false;  // the positions are in the telemetry file (after ref in aux_far)
   io::TimeBase time_base;
   // The columns read, per sample (filled by Read, reordered by Reorder).
   Eigen::MatrixXd aux_read;  // k_here x N
@@ -158,6 +174,7 @@ struct Loader {
   const std::string& src() const { return reader.source(); }
 
   void ResolveColumns();
+  void ResolvePositions();
   std::vector<io::CsvColumn> Wanted() const;
   io::CsvColumns ReadSkippingBadRows(const std::vector<io::CsvColumn>& want);
   void Read();
@@ -239,14 +256,35 @@ void Loader::ResolveColumns() {
                        0, o.ref_column);
     }
   }
-  if (o.reference == ReferenceSource::kModel && o.tle_file.empty()) {
+  if (o.reference == ReferenceSource::kModel && o.tle_file.empty()) ResolvePositions();
+}
+
+// The position columns of a model reference: in the magnetometer file, else in the telemetry
+// file (merged by time like the channels; the same names and unit rules).
+void Loader::ResolvePositions() {
+  const auto& header = reader.header();
+  try {
     positions = std::make_unique<PositionColumns>(
         FindPositionColumns(header, o.position_columns, o.position_units, src()));
     cols.pos = positions->index;
     cols.has_pos = true;
-    meta.position_columns.assign(positions->names.begin(), positions->names.end());
-    meta.position_units = positions->UnitsText();
+  } catch (const InputError& here) {
+    if (o.telemetry_file.empty()) throw;
+    io::CsvOptions peek_options;
+    peek_options.compute_sha256 = false;
+    io::CsvReader tel(o.telemetry_file, peek_options);
+    try {
+      positions = std::make_unique<PositionColumns>(
+          FindPositionColumns(tel.header(), o.position_columns, o.position_units, tel.source()));
+    } catch (const InputError&) {
+      throw InputError(here.message() + " (nor in the telemetry file " + tel.source() + ")",
+                       here.file(), here.line(), here.column());
+    }
+    positions_far = true;
+    for (const std::string& name : positions->names) aux_far.push_back(name);
   }
+  out.meta.position_columns.assign(positions->names.begin(), positions->names.end());
+  out.meta.position_units = positions->UnitsText();
 }
 
 std::vector<io::CsvColumn> Loader::Wanted() const {
@@ -381,7 +419,11 @@ void Loader::MergeTelemetry(Dataset& d, std::vector<bool>* keep) {
   to.time_units = o.time_units;
   to.time_offset = o.time_offset;
   to.skip_bad_rows = o.skip_bad_rows;
-  const io::TimeSeries ts = io::ReadTimeSeries(o.telemetry_file, aux_far, to);
+  io::TimeSeries ts = io::ReadTimeSeries(o.telemetry_file, aux_far, to);
+  const Eigen::Index pos_row = static_cast<Eigen::Index>(aux_far.size()) - 3;
+  const bool geodetic = positions_far && positions->kind == PositionColumns::Kind::kGeodetic;
+  const double turn = geodetic ? 360.0 / positions->deg_per_angle_unit : 0.0;  // in its unit
+  if (geodetic) UnwrapAngles(ts.values.row(pos_row + 1), turn);  // across ±180° of longitude
   for (const auto& w : ts.warnings) out.warnings.push_back(w);
   out.meta.telemetry_time_column = ts.time_column;
   out.meta.max_gap_s = o.max_gap_s;
@@ -397,6 +439,16 @@ void Loader::MergeTelemetry(Dataset& d, std::vector<bool>* keep) {
   }
   if (ref_far) d.ref_nT = mr.values.row(far).transpose() * ref_scale;
   for (std::size_t i = 0; i < n; ++i) (*keep)[i] = mr.valid[i];
+  if (positions_far) {
+    pos = mr.values.middleRows(pos_row, 3);
+    if (geodetic) WrapAngles(pos.row(1), turn);
+    // Samples without telemetry are dropped later; give them a valid position meanwhile.
+    const auto first = std::find(mr.valid.begin(), mr.valid.end(), true);
+    const Eigen::Index f = first - mr.valid.begin();
+    for (std::size_t i = 0; i < n && first != mr.valid.end(); ++i) {
+      if (!mr.valid[i]) pos.col(static_cast<Eigen::Index>(i)) = pos.col(f);
+    }
+  }
   const std::size_t dropped = mr.outside_span + mr.in_gap;
   if (dropped == n) {
     throw InputError("no sample remains after merging the telemetry from " + ts.source + ": " +

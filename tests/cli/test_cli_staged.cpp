@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <string>
 
 #include "common/realdata_gen.h"
 #include "common/run_cli.h"
+#include "magcal/field/magnetic_model.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/sha256.h"
 #include "magcal/workflow/calibration_json.h"
@@ -173,6 +175,60 @@ TEST_F(CliStaged, BadFixNamesAreRefusedListingTheValidOnes) {
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_TRUE(Has(r.err, "bad.json")) << r.err;
   EXPECT_FALSE(fs::exists(P("c.json")));
+}
+
+// A fast flight along a parallel across the date line: the positions (GPS at 5 Hz, height in
+// metres) are in the telemetry file only, merged onto the magnetometer's 10 Hz times.
+TEST_F(CliStaged, ModelReferenceTakesPositionsFromTheTelemetryFile) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const magcal::field::MagneticModel igrf = magcal::field::MagneticModel::BuiltinOrFile("igrf");
+  const SensorModel truth = magcal::testing::DroneTruth(1);
+  const double t0 = 1735689600.0;  // 2025-01-01
+  const int n = 3000;
+  auto lon_at = [](double s) {  // 170°E to 170°W in 300 s, written in [-180, 180)
+    const double lon = 170.0 + 20.0 * s / 300.0;
+    return lon >= 180.0 ? lon - 360.0 : lon;
+  };
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::string mag = "unix_s,bx_nT,by_nT,bz_nT\n", tel = "unix_s,i_bat_A,lat_deg,lon_deg,alt_m\n";
+  auto current = [](double s) { return 12.0 + 15.0 * std::abs(std::sin(0.13 * s)); };
+  for (int i = 0; i <= n / 2; ++i) {  // telemetry every 0.2 s, covering the whole span
+    const double s = 0.2 * i;
+    tel += Num(t0 + s) + "," + Num(current(s)) + ",-40," + Num(lon_at(s)) + ",450\n";
+  }
+  for (int i = 0; i < n; ++i) {
+    const double s = 0.1 * i + 0.05;  // between telemetry rows
+    const auto e = igrf.Evaluate(magcal::DecimalYearFromUnix(t0 + s),
+                                 {-40 * kDeg, lon_at(s) * kDeg, 0.45});
+    Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+    q.normalize();
+    const Eigen::Vector3d body = q.toRotationMatrix().transpose() *
+                                 Eigen::Vector3d(e.x_nT, e.y_nT, e.z_nT);
+    Eigen::VectorXd u(1);
+    u[0] = current(s);
+    const Eigen::Vector3d raw = truth.Distort(body, u) + 20.0 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    mag += Num(t0 + s) + "," + Num(raw.x()) + "," + Num(raw.y()) + "," + Num(raw.z()) + "\n";
+  }
+  Write("mag.csv", mag);
+  Write("tel.csv", tel);
+  Result r = Run("calibrate mag.csv --telemetry tel.csv --aux i_bat_A --ref-model igrf -o c.json");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const auto cal = magcal::workflow::ReadCalibrationJson(P("c.json"));
+  EXPECT_EQ(cal.meta.position_columns, (std::vector<std::string>{"lat_deg", "lon_deg", "alt_m"}));
+  EXPECT_EQ(cal.meta.position_units, "deg,m");
+  const magcal::FitResult& f = cal.Selected();
+  // At the noise floor (20 nT per axis) and at the truth: the positions were merged by time,
+  // across the date line, with the height in metres.
+  EXPECT_LT(f.rmse_all_nT, 24.0);
+  EXPECT_NEAR(f.model.a, truth.a, 4 * f.sigma[param::kA]);
+  EXPECT_NEAR(f.model.bias_nT.x(), truth.bias_nT.x(), 4 * f.sigma[param::kBiasX]);
+  // Positions in neither file: the error says where it looked.
+  Write("tel2.csv", "unix_s,i_bat_A\n" + Num(t0) + ",1\n" + Num(t0 + 400) + ",1\n");
+  r = Run("calibrate mag.csv --telemetry tel2.csv --aux i_bat_A --ref-model igrf -o c2.json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(Has(r.err, "nor in the telemetry file")) << r.err;
+  EXPECT_FALSE(fs::exists(P("c2.json")));
 }
 
 /// The last row of a track CSV: column name -> value.
