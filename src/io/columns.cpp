@@ -42,6 +42,21 @@ int FindName(const std::vector<std::string>& header, const std::string& name) {
   return -1;
 }
 
+int FindChannelColumn(const std::vector<std::string>& header, const std::string& name) {
+  const int exact = FindName(header, name);
+  if (exact >= 0) return exact;
+  const ColumnUnit want = SplitColumnUnit(name);
+  if (want.unit || !want.unit_text.empty()) return -1;
+  int found = -1;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    const ColumnUnit c = SplitColumnUnit(header[i]);
+    if (!c.unit || c.base != want.base) continue;
+    if (found >= 0) return -1;
+    found = static_cast<int>(i);
+  }
+  return found;
+}
+
 std::array<int, 3> FindFieldColumns(const std::vector<std::string>& header,
                                     const std::vector<std::string>& requested,
                                     const std::string& source) {

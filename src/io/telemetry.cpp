@@ -43,8 +43,11 @@ TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string
                                   reader.source());
   std::vector<int> cols;
   for (const auto& c : columns) {
-    cols.push_back(reader.RequireColumn(c, "telemetry channel"));
-    ts.names.push_back(reader.header()[static_cast<std::size_t>(cols.back())]);
+    int col = FindChannelColumn(reader.header(), c);  // "i_px" finds "i_px_A"
+    if (col < 0) col = reader.RequireColumn(c, "telemetry channel");
+    cols.push_back(col);
+    const std::string& written = reader.header()[static_cast<std::size_t>(col)];
+    ts.names.push_back(FindName({written}, c) == 0 ? written : c);
   }
   std::vector<double> values, times, row(cols.size());
   std::vector<std::uint64_t> hashes;

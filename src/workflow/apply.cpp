@@ -108,7 +108,8 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
   std::vector<int> here(static_cast<std::size_t>(K), -1);
   std::vector<std::string> far;
   for (int k = 0; k < K; ++k) {
-    here[static_cast<std::size_t>(k)] = in.FindColumn(names[static_cast<std::size_t>(k)]);
+    here[static_cast<std::size_t>(k)] =
+        io::FindChannelColumn(in.header(), names[static_cast<std::size_t>(k)]);
     if (here[static_cast<std::size_t>(k)] < 0) {
       if (options.telemetry_file.empty()) {
         in.RequireColumn(names[static_cast<std::size_t>(k)],

@@ -230,14 +230,14 @@ void Loader::ResolveColumns() {
 
   for (std::size_t k = 0; k < o.aux_columns.size(); ++k) {
     const std::string& name = o.aux_columns[k];
-    const int c = reader.FindColumn(name);
+    const int c = io::FindChannelColumn(header, name);  // "i_px" finds "i_px_A"
     if (c < 0 && o.telemetry_file.empty()) reader.RequireColumn(name, "telemetry channel");
     aux_here.push_back(c);
     if (c >= 0) cols.aux.push_back(c);
     if (c < 0) aux_far.push_back(name);
-    meta.channel_units.push_back(
-        io::ResolveChannelUnit(name, o.aux_units.empty() ? std::string() : o.aux_units[k],
-                               src()));
+    const std::string& column = c >= 0 ? header[static_cast<std::size_t>(c)] : name;
+    meta.channel_units.push_back(io::ResolveChannelUnit(
+        column, o.aux_units.empty() ? std::string() : o.aux_units[k], src()));
   }
   ref_scale = scale;
   if (o.reference == ReferenceSource::kColumn) {
@@ -557,8 +557,12 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   d.aux.setZero(K, N);
   for (Eigen::Index k = 0, here = 0; k < K; ++k) {
     const int c = L.aux_here[static_cast<std::size_t>(k)];
-    d.aux_names.push_back(c >= 0 ? header[static_cast<std::size_t>(c)]
-                                 : options.aux_columns[static_cast<std::size_t>(k)]);
+    // The column's name as written, unless --aux named it without its unit ("i_px" for
+    // "i_px_A"): then the name given.
+    const std::string& given = options.aux_columns[static_cast<std::size_t>(k)];
+    d.aux_names.push_back(c >= 0 && io::FindName({header[static_cast<std::size_t>(c)]}, given) == 0
+                              ? header[static_cast<std::size_t>(c)]
+                              : given);
     if (c >= 0) d.aux.row(k) = L.aux_read.row(here++);
   }
   L.aux_read.resize(0, 0);

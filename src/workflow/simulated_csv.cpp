@@ -10,12 +10,18 @@
 #include "magcal/core/time.h"
 #include "magcal/geo/wgs84.h"
 #include "magcal/io/csv_writer.h"
+#include "magcal/io/units.h"
 
 namespace magcal::workflow {
 
 std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& channel_names) {
   std::vector<std::string> c = {"time_utc", "unix_s", "bx_nT", "by_nT", "bz_nT"};
-  c.insert(c.end(), channel_names.begin(), channel_names.end());
+  // Channels carry their unit in the name (the panel currents are in A; a name that declares a
+  // unit, e.g. temp_degC, is kept), so that calibrate records it and exports convert it.
+  for (const std::string& name : channel_names) {
+    const io::ColumnUnit cu = io::SplitColumnUnit(name);
+    c.push_back(cu.unit || !cu.unit_text.empty() ? name : name + "_A");
+  }
   for (const char* n : {"bref_nT", "in_eclipse", "ecef_x_km", "ecef_y_km", "ecef_z_km", "lat_deg",
                         "lon_deg", "alt_km", "bx_true_nT", "by_true_nT", "bz_true_nT"}) {
     c.emplace_back(n);

@@ -198,7 +198,7 @@ TEST_F(Cli, SimulateWritesCsvAndTruthAndHonoursConfig) {
   EXPECT_EQ(t.meta.kind, "truth");
   EXPECT_EQ(t.Selected().model.bias_nT, Eigen::Vector3d(1, 2, 3));
   magcal::io::CsvReader csv(P("pass.csv"));
-  for (const char* c : {"time_utc", "unix_s", "bx_nT", "i_px", "i_ny", "bref_nT", "ecef_x_km",
+  for (const char* c : {"time_utc", "unix_s", "bx_nT", "i_px_A", "i_ny_A", "bref_nT", "ecef_x_km",
                         "lat_deg", "alt_km", "bx_true_nT"}) {
     EXPECT_GE(csv.FindColumn(c), 0) << c;
   }
@@ -364,7 +364,7 @@ TEST_F(Cli, TelemetryInASecondFileAndUnknownReference) {
   magcal::io::CsvReader r(P("p.csv"));
   const int t = r.RequireColumn("unix_s");
   std::string field = "unix_s,bx_nT,by_nT,bz_nT,bref_nT\n", tel = "time,i_px,i_nx,i_py,i_ny\n";
-  const int bx = r.RequireColumn("bx_nT"), ipx = r.RequireColumn("i_px");
+  const int bx = r.RequireColumn("bx_nT"), ipx = r.RequireColumn("i_px_A");
   const int ref = r.RequireColumn("bref_nT");
   int i = 0;
   while (r.Next()) {

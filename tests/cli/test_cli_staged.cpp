@@ -231,6 +231,30 @@ TEST_F(CliStaged, ModelReferenceTakesPositionsFromTheTelemetryFile) {
   EXPECT_FALSE(fs::exists(P("c2.json")));
 }
 
+// A simulated pass carries its channels' unit in the column names: calibrate records it and a
+// PX4 export converts it without --comp-unit.
+TEST_F(CliStaged, SimulatedChannelsCarryTheirUnit) {
+  ASSERT_EQ(Run("simulate --duration 1500 -o pass.csv").code, 0);
+  Result r = Run("calibrate pass.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT -o cal.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto cal = magcal::workflow::ReadCalibrationJson(P("cal.json"));
+  EXPECT_EQ(cal.meta.channel_names, (std::vector<std::string>{"i_px", "i_nx", "i_py", "i_ny"}));
+  EXPECT_EQ(cal.meta.channel_units, (std::vector<std::string>(4, "A")));
+  r = Run("export cal.json --format px4 --comp-channel i_py -o px4.params");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(P("px4.params"));
+  std::string line;
+  double xcomp = std::nan("");
+  while (std::getline(in, line)) {
+    const auto at = line.find("CAL_MAG0_XCOMP\t");
+    if (at != std::string::npos) xcomp = std::stod(line.substr(at + 15));
+  }
+  // PX4: gauss per kA, subtracted: -S_x (nT/A) x 1000 A/kA / 1e5 nT/G.
+  EXPECT_NEAR(xcomp, -cal.Selected().model.s_nT_per_unit(0, 2) / 100.0, 1e-6);
+  // apply finds the channels the same way (i_py for i_py_A).
+  EXPECT_EQ(Run("apply cal.json pass.csv -o applied.csv").code, 0);
+}
+
 /// The last row of a track CSV: column name -> value.
 std::map<std::string, double> LastTrackRow(const std::string& path) {
   magcal::io::CsvReader in(path);

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "common/run_cli.h"
+#include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/csv_writer.h"
 #include "magcal/realtime/corrector.h"
@@ -73,7 +74,10 @@ TEST_F(RealtimeCli, ApplyEqualsThePublishedModelInPlainArithmetic) {
   const int cols[3] = {in.RequireColumn("bx_cal_nT"), in.RequireColumn("by_cal_nT"),
                        in.RequireColumn("bz_cal_nT")};
   std::vector<int> ch;
-  for (const auto& name : cal.meta.channel_names) ch.push_back(in.RequireColumn(name));
+  for (const auto& name : cal.meta.channel_names) {  // simulated columns: i_px_A for i_px
+    ch.push_back(io::FindChannelColumn(in.header(), name));
+    ASSERT_GE(ch.back(), 0) << name;
+  }
   ASSERT_EQ(ch.size(), 4u);
   ASSERT_EQ(m.num_channels(), 4);
   int rows = 0, mismatches = 0;

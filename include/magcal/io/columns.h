@@ -27,6 +27,10 @@ std::array<int, 3> FindFieldColumns(const std::vector<std::string>& header,
 /// The time column: `requested` if not empty (required), else the first default present, else -1.
 int FindTimeColumn(const std::vector<std::string>& header, const std::string& requested,
                    const std::string& source);
+/// The column of telemetry channel `name`: FindName, else, for a name without a unit, the one
+/// column that is the name with a unit ("i_px" finds "i_px_A", "i_px [A]"); -1 if none (or
+/// several: never a guess).
+int FindChannelColumn(const std::vector<std::string>& header, const std::string& name);
 /// Index of `name` in `header` ignoring case and blanks; -1 if absent.
 int FindName(const std::vector<std::string>& header, const std::string& name);
 

@@ -11,7 +11,8 @@
 
 namespace magcal::workflow {
 
-/// The column names, in order: time_utc, unix_s, bx_nT, by_nT, bz_nT, <channels...>, bref_nT,
+/// The column names, in order: time_utc, unix_s, bx_nT, by_nT, bz_nT, <channel>_A for each channel
+/// (a channel name that declares a unit, e.g. temp_degC, as it is), bref_nT,
 /// in_eclipse, ecef_x_km, ecef_y_km, ecef_z_km, lat_deg, lon_deg, alt_km, bx_true_nT,
 /// by_true_nT, bz_true_nT.
 std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& channel_names);
