@@ -314,6 +314,8 @@ def export(calibration, format: str = "json", **options) -> str:
     """The calibration for flight software: "json", "c-header", "px4" or "ardupilot" (options:
     symbol_prefix, instance, compensation_channel, compensation_type, px4_battery_instance)."""
     model, names = _model_and_names(calibration)
+    if isinstance(calibration, CalibrationFile) and "channel_units" not in options:
+        options["channel_units"] = list(calibration.meta.channel_units)  # as the CLI's export
     return _core.export_calibration(model, names, format, **options)
 
 

@@ -203,7 +203,8 @@ class Corrector:
 def export_calibration(model: SensorModel, channel_names: Sequence[str], format: str,
                        symbol_prefix: str = "magcal_cal", instance: int = 0,
                        compensation_channel: str = "", compensation_type: str = "current",
-                       px4_battery_instance: int = 0, source: str = "") -> str: ...
+                       px4_battery_instance: int = 0, source: str = "",
+                       channel_units: Sequence[str] = ()) -> str: ...
 
 
 class PassConfig:

@@ -56,8 +56,10 @@ C API (the same bits flight code computes).)doc")
       [](const SensorModel& model, const std::vector<std::string>& channel_names,
          const std::string& format, const std::string& symbol_prefix, int instance,
          const std::string& compensation_channel, const std::string& compensation_type,
-         int px4_battery_instance, const std::string& source) {
+         int px4_battery_instance, const std::string& source,
+         const std::vector<std::string>& channel_units) {
         ExportOptions o;
+        o.channel_units = channel_units;
         o.symbol_prefix = symbol_prefix;
         o.instance = instance;
         o.compensation_channel = compensation_channel;
@@ -70,6 +72,7 @@ C API (the same bits flight code computes).)doc")
       py::arg("symbol_prefix") = "magcal_cal", py::arg("instance") = 0,
       py::arg("compensation_channel") = "", py::arg("compensation_type") = "current",
       py::arg("px4_battery_instance") = 0, py::arg("source") = "",
+      py::arg("channel_units") = std::vector<std::string>{},
       "The text of a calibration for flight software: format 'json', 'c-header', 'px4' or "
       "'ardupilot' (units converted as each expects).");
 }

@@ -34,6 +34,8 @@ def sim_csv(tmp_path_factory):
     csv, truth = d / "pass.csv", d / "truth.json"
     run_cli("simulate", "--duration", 2000, "-o", csv, "--truth", truth)
     frame = pd.read_csv(csv, float_precision="round_trip")
+    # The CLI writes the channels with their unit (i_px_A); the tests use the bare names.
+    frame = frame.rename(columns={c + "_A": c for c in CHANNELS})
     return {"csv": csv, "truth": truth, "frame": frame, "dir": d}
 
 

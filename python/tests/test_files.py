@@ -23,14 +23,16 @@ def test_read_cli_file_and_round_trip(sim_csv, cli_fit, tmp_path):
     raw, ch, ref = arrays(sim_csv["frame"])
     fit = magcal.calibrate(raw, ch, channel_names=CHANNELS, reference_nT=ref)
     mine = tmp_path / "mine.json"
-    magcal.write_calibration(mine, fit)
+    meta = magcal.calibration_file(fit).meta
+    meta.channel_units = ["A"] * len(CHANNELS)  # the CLI's file records them (i_px_A, ...)
+    magcal.write_calibration(mine, fit, meta)
     exported = [json.loads(run_cli("export", f).stdout) for f in (mine, cli_fit["path"])]
     for e in exported:
         e.pop("source")
     assert exported[0] == exported[1]
 
 
-# The simulated channels carry no unit in their names: the CLI export needs --comp-unit.
+# The simulated channels carry their unit (i_px_A); --comp-unit A agrees with it.
 @pytest.mark.parametrize("fmt,extra", [("json", []), ("c-header", []),
                                        ("px4", ["--comp-channel", "i_px", "--comp-unit", "A"]),
                                        ("ardupilot", [])])
