@@ -104,6 +104,7 @@ ReportAnalysis Analyze(const ReportInput& input) {
     ev.is_fit_set = !input.fitted_source.empty() && data.source == input.fitted_source;
     ev.num_samples = data.size();
     ev.has_time = data.time_s.size() == data.size();
+    ev.start_s = ev.has_time && data.size() > 0 ? data.time_s(0) : 0.0;
     ev.elapsed_s = ev.has_time ? Eigen::VectorXd(data.time_s.array() - data.time_s(0))
                                : Eigen::VectorXd::LinSpaced(data.size(), 0.0,
                                                             static_cast<double>(data.size() - 1));

@@ -84,6 +84,12 @@ Figure::Figure(int width_px, int height_px) : width_px_(width_px), height_px_(he
   }
 }
 
+std::vector<std::string> Figure::labels() const {
+  std::vector<std::string> out;
+  for (const Series& s : series_) out.push_back(s.label);
+  return out;
+}
+
 Figure& Figure::SetTitle(std::string title) {
   title_ = std::move(title);
   return *this;

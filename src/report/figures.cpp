@@ -7,6 +7,8 @@
 #include <numbers>
 #include <numeric>
 
+#include "magcal/report/time_axis.h"
+
 namespace magcal::report {
 namespace {
 
@@ -28,19 +30,50 @@ Color LevelColor(ModelLevel level) {
   return okabe_ito::kBlack;
 }
 
-// The time axis of a data set: a unit that keeps tick labels short.
+// The time axis of a data set: a unit that keeps tick labels short, and UTC clock labels when
+// the times are absolute.
 struct TimeAxis {
   double scale = 1.0;  // seconds per displayed unit
   std::string label;
+  std::vector<Tick> utc_ticks;  // empty: numeric ticks
 };
 
 TimeAxis ChooseTimeAxis(const DatasetEvaluation& ev) {
-  if (!ev.has_time) return {1.0, "sample number"};
+  if (!ev.has_time) return {1.0, "sample number", {}};
   const double span = ev.elapsed_s.size() ? ev.elapsed_s.maxCoeff() : 0.0;
-  if (span > 48 * 3600.0) return {86400.0, "time since the first sample (days)"};
-  if (span > 3 * 3600.0) return {3600.0, "time since the first sample (h)"};
-  if (span > 1200.0) return {60.0, "time since the first sample (min)"};
-  return {1.0, "time since the first sample (s)"};
+  TimeAxis axis{1.0, "time since the first sample (s)", {}};
+  if (span > 48 * 3600.0) {
+    axis = {86400.0, "time since the first sample (days)", {}};
+  } else if (span > 3 * 3600.0) {
+    axis = {3600.0, "time since the first sample (h)", {}};
+  } else if (span > 1200.0) {
+    axis = {60.0, "time since the first sample (min)", {}};
+  }
+  if (IsAbsoluteTime(ev.start_s)) {
+    UtcAxis utc = UtcTimeAxis(ev.start_s, span, axis.scale);
+    if (utc.ticks.size() >= 2) {
+      axis.label = std::move(utc.label);
+      axis.utc_ticks = std::move(utc.ticks);
+    }
+  }
+  return axis;
+}
+
+/// A figure over the time axis of `ev`: labels, range and (UTC) ticks.
+Figure TimeFigure(const DatasetEvaluation& ev, const TimeAxis& axis, FigureSize size) {
+  Figure f(size.width_px, size.height_px);
+  f.SetXLabel(axis.label);
+  const double span = ev.elapsed_s.size() ? ev.elapsed_s.maxCoeff() / axis.scale : 0.0;
+  if (span > 0) f.SetXRange(0.0, span);
+  if (!axis.utc_ticks.empty()) f.SetXTicks(axis.utc_ticks);
+  return f;
+}
+
+/// A line over time, broken where the samples have a gap (more than 3 × the median spacing).
+void AddTimeLine(Figure& f, const std::vector<double>& t, const std::vector<double>& y,
+                 std::string label, Color color, double width_px, bool dashed = false) {
+  const GappedLine g = BreakAtGaps(t, y);
+  f.AddLine(g.x, g.y, std::move(label), color, width_px, dashed);
 }
 
 // Every `stride`-th sample, so very long sets stay light in SVG (a plotted line has at most
@@ -68,6 +101,21 @@ std::string ShortName(const std::string& name) {
   return base;
 }
 
+/// Half the y range that shows a level's magnitude error: the larger of its 99.5 % quantile of
+/// |error| and 4 × its RMSE, plus 10 % (0 if the error is empty or not finite).
+double ErrorHalfRange(const Eigen::VectorXd& residual_nT, double rmse_nT) {
+  std::vector<double> a;
+  a.reserve(static_cast<std::size_t>(residual_nT.size()));
+  for (Eigen::Index i = 0; i < residual_nT.size(); ++i) {
+    if (std::isfinite(residual_nT[i])) a.push_back(std::abs(residual_nT[i]));
+  }
+  if (a.empty()) return 0.0;
+  const std::size_t k = static_cast<std::size_t>(0.995 * static_cast<double>(a.size() - 1));
+  std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(k), a.end());
+  const double half = 1.1 * std::max(a[k], std::isfinite(rmse_nT) ? 4.0 * rmse_nT : 0.0);
+  return std::isfinite(half) ? half : 0.0;
+}
+
 const FitResult& Chosen(const ReportInput& input) {
   return input.levels[static_cast<std::size_t>(input.selected)];
 }
@@ -92,19 +140,17 @@ Figure MagnitudeFigure(const ReportInput& input, const ReportAnalysis& analysis,
   const DatasetEvaluation& ev = analysis.sets.front();
   const TimeAxis axis = ChooseTimeAxis(ev);
   const std::vector<double> t = Take(ev.elapsed_s, axis.scale);
-  Figure f(size.width_px, size.height_px);
-  f.SetTitle("Field magnitude, " + ShortName(ev.name))
-      .SetXLabel(axis.label)
-      .SetYLabel("field magnitude |B| (µT)");
-  f.AddLine(t, Take(ev.raw_magnitude_nT, 1000.0), "uncalibrated", kRawColor, 1.4);
+  Figure f = TimeFigure(ev, axis, size);
+  f.SetTitle("Field magnitude, " + ShortName(ev.name)).SetYLabel("field magnitude |B| (µT)");
+  AddTimeLine(f, t, Take(ev.raw_magnitude_nT, 1000.0), "uncalibrated", kRawColor, 1.4);
   for (int index : {analysis.constant_level, analysis.full_level}) {
     if (index < 0) continue;
     const FitResult& level = input.levels[static_cast<std::size_t>(index)];
     const Eigen::VectorXd magnitude = ev.residual_nT[static_cast<std::size_t>(index)] + ev.ref_nT;
-    f.AddLine(t, Take(magnitude, 1000.0), "calibrated, " + LevelDisplayName(level),
-              LevelColor(level.level), 1.4);
+    AddTimeLine(f, t, Take(magnitude, 1000.0), "calibrated, " + LevelDisplayName(level),
+                LevelColor(level.level), 1.4);
   }
-  f.AddLine(t, Take(ev.ref_nT, 1000.0), "reference", kReferenceColor, 1.6, true);
+  AddTimeLine(f, t, Take(ev.ref_nT, 1000.0), "reference", kReferenceColor, 1.6, true);
   return f;
 }
 
@@ -112,10 +158,19 @@ Figure ErrorFigure(const ReportInput& input, const ReportAnalysis& analysis, Fig
   const DatasetEvaluation& ev = analysis.sets.front();
   const TimeAxis axis = ChooseTimeAxis(ev);
   const std::vector<double> t = Take(ev.elapsed_s, axis.scale);
-  Figure f(size.width_px, size.height_px);
-  f.SetTitle("Magnitude error per model level, " + ShortName(ev.name))
-      .SetXLabel(axis.label)
-      .SetYLabel("|B_cal| − reference (nT)");
+  Figure f = TimeFigure(ev, axis, size);
+  f.SetYLabel("|B_cal| − reference (nT)");
+  // The y axis is scaled for the selected level (its 99.5 % quantile of |error| or 4 RMSE), so
+  // that its error can be read; worse levels are clipped, their RMSE stays in the legend.
+  const std::size_t sel = static_cast<std::size_t>(input.selected);
+  const double half = ErrorHalfRange(ev.residual_nT[sel], ev.rmse_nT[sel]);
+  int clipped = 0;
+  for (std::size_t i = 0; i < input.levels.size(); ++i) {
+    if (ErrorHalfRange(ev.residual_nT[i], ev.rmse_nT[i]) > half) ++clipped;
+  }
+  if (half > 0) f.SetYRange(-half, half);
+  f.SetTitle("Magnitude error per model level, " + ShortName(ev.name) +
+             (clipped > 0 ? " (scaled to the selected level)" : ""));
   // Worst first, so the best level is drawn on top.
   std::vector<std::size_t> order(input.levels.size());
   std::iota(order.begin(), order.end(), 0);
@@ -123,9 +178,10 @@ Figure ErrorFigure(const ReportInput& input, const ReportAnalysis& analysis, Fig
             [&](std::size_t a, std::size_t b) { return ev.rmse_nT[a] > ev.rmse_nT[b]; });
   for (std::size_t i : order) {
     const FitResult& level = input.levels[i];
-    f.AddLine(t, Take(ev.residual_nT[i]),
-              LevelDisplayName(level) + ": RMSE " + Format("%.0f", ev.rmse_nT[i]) + " nT",
-              LevelColor(level.level), 1.0);
+    AddTimeLine(f, t, Take(ev.residual_nT[i]),
+                LevelDisplayName(level) + ": RMSE " + Format("%.0f", ev.rmse_nT[i]) + " nT" +
+                    (i == sel ? " (selected)" : ""),
+                LevelColor(level.level), 1.0);
   }
   return f;
 }
@@ -192,17 +248,21 @@ std::optional<Figure> CurrentBiasFigure(const ReportInput& input, const ReportAn
   const TimeAxis axis = ChooseTimeAxis(ev);
   const std::vector<double> t = Take(ev.elapsed_s, axis.scale);
   const FitResult& level = input.levels[static_cast<std::size_t>(analysis.current_bias_level)];
-  std::string channels;
-  for (const std::string& c : level.channel_names) channels += (channels.empty() ? "" : ", ") + c;
-  Figure f(size.width_px, size.height_px);
-  f.SetTitle("Current-induced bias S·u(t) (" + channels + "), " + ShortName(ev.name))
-      .SetXLabel(axis.label)
-      .SetYLabel("bias S·u on the sensor axis (nT)");
-  const char* names[] = {"x axis", "y axis", "z axis"};
-  const Color colors[] = {okabe_ito::kBlue, okabe_ito::kOrange, okabe_ito::kBluishGreen};
-  for (int a = 0; a < 3; ++a) {
-    f.AddLine(t, Take(analysis.current_bias_nT.row(a).transpose()), names[a], colors[a], 1.5);
+  // Each channel's contribution S_k·u_k(t), as its signed length along S_k: |S_k|·u_k (nT);
+  // the channels go in the legend, not the title (five channel names clip a title).
+  const Eigen::MatrixXd u = ChannelsInOrder(input.datasets.front(), level.channel_names);
+  Figure f = TimeFigure(ev, axis, size);
+  f.SetTitle("Current-induced bias per channel, " + ShortName(ev.name))
+      .SetYLabel("|S_k|·u_k(t), along the channel's direction (nT)");
+  for (int k = 0; k < level.model.num_channels(); ++k) {
+    const double s_norm = level.model.s_nT_per_unit.col(k).norm();
+    const Eigen::VectorXd c = s_norm * u.row(k).transpose();
+    AddTimeLine(f, t, Take(c), level.channel_names[static_cast<std::size_t>(k)] + " (|S| " +
+                                   Format("%.3g", s_norm) + " nT/unit)",
+                SeriesColor(k), 1.4);
   }
+  const Eigen::VectorXd total = analysis.current_bias_nT.colwise().norm().transpose();
+  AddTimeLine(f, t, Take(total), "total |S·u|", kReferenceColor, 1.6, true);
   return f;
 }
 

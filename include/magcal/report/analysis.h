@@ -48,6 +48,8 @@ struct DatasetEvaluation {
   /// Time of each sample from the set's first one (s); the sample index if the set has no time.
   Eigen::VectorXd elapsed_s;
   bool has_time = false;
+  double start_s = 0.0;  ///< time of the first sample (s; Unix seconds if absolute), 0 without
+  /// times
   /// Reference magnitude of each sample (nT); without one in the data, the mean calibrated |B| of
   /// the selected level (and each level's residuals are about its own mean).
   Eigen::VectorXd ref_nT;

@@ -6,6 +6,7 @@
 // between figures. Coordinates are data units; sizes are pixels of the PNG (points of the SVG).
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "magcal/report/palette.h"
@@ -62,6 +63,17 @@ class Figure {
 
   int width_px() const { return width_px_; }
   int height_px() const { return height_px_; }
+  // What was set, read back (for tests and for callers that compose figures).
+  const std::string& title() const { return title_; }
+  const std::string& x_label() const { return x_label_; }
+  /// The series' labels in the order added (legend-only entries included; "" for unlabelled).
+  std::vector<std::string> labels() const;
+  /// The fixed y range, or {0, 0} when the range follows the data.
+  std::pair<double, double> fixed_y_range() const {
+    return y_range_.fixed ? std::pair<double, double>{y_range_.lo, y_range_.hi}
+                          : std::pair<double, double>{0.0, 0.0};
+  }
+  const std::vector<Tick>& x_ticks() const { return x_ticks_; }
 
  private:
   enum class Kind { kLine, kPoints, kHistogram, kBars, kLegendOnly };
