@@ -258,7 +258,7 @@ std::optional<Figure> CurrentBiasFigure(const ReportInput& input, const ReportAn
     const double s_norm = level.model.s_nT_per_unit.col(k).norm();
     const Eigen::VectorXd c = s_norm * u.row(k).transpose();
     AddTimeLine(f, t, Take(c), level.channel_names[static_cast<std::size_t>(k)] + " (|S| " +
-                                   Format("%.3g", s_norm) + " nT/unit)",
+                                   Format("%.4g", s_norm) + " nT per unit)",
                 SeriesColor(k), 1.4);
   }
   const Eigen::VectorXd total = analysis.current_bias_nT.colwise().norm().transpose();
