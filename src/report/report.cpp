@@ -173,7 +173,7 @@ ReportSummary WriteReport(const ReportInput& input, const ReportOptions& options
   save(ResidualHistogramFigure(input, a, size, options.histogram_bins), "fig3_histogram",
        "Figure 3: residuals of the selected calibration and the Gaussian of the fitted σ.");
   save(CurrentBiasFigure(input, a, size), "fig4_current_bias",
-       "Figure 4: the current-induced bias S·u(t) on each sensor axis.");
+       "Figure 4: each channel's contribution to the current-induced bias, and the total |S·u|.");
   save(CoverageFigure(input, a, size), "fig5_coverage",
        "Figure 5: directions of the calibrated field in the sensor frame (equal-area map).");
   save(CrossValidationFigure(input, a, size), "fig6_crossval",
