@@ -8,8 +8,7 @@
 
 namespace magcal::report {
 
-GappedLine BreakAtGaps(const std::vector<double>& x, const std::vector<double>& y,
-                       double max_gap) {
+GappedLine BreakAtGaps(const std::vector<double>& x, const std::vector<double>& y, double max_gap) {
   if (x.size() != y.size()) throw InputError("a line needs as many x as y values");
   GappedLine out;
   if (!(max_gap > 0) && x.size() > 2) {
@@ -38,8 +37,8 @@ bool IsAbsoluteTime(double t_s) {
 }
 
 UtcAxis UtcTimeAxis(double start_unix_s, double span_s, double seconds_per_unit) {
-  static constexpr double kSteps[] = {1,    2,    5,     10,    15,    30,    60,    120,
-                                      300,  600,  900,   1800,  3600,  7200,  10800, 21600,
+  static constexpr double kSteps[] = {1,     2,     5,      10,     15,     30,     60,    120,
+                                      300,   600,   900,    1800,   3600,   7200,   10800, 21600,
                                       43200, 86400, 172800, 432000, 864000, 2592000};
   UtcAxis axis;
   if (!(span_s > 0) || !(seconds_per_unit > 0) || !IsAbsoluteTime(start_unix_s)) return axis;
@@ -59,9 +58,9 @@ UtcAxis UtcTimeAxis(double start_unix_s, double span_s, double seconds_per_unit)
     axis.ticks.push_back({(t - start_unix_s) / seconds_per_unit, iso.substr(from, length)});
   }
   const std::string day = FormatIso8601Utc(start_unix_s, 0).substr(0, 10);
-  axis.label = days ? "date (UTC, mm-dd), from " + day
-                    : std::string("time (UTC, ") + (step < 60 ? "hh:mm:ss" : "hh:mm") +
-                          "), starting " + day;
+  axis.label =
+      days ? "date (UTC, mm-dd), from " + day
+           : std::string("time (UTC, ") + (step < 60 ? "hh:mm:ss" : "hh:mm") + "), starting " + day;
   return axis;
 }
 

@@ -129,10 +129,10 @@ AlignedPrior AlignPrior(const CalibrationFile& prior, const std::vector<std::str
     const std::string du = static_cast<std::size_t>(c) < channel_units.size()
                                ? channel_units[static_cast<std::size_t>(c)]
                                : "";
-    const double factor = UnitFactor(names[p], pu, channels[static_cast<std::size_t>(c)], du,
-                                     source, &out.warnings);
-    out.model.s_nT_per_unit.col(c) = level.model.s_nT_per_unit.col(static_cast<Eigen::Index>(p)) *
-                                     factor;
+    const double factor =
+        UnitFactor(names[p], pu, channels[static_cast<std::size_t>(c)], du, source, &out.warnings);
+    out.model.s_nT_per_unit.col(c) =
+        level.model.s_nT_per_unit.col(static_cast<Eigen::Index>(p)) * factor;
     out.prior_channel[static_cast<std::size_t>(c)] = static_cast<int>(p);
     out.unit_factor[static_cast<std::size_t>(c)] = factor;
   }
@@ -204,18 +204,20 @@ StagedFit PrepareStagedFit(const std::string& prior_file, const FixRequest& requ
   if (level.reference == ReferenceMode::kUnknownConstant && request.hold.scale &&
       fit->reference == ReferenceMode::kGiven) {
     out.warnings.push_back(
-        who + " was fitted with an unknown constant |B|, so its scale factors are relative "
-              "(a = 1 by convention): holding them against a known reference leaves the overall "
-              "scale error in the residual; hold angles,bias only, or fit the prior against a "
-              "known reference");
+        who +
+        " was fitted with an unknown constant |B|, so its scale factors are relative "
+        "(a = 1 by convention): holding them against a known reference leaves the overall "
+        "scale error in the residual; hold angles,bias only, or fit the prior against a "
+        "known reference");
   }
   const bool takes_values =
       request.hold.Any() || fit->level != ModelLevel::kFull ||
       std::any_of(request.fixed.begin(), request.fixed.end(),
                   [](const FixedParameter& f) { return !f.value.has_value(); });
   if (!takes_values) {
-    out.warnings.push_back(who + " is not used: the level fits every parameter and --fix holds "
-                                 "none at the prior's value (e.g. --fix shape,bias)");
+    out.warnings.push_back(who +
+                           " is not used: the level fits every parameter and --fix holds "
+                           "none at the prior's value (e.g. --fix shape,bias)");
   }
   return out;
 }

@@ -140,8 +140,9 @@ TEST_F(CliStaged, PriorChannelsMapByNameAndDroppedOnesAreNamed) {
   // at the truth (taken by position, i_esc's S would leave it hundreds of nT off).
   const SensorModel truth = magcal::testing::DroneTruth(1);
   RigCsv("flight.csv", {"i_bat"}, 1500, 5, truth);
-  Result r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --prior prior.json "
-                 "--fix channels -o out.json");
+  Result r =
+      Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --prior prior.json "
+          "--fix channels -o out.json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(Has(r.err, "i_esc_A")) << r.err;
   EXPECT_TRUE(Has(r.err, "its S is dropped")) << r.err;
@@ -159,7 +160,8 @@ TEST_F(CliStaged, PriorChannelsMapByNameAndDroppedOnesAreNamed) {
 
 TEST_F(CliStaged, BadFixNamesAreRefusedListingTheValidOnes) {
   RigCsv("flight.csv", {"i_bat"}, 300, 3, magcal::testing::DroneTruth(1));
-  Result r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --fix bias_w_nT -o c.json");
+  Result r =
+      Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --fix bias_w_nT -o c.json");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_TRUE(Has(r.err, "'bias_w_nT'")) << r.err;
   EXPECT_TRUE(Has(r.err, "bias_x_nT")) << r.err;
@@ -170,7 +172,8 @@ TEST_F(CliStaged, BadFixNamesAreRefusedListingTheValidOnes) {
   EXPECT_TRUE(Has(r.err, "not a finite number")) << r.err;
   // A prior that is not a calibration file: bad data, exit 1, naming the file.
   Write("bad.json", "{\"schema\": 3}\n");
-  r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --prior bad.json --fix bias "
+  r =
+      Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --prior bad.json --fix bias "
           "-o c.json");
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_TRUE(Has(r.err, "bad.json")) << r.err;
@@ -199,15 +202,16 @@ TEST_F(CliStaged, ModelReferenceTakesPositionsFromTheTelemetryFile) {
   }
   for (int i = 0; i < n; ++i) {
     const double s = 0.1 * i + 0.05;  // between telemetry rows
-    const auto e = igrf.Evaluate(magcal::DecimalYearFromUnix(t0 + s),
-                                 {-40 * kDeg, lon_at(s) * kDeg, 0.45});
+    const auto e =
+        igrf.Evaluate(magcal::DecimalYearFromUnix(t0 + s), {-40 * kDeg, lon_at(s) * kDeg, 0.45});
     Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
     q.normalize();
-    const Eigen::Vector3d body = q.toRotationMatrix().transpose() *
-                                 Eigen::Vector3d(e.x_nT, e.y_nT, e.z_nT);
+    const Eigen::Vector3d body =
+        q.toRotationMatrix().transpose() * Eigen::Vector3d(e.x_nT, e.y_nT, e.z_nT);
     Eigen::VectorXd u(1);
     u[0] = current(s);
-    const Eigen::Vector3d raw = truth.Distort(body, u) + 20.0 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    const Eigen::Vector3d raw =
+        truth.Distort(body, u) + 20.0 * Eigen::Vector3d(g(rng), g(rng), g(rng));
     mag += Num(t0 + s) + "," + Num(raw.x()) + "," + Num(raw.y()) + "," + Num(raw.z()) + "\n";
   }
   Write("mag.csv", mag);
@@ -289,8 +293,7 @@ TEST_F(CliStaged, TrackWarmupInSecondsOfDataTime) {
 
 TEST_F(CliStaged, TrackStartsFromACalibrationFileReadTheSameWay) {
   ASSERT_EQ(Run("simulate --seed 3 --duration 3000 -o a.csv").code, 0);
-  ASSERT_EQ(Run("simulate --seed 4 --duration 3000 --start 2010-12-01T06:00:00Z -o b.csv").code,
-            0);
+  ASSERT_EQ(Run("simulate --seed 4 --duration 3000 --start 2010-12-01T06:00:00Z -o b.csv").code, 0);
   // The calibration lists the channels in another order than the data's columns.
   Result r = Run("calibrate a.csv --aux i_ny,i_py,i_nx,i_px --ref-column bref_nT -o cal.json");
   ASSERT_EQ(r.code, 0) << r.err;

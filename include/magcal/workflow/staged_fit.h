@@ -34,9 +34,9 @@ std::vector<std::string> UnknownFixedNames(const FixRequest& request,
 /// "i_bat_A"), S converted between the two units (nT per mA = nT per A / 1000).
 struct AlignedPrior {
   SensorModel model;
-  std::vector<std::string> dropped;         ///< prior channels the data lack
-  std::vector<std::string> not_in_prior;    ///< data channels the prior lacks (S = 0)
-  std::vector<std::string> warnings;        ///< units that could not be checked, ...
+  std::vector<std::string> dropped;       ///< prior channels the data lack
+  std::vector<std::string> not_in_prior;  ///< data channels the prior lacks (S = 0)
+  std::vector<std::string> warnings;      ///< units that could not be checked, ...
   /// Per data channel: the prior's channel index it took S from (−1: none) and the factor
   /// applied (S per data unit / S per prior unit).
   std::vector<int> prior_channel;
@@ -51,7 +51,8 @@ AlignedPrior AlignPrior(const CalibrationFile& prior, const std::vector<std::str
 /// the model: the shape and bias entries as they are, the S entries of matched channels moved
 /// to the data's order and scaled by the unit factor, zero rows and columns for channels the
 /// prior lacks. Throws InputError if the covariance has the wrong size.
-Eigen::MatrixXd AlignPriorCovariance(const Eigen::MatrixXd& covariance, const AlignedPrior& aligned);
+Eigen::MatrixXd AlignPriorCovariance(const Eigen::MatrixXd& covariance,
+                                     const AlignedPrior& aligned);
 
 /// What the staged fit holds, for the fit options and the calibration file.
 struct StagedFit {
