@@ -50,16 +50,16 @@ workflow::FixRequest ParseFixFlags(const CalibrateFlags& f) {
 /// Sets the prior, held groups and fixed parameters on `fit` for the loaded data; returns what
 /// the calibration file records. Unknown --fix names are a usage error listing the valid ones.
 workflow::StagedFitRecord ApplyStagedFlags(const CalibrateFlags& f, const workflow::FixRequest& fix,
-                                 const workflow::LoadedDataset& loaded, FitOptions* fit) {
+                                           const workflow::LoadedDataset& loaded, FitOptions* fit) {
   if (f.prior.empty() && f.fix.empty()) return {};
-  const std::vector<std::string> unknown =
-      workflow::UnknownFixedNames(fix, loaded.data.aux_names);
+  const std::vector<std::string> unknown = workflow::UnknownFixedNames(fix, loaded.data.aux_names);
   if (!unknown.empty()) {
     std::string valid = "scale, angles, shape, bias, channels";
     for (const auto& n : workflow::FixableParameterNames(loaded.data.aux_names)) valid += ", " + n;
     throw CLI::ValidationError("--fix", "'" + unknown.front() +
                                             "' is neither a parameter group nor a parameter of "
-                                            "this model; valid: " + valid);
+                                            "this model; valid: " +
+                                            valid);
   }
   workflow::StagedFit st =
       workflow::PrepareStagedFit(f.prior, fix, loaded.data, loaded.meta.channel_units, fit);

@@ -257,8 +257,9 @@ std::optional<Figure> CurrentBiasFigure(const ReportInput& input, const ReportAn
   for (int k = 0; k < level.model.num_channels(); ++k) {
     const double s_norm = level.model.s_nT_per_unit.col(k).norm();
     const Eigen::VectorXd c = s_norm * u.row(k).transpose();
-    AddTimeLine(f, t, Take(c), level.channel_names[static_cast<std::size_t>(k)] + " (|S| " +
-                                   Format("%.4g", s_norm) + " nT per unit)",
+    AddTimeLine(f, t, Take(c),
+                level.channel_names[static_cast<std::size_t>(k)] + " (|S| " +
+                    Format("%.4g", s_norm) + " nT per unit)",
                 SeriesColor(k), 1.4);
   }
   const Eigen::VectorXd total = analysis.current_bias_nT.colwise().norm().transpose();
