@@ -8,7 +8,6 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <sstream>
 #include <thread>
 
 #include "closed_form_detail.h"
@@ -16,6 +15,7 @@
 #include "fit_extended.h"
 #include "fit_from_sums.h"
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "magcal/estimation/closed_form.h"
 #include "magcal/estimation/magnitude_residual.h"
 #include "magcal/estimation/partial_sums.h"
@@ -159,12 +159,6 @@ LmOutcome Refine(const NormalFunction& normal, const std::vector<int>& free, int
   }
   out.summary.final_cost = out.ne.cost;
   return out;
-}
-
-std::string Fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
 }
 
 }  // namespace
@@ -444,7 +438,7 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
     res.diagnostics.push_back(MakeDiagnostic(
         error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning, "conditioning",
         "the normal matrix is " + std::string(error ? "numerically singular" : "ill conditioned") +
-            " (condition number " + Fmt(condition) +
+            " (condition number " + FormatSignificant(condition) +
             " after diagonal scaling): some parameters are nearly indistinguishable; use a lower "
             "model level, fewer channels, or data with more varied orientations and currents",
         condition, error ? th::kConditionError : th::kConditionWarn));
@@ -461,8 +455,8 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
     if (sig > std::abs(value) && effect > res.rmse_after_nT) {
       res.diagnostics.push_back(MakeDiagnostic(
           DiagnosticSeverity::kWarning, "unsupported_parameter",
-          "parameter " + res.parameter_names[static_cast<std::size_t>(j)] + " = " + Fmt(value) +
-              " has a 1-sigma of " + Fmt(sig) +
+          "parameter " + res.parameter_names[static_cast<std::size_t>(j)] + " = " +
+              FormatSignificant(value) + " has a 1-sigma of " + FormatSignificant(sig) +
               ", larger than itself: the data cannot support it; use a lower model level or "
               "data that excite it",
           sig, std::abs(value)));
@@ -471,8 +465,9 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   if (!(res.rmse_after_nT < th::kNoImprovementRatio * res.rmse_before_nT)) {
     res.diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kWarning, "no_improvement",
-        "the calibration does not improve the magnitude residual (RMSE " + Fmt(res.rmse_before_nT) +
-            " nT -> " + Fmt(res.rmse_after_nT) +
+        "the calibration does not improve the magnitude residual (RMSE " +
+            FormatSignificant(res.rmse_before_nT) + " nT -> " +
+            FormatSignificant(res.rmse_after_nT) +
             " nT): the sensor may already be calibrated, or the reference magnitude is wrong",
         res.rmse_after_nT / std::max(res.rmse_before_nT, 1e-300), th::kNoImprovementRatio));
   }
@@ -484,9 +479,9 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
     res.diagnostics.push_back(MakeDiagnostic(
         frac > th::kOutlierFractionWarn ? DiagnosticSeverity::kWarning : DiagnosticSeverity::kInfo,
         "outliers",
-        std::to_string(res.outliers.size()) + " samples (" + Fmt(100 * frac) +
-            " %) have residuals beyond " + Fmt(opt.outlier_threshold_sigma) + " robust sigma (" +
-            Fmt(outlier_limit) + " nT)" +
+        std::to_string(res.outliers.size()) + " samples (" + FormatSignificant(100 * frac) +
+            " %) have residuals beyond " + FormatSignificant(opt.outlier_threshold_sigma) +
+            " robust sigma (" + FormatSignificant(outlier_limit) + " nT)" +
             (opt.loss == LossFunction::kSquared ? ": consider --loss huber or cauchy" : ""),
         frac, th::kOutlierFractionWarn));
   }

@@ -4,20 +4,13 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "diagnostics.h"
+#include "magcal/core/format.h"
 
 namespace magcal::estimation_detail {
 namespace {
-
-std::string Fmt(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << v;
-  return os.str();
-}
 
 bool LooksLikeTemperature(std::string name) {
   for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -135,8 +128,9 @@ void DiagnoseTerms(const Dataset& data, const SampleSelection& sel, const FitOpt
     if (std::abs(t) > th::kTimeShiftScoreWarn) {
       res->diagnostics.push_back(MakeDiagnostic(
           DiagnosticSeverity::kWarning, "time_shift_suspected",
-          "the residual is correlated with the channels' time derivative (score " + Fmt(t) +
-              " sigma; it implies a lag of about " + Fmt(implied_s) +
+          "the residual is correlated with the channels' time derivative (score " +
+              FormatSignificant(t, 3) + " sigma; it implies a lag of about " +
+              FormatSignificant(implied_s, 3) +
               " s): the magnetometer and the telemetry may be offset in time; fit the time "
               "shift (--time-shift)",
           std::abs(t), th::kTimeShiftScoreWarn));
@@ -150,15 +144,17 @@ void DiagnoseTerms(const Dataset& data, const SampleSelection& sel, const FitOpt
     if (!std::isfinite(chi2) || chi2 <= th::kTemperatureScoreWarn) continue;
     const Eigen::Vector3d k_ppm = -step * 1e6;
     const std::string& name = data.aux_names[static_cast<std::size_t>(temp_channels[c])];
-    res->diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kWarning, "temperature_scale_suspected",
-        "the residual follows channel '" + name + "' times the field (score chi-square " +
-            Fmt(chi2) + " with 3 degrees of freedom; it implies scale coefficients of about (" +
-            Fmt(k_ppm[0]) + ", " + Fmt(k_ppm[1]) + ", " + Fmt(k_ppm[2]) +
-            ") ppm per unit): the scale factors may depend on temperature; fit them "
-            "(--temperature-scale " +
-            name + ")",
-        chi2, th::kTemperatureScoreWarn));
+    res->diagnostics.push_back(
+        MakeDiagnostic(DiagnosticSeverity::kWarning, "temperature_scale_suspected",
+                       "the residual follows channel '" + name +
+                           "' times the field (score chi-square " + FormatSignificant(chi2, 3) +
+                           " with 3 degrees of freedom; it implies scale coefficients of about (" +
+                           FormatSignificant(k_ppm[0], 3) + ", " + FormatSignificant(k_ppm[1], 3) +
+                           ", " + FormatSignificant(k_ppm[2], 3) +
+                           ") ppm per unit): the scale factors may depend on temperature; fit them "
+                           "(--temperature-scale " +
+                           name + ")",
+                       chi2, th::kTemperatureScoreWarn));
   }
 }
 

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <vector>
 
 #include "magcal/core/angles.h"
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "magcal/io/csv_reader.h"
 
 namespace magcal::io {
@@ -19,13 +19,6 @@ std::optional<FieldUnit> FieldUnitOfSymbol(std::string_view symbol) {
   if (symbol == "G") return FieldUnit::kGauss;
   if (symbol == "counts") return FieldUnit::kCounts;
   return std::nullopt;
-}
-
-std::string Format(double v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << v;
-  return os.str();
 }
 
 }  // namespace
@@ -129,12 +122,12 @@ void CheckReferenceMagnitude(double median_nT, const std::string& what,
     return;
   }
   std::string msg = "implausible reference magnitude: the median of " + what + " is " +
-                    Format(median_nT) + " nT, outside the geomagnetic " +
-                    Format(kPlausibleMinReferenceNT) + ".." + Format(kPlausibleMaxReferenceNT) +
-                    " nT";
+                    FormatSignificant(median_nT, 4) + " nT, outside the geomagnetic " +
+                    FormatSignificant(kPlausibleMinReferenceNT, 4) + ".." +
+                    FormatSignificant(kPlausibleMaxReferenceNT, 4) + " nT";
   if (auto c = EarthLikeUnit(median_nT, FieldUnit::kNanotesla)) {
     msg += ": this is almost certainly " + std::string(LongName(*c)) + " (" +
-           Format(median_nT * NanoteslaPerUnit(*c)) + " nT)";
+           FormatSignificant(median_nT * NanoteslaPerUnit(*c), 4) + " nT)";
   }
   throw InputError(msg + "; " + how_to_fix, source);
 }
@@ -146,14 +139,15 @@ void CheckFieldMagnitude(double median_magnitude, FieldUnit unit, double counts_
       median_nT <= kPlausibleMaxFieldNT) {
     return;
   }
-  std::string msg = "implausible field magnitude: the median |B| is " + Format(median_magnitude) +
-                    " " + std::string(ToString(unit)) + " (" + Format(median_nT) +
-                    " nT), outside " + Format(kPlausibleMinFieldNT) + ".." +
-                    Format(kPlausibleMaxFieldNT) + " nT";
+  std::string msg = "implausible field magnitude: the median |B| is " +
+                    FormatSignificant(median_magnitude, 4) + " " + std::string(ToString(unit)) +
+                    " (" + FormatSignificant(median_nT, 4) + " nT), outside " +
+                    FormatSignificant(kPlausibleMinFieldNT, 4) + ".." +
+                    FormatSignificant(kPlausibleMaxFieldNT, 4) + " nT";
   // Name the unit in which the numbers look like the Earth's field (10..100 µT).
   if (auto c = EarthLikeUnit(median_magnitude, unit)) {
     msg += ": this is almost certainly " + std::string(LongName(*c)) + " (" +
-           Format(median_magnitude * NanoteslaPerUnit(*c)) + " nT); pass --units " +
+           FormatSignificant(median_magnitude * NanoteslaPerUnit(*c), 4) + " nT); pass --units " +
            std::string(ToString(*c));
     throw InputError(msg, source);
   }

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <numbers>
 #include <numeric>
 
 #include "magcal/core/angles.h"
+#include "magcal/core/format.h"
 
 namespace magcal::report {
 namespace {
@@ -55,12 +55,6 @@ std::vector<double> Take(const Eigen::VectorXd& v, double scale = 1.0) {
   out.reserve(static_cast<std::size_t>(v.size() / stride + 1));
   for (Eigen::Index i = 0; i < v.size(); i += stride) out.push_back(v(i) / scale);
   return out;
-}
-
-std::string Format(const char* fmt, double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, fmt, v);
-  return buffer;
 }
 
 std::string ShortName(const std::string& name) {
@@ -126,7 +120,7 @@ Figure ErrorFigure(const ReportInput& input, const ReportAnalysis& analysis, Fig
   for (std::size_t i : order) {
     const FitResult& level = input.levels[i];
     f.AddLine(t, Take(ev.residual_nT[i]),
-              LevelDisplayName(level) + ": RMSE " + Format("%.0f", ev.rmse_nT[i]) + " nT",
+              LevelDisplayName(level) + ": RMSE " + FormatFixed(ev.rmse_nT[i], 0) + " nT",
               LevelColor(level.level), 1.0);
   }
   return f;
@@ -178,10 +172,10 @@ Figure ResidualHistogramFigure(const ReportInput& input, const ReportAnalysis& a
     }
     f.AddLine(x, y, label, color, 2.2, dashed);
   };
-  gaussian(sigma, "Gaussian of the fitted σ = " + Format("%.1f", sigma) + " nT",
+  gaussian(sigma, "Gaussian of the fitted σ = " + FormatFixed(sigma, 1) + " nT",
            okabe_ito::kVermillion, false);
   gaussian(input.stated_noise_floor_nT,
-           "stated noise floor σ = " + Format("%.1f", input.stated_noise_floor_nT) + " nT",
+           "stated noise floor σ = " + FormatFixed(input.stated_noise_floor_nT, 1) + " nT",
            okabe_ito::kBlack, true);
   return f;
 }
@@ -212,7 +206,7 @@ Figure CoverageFigure(const ReportInput& /*input*/, const ReportAnalysis& analys
   const SphereCoverage& cov = analysis.coverage;
   Figure f(size.width_px, size.height_px);
   f.SetTitle("Direction coverage of the calibrated field: " +
-             Format("%.0f", 100.0 * cov.occupied_fraction()) + " % of " +
+             FormatFixed(100.0 * cov.occupied_fraction(), 0) + " % of " +
              std::to_string(cov.num_cells()) + " equal-area cells")
       .SetXLabel("longitude of the field direction in the sensor frame (deg)")
       .SetYLabel("latitude (deg, equal-area scale)");

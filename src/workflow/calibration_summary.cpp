@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <limits>
 
-#include "magcal/estimation/model_selection.h"
-
 #include "magcal/core/angles.h"
+#include "magcal/core/format.h"
+#include "magcal/estimation/model_selection.h"
 
 namespace magcal::workflow {
 namespace {
@@ -16,12 +16,6 @@ int NumEstimated(const FitResult& r) {
   int n = 0;
   for (bool e : r.estimated) n += e ? 1 : 0;
   return n;
-}
-
-std::string Fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 }  // namespace
@@ -107,7 +101,7 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
   s += "Channels: " + (ch.empty() ? std::string("none") : ch) + "\n";
   s += "Reference: " + m.reference_source;
   if (!m.reference_detail.empty()) s += " " + m.reference_detail;
-  if (m.reference_source == "constant") s += " " + Fmt("%.1f", m.reference_constant_nT) + " nT";
+  if (m.reference_source == "constant") s += " " + FormatFixed(m.reference_constant_nT, 1) + " nT";
   if (!m.position_columns.empty()) {
     s += " at positions " + m.position_columns[0];
     for (std::size_t i = 1; i < m.position_columns.size(); ++i) s += "," + m.position_columns[i];
@@ -127,8 +121,8 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
   if (!r.summary.message.empty()) s += ": " + r.summary.message;
   s += ")\n";
   if (r.reference == ReferenceMode::kUnknownConstant) {
-    s += "Estimated constant |B|: " + Fmt("%.1f", r.reference_nT) + " +/- " +
-         Fmt("%.1f", r.reference_sigma_nT) + " nT\n";
+    s += "Estimated constant |B|: " + FormatFixed(r.reference_nT, 1) + " +/- " +
+         FormatFixed(r.reference_sigma_nT, 1) + " nT\n";
   }
   s += "Parameters (+/- 1 sigma; angles in degrees):\n";
   const Eigen::VectorXd p = r.model.Pack();

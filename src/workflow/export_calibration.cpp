@@ -1,20 +1,14 @@
 #include "magcal/workflow/export_calibration.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "magcal/estimation/model_selection.h"
 #include "magcal/io/units.h"
 
 namespace magcal::workflow {
 namespace {
-
-std::string Fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
 
 // Converts the compensation channel's S to the unit the autopilot multiplies by (A for current,
 // a 0..1 fraction for throttle), or refuses.
@@ -51,7 +45,8 @@ void ConvertCompensationChannel(const ExportRequest& req, int k, const std::stri
   if (info->to_base != 1.0) {
     model->s_nT_per_unit.col(k) /= info->to_base;
     warnings->push_back("S of '" + name + "' converted from nT/" + unit + " to nT/" +
-                        (current ? "A" : "(0..1)") + " (x" + Fmt(1.0 / info->to_base) + ")");
+                        (current ? "A" : "(0..1)") + " (x" +
+                        FormatSignificant(1.0 / info->to_base) + ")");
   }
   (*units)[ki] = current ? "A" : "1";
 }

@@ -2,19 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
+
+#include "magcal/core/format.h"
 
 namespace magcal::workflow {
 namespace {
 
 namespace th = plausibility_thresholds;
-
-std::string Fmt(double v, const char* f = "%.4g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 Diagnostic Make(DiagnosticSeverity s, const char* code, std::string msg, double value,
                 double threshold) {
@@ -77,12 +72,14 @@ void CheckScales(const FitResult& r, const CalibrationMetadata& meta,
   const double dev = std::exp(std::abs(std::log(worst)));
   if (dev <= th::kScaleWarn) return;
   const bool error = dev > th::kScaleError;
-  out->push_back(Make(
-      error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning, "implausible_scale",
-      std::string("scale factor ") + names[worst_i] + (relative ? "/a" : "") + " = " +
-          Fmt(worst) + ", far from 1 (a magnetometer's scale factors are within a few per "
-          "cent of 1): " + ScaleCause(worst, meta),
-      worst, error ? th::kScaleError : th::kScaleWarn));
+  out->push_back(Make(error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning,
+                      "implausible_scale",
+                      std::string("scale factor ") + names[worst_i] + (relative ? "/a" : "") +
+                          " = " + FormatSignificant(worst, 4) +
+                          ", far from 1 (a magnetometer's scale factors are within a few per "
+                          "cent of 1): " +
+                          ScaleCause(worst, meta),
+                      worst, error ? th::kScaleError : th::kScaleWarn));
 }
 
 void CheckResidual(const FitResult& r, double field_nT, std::vector<Diagnostic>* out) {
@@ -90,14 +87,14 @@ void CheckResidual(const FitResult& r, double field_nT, std::vector<Diagnostic>*
   const double frac = r.rmse_after_nT / field_nT;
   if (frac <= th::kResidualWarn) return;
   const bool error = frac > th::kResidualError;
-  out->push_back(Make(
-      error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning, "large_residual",
-      "the residual after calibration (RMSE " + Fmt(r.rmse_after_nT, "%.0f") + " nT) is " +
-          Fmt(100 * frac, "%.1f") + " % of |B| (" + Fmt(field_nT, "%.0f") +
-          " nT): " + (error ? "the reference magnitude cannot be right for these data"
-                            : "the reference magnitude or the model may be wrong") +
-          " (check the reference, its positions and times, and the field unit)",
-      frac, error ? th::kResidualError : th::kResidualWarn));
+  out->push_back(
+      Make(error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning, "large_residual",
+           "the residual after calibration (RMSE " + FormatFixed(r.rmse_after_nT, 0) + " nT) is " +
+               FormatFixed(100 * frac, 1) + " % of |B| (" + FormatFixed(field_nT, 0) + " nT): " +
+               (error ? "the reference magnitude cannot be right for these data"
+                      : "the reference magnitude or the model may be wrong") +
+               " (check the reference, its positions and times, and the field unit)",
+           frac, error ? th::kResidualError : th::kResidualWarn));
 }
 
 void CheckExcitation(const FitResult& r, const Dataset& data, const CalibrationMetadata& meta,
@@ -128,9 +125,9 @@ void CheckExcitation(const FitResult& r, const Dataset& data, const CalibrationM
                                      !meta.channel_units[static_cast<std::size_t>(c)].empty()
                                  ? " " + meta.channel_units[static_cast<std::size_t>(c)]
                                  : "";
-    const std::string what = "telemetry channel '" + name + "' barely varies (" + Fmt(mean) +
-                             unit + " +/- " + Fmt(sd) + unit + ", std/RMS " + Fmt(rel, "%.3f") +
-                             ")";
+    const std::string what =
+        "telemetry channel '" + name + "' barely varies (" + FormatSignificant(mean, 4) + unit +
+        " +/- " + FormatSignificant(sd, 4) + unit + ", std/RMS " + FormatFixed(rel, 3) + ")";
     if (rel < th::kExcitationError) {
       out->push_back(Make(DiagnosticSeverity::kError, "weak_excitation",
                           what + ": its S terms cannot be told from the bias, and exported they "
@@ -140,7 +137,7 @@ void CheckExcitation(const FitResult& r, const Dataset& data, const CalibrationM
     } else if (rel < th::kExcitationWarn && best_t < th::kSignificance) {
       out->push_back(Make(DiagnosticSeverity::kWarning, "weak_excitation",
                           what + " and none of its S terms is significant (largest |S|/sigma " +
-                              Fmt(best_t, "%.1f") +
+                              FormatFixed(best_t, 1) +
                               "): the S terms are poorly supported; prefer data where it varies",
                           rel, th::kExcitationWarn));
     }

@@ -1,11 +1,11 @@
 #include "magcal/workflow/reference_model.h"
 
 #include <cmath>
-#include <cstdio>
 #include <string_view>
 
 #include "magcal/core/angles.h"
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "magcal/core/time.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/field/reference.h"
@@ -19,12 +19,6 @@
 
 namespace magcal::workflow {
 namespace {
-
-std::string Fmt(double v, const char* f = "%.6g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 struct Candidate {
   PositionColumns::Kind kind;
@@ -197,9 +191,11 @@ Eigen::Matrix3Xd CheckedPositions(const PositionColumns& pc,
     if (rmin < 6300.0 || rmax > 1.0e5) {
       std::string likely;
       if (rmin * 1e-3 >= 6300.0 && rmax * 1e-3 <= 1.0e5) likely = ": these are metres, not km";
-      throw InputError("ECEF positions at " + Fmt(rmin) + " .. " + Fmt(rmax) +
+      throw InputError("ECEF positions at " + FormatSignificant(rmin) + " .. " +
+                           FormatSignificant(rmax) +
                            " km from the Earth's centre cannot be right (the surface is at "
-                           "6357 .. 6378 km)" + likely + "; check --position-units",
+                           "6357 .. 6378 km)" +
+                           likely + "; check --position-units",
                        source, 0, pc.names[0]);
     }
     return p;
@@ -214,8 +210,8 @@ Eigen::Matrix3Xd CheckedPositions(const PositionColumns& pc,
     if (pc.angle_unit == "deg" && max_lat * 1e-7 <= 90.0) {
       likely = ": these are 1e-7 degrees (PX4/MAVLink integers); pass --position-units degE7";
     }
-    throw InputError("latitude " + Fmt(max_lat) + " deg is beyond +/-90" + likely, source, 0,
-                     pc.names[0]);
+    throw InputError("latitude " + FormatSignificant(max_lat) + " deg is beyond +/-90" + likely,
+                     source, 0, pc.names[0]);
   }
   if (pc.angle_unit == "deg" && !pc.angle_unit_explicit && max_lat <= kPi / 2 &&
       max_lon <= kPi && (max_lat > 0 || max_lon > 0)) {
@@ -231,7 +227,7 @@ Eigen::Matrix3Xd CheckedPositions(const PositionColumns& pc,
     if (pc.length_unit == "km" && hmin * 1e-3 >= -12.0 && hmax * 1e-3 <= 1.0e5) {
       likely = ": these look like metres; pass --position-units m or name the column alt_m";
     }
-    throw InputError("heights of " + Fmt(hmin) + " .. " + Fmt(hmax) +
+    throw InputError("heights of " + FormatSignificant(hmin) + " .. " + FormatSignificant(hmax) +
                          " km above the ellipsoid cannot be right" + likely,
                      source, 0, pc.names[2]);
   }
@@ -250,12 +246,13 @@ Eigen::Matrix3Xd CheckedPositions(const PositionColumns& pc,
       }
       const double speed_km_s = (ecef(b) - ecef(a)).norm() / span_s;
       if (speed_km_s < 0.5) {
-        throw InputError("the heights (" + Fmt(hmin) + " .. " + Fmt(hmax) +
-                             " km) are orbital but the positions move at " + Fmt(speed_km_s) +
-                             " km/s; an orbit moves at several km/s: the heights are probably "
-                             "metres read as km (pass --position-units m or name the column "
-                             "alt_m)",
-                         source, 0, pc.names[2]);
+        throw InputError(
+            "the heights (" + FormatSignificant(hmin) + " .. " + FormatSignificant(hmax) +
+                " km) are orbital but the positions move at " + FormatSignificant(speed_km_s) +
+                " km/s; an orbit moves at several km/s: the heights are probably "
+                "metres read as km (pass --position-units m or name the column "
+                "alt_m)",
+            source, 0, pc.names[2]);
       }
     }
   }
@@ -275,10 +272,11 @@ void CheckModelTimes(const io::TimeBase& base, const Eigen::Ref<const Eigen::Vec
       "give --time-offset (the UTC of time zero, ISO 8601 or Unix seconds), a UTC time column "
       "(ISO 8601 or Unix seconds), or --time-units if the unit is wrong";
   if (base.saw_number && !base.has_offset && t0 < kEarliestUnixS) {
-    throw InputError("the times start at " + Fmt(t0 / base.seconds_per_unit) + " " + base.unit +
-                         " (read as " + FormatIso8601Utc(t0, 0) +
+    throw InputError("the times start at " + FormatSignificant(t0 / base.seconds_per_unit) + " " +
+                         base.unit + " (read as " + FormatIso8601Utc(t0, 0) +
                          "): this is a relative clock (time since boot or since the log began), "
-                         "not UTC, and a field model at such dates would be wrong; " + fix,
+                         "not UTC, and a field model at such dates would be wrong; " +
+                         fix,
                      source);
   }
   const double y0 = DecimalYearFromUnix(t0), y1 = DecimalYearFromUnix(t1);
@@ -293,9 +291,9 @@ void CheckModelTimes(const io::TimeBase& base, const Eigen::Ref<const Eigen::Vec
         break;
       }
     }
-    throw InputError("the data span " + Fmt(y0, "%.2f") + " to " + Fmt(y1, "%.2f") +
+    throw InputError("the data span " + FormatFixed(y0, 2) + " to " + FormatFixed(y1, 2) +
                          ", far outside " + model_name + "'s validity (" +
-                         Fmt(valid_from_year, "%.1f") + " to " + Fmt(valid_to_year, "%.1f") +
+                         FormatFixed(valid_from_year, 1) + " to " + FormatFixed(valid_to_year, 1) +
                          ")" + likely + "; " + fix,
                      source);
   }
@@ -307,14 +305,17 @@ double CheckTleAge(double epoch_unix_s, const Eigen::Ref<const Eigen::VectorXd>&
   const double days = std::max(std::abs(unix_s.minCoeff() - epoch_unix_s),
                                std::abs(unix_s.maxCoeff() - epoch_unix_s)) /
                       86400.0;
-  const std::string what = "the data lie up to " + Fmt(days, "%.1f") +
-                           " days from the TLE epoch " + FormatIso8601Utc(epoch_unix_s, 0) +
-                           " (" + options.file + ")";
+  const std::string what = "the data lie up to " + FormatFixed(days, 1) +
+                           " days from the TLE epoch " + FormatIso8601Utc(epoch_unix_s, 0) + " (" +
+                           options.file + ")";
   if (options.max_days > 0 && days > options.max_days) {
-    throw InputError(what + ": SGP4 errors grow by kilometres per day, and the reference field "
-                            "would be off by up to several uT. Use a TLE from within " +
-                         Fmt(options.warn_days, "%g") + " days of the data, or raise "
-                         "--tle-max-age (days; now " + Fmt(options.max_days, "%g") + ")",
+    throw InputError(what +
+                         ": SGP4 errors grow by kilometres per day, and the reference field "
+                         "would be off by up to several uT. Use a TLE from within " +
+                         FormatSignificant(options.warn_days) +
+                         " days of the data, or raise "
+                         "--tle-max-age (days; now " +
+                         FormatSignificant(options.max_days) + ")",
                      options.file);
   }
   if (days > options.warn_days && warnings) {
