@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "magcal/estimation/calibrate.h"
 
 namespace magcal {
@@ -40,11 +41,7 @@ Eigen::Index WarmupLength(const Dataset& data, const TrackOptions& options) {
 
 std::string WarmupText(Eigen::Index n, const TrackOptions& options) {
   std::string s = "the first " + std::to_string(n) + " samples";
-  if (options.warmup_s > 0) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, " (%g s)", options.warmup_s);
-    s += buf;
-  }
+  if (options.warmup_s > 0) s += " (" + FormatSignificant(options.warmup_s) + " s)";
   return s;
 }
 

@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <numbers>
 #include <numeric>
 
+#include "magcal/core/angles.h"
+#include "magcal/core/format.h"
 #include "magcal/report/time_axis.h"
 
 namespace magcal::report {
@@ -86,12 +87,6 @@ std::vector<double> Take(const Eigen::VectorXd& v, double scale = 1.0) {
   out.reserve(static_cast<std::size_t>(v.size() / stride + 1));
   for (Eigen::Index i = 0; i < v.size(); i += stride) out.push_back(v(i) / scale);
   return out;
-}
-
-std::string Format(const char* fmt, double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, fmt, v);
-  return buffer;
 }
 
 std::string ShortName(const std::string& name) {
@@ -179,7 +174,7 @@ Figure ErrorFigure(const ReportInput& input, const ReportAnalysis& analysis, Fig
   for (std::size_t i : order) {
     const FitResult& level = input.levels[i];
     AddTimeLine(f, t, Take(ev.residual_nT[i]),
-                LevelDisplayName(level) + ": RMSE " + Format("%.0f", ev.rmse_nT[i]) + " nT" +
+                LevelDisplayName(level) + ": RMSE " + FormatFixed(ev.rmse_nT[i], 0) + " nT" +
                     (i == sel ? " (selected)" : ""),
                 LevelColor(level.level), 1.0);
   }
@@ -228,15 +223,14 @@ Figure ResidualHistogramFigure(const ReportInput& input, const ReportAnalysis& a
     for (int i = 0; i <= 400; ++i) {
       const double v = -half + 2 * half * i / 400.0;
       x.push_back(v);
-      y.push_back(n * width * std::exp(-0.5 * v * v / (s * s)) /
-                  (s * std::sqrt(2 * std::numbers::pi)));
+      y.push_back(n * width * std::exp(-0.5 * v * v / (s * s)) / (s * std::sqrt(kTwoPi)));
     }
     f.AddLine(x, y, label, color, 2.2, dashed);
   };
-  gaussian(sigma, "Gaussian of the fitted σ = " + Format("%.1f", sigma) + " nT",
+  gaussian(sigma, "Gaussian of the fitted σ = " + FormatFixed(sigma, 1) + " nT",
            okabe_ito::kVermillion, false);
   gaussian(input.stated_noise_floor_nT,
-           "stated noise floor σ = " + Format("%.1f", input.stated_noise_floor_nT) + " nT",
+           "stated noise floor σ = " + FormatFixed(input.stated_noise_floor_nT, 1) + " nT",
            okabe_ito::kBlack, true);
   return f;
 }
@@ -259,7 +253,7 @@ std::optional<Figure> CurrentBiasFigure(const ReportInput& input, const ReportAn
     const Eigen::VectorXd c = s_norm * u.row(k).transpose();
     AddTimeLine(f, t, Take(c),
                 level.channel_names[static_cast<std::size_t>(k)] + " (|S| " +
-                    Format("%.4g", s_norm) + " nT per unit)",
+                    FormatSignificant(s_norm, 4) + " nT per unit)",
                 SeriesColor(k), 1.4);
   }
   const Eigen::VectorXd total = analysis.current_bias_nT.colwise().norm().transpose();
@@ -269,11 +263,10 @@ std::optional<Figure> CurrentBiasFigure(const ReportInput& input, const ReportAn
 
 Figure CoverageFigure(const ReportInput& /*input*/, const ReportAnalysis& analysis,
                       FigureSize size) {
-  constexpr double kDeg = 180.0 / std::numbers::pi;
   const SphereCoverage& cov = analysis.coverage;
   Figure f(size.width_px, size.height_px);
   f.SetTitle("Direction coverage of the calibrated field: " +
-             Format("%.0f", 100.0 * cov.occupied_fraction()) + " % of " +
+             FormatFixed(100.0 * cov.occupied_fraction(), 0) + " % of " +
              std::to_string(cov.num_cells()) + " equal-area cells")
       .SetXLabel("longitude of the field direction in the sensor frame (deg)")
       .SetYLabel("latitude (deg, equal-area scale)");
@@ -281,7 +274,7 @@ Figure CoverageFigure(const ReportInput& /*input*/, const ReportAnalysis& analys
   std::vector<Tick> x_ticks, y_ticks;
   for (int lon = -180; lon <= 180; lon += 60) x_ticks.push_back({double(lon), std::to_string(lon)});
   for (int lat = -90; lat <= 90; lat += 30) {
-    y_ticks.push_back({std::sin(lat / kDeg), std::to_string(lat)});
+    y_ticks.push_back({std::sin(lat * kRadPerDeg), std::to_string(lat)});
   }
   f.SetXTicks(x_ticks).SetYTicks(y_ticks);
 
@@ -310,7 +303,7 @@ Figure CoverageFigure(const ReportInput& /*input*/, const ReportAnalysis& analys
   for (Eigen::Index k = 0; k < n; k += stride) {
     double lon, lat;
     SphereCoverage::Direction(analysis.calibrated_nT.col(k), &lon, &lat);
-    x.push_back(lon * kDeg);
+    x.push_back(lon * kDegPerRad);
     y.push_back(std::sin(lat));
   }
   f.AddPoints(x, y,

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <limits>
 
-#include "magcal/estimation/model_selection.h"
-
 #include "magcal/core/angles.h"
+#include "magcal/core/format.h"
+#include "magcal/estimation/model_selection.h"
 
 namespace magcal::workflow {
 namespace {
@@ -17,12 +17,6 @@ int NumEstimated(const FitResult& r) {
   int n = 0;
   for (bool e : r.estimated) n += e ? 1 : 0;
   return n;
-}
-
-std::string Fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 /// "Staged: prior FILE (level L, sha256 …); held: GROUPS; fixed: NAME=VALUE ..." ("" if none).
@@ -39,7 +33,7 @@ std::string StagedLine(const StagedFitRecord& st) {
   if (!st.fixed.empty()) {
     s += "; fixed:";
     for (const FixedParameter& f : st.fixed) {
-      s += " " + f.name + (f.value ? "=" + Fmt("%.9g", *f.value) : std::string(" (prior)"));
+      s += " " + f.name + (f.value ? "=" + FormatShortest(*f.value) : std::string(" (prior)"));
     }
   }
   if (!st.dropped_prior_channels.empty()) {
@@ -135,7 +129,7 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
   s += "Channels: " + (ch.empty() ? std::string("none") : ch) + "\n";
   s += "Reference: " + m.reference_source;
   if (!m.reference_detail.empty()) s += " " + m.reference_detail;
-  if (m.reference_source == "constant") s += " " + Fmt("%.1f", m.reference_constant_nT) + " nT";
+  if (m.reference_source == "constant") s += " " + FormatFixed(m.reference_constant_nT, 1) + " nT";
   if (!m.position_columns.empty()) {
     s += " at positions " + m.position_columns[0];
     for (std::size_t i = 1; i < m.position_columns.size(); ++i) s += "," + m.position_columns[i];
@@ -155,8 +149,8 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
   if (!r.summary.message.empty()) s += ": " + r.summary.message;
   s += ")\n";
   if (r.reference == ReferenceMode::kUnknownConstant) {
-    s += "Estimated constant |B|: " + Fmt("%.1f", r.reference_nT) + " +/- " +
-         Fmt("%.1f", r.reference_sigma_nT) + " nT\n";
+    s += "Estimated constant |B|: " + FormatFixed(r.reference_nT, 1) + " +/- " +
+         FormatFixed(r.reference_sigma_nT, 1) + " nT\n";
   }
   s += "Parameters (+/- 1 sigma; angles in degrees):\n";
   const Eigen::VectorXd p = r.model.Pack();
@@ -172,19 +166,25 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     const double sig = r.sigma.size() == p.size() ? r.sigma[i] * scale : 0.0;
     const bool est = static_cast<std::size_t>(i) < r.estimated.size() &&
                      r.estimated[static_cast<std::size_t>(i)];
-    // Value and 1 sigma formats: shape 6 decimals, bias 0.1 nT, S four significant digits (nT/mA
-    // is small whatever the unit).
-    const char* vf = i < param::kBiasX ? "%14.6f" : i < param::kFirstS ? "%14.1f" : "%14.4g";
-    const char* sf = i < param::kBiasX ? "%-12.6f" : i < param::kFirstS ? "%-12.1f" : "%-12.3g";
-    const double v = p[i] * scale;
+    // Value and 1 sigma: shape 6 decimals, bias 0.1 nT, S four significant digits (nT/mA is
+    // small whatever the unit); the value right-aligned in 14 columns, σ left in 12.
+    auto text = [i](double x, bool sigma) {
+      if (i < param::kBiasX) return FormatFixed(x, 6);
+      if (i < param::kFirstS) return FormatFixed(x, 1);
+      return FormatSignificant(x, sigma ? 3 : 4);
+    };
+    const std::string vt = text(p[i] * scale, false);
+    std::string st = text(sig, true);
+    st.resize(std::max<std::size_t>(st.size(), 12), ' ');
     name.resize(std::max<std::size_t>(name.size(), 16), ' ');
-    std::string line = "  " + name + " " + Fmt(vf, v);
+    std::string line =
+        "  " + name + " " + std::string(vt.size() < 14 ? 14 - vt.size() : 0, ' ') + vt;
     if (est) {
-      line += " +/- " + Fmt(sf, sig);
+      line += " +/- " + st;
     } else if (m.staged.Any()) {
       line += "     (held)";  // held at the prior's or a --fix value: no 1 sigma
     } else {
-      line += "     " + Fmt(sf, sig) + " (fixed)";
+      line += "     " + st + " (fixed)";
     }
     s += line + "\n";
   }

@@ -13,6 +13,7 @@
 
 #include "common/realdata_gen.h"
 #include "common/run_cli.h"
+#include "magcal/core/angles.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/sha256.h"
@@ -183,7 +184,7 @@ TEST_F(CliStaged, BadFixNamesAreRefusedListingTheValidOnes) {
 // A fast flight along a parallel across the date line: the positions (GPS at 5 Hz, height in
 // metres) are in the telemetry file only, merged onto the magnetometer's 10 Hz times.
 TEST_F(CliStaged, ModelReferenceTakesPositionsFromTheTelemetryFile) {
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  constexpr double kDeg = magcal::kRadPerDeg;
   const magcal::field::MagneticModel igrf = magcal::field::MagneticModel::BuiltinOrFile("igrf");
   const SensorModel truth = magcal::testing::DroneTruth(1);
   const double t0 = 1735689600.0;  // 2025-01-01
