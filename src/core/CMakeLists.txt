@@ -4,7 +4,8 @@ add_library(magcal_core
   dataset.cpp
   time.cpp
   bounded_input.cpp
-  format.cpp)
+  format.cpp
+  sphere_grid.cpp)
 add_library(magcal::core ALIAS magcal_core)
 target_include_directories(magcal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

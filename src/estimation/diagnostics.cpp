@@ -5,18 +5,13 @@
 #include <cmath>
 #include <sstream>
 
-#include "magcal/core/angles.h"
+#include "magcal/core/sphere_grid.h"
 #include "magcal/estimation/magnitude_residual.h"
 
 namespace magcal {
 
 int CoverageCell(const Eigen::Vector3d& n) {
-  // Bands equal in z = sin(latitude) have equal area (Archimedes); 6 bands × 12 sectors.
-  int band = static_cast<int>(std::floor((n.z() + 1.0) * 3.0));
-  band = std::min(5, std::max(0, band));
-  int sector = static_cast<int>(std::floor((std::atan2(n.y(), n.x()) + kPi) / (2 * kPi) * 12.0));
-  sector = std::min(11, std::max(0, sector));
-  return band * 12 + sector;
+  return EqualAreaCell(n, 12, 6);  // 6 bands × 12 sectors
 }
 
 DirectionCoverage ComputeDirectionCoverage(const SensorModel& model, const Dataset& data) {

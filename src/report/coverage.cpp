@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
+#include "magcal/core/sphere_grid.h"
 
 namespace magcal::report {
 
@@ -22,16 +22,9 @@ void SphereCoverage::Direction(const Eigen::Vector3d& v, double* lon_rad, double
 
 void SphereCoverage::Add(const Eigen::Ref<const Eigen::Matrix3Xd>& v) {
   for (Eigen::Index k = 0; k < v.cols(); ++k) {
-    const Eigen::Vector3d col = v.col(k);
-    const double n = col.norm();
-    if (!std::isfinite(n) || n == 0.0) continue;
-    const double lon = std::atan2(col.y(), col.x());
-    const double sin_lat = std::clamp(col.z() / n, -1.0, 1.0);
-    const int i = std::clamp(static_cast<int>(std::floor((lon + kPi) / (2 * kPi) * num_lon_)), 0,
-                             num_lon_ - 1);
-    const int j =
-        std::clamp(static_cast<int>(std::floor((sin_lat + 1.0) / 2.0 * num_lat_)), 0, num_lat_ - 1);
-    ++counts_[static_cast<std::size_t>(j * num_lon_ + i)];
+    const int cell = EqualAreaCell(v.col(k), num_lon_, num_lat_);
+    if (cell < 0) continue;
+    ++counts_[static_cast<std::size_t>(cell)];
     ++total_;
   }
 }
