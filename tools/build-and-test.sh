@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Configures, builds and runs every test (the README's test command): the Release build, then the
-# whole test suite again under AddressSanitizer + UndefinedBehaviorSanitizer (-O1 -g1: line tables for the reports, 22 % less compile time than -g; benchmarks
-# off, every finding fatal; the Python module is left out there: an instrumented extension cannot
-# load into the uninstrumented interpreter), with the fuzz corpora replayed through their parsers
+# whole test suite again under AddressSanitizer + UndefinedBehaviorSanitizer (-O1 -g1: line
+# tables are all the reports need, and compile 22 % faster than -g; benchmarks off, every finding
+# fatal; the Python module is left out there: an instrumented extension cannot load into the
+# uninstrumented interpreter), with the fuzz corpora replayed through their parsers
 # (fuzz/corpus/README.md).
 #   BUILD_DIR       Release build directory (default build)
 #   SAN_BUILD_DIR   sanitizer build directory (default build-asan)
