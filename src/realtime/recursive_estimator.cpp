@@ -5,59 +5,23 @@
 #include <utility>
 
 #include "magcal/core/error.h"
+#include "magcal/estimation/magnitude_residual.h"
 
 namespace magcal {
 namespace {
 
-// h(x) = |A(x)(y − bias − S·u)| and its gradient for one sample, on raw arrays so that the
-// fixed-size and the dynamic-size filter share it. With T lower-triangular, w = T⁻¹v by forward
-// substitution, e = w/|w|, g = Aᵀe = T⁻ᵀe by back substitution; then (dA = −A·dT·A)
-//     ∂h/∂θ = −gᵀ(∂T/∂θ)w for the six shape parameters,
-//     ∂h/∂bias = −g,   ∂h/∂S(:,k) = −u_k·g.
-// Returns false if the calibrated field has zero length or T is singular. `g_norm2` = |g|²,
-// the factor of the sensor noise variance in var(h).
+// h(x) = |A(x)(y − bias − S·u)| and its gradient for one sample (the batch fit's residual
+// kernel, estimation/magnitude_residual.h, with R = 0), on the raw state array so that the
+// fixed-size and the dynamic-size filter share it. Returns false if the calibrated field has
+// zero length or T is singular. `g_norm2` = |Aᵀn|², the factor of the sensor noise variance in
+// var(h).
 bool MagnitudeAndJacobian(const double* x, const double* y, const double* u, int k_channels,
                           double* jac, double* h, double* g_norm2) {
-  const double a = x[param::kA], b = x[param::kB], c = x[param::kC];
-  const double sr = std::sin(x[param::kRho]), cr = std::cos(x[param::kRho]);
-  const double sp = std::sin(x[param::kPhi]), cp = std::cos(x[param::kPhi]);
-  const double sl = std::sin(x[param::kLambda]), cl = std::cos(x[param::kLambda]);
-  const double t00 = a, t10 = b * sr, t11 = b * cr, t20 = c * sl, t21 = c * sp * cl,
-               t22 = c * cp * cl;
-  if (!(t00 != 0 && t11 != 0 && t22 != 0)) return false;
-  double v0 = y[0] - x[param::kBiasX], v1 = y[1] - x[param::kBiasY], v2 = y[2] - x[param::kBiasZ];
-  for (int k = 0; k < k_channels; ++k) {
-    const double* s = x + param::S(k, 0);
-    v0 -= s[0] * u[k];
-    v1 -= s[1] * u[k];
-    v2 -= s[2] * u[k];
-  }
-  const double w0 = v0 / t00;
-  const double w1 = (v1 - t10 * w0) / t11;
-  const double w2 = (v2 - t20 * w0 - t21 * w1) / t22;
-  const double norm = std::sqrt(w0 * w0 + w1 * w1 + w2 * w2);
-  if (!(norm > 0) || !std::isfinite(norm)) return false;
-  const double e0 = w0 / norm, e1 = w1 / norm, e2 = w2 / norm;
-  const double g2 = e2 / t22;
-  const double g1 = (e1 - t21 * g2) / t11;
-  const double g0 = (e0 - t10 * g1 - t20 * g2) / t00;
-  jac[param::kA] = -g0 * w0;
-  jac[param::kB] = -g1 * (sr * w0 + cr * w1);
-  jac[param::kC] = -g2 * (sl * w0 + sp * cl * w1 + cp * cl * w2);
-  jac[param::kRho] = -g1 * b * (cr * w0 - sr * w1);
-  jac[param::kPhi] = -g2 * c * (cp * cl * w1 - sp * cl * w2);
-  jac[param::kLambda] = -g2 * c * (cl * w0 - sp * sl * w1 - cp * sl * w2);
-  jac[param::kBiasX] = -g0;
-  jac[param::kBiasY] = -g1;
-  jac[param::kBiasZ] = -g2;
-  for (int k = 0; k < k_channels; ++k) {
-    double* js = jac + param::S(k, 0);
-    js[0] = -u[k] * g0;
-    js[1] = -u[k] * g1;
-    js[2] = -u[k] * g2;
-  }
-  *h = norm;
-  *g_norm2 = g0 * g0 + g1 * g1 + g2 * g2;
+  MagnitudeShape shape;
+  if (!MagnitudeShape::FromPacked(x, &shape)) return false;
+  const double r = EvaluateMagnitudeResidual(shape, x, k_channels, y, u, 0.0, jac, g_norm2);
+  if (!std::isfinite(r)) return false;
+  *h = r;
   return true;
 }
 
