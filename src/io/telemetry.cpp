@@ -48,6 +48,7 @@ TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string
     cols.push_back(col);
     const std::string& written = reader.header()[static_cast<std::size_t>(col)];
     ts.names.push_back(FindName({written}, c) == 0 ? written : c);
+    ts.columns.push_back(written);
   }
   std::vector<double> values, times, row(cols.size());
   std::vector<std::uint64_t> hashes;

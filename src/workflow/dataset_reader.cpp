@@ -433,11 +433,23 @@ void Loader::MergeTelemetry(Dataset& d, std::vector<bool>* keep) {
   Eigen::Index far = 0;
   for (Eigen::Index k = 0; k < K; ++k) {
     if (aux_here[static_cast<std::size_t>(k)] >= 0) continue;
+    const std::size_t f = static_cast<std::size_t>(far);
     d.aux.row(k) = mr.values.row(far);
-    d.aux_names[static_cast<std::size_t>(k)] = ts.names[static_cast<std::size_t>(far)];
+    d.aux_names[static_cast<std::size_t>(k)] = ts.names[f];
+    // The unit is the telemetry column's ("i_px" found "i_px_A"), checked against --aux-units.
+    out.meta.channel_units[static_cast<std::size_t>(k)] = io::ResolveChannelUnit(
+        ts.columns[f],
+        o.aux_units.empty() ? std::string() : o.aux_units[static_cast<std::size_t>(k)], ts.source);
     ++far;
   }
-  if (ref_far) d.ref_nT = mr.values.row(far).transpose() * ref_scale;
+  if (ref_far) {
+    // Likewise the reference's unit, when only the telemetry column names it ("bref_uT").
+    const auto unit = io::UnitFromColumnName(ts.columns[static_cast<std::size_t>(far)]);
+    if (!io::UnitFromColumnName(o.ref_column) && unit) {
+      ref_scale = io::NanoteslaPerUnit(*unit, o.counts_scale_nT);
+    }
+    d.ref_nT = mr.values.row(far).transpose() * ref_scale;
+  }
   for (std::size_t i = 0; i < n; ++i) (*keep)[i] = mr.valid[i];
   if (positions_far) {
     pos = mr.values.middleRows(pos_row, 3);

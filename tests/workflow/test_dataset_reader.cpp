@@ -160,6 +160,30 @@ TEST(LoadDataset, TelemetryMergedByTimeDropsSamplesWithoutIt) {
   EXPECT_NE(What([&] { LoadDataset(p, o); }).find("no sample remains"), std::string::npos);
 }
 
+TEST(LoadDataset, UnitsOfTelemetryColumnsTravelWithTheirValues) {
+  // --aux i_px and --ref-column bref name columns that only the telemetry file has, with their
+  // units in the names there: the channel is recorded in mA and the reference scaled from µT.
+  TempDir dir;
+  std::string field = "time_s,bx_nT,by_nT,bz_nT\n";
+  for (int t = 0; t < 4; ++t) field += std::to_string(t) + ",30000,100,200\n";
+  const std::string p = dir.Write("f.csv", field);
+  const std::string tel =
+      dir.Write("t.csv", "t,i_px_mA,bref_uT\n0,200,40.5\n1,300,40.6\n2,400,40.7\n3,500,40.8\n");
+  DatasetOptions o;
+  o.aux_columns = {"i_px"};
+  o.telemetry_file = tel;
+  o.reference = ReferenceSource::kColumn;
+  o.ref_column = "bref";
+  const LoadedDataset d = LoadDataset(p, o);
+  ASSERT_EQ(d.meta.channel_units, (std::vector<std::string>{"mA"}));
+  EXPECT_NEAR(d.data.aux(0, 1), 300.0, 1e-12);
+  EXPECT_NEAR(d.data.ref_nT[2], 40700.0, 1e-9);
+  // A contradicting --aux-units is refused, naming the telemetry file.
+  o.aux_units = {"A"};
+  const std::string w = What([&] { LoadDataset(p, o); });
+  EXPECT_NE(w.find("t.csv"), std::string::npos) << w;
+}
+
 TEST(LoadDataset, ReferenceModelWithoutPositionsIsRefusedClearly) {
   TempDir dir;
   const std::string p = dir.Write("p.csv", "unix_s,bx,by,bz\n1291161600,30000,1,1\n");

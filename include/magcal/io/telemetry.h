@@ -14,6 +14,8 @@ namespace magcal::io {
 struct TimeSeries {
   std::vector<double> time_s;      ///< M strictly increasing times (s)
   std::vector<std::string> names;  ///< K channel names
+  /// The K columns as written in the file ("i_px_A" where "i_px" was asked for): their units.
+  std::vector<std::string> columns;
   Eigen::MatrixXd values;          ///< K×M, one column per time
   std::string source;              ///< file name, for messages
   std::string time_column;         ///< the time column's name as written
