@@ -102,6 +102,28 @@ TEST_F(StagedPass, HeldChannelsUseThePriorsS) {
   }
 }
 
+TEST_F(StagedPass, EverythingHeldIsRefusedNotFitted) {
+  // No free parameter is left: refused with the reason (this once crashed on an empty
+  // covariance), at every level, whether held by group or by single parameters.
+  FitOptions opt;
+  opt.prior = pass_->truth;
+  opt.hold = ParseParameterGroups("shape,bias,channels");
+  try {
+    Calibrate(pass_->data, opt);
+    FAIL() << "fitted nothing";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nothing to fit"), std::string::npos) << e.what();
+  }
+  FitOptions bias;
+  bias.level = ModelLevel::kBias;
+  for (const char* name : {"bias_x_nT", "bias_y_nT", "bias_z_nT"}) {
+    bias.fixed.push_back(ParseFixedParameter(name));
+  }
+  EXPECT_THROW(Calibrate(pass_->data, bias), InputError);
+  bias.fixed.pop_back();  // one parameter free: fitted
+  EXPECT_TRUE(Calibrate(pass_->data, bias).estimated[param::kBiasZ]);
+}
+
 TEST(StagedOptions, ParsingAndRefusals) {
   const ParameterGroups g = ParseParameterGroups("shape,bias");
   EXPECT_TRUE(g.scale && g.angles && g.bias && !g.channels);
