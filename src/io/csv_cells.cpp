@@ -30,7 +30,7 @@ std::string Quoted(std::string_view s) {
 }
 
 bool SplitFields(std::string_view text, char d, std::size_t max_fields,
-                 std::vector<std::string_view>* out, std::vector<std::string>* unescaped,
+                 std::vector<std::string_view>* out, std::deque<std::string>* unescaped,
                  std::string* error) {
   out->clear();
   std::size_t quoted = 0;

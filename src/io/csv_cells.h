@@ -4,6 +4,7 @@
 // returned as messages without a place; the caller adds file, line and column.
 
 #include <cstddef>
+#include <deque>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,7 +23,7 @@ std::string Quoted(std::string_view s);
 /// `max_fields` fields. Returns false with `*error` set (e.g. "unterminated quoted field
 /// (column 3)") for a malformed line.
 bool SplitFields(std::string_view text, char delimiter, std::size_t max_fields,
-                 std::vector<std::string_view>* out, std::vector<std::string>* unescaped,
+                 std::vector<std::string_view>* out, std::deque<std::string>* unescaped,
                  std::string* error);
 
 /// Why a cell that is not a finite number was refused ("empty cell: ...", "malformed number

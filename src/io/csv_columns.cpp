@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <deque>
 #include <new>
 #include <cstring>
 #include <limits>
@@ -92,7 +93,7 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
   res->block.values.reserve(upper * width);
   res->block.lines.reserve(upper);
   std::vector<std::string_view> fields;
-  std::vector<std::string> unescaped;
+  std::deque<std::string> unescaped;
   std::vector<bool> alive(width, true);
   std::string error;
   const char* p = job.begin;

@@ -64,6 +64,26 @@ TEST(CsvReader, QuotedFieldsWithEscapesAndDelimiters) {
   EXPECT_EQ(r.Number(1), 12.5);
 }
 
+TEST(CsvReader, ManyShortEscapedFieldsOnOneLine) {
+  // Found by fuzzing: the storage of unescaped fields grew while views into the short
+  // (in-place) strings already unescaped on the line were held (heap-use-after-free under
+  // ASan, garbled names without it). Twelve escaped fields grow it past several capacities.
+  TempDir dir;
+  std::string header, row;
+  for (int i = 0; i < 12; ++i) {
+    header += std::string(i ? "," : "") + "\"c\"\"" + std::to_string(i) + "\"";
+    row += std::string(i ? "," : "") + "\"v\"\"" + std::to_string(i) + "\"";
+  }
+  const std::string path = dir.Write("e.csv", header + "\n" + row + "\n");
+  CsvReader r(path);
+  ASSERT_EQ(r.header().size(), 12u);
+  ASSERT_TRUE(r.Next());
+  for (int i = 0; i < 12; ++i) {
+    EXPECT_EQ(r.header()[static_cast<std::size_t>(i)], "c\"" + std::to_string(i));
+    EXPECT_EQ(r.field(i), "v\"" + std::to_string(i));
+  }
+}
+
 TEST(CsvReader, LinesLongerThanTheBufferAndAcrossRefills) {
   TempDir dir;
   std::string text = "x,y\n";

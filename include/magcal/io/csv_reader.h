@@ -25,6 +25,7 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <deque>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -227,7 +228,9 @@ class CsvReader {
   std::vector<std::string> header_;
   std::unordered_map<std::string, int> index_;  // normalized name -> column
   std::vector<std::string_view> fields_;
-  std::vector<std::string> unescaped_;  // storage for quoted fields with "" escapes
+  // Storage for quoted fields with "" escapes; a deque, so that growing it keeps the views into
+  // the strings already unescaped on the line valid.
+  std::deque<std::string> unescaped_;
   std::string_view row_text_;
 };
 
