@@ -45,8 +45,10 @@ for t in "${TARGETS[@]}"; do
   # -rss_limit_mb: a reader that grows without bound is a finding; -timeout: so is a hang.
   if ! "$BUILD_DIR/fuzz/fuzz_$t" "$work" "fuzz/corpus/$t" "${limit[@]}" \
       -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 -max_len=65536 \
-      -artifact_prefix="$findings/" -print_final_stats=1 2>&1 | tail -n 40; then
+      -artifact_prefix="$findings/" -print_final_stats=1 >"$BUILD_DIR/fuzz/log_$t.txt" 2>&1; then
     status=1
+    grep -A40 -m1 '^==[0-9]*==ERROR' "$BUILD_DIR/fuzz/log_$t.txt" || true
   fi
+  tail -n 8 "$BUILD_DIR/fuzz/log_$t.txt"  # the final stats; the whole log stays beside it
 done
 exit $status
