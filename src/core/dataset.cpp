@@ -6,9 +6,34 @@
 
 namespace magcal {
 
-void Dataset::Validate() const {
+namespace {
+
+using Strides = DatasetView::Strides;
+
+DatasetView::SeriesMap SeriesOf(const Eigen::VectorXd& v) {
+  return {v.data(), v.size(), Eigen::InnerStride<>(1)};
+}
+
+}  // namespace
+
+DatasetView::DatasetView(const Dataset& d)
+    : time_s(SeriesOf(d.time_s)),
+      raw_nT(d.raw_nT.data(), 3, d.raw_nT.cols(), Strides(3, 1)),
+      aux(d.aux.data(), d.aux.rows(), d.aux.cols(), Strides(std::max<Eigen::Index>(1, d.aux.rows()), 1)),
+      aux_names(d.aux_names),
+      ref_nT(SeriesOf(d.ref_nT)),
+      source(d.source) {}
+
+DatasetView::DatasetView(const FieldMap& raw, const ChannelMap& channels,
+                         const std::vector<std::string>& names, const SeriesMap& ref,
+                         const SeriesMap& time, std::string_view src)
+    : time_s(time), raw_nT(raw), aux(channels), aux_names(names), ref_nT(ref), source(src) {}
+
+void Dataset::Validate() const { DatasetView(*this).Validate(); }
+
+void DatasetView::Validate() const {
   const Eigen::Index n = size();
-  const std::string src = source.empty() ? std::string("<data set>") : source;
+  const std::string src = source.empty() ? std::string("<data set>") : std::string(source);
   if (time_s.size() != 0 && time_s.size() != n) {
     throw InputError("time has " + std::to_string(time_s.size()) + " samples, field has " +
                          std::to_string(n),
@@ -40,7 +65,8 @@ void Dataset::Validate() const {
     }
     for (Eigen::Index k = 0; k < aux.rows(); ++k) {
       if (!std::isfinite(aux(k, i))) {
-        throw InputError(where(i) + ": value is not finite", src, 0, aux_names[k]);
+        throw InputError(where(i) + ": value is not finite", src, 0,
+                         aux_names[static_cast<std::size_t>(k)]);
       }
     }
     if (ref_nT.size() != 0 && !(std::isfinite(ref_nT[i]) && ref_nT[i] > 0)) {
@@ -51,6 +77,17 @@ void Dataset::Validate() const {
       throw InputError(where(i) + ": time is not finite", src, 0, "time");
     }
   }
+}
+
+Dataset DatasetView::ToDataset() const {
+  Dataset out;
+  out.source = std::string(source);
+  out.aux_names = aux_names;
+  out.raw_nT = raw_nT;
+  out.aux = aux;
+  out.time_s = time_s;
+  out.ref_nT = ref_nT;
+  return out;
 }
 
 Dataset Dataset::Slice(Eigen::Index begin, Eigen::Index count) const {

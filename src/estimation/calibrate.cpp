@@ -169,7 +169,7 @@ std::string Fmt(double v) {
 
 }  // namespace
 
-FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
+FitResult FitImpl(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel) {
   if (UsesExtendedModel(opt)) return FitExtended(data, opt, sel);
   const SumFunction sums = [&](const SumRequest& req) {
     return AccumulateChunk(data, 0, req, opt.num_threads);
@@ -502,7 +502,7 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
 
 namespace {
 
-void CheckInputs(const Dataset& data, const FitOptions& options) {
+void CheckInputs(const DatasetView& data, const FitOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("fit options: " + why);
   data.Validate();
@@ -510,13 +510,13 @@ void CheckInputs(const Dataset& data, const FitOptions& options) {
     throw InputError(
         "the data set has no reference magnitude: give one (a constant, a column or a field "
         "model) or fit with an unknown constant reference",
-        data.source);
+        std::string(data.source));
   }
 }
 
 /// Two-fold hold-out RMSE over alternating blocks (see FitResult::holdout_rmse_nT); NaN if a fold
 /// cannot be fitted.
-double HoldoutRmse(const Dataset& data, const FitOptions& options) {
+double HoldoutRmse(const DatasetView& data, const FitOptions& options) {
   constexpr int kBlocks = 10;
   const Eigen::Index n = data.size();
   estimation_detail::SampleSelection sel;
@@ -546,12 +546,12 @@ double HoldoutRmse(const Dataset& data, const FitOptions& options) {
 
 }  // namespace
 
-FitResult Calibrate(const Dataset& data, const FitOptions& options) {
+FitResult Calibrate(const DatasetView& data, const FitOptions& options) {
   CheckInputs(data, options);
   return estimation_detail::FitImpl(data, options, {});
 }
 
-std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions& options) {
+std::vector<FitResult> CompareModelLevels(const DatasetView& data, const FitOptions& options) {
   CheckInputs(data, options);
   std::vector<FitResult> out;
   for (ModelLevel level :
@@ -588,25 +588,27 @@ LmResult MinimizeLevenbergMarquardt(
   return out;
 }
 
-Eigen::VectorXd MagnitudeResiduals(const SensorModel& model, const Dataset& data,
+Eigen::VectorXd MagnitudeResiduals(const SensorModel& model, const DatasetView& data,
                                    double constant_reference_nT) {
   if (model.num_channels() != data.num_channels()) {
     throw InputError("the model has " + std::to_string(model.num_channels()) +
                          " telemetry channels but the data set has " +
                          std::to_string(data.num_channels()),
-                     data.source);
+                     std::string(data.source));
   }
   if (!data.has_reference() && !(constant_reference_nT > 0)) {
     throw InputError("no reference magnitude: the data set has none and no constant was given",
-                     data.source);
+                     std::string(data.source));
   }
   const MagnitudeResidual res(model);
   const int k = data.num_channels();
   Eigen::VectorXd r(data.size());
+  Eigen::VectorXd u(k);
   for (Eigen::Index i = 0; i < data.size(); ++i) {
     const double ref = data.has_reference() ? data.ref_nT[i] : constant_reference_nT;
-    r[i] = res.Evaluate(data.raw_nT.col(i).data(), k > 0 ? data.aux.col(i).data() : nullptr, ref,
-                        nullptr);
+    const Eigen::Vector3d y = data.Raw(i);
+    data.Channels(i, u.data());
+    r[i] = res.Evaluate(y.data(), k > 0 ? u.data() : nullptr, ref, nullptr);
   }
   return r;
 }

@@ -37,7 +37,7 @@ struct Normalisation {
 };
 
 /// False (with the reason in `message`) if the readings never change.
-bool Normalise(const Dataset& data, const std::vector<Eigen::Index>& idx, Normalisation* nm,
+bool Normalise(const DatasetView& data, const std::vector<Eigen::Index>& idx, Normalisation* nm,
                std::string* message) {
   const int k = data.num_channels();
   const double ns = static_cast<double>(idx.size());
@@ -84,7 +84,7 @@ struct Design {
   int n_nuisance = 0;               ///< trailing columns SᵀMb, SᵀMS, ζ (may be collinear)
 };
 
-Design BuildDesign(const Dataset& data, const std::vector<Eigen::Index>& idx,
+Design BuildDesign(const DatasetView& data, const std::vector<Eigen::Index>& idx,
                    const Normalisation& nm, const LinearSetup& ls) {
   const int k = data.num_channels();
   const Eigen::Index ns = static_cast<Eigen::Index>(idx.size());
@@ -324,7 +324,7 @@ Eigen::Index ClosedFormStride(Eigen::Index n_selected, ModelLevel level, int num
   return std::max<Eigen::Index>(1, (n_selected + target - 1) / target);
 }
 
-std::vector<Eigen::Index> SubsampleIndices(const Dataset& data, ModelLevel level,
+std::vector<Eigen::Index> SubsampleIndices(const DatasetView& data, ModelLevel level,
                                            Eigen::Index max_samples,
                                            const SampleSelection& selection) {
   const int k = data.num_channels();
@@ -341,7 +341,7 @@ std::vector<Eigen::Index> SubsampleIndices(const Dataset& data, ModelLevel level
   return idx;
 }
 
-ClosedFormResult ClosedFormSolve(const Dataset& data, const std::vector<Eigen::Index>& idx,
+ClosedFormResult ClosedFormSolve(const DatasetView& data, const std::vector<Eigen::Index>& idx,
                                  const LinearSetup& ls) {
   ClosedFormResult out;
   const int k = data.num_channels();
@@ -387,7 +387,7 @@ LinearSetup SetupForLevel(ModelLevel level, ReferenceMode reference, int k) {
   return ls;
 }
 
-ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
+ClosedFormResult ClosedFormOnSelection(const DatasetView& data, ModelLevel level,
                                        ReferenceMode reference, Eigen::Index max_samples,
                                        const SampleSelection& selection) {
   const LinearSetup ls = SetupForLevel(level, reference, data.num_channels());
@@ -402,7 +402,7 @@ ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
 
 }  // namespace estimation_detail
 
-ClosedFormResult ClosedFormStart(const Dataset& data, ModelLevel level, ReferenceMode reference,
+ClosedFormResult ClosedFormStart(const DatasetView& data, ModelLevel level, ReferenceMode reference,
                                  Eigen::Index max_samples) {
   return estimation_detail::ClosedFormOnSelection(data, level, reference,
                                                   std::max<Eigen::Index>(1, max_samples), {});

@@ -23,15 +23,15 @@ LinearSetup SetupForLevel(ModelLevel level, ReferenceMode reference, int k);
 
 /// Deterministic subsample of the selected samples, with at least kClosedFormSamplesPerUnknown
 /// samples per unknown of the linear system of `level`.
-std::vector<Eigen::Index> SubsampleIndices(const Dataset& data, ModelLevel level,
+std::vector<Eigen::Index> SubsampleIndices(const DatasetView& data, ModelLevel level,
                                            Eigen::Index max_samples,
                                            const SampleSelection& selection);
 
 /// The closed-form solve on the samples `idx` of `data`.
-ClosedFormResult ClosedFormSolve(const Dataset& data, const std::vector<Eigen::Index>& idx,
+ClosedFormResult ClosedFormSolve(const DatasetView& data, const std::vector<Eigen::Index>& idx,
                                  const LinearSetup& ls);
 
-ClosedFormResult ClosedFormOnSelection(const Dataset& data, ModelLevel level,
+ClosedFormResult ClosedFormOnSelection(const DatasetView& data, ModelLevel level,
                                        ReferenceMode reference, Eigen::Index max_samples,
                                        const SampleSelection& selection);
 

@@ -19,7 +19,7 @@ int CoverageCell(const Eigen::Vector3d& n) {
   return band * 12 + sector;
 }
 
-DirectionCoverage ComputeDirectionCoverage(const SensorModel& model, const Dataset& data) {
+DirectionCoverage ComputeDirectionCoverage(const SensorModel& model, const DatasetView& data) {
   estimation_detail::CoverageAccumulator acc;
   const int k = data.num_channels();
   Eigen::VectorXd u(k);
@@ -58,7 +58,7 @@ Diagnostic MakeDiagnostic(DiagnosticSeverity severity, std::string code, std::st
   return d;
 }
 
-ChannelStats ComputeChannelStats(const Dataset& data, const SampleSelection& selection) {
+ChannelStats ComputeChannelStats(const DatasetView& data, const SampleSelection& selection) {
   const int k = data.num_channels();
   ChannelStats s;
   s.mean = Eigen::VectorXd::Zero(k);
@@ -66,13 +66,14 @@ ChannelStats ComputeChannelStats(const Dataset& data, const SampleSelection& sel
   s.rms = Eigen::VectorXd::Zero(k);
   s.correlation = Eigen::MatrixXd::Identity(k, k);
   if (k == 0) return s;
-  // Plain loops over the column-major K×N array: a few FMAs per sample, no temporaries.
-  const double* aux = data.aux.data();
+  // Plain loops over the K×N array (any strides): a few FMAs per sample, no temporaries.
+  std::vector<double> u_buf(static_cast<std::size_t>(k));
+  double* u = u_buf.data();
   Eigen::Index n = 0;
   std::vector<double> mean(static_cast<std::size_t>(k), 0.0);
   for (Eigen::Index i = 0; i < data.size(); ++i) {
     if (!selection.Uses(i)) continue;
-    const double* u = aux + static_cast<std::ptrdiff_t>(k) * i;
+    data.Channels(i, u);
     for (int c = 0; c < k; ++c) mean[static_cast<std::size_t>(c)] += u[c];
     ++n;
   }
@@ -82,7 +83,7 @@ ChannelStats ComputeChannelStats(const Dataset& data, const SampleSelection& sel
   std::vector<double> acc(static_cast<std::size_t>(k * k), 0.0), dev(static_cast<std::size_t>(k));
   for (Eigen::Index i = 0; i < data.size(); ++i) {
     if (!selection.Uses(i)) continue;
-    const double* u = aux + static_cast<std::ptrdiff_t>(k) * i;
+    data.Channels(i, u);
     for (int c = 0; c < k; ++c) dev[static_cast<std::size_t>(c)] = u[c] - s.mean[c];
     for (int c = 0; c < k; ++c) {
       for (int l = 0; l <= c; ++l) {

@@ -13,7 +13,7 @@ struct ChannelStats {
   Eigen::VectorXd mean, stddev, rms;
   Eigen::MatrixXd correlation;
 };
-ChannelStats ComputeChannelStats(const Dataset& data, const SampleSelection& selection);
+ChannelStats ComputeChannelStats(const DatasetView& data, const SampleSelection& selection);
 
 /// Excitation and collinearity checks (meaningful for the full model only).
 void CheckChannels(const ChannelStats& stats, const std::vector<std::string>& names,

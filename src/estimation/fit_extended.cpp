@@ -35,7 +35,7 @@ std::string Fmt(double v) {
 }
 
 /// The result before fitting: identity model, zero covariance, the estimated flags of `free`.
-FitResult InitResult(const Dataset& data, const FitOptions& opt, const std::vector<int>& free) {
+FitResult InitResult(const DatasetView& data, const FitOptions& opt, const std::vector<int>& free) {
   const int np = NumParameters(data.num_channels());
   FitResult res;
   res.level = opt.level;
@@ -55,7 +55,7 @@ FitResult InitResult(const Dataset& data, const FitOptions& opt, const std::vect
 
 /// Checks on the data before fitting: enough samples for the refinement and the linear start,
 /// channels excited and not collinear (when S is estimated).
-void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, const ParameterPlan& plan,
+void CheckDataBeforeFit(const DatasetView& data, const FitOptions& opt, const ParameterPlan& plan,
                         Eigen::Index n_used, const ChannelStats& stats, FitResult* res) {
   const int p = static_cast<int>(plan.free.size());
   namespace th = diagnostic_thresholds;
@@ -86,7 +86,7 @@ void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, const Parame
 }
 
 /// Mean |raw| (nT) over the selection: the uncalibrated reference of an unknown constant field.
-double MeanRawNorm(const Dataset& data, const SampleSelection& sel, Eigen::Index n_used) {
+double MeanRawNorm(const DatasetView& data, const SampleSelection& sel, Eigen::Index n_used) {
   double mean_raw_norm = 0.0;
   for (Eigen::Index i = 0; i < data.size(); ++i) {
     if (sel.Uses(i)) mean_raw_norm += data.raw_nT.col(i).norm();
@@ -97,7 +97,7 @@ double MeanRawNorm(const Dataset& data, const SampleSelection& sel, Eigen::Index
 /// Levenberg–Marquardt from `ext` with the loss scale chosen (when automatic) from the start's
 /// residuals and, once, re-estimated from the refined residuals.
 LmOutcome RefineWithLossScale(Problem* problem, const Eigen::VectorXd& ext, const FitOptions& opt) {
-  const Dataset& data = *problem->data;
+  const DatasetView& data = *problem->data;
   const int np = NumParameters(data.num_channels());
   const SampleSelection& sel = problem->selection;
   const bool unknown_ref = problem->unknown_reference;
@@ -205,7 +205,7 @@ struct PassStats {
 
 /// One pass over the selected samples at the final model, split over the threads like the normal
 /// equations: residual sums, outliers beyond `outlier_limit`, and the direction coverage.
-PassStats ResidualPass(const Dataset& data, const SampleSelection& sel, const FitResult& res,
+PassStats ResidualPass(const DatasetView& data, const SampleSelection& sel, const FitResult& res,
                        const TermSetup& terms, bool unknown_ref, double mean_raw_norm,
                        double outlier_limit, int num_threads) {
   TermValues values;
@@ -264,7 +264,7 @@ PassStats ResidualPass(const Dataset& data, const SampleSelection& sel, const Fi
 
 /// Residual statistics of the final model: RMSEs, BIC, outliers; returns the pass's coverage and
 /// the RMS reference magnitude (nT) through the out-parameters.
-void FillResidualStatistics(const Dataset& data, const SampleSelection& sel, const FitOptions& opt,
+void FillResidualStatistics(const DatasetView& data, const SampleSelection& sel, const FitOptions& opt,
                             const TermSetup& terms, int p, double mean_raw_norm,
                             double* outlier_limit, DirectionCoverage* coverage,
                             double* field_rms_nT, FitResult* res) {
@@ -351,7 +351,7 @@ bool UsesExtendedModel(const FitOptions& o) {
          o.estimate_temperature_scale;
 }
 
-FitResult FitExtended(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
+FitResult FitExtended(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel) {
   const auto t0 = std::chrono::steady_clock::now();
   const int k = data.num_channels();
   const int np = NumParameters(k);

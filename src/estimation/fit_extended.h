@@ -13,7 +13,7 @@ bool UsesExtendedModel(const FitOptions& options);
 
 /// Fits `options` to the selected samples of `data` (same result fields as the plain fit, plus
 /// the terms'); throws InputError for options the data cannot support (see MakePlan).
-FitResult FitExtended(const Dataset& data, const FitOptions& options,
+FitResult FitExtended(const DatasetView& data, const FitOptions& options,
                       const SampleSelection& selection);
 
 }  // namespace magcal::estimation_detail

@@ -48,7 +48,7 @@ void AccumulateRange(const Problem& pb, const SensorModel& model, double referen
                      const TermValues& tv, bool with_jacobian, Eigen::Index begin, Eigen::Index end,
                      NormalEquations* out) {
   using Eigen::ArrayXd;
-  const Dataset& d = *pb.data;
+  const DatasetView& d = *pb.data;
   const int k = d.num_channels();
   const int p = static_cast<int>(pb.free.size());
   const bool has_ref = d.has_reference() && !pb.unknown_reference;
@@ -80,9 +80,9 @@ void AccumulateRange(const Problem& pb, const SensorModel& model, double referen
     z = d.raw_nT.middleCols(b0, cnt).transpose();
     z.rowwise() -= model.bias_nT.transpose();
     if (shift) {
-      const Eigen::VectorXd& ts = *pb.terms.time_s;
+      const DatasetView::SeriesMap& ts = d.time_s;
       for (int j = 0; j < cnt; ++j) {
-        InterpolateChannels(d, ts, b0 + j, ts[b0 + j] - tv.time_shift_s, u_sh.col(j).data(),
+        InterpolateChannels(d, b0 + j, ts[b0 + j] - tv.time_shift_s, u_sh.col(j).data(),
                             udot_sh.col(j).data());
       }
       if (k > 0) z.noalias() -= u_sh.leftCols(cnt).transpose() * s_mat.transpose();

@@ -32,7 +32,7 @@ struct SampleSelection {
 
 /// The problem the normal equations are accumulated for.
 struct Problem {
-  const Dataset* data = nullptr;
+  const DatasetView* data = nullptr;
   /// Free parameters as indices into the extended vector (terms.h: [packed model (9 + 3K), R, τ,
   /// k_x, k_y, k_z]); index 9 + 3K is the unknown constant reference magnitude
   /// (kUnknownConstant only), τ and k only with their term on.

@@ -19,7 +19,7 @@ bool InHeldGroup(const ParameterGroups& g, int j) {
 }
 
 /// Mean of channel c over the selection.
-double SelectionMean(const Dataset& data, int c, const SampleSelection& sel) {
+double SelectionMean(const DatasetView& data, int c, const SampleSelection& sel) {
   double sum = 0.0;
   Eigen::Index n = 0;
   for (Eigen::Index i = 0; i < data.size(); ++i) {
@@ -31,21 +31,21 @@ double SelectionMean(const Dataset& data, int c, const SampleSelection& sel) {
 }
 
 /// The term set-up from the options (validating what the terms need from the data).
-TermSetup MakeTerms(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
+TermSetup MakeTerms(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel) {
   TermSetup terms;
   if (opt.estimate_time_shift) {
     if (!TimesUsableForShift(data)) {
       throw InputError(
           "the time-shift term needs strictly increasing, finite time stamps for every sample",
-          data.source);
+          std::string(data.source));
     }
     if (data.num_channels() == 0 || opt.level != ModelLevel::kFull) {
       throw InputError(
           "the time-shift term shifts the telemetry channels: it needs channels and the 'full' "
           "model level",
-          data.source);
+          std::string(data.source));
     }
-    terms.time_s = &data.time_s;
+    terms.shift = true;
     terms.time_shift_max_s = opt.time_shift_max_s;
   }
   if (opt.estimate_temperature_scale) {
@@ -53,11 +53,11 @@ TermSetup MakeTerms(const Dataset& data, const FitOptions& opt, const SampleSele
     if (c < 0) {
       throw InputError("the temperature channel '" + opt.temperature_channel +
                            "' is not among the data's channels",
-                       data.source);
+                       std::string(data.source));
     }
     if (!EstimatesScale(opt.level)) {
       throw InputError("the temperature-scale term needs a level that estimates scale factors",
-                       data.source);
+                       std::string(data.source));
     }
     terms.temperature_channel = c;
     terms.temperature_reference_degC = std::isnan(opt.temperature_reference_degC)
@@ -99,7 +99,7 @@ std::vector<int> LevelParameters(ModelLevel level, int k, bool unknown_reference
 
 bool ParameterPlan::IsFree(int j) const { return std::binary_search(free.begin(), free.end(), j); }
 
-int ChannelIndex(const Dataset& data, const std::string& name) {
+int ChannelIndex(const DatasetView& data, const std::string& name) {
   for (int c = 0; c < data.num_channels(); ++c) {
     if (data.aux_names[static_cast<std::size_t>(c)] == name) return c;
   }
@@ -113,7 +113,7 @@ std::vector<std::string> ExtendedNames(const std::vector<std::string>& channel_n
   return names;
 }
 
-ParameterPlan MakePlan(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
+ParameterPlan MakePlan(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel) {
   const int k = data.num_channels();
   ParameterPlan plan;
   plan.layout.np = NumParameters(k);
@@ -131,7 +131,7 @@ ParameterPlan MakePlan(const Dataset& data, const FitOptions& opt, const SampleS
       throw InputError("the prior calibration has " + std::to_string(kp) +
                            " channels but the data have " + std::to_string(k) +
                            ": align them by name first (AlignPriorChannels)",
-                       data.source);
+                       std::string(data.source));
     }
     held = *opt.prior;
     if (kp == 0) held.s_nT_per_unit = Eigen::Matrix3Xd::Zero(3, k);
@@ -156,7 +156,7 @@ ParameterPlan MakePlan(const Dataset& data, const FitOptions& opt, const SampleS
         if (n != "reference_nT") list += (list.empty() ? "" : ", ") + n;
       }
       throw InputError("cannot fix '" + f.name + "': not a parameter of this model (" + list + ")",
-                       data.source);
+                       std::string(data.source));
     }
     const int j = static_cast<int>(it - plan.ext_names.begin());
     keep[static_cast<std::size_t>(j)] = false;

@@ -36,13 +36,13 @@ std::vector<std::string> ExtendedNames(const std::vector<std::string>& channel_n
 /// not given). Throws InputError naming the problem for an unknown fixed name, a prior with the
 /// wrong channel count, a temperature channel the data do not have, or a time shift on data
 /// without strictly increasing times.
-ParameterPlan MakePlan(const Dataset& data, const FitOptions& options,
+ParameterPlan MakePlan(const DatasetView& data, const FitOptions& options,
                        const SampleSelection& selection);
 
 /// Overwrites every non-free entry of `ext` with the plan's held value.
 void ApplyHeld(const ParameterPlan& plan, Eigen::VectorXd* ext);
 
 /// Index of channel `name` in `data`, or −1.
-int ChannelIndex(const Dataset& data, const std::string& name);
+int ChannelIndex(const DatasetView& data, const std::string& name);
 
 }  // namespace magcal::estimation_detail

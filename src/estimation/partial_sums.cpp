@@ -97,24 +97,24 @@ estimation_detail::SampleSelection SelectionOf(const SumRequest& req, Eigen::Ind
   return sel;
 }
 
-void CheckChunk(const Dataset& chunk, const SumRequest& req) {
+void CheckChunk(const DatasetView& chunk, const SumRequest& req) {
   chunk.Validate();
   if (chunk.num_channels() != req.num_channels) {
     throw InputError("the chunk has " + std::to_string(chunk.num_channels()) +
                          " telemetry channels but the fit has " + std::to_string(req.num_channels),
-                     chunk.source);
+                     std::string(chunk.source));
   }
   if (req.reference == ReferenceMode::kGiven && !chunk.has_reference() && chunk.size() > 0) {
     throw InputError(
         "the data set has no reference magnitude: give one (a constant, a column or a field "
         "model) or fit with an unknown constant reference",
-        chunk.source);
+        std::string(chunk.source));
   }
 }
 
 // kData: counts, Σ|raw| and the channel moments, two passes over the chunk (mean, then the
 // centred co-moment) so that one chunk reproduces the in-memory statistics exactly.
-void DataPass(const Dataset& d, const estimation_detail::SampleSelection& sel, PartialSums* s) {
+void DataPass(const DatasetView& d, const estimation_detail::SampleSelection& sel, PartialSums* s) {
   const int k = d.num_channels();
   s->total = d.size();
   s->channel_mean = Eigen::VectorXd::Zero(k);
@@ -136,7 +136,7 @@ void DataPass(const Dataset& d, const estimation_detail::SampleSelection& sel, P
   s->channel_comoment = s->channel_comoment.selfadjointView<Eigen::Lower>();
 }
 
-void StartSamplePass(const Dataset& d, const estimation_detail::SampleSelection& sel,
+void StartSamplePass(const DatasetView& d, const estimation_detail::SampleSelection& sel,
                      Eigen::Index offset, const SumRequest& req, PartialSums* s) {
   const int k = d.num_channels();
   const Eigen::Index stride = std::max<Eigen::Index>(1, req.stride);
@@ -161,7 +161,7 @@ void StartSamplePass(const Dataset& d, const estimation_detail::SampleSelection&
   s->count = m;
 }
 
-void ResidualSamplePass(const Dataset& d, const estimation_detail::SampleSelection& sel,
+void ResidualSamplePass(const DatasetView& d, const estimation_detail::SampleSelection& sel,
                         Eigen::Index offset, const SumRequest& req, PartialSums* s) {
   const int np = NumParameters(req.num_channels);
   const MagnitudeResidual res(SensorModel::Unpack(req.x.head(np)));
@@ -170,17 +170,19 @@ void ResidualSamplePass(const Dataset& d, const estimation_detail::SampleSelecti
   const Eigen::Index stride = std::max<Eigen::Index>(1, req.stride);
   // First local index whose global index is a multiple of the stride.
   Eigen::Index i = (stride - offset % stride) % stride;
+  Eigen::VectorXd u(k);
   for (; i < d.size(); i += stride) {
     if (!sel.Uses(i)) continue;
     const double ref = unknown_ref ? req.x[np] : d.ref_nT[i];
-    const double v =
-        res.Evaluate(d.raw_nT.col(i).data(), k > 0 ? d.aux.col(i).data() : nullptr, ref, nullptr);
+    const Eigen::Vector3d y = d.Raw(i);
+    d.Channels(i, u.data());
+    const double v = res.Evaluate(y.data(), k > 0 ? u.data() : nullptr, ref, nullptr);
     if (std::isfinite(v)) s->residuals_nT.push_back(v);
   }
   s->count = static_cast<Eigen::Index>(s->residuals_nT.size());
 }
 
-void NormalPass(const Dataset& d, const estimation_detail::SampleSelection& sel,
+void NormalPass(const DatasetView& d, const estimation_detail::SampleSelection& sel,
                 const SumRequest& req, bool with_jacobian, int num_threads, PartialSums* s) {
   const int np = NumParameters(req.num_channels);
   estimation_detail::Problem problem;
@@ -208,7 +210,7 @@ void NormalPass(const Dataset& d, const estimation_detail::SampleSelection& sel,
 }
 
 // kFinal over local samples [begin, end).
-void FinalRange(const Dataset& d, const estimation_detail::SampleSelection& sel,
+void FinalRange(const DatasetView& d, const estimation_detail::SampleSelection& sel,
                 Eigen::Index offset, const SumRequest& req, Eigen::Index begin, Eigen::Index end,
                 PartialSums* s) {
   const int np = NumParameters(req.num_channels);
@@ -219,12 +221,15 @@ void FinalRange(const Dataset& d, const estimation_detail::SampleSelection& sel,
   const int k = d.num_channels();
   const Eigen::Index stride = std::max<Eigen::Index>(1, req.stride);
   estimation_detail::CoverageAccumulator coverage;
+  Eigen::VectorXd u_buf(k);
   for (Eigen::Index i = begin; i < end; ++i) {
     if (!sel.Uses(i)) continue;
     const double ref = unknown_ref ? req.x[np] : d.ref_nT[i];
-    const double* u = k > 0 ? d.aux.col(i).data() : nullptr;
-    const double r = res.Evaluate(d.raw_nT.col(i).data(), u, ref, nullptr);
-    const double before = d.raw_nT.col(i).norm() - (unknown_ref ? req.mean_raw_norm_nT : ref);
+    const Eigen::Vector3d y = d.Raw(i);
+    d.Channels(i, u_buf.data());
+    const double* u = k > 0 ? u_buf.data() : nullptr;
+    const double r = res.Evaluate(y.data(), u, ref, nullptr);
+    const double before = y.norm() - (unknown_ref ? req.mean_raw_norm_nT : ref);
     s->ss_before += before * before;
     s->ref_ss += ref * ref;
     ++s->count;
@@ -237,7 +242,7 @@ void FinalRange(const Dataset& d, const estimation_detail::SampleSelection& sel,
       ++s->num_inliers;
     }
     if ((offset + i) % stride == 0) {
-      Eigen::Vector3d z = d.raw_nT.col(i) - model.bias_nT;
+      Eigen::Vector3d z = y - model.bias_nT;
       for (int c = 0; c < k; ++c) z -= model.s_nT_per_unit.col(c) * u[c];
       coverage.Add(a.triangularView<Eigen::Lower>() * z);
     }
@@ -245,7 +250,7 @@ void FinalRange(const Dataset& d, const estimation_detail::SampleSelection& sel,
   s->coverage = coverage.ToVector();
 }
 
-void FinalPass(const Dataset& d, const estimation_detail::SampleSelection& sel, Eigen::Index offset,
+void FinalPass(const DatasetView& d, const estimation_detail::SampleSelection& sel, Eigen::Index offset,
                const SumRequest& req, int num_threads, PartialSums* s) {
   const Eigen::Index n = d.size();
   const int threads = static_cast<int>(
@@ -478,7 +483,7 @@ PartialSums PartialSums::FromVector(const Eigen::Ref<const Eigen::VectorXd>& v) 
   return s;
 }
 
-PartialSums AccumulateChunk(const Dataset& chunk, Eigen::Index offset, const SumRequest& req,
+PartialSums AccumulateChunk(const DatasetView& chunk, Eigen::Index offset, const SumRequest& req,
                             int num_threads) {
   CheckRequest(req);
   if (offset < 0) throw InputError("partial sums: negative chunk offset");

@@ -12,7 +12,7 @@ namespace {
 constexpr double kHalfPi = 1.5707963267948966;
 }  // namespace
 
-double RobustSigma(const SensorModel& model, double reference_nT, const Dataset& data,
+double RobustSigma(const SensorModel& model, double reference_nT, const DatasetView& data,
                    const SampleSelection& sel, bool unknown_reference, const TermSetup& terms,
                    const TermValues& values) {
   const TermResidual res(model, terms, values, data);

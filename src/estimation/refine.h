@@ -16,7 +16,7 @@ namespace magcal::estimation_detail {
 constexpr Eigen::Index kRobustSigmaSamples = 20000;
 
 /// Robust σ = 1.4826·MAD of the residuals (nT) on a deterministic subsample of the selection.
-double RobustSigma(const SensorModel& model, double reference_nT, const Dataset& data,
+double RobustSigma(const SensorModel& model, double reference_nT, const DatasetView& data,
                    const SampleSelection& sel, bool unknown_reference, const TermSetup& terms = {},
                    const TermValues& values = {});
 

@@ -29,7 +29,7 @@ StartShape ShapeOf(const ParameterPlan& plan, int k) {
 
 /// The closed-form solve at time shift `tau_s` on the subsample `idx`, mapped back to the
 /// extended vector (held values applied). False if the solve failed (message in `out`).
-bool SolveAt(const Dataset& data, const FitOptions& opt, const ParameterPlan& plan,
+bool SolveAt(const DatasetView& data, const FitOptions& opt, const ParameterPlan& plan,
              const std::vector<Eigen::Index>& idx, double tau_s, Eigen::VectorXd* ext,
              ClosedFormResult* out) {
   const int k = data.num_channels();
@@ -83,7 +83,7 @@ bool SolveAt(const Dataset& data, const FitOptions& opt, const ParameterPlan& pl
 }
 
 /// RMS magnitude residual (nT) of `ext` on the samples `idx`.
-double RmsOn(const Dataset& data, const ParameterPlan& plan, const std::vector<Eigen::Index>& idx,
+double RmsOn(const DatasetView& data, const ParameterPlan& plan, const std::vector<Eigen::Index>& idx,
              const Eigen::VectorXd& ext, bool unknown_ref) {
   const SensorModel m = SensorModel::Unpack(ext.head(plan.layout.np));
   const TermResidual res(m, plan.terms, TermValues::FromExt(ext, plan.layout), data);
@@ -128,7 +128,7 @@ void AddStartDiagnostic(const ClosedFormResult& start, FitResult* res) {
 
 }  // namespace
 
-Eigen::VectorXd MakeStart(const Dataset& data, const FitOptions& opt, const SampleSelection& sel,
+Eigen::VectorXd MakeStart(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel,
                           const ParameterPlan& plan, double mean_raw_norm, FitResult* res) {
   const int k = data.num_channels();
   const int np = plan.layout.np;

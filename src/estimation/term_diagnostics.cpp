@@ -30,7 +30,7 @@ struct SampleParts {
   Eigen::Vector3d w, zp, dinv;
 };
 
-bool Parts(const Dataset& data, const FitResult& fit, const TermSetup& terms,
+bool Parts(const DatasetView& data, const FitResult& fit, const TermSetup& terms,
            const TermValues& values, const Eigen::Matrix3d& a, Eigen::Index i, const double* u,
            bool unknown_ref, SampleParts* out) {
   Eigen::Vector3d z = data.raw_nT.col(i) - fit.model.bias_nT;
@@ -52,9 +52,9 @@ bool Parts(const Dataset& data, const FitResult& fit, const TermSetup& terms,
 
 }  // namespace
 
-TermSetup TermSetupOf(const Dataset& data, const FitOptions& options, const FitResult& fit) {
+TermSetup TermSetupOf(const DatasetView& data, const FitOptions& options, const FitResult& fit) {
   TermSetup t;
-  if (options.estimate_time_shift) t.time_s = &data.time_s;
+  if (options.estimate_time_shift) t.shift = true;
   if (options.estimate_temperature_scale) {
     t.temperature_channel = ChannelIndex(data, options.temperature_channel);
     t.temperature_reference_degC = fit.temperature_reference_degC;
@@ -69,7 +69,7 @@ TermValues TermValuesOf(const FitResult& fit) {
   return v;
 }
 
-void DiagnoseTerms(const Dataset& data, const SampleSelection& sel, const FitOptions& opt,
+void DiagnoseTerms(const DatasetView& data, const SampleSelection& sel, const FitOptions& opt,
                    const ParameterPlan& plan, FitResult* res) {
   namespace th = diagnostic_thresholds;
   const int k = data.num_channels();
@@ -110,7 +110,7 @@ void DiagnoseTerms(const Dataset& data, const SampleSelection& sel, const FitOpt
     if (!sel.Uses(i)) continue;
     channels.Channels(i, u.data(), u_dot.data());
     if (lag && !plan.terms.time_shift()) {  // the derivative of the channels themselves
-      InterpolateChannels(data, data.time_s, i, data.time_s[i], nullptr, u_dot.data());
+      InterpolateChannels(data, i, data.time_s[i], nullptr, u_dot.data());
     }
     if (!Parts(data, *res, plan.terms, values, a, i, u.data(), unknown_ref, &sp)) continue;
     ss += sp.r * sp.r;

@@ -15,8 +15,8 @@ TermValues TermValues::FromExt(const Eigen::VectorXd& ext, const ExtLayout& layo
   return v;
 }
 
-bool TimesUsableForShift(const Dataset& data) {
-  const Eigen::VectorXd& t = data.time_s;
+bool TimesUsableForShift(const DatasetView& data) {
+  const DatasetView::SeriesMap& t = data.time_s;
   if (t.size() != data.size() || t.size() < 2) return false;
   for (Eigen::Index i = 0; i < t.size(); ++i) {
     if (!std::isfinite(t[i])) return false;
@@ -25,8 +25,9 @@ bool TimesUsableForShift(const Dataset& data) {
   return true;
 }
 
-void InterpolateChannels(const Dataset& data, const Eigen::VectorXd& time_s, Eigen::Index hint,
-                         double target_s, double* u, double* u_dot) {
+void InterpolateChannels(const DatasetView& data, Eigen::Index hint, double target_s, double* u,
+                         double* u_dot) {
+  const DatasetView::SeriesMap& time_s = data.time_s;
   const Eigen::Index n = time_s.size();
   const int k = data.num_channels();
   // Segment j with t_j <= target < t_{j+1}, j in [0, n − 2].
@@ -64,7 +65,7 @@ void InterpolateChannels(const Dataset& data, const Eigen::VectorXd& time_s, Eig
 }
 
 TermResidual::TermResidual(const SensorModel& model, const TermSetup& setup,
-                           const TermValues& values, const Dataset& data)
+                           const TermValues& values, const DatasetView& data)
     : model_(model),
       setup_(setup),
       values_(values),
@@ -75,8 +76,7 @@ TermResidual::TermResidual(const SensorModel& model, const TermSetup& setup,
 void TermResidual::Channels(Eigen::Index i, double* u, double* u_dot) const {
   const int k = data_.num_channels();
   if (setup_.time_shift()) {
-    InterpolateChannels(data_, *setup_.time_s, i, (*setup_.time_s)[i] - values_.time_shift_s, u,
-                        u_dot);
+    InterpolateChannels(data_, i, data_.time_s[i] - values_.time_shift_s, u, u_dot);
     return;
   }
   for (int c = 0; c < k; ++c) {
@@ -88,10 +88,13 @@ void TermResidual::Channels(Eigen::Index i, double* u, double* u_dot) const {
 double TermResidual::Evaluate(Eigen::Index i, double ref_nT, Eigen::Vector3d* corrected) const {
   const int k = data_.num_channels();
   if (!setup_.any()) {
-    const double* u = k > 0 ? data_.aux.col(i).data() : nullptr;
-    const double r = plain_.Evaluate(data_.raw_nT.col(i).data(), u, ref_nT, nullptr);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 64, 1> u_buf(k);  // no allocation for K ≤ 64
+    data_.Channels(i, u_buf.data());
+    const double* u = k > 0 ? u_buf.data() : nullptr;
+    const Eigen::Vector3d y = data_.Raw(i);
+    const double r = plain_.Evaluate(y.data(), u, ref_nT, nullptr);
     if (corrected) {
-      Eigen::Vector3d z = data_.raw_nT.col(i) - model_.bias_nT;
+      Eigen::Vector3d z = y - model_.bias_nT;
       for (int c = 0; c < k; ++c) z -= model_.s_nT_per_unit.col(c) * u[c];
       *corrected = a_.triangularView<Eigen::Lower>() * z;
     }

@@ -34,12 +34,12 @@ struct ExtLayout {
 
 /// Which terms a problem has (fixed during a fit).
 struct TermSetup {
-  const Eigen::VectorXd* time_s = nullptr;      ///< non-null: the time-shift term is on
+  bool shift = false;                           ///< the time-shift term is on (data.time_s)
   int temperature_channel = -1;                 ///< ≥ 0: the temperature-scale term is on
   double temperature_reference_degC = 0.0;      ///< θ₀
   double temperature_max_abs_delta_degC = 0.0;  ///< max |θ − θ₀| over the data (admissible k)
   double time_shift_max_s = 2.0;                ///< admissible |τ|
-  bool time_shift() const { return time_s != nullptr; }
+  bool time_shift() const { return shift; }
   bool temperature() const { return temperature_channel >= 0; }
   bool any() const { return time_shift() || temperature(); }
 };
@@ -52,11 +52,11 @@ struct TermValues {
 };
 
 /// Channel values at time `target_s` by cubic Hermite interpolation with Catmull–Rom tangents
-/// over the (strictly increasing) `time_s`, linear extrapolation beyond the ends; `hint` is a
+/// over the (strictly increasing) `data.time_s`, linear extrapolation beyond the ends; `hint` is a
 /// sample index near the target (the search walks from it). Writes K values and their time
 /// derivatives (unit/s) to `u` and `u_dot` (either may be null).
-void InterpolateChannels(const Dataset& data, const Eigen::VectorXd& time_s, Eigen::Index hint,
-                         double target_s, double* u, double* u_dot);
+void InterpolateChannels(const DatasetView& data, Eigen::Index hint, double target_s, double* u,
+                         double* u_dot);
 
 /// Per-sample evaluation of the residual with the terms (the slow, general path used outside
 /// the normal equations: robust σ, residual statistics, hold-out, diagnostics). Without terms
@@ -64,7 +64,7 @@ void InterpolateChannels(const Dataset& data, const Eigen::VectorXd& time_s, Eig
 class TermResidual {
  public:
   TermResidual(const SensorModel& model, const TermSetup& setup, const TermValues& values,
-               const Dataset& data);
+               const DatasetView& data);
   /// r_i (nT) against `ref_nT`; `corrected` (if non-null) receives A·D⁻¹·z (nT).
   double Evaluate(Eigen::Index i, double ref_nT, Eigen::Vector3d* corrected = nullptr) const;
   /// The channel values the model sees at sample i (shifted when the term is on), K long.
@@ -74,12 +74,12 @@ class TermResidual {
   const SensorModel& model_;
   TermSetup setup_;
   TermValues values_;
-  const Dataset& data_;
+  DatasetView data_;  // a view (copied: cheap), so a temporary view cannot dangle
   MagnitudeResidual plain_;
   Eigen::Matrix3d a_;
 };
 
 /// True if `time_s` is N long, finite and strictly increasing.
-bool TimesUsableForShift(const Dataset& data);
+bool TimesUsableForShift(const DatasetView& data);
 
 }  // namespace magcal::estimation_detail

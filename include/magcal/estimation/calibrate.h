@@ -220,11 +220,11 @@ struct FitResult {
 /// diagnostics), throws InputError for invalid options or a data set that fails Validate().
 /// Thread-safety: no shared or global state; concurrent calls (on the same const data or not)
 /// are safe. With options.num_threads > 1 the call itself uses that many threads.
-FitResult Calibrate(const Dataset& data, const FitOptions& options = {});
+FitResult Calibrate(const DatasetView& data, const FitOptions& options = {});
 
 /// Fits every model level up to `options.level` (bias, bias-scale, constant, full) on the same
 /// data, in that order.
-std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions& options = {});
+std::vector<FitResult> CompareModelLevels(const DatasetView& data, const FitOptions& options = {});
 
 /// A prior calibration's S columns reordered to `data_channels` by name: a data channel the prior
 /// does not have gets S = 0; a prior channel the data do not have is dropped (listed in
@@ -236,7 +236,7 @@ SensorModel AlignPriorChannels(const SensorModel& prior,
 
 /// Magnitude residuals |model.Correct(raw_i, u_i)| − R_i (nT) of a data set; R_i from
 /// data.ref_nT, or `constant_reference_nT` when data has no reference.
-Eigen::VectorXd MagnitudeResiduals(const SensorModel& model, const Dataset& data,
+Eigen::VectorXd MagnitudeResiduals(const SensorModel& model, const DatasetView& data,
                                    double constant_reference_nT = 0.0);
 
 }  // namespace magcal

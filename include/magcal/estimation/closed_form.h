@@ -51,7 +51,7 @@ struct ClosedFormResult {
 /// Computes the start for `level` from `data` (which must have ref_nT when `reference` is
 /// kGiven). Uses at most `max_samples` samples (a deterministic stride). Never throws for
 /// numerical trouble (see `ok`).
-ClosedFormResult ClosedFormStart(const Dataset& data, ModelLevel level, ReferenceMode reference,
+ClosedFormResult ClosedFormStart(const DatasetView& data, ModelLevel level, ReferenceMode reference,
                                  Eigen::Index max_samples = kClosedFormMaxSamples);
 
 /// M = AᵀA -> A lower-triangular with positive diagonal. Returns false if M is not positive

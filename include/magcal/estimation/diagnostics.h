@@ -64,7 +64,7 @@ struct DirectionCoverage {
 };
 
 /// Coverage of the directions of model.Correct(raw_i, u_i) over all samples of `data`.
-DirectionCoverage ComputeDirectionCoverage(const SensorModel& model, const Dataset& data);
+DirectionCoverage ComputeDirectionCoverage(const SensorModel& model, const DatasetView& data);
 
 /// Equal-area cell (0 … 71) of a unit direction (see kCoverageCellFractionWarn).
 int CoverageCell(const Eigen::Vector3d& unit_direction);
