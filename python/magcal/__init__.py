@@ -36,7 +36,9 @@ from ._magcal import (  # noqa: F401  (re-exported)
     __version__,
     accumulate_chunk,
     angular_accuracy_deg,
+    align_prior_channels,
     calibrate_from_sums,
+    compare_levels_from_sums,
     calibration_from_json,
     decimal_year,
     default_truth,
@@ -65,24 +67,15 @@ def _frame_columns(df, names, what):
     return df[list(names)].to_numpy(dtype=_np.float64)
 
 
-def make_dataset(raw_nT=None, channels=None, *, data=None, channel_names: Sequence[str] | None = None,
-                 reference_nT=None, times=None, model: str | None = None, positions=None,
-                 position_frame: str = "geodetic", tle_file: str | None = None,
-                 raw_columns: Sequence[str] = ("bx_nT", "by_nT", "bz_nT"),
-                 channel_columns: Sequence[str] | None = None, reference_column: str | None = None,
-                 time_column: str | None = None, position_columns: Sequence[str] | None = None,
-                 source: str = "<array>") -> Dataset:
-    """A Dataset (copied into the library's layout) from arrays or a pandas DataFrame.
-
-    raw_nT: (N, 3) raw magnetometer readings, sensor frame (nT). channels: (N, K) telemetry
-    channels (own units), named by channel_names. The reference magnitude |B| (nT) is one of:
-    reference_nT an (N,) array or a constant; "unknown" (or None without a model) for an unknown
-    constant; or model ("igrf14", "wmm2025" or a coefficient file) with times and either
-    positions (N, 3) (position_frame "geodetic": latitude deg, longitude deg, height above WGS84
-    km; "ecef": km) or tle_file (SGP4 positions). times: (N,) Unix UTC seconds or datetime64.
-    data: a DataFrame whose columns raw_columns, channel_columns, reference_column, time_column
-    and position_columns give the same arrays.
-    """
+def _inputs(raw_nT=None, channels=None, *, data=None,
+            channel_names: Sequence[str] | None = None, reference_nT=None, times=None,
+            model: str | None = None, positions=None, position_frame: str = "geodetic",
+            tle_file: str | None = None, raw_columns: Sequence[str] = ("bx_nT", "by_nT", "bz_nT"),
+            channel_columns: Sequence[str] | None = None, reference_column: str | None = None,
+            time_column: str | None = None, position_columns: Sequence[str] | None = None,
+            source: str = "<array>"):
+    """The arrays of a data set as given, not converted (raw (N, 3) or (3, N), channels, names,
+    reference (N,) or None, times (N,) Unix s or None, source); see make_dataset."""
     if data is not None:
         raw_nT = _frame_columns(data, raw_columns, "raw_columns")
         if channel_columns:
@@ -98,9 +91,8 @@ def make_dataset(raw_nT=None, channels=None, *, data=None, channel_names: Sequen
             positions = _frame_columns(data, position_columns, "position_columns")
     if raw_nT is None:
         raise ValueError("no raw magnetometer readings (raw_nT or data)")
-    raw = _arrays.rows3(raw_nT, "raw_nT")
-    n = raw.shape[0]
-    aux = None if channels is None else _arrays.rows_k(channels, n)
+    raw = _np.asarray(raw_nT)
+    n = _arrays.num_rows3(raw, "raw_nT")
     t = None if times is None else _arrays.unix_seconds(times, n)
     ref = None
     if model is not None:
@@ -114,10 +106,32 @@ def make_dataset(raw_nT=None, channels=None, *, data=None, channel_names: Sequen
         if reference_nT != "unknown":
             raise ValueError(f"reference_nT {reference_nT!r}: expected an array, a number or 'unknown'")
     elif reference_nT is not None and _np.ndim(reference_nT) == 0:
-        ref = _np.full(n, float(reference_nT))
+        ref = _np.broadcast_to(_np.float64(reference_nT), (n,))  # stride 0: no N-long array
     elif reference_nT is not None:
-        ref = _arrays.vector(reference_nT, n, "reference_nT")
-    return Dataset(raw, aux, list(channel_names or []), ref, t, source)
+        ref = _np.asarray(reference_nT).reshape(-1)
+    aux = None if channels is None else _np.asarray(channels)
+    return raw, aux, list(channel_names or []), ref, t, source
+
+
+def make_dataset(raw_nT=None, channels=None, **kwargs) -> Dataset:
+    """A Dataset (copied into the library's layout) from arrays or a pandas DataFrame.
+
+    raw_nT: (N, 3) raw magnetometer readings, sensor frame (nT). channels: (N, K) telemetry
+    channels (own units), named by channel_names. The reference magnitude |B| (nT) is one of:
+    reference_nT an (N,) array or a constant; "unknown" (or None without a model) for an unknown
+    constant; or model ("igrf14", "wmm2025" or a coefficient file) with times and either
+    positions (N, 3) (position_frame "geodetic": latitude deg, longitude deg, height above WGS84
+    km; "ecef": km) or tle_file (SGP4 positions). times: (N,) Unix UTC seconds or datetime64.
+    data: a DataFrame whose columns raw_columns, channel_columns, reference_column, time_column
+    and position_columns give the same arrays. calibrate() reads arrays in place instead (no
+    Dataset needed).
+    """
+    raw, aux, names, ref, t, source = _inputs(raw_nT, channels, **kwargs)
+    raw = _arrays.rows3(raw, "raw_nT")
+    n = raw.shape[0]
+    aux = None if aux is None else _arrays.rows_k(aux, n)
+    ref = None if ref is None else _arrays.vector(ref, n, "reference_nT")
+    return Dataset(raw, aux, names, ref, t, source)
 
 
 def load_dataset(path: str, *, field_columns: Sequence[str] = (), units: str = "",
@@ -147,22 +161,77 @@ def load_dataset(path: str, *, field_columns: Sequence[str] = (), units: str = "
                               list(position_columns), compute_checksum)
 
 
+def _fixed_list(fixed):
+    """fixed as [(name, value or None)]: a mapping name -> value (None: the prior's), or a
+    sequence of "name" / "name=value" strings (the CLI's --fix)."""
+    if not fixed:
+        return []
+    if hasattr(fixed, "items"):
+        return [(str(k), None if v is None else float(v)) for k, v in fixed.items()]
+    out = []
+    for item in fixed:
+        name, eq, value = str(item).partition("=")
+        try:
+            out.append((name.strip(), float(value) if eq else None))
+        except ValueError:
+            raise ValueError(f"fixed {item!r}: the value after '=' is not a number") from None
+    return out
+
+
 def fit_options(level: str = "full", *, reference: str = "given", loss: str = "squared",
                 loss_scale_nT: float = 0.0, outlier_threshold_sigma: float = 5.0,
                 max_iterations: int = 50, function_tolerance: float = 1e-12,
                 parameter_tolerance: float = 1e-10, threads: int = 1,
-                start_from_identity: bool = False) -> FitOptions:
-    """Options of a fit (FitOptions in calibrate.h; the defaults are the library's)."""
-    return _core._fit_options(level, reference, loss, loss_scale_nT, outlier_threshold_sigma,
-                              max_iterations, function_tolerance, parameter_tolerance, threads,
-                              start_from_identity)
+                start_from_identity: bool = False, prior: SensorModel | None = None,
+                hold: str = "", fixed=None, estimate_time_shift: bool = False,
+                time_shift_max_s: float = 2.0, time_shift_grid_points: int = 41,
+                temperature_channel: str = "", estimate_temperature_scale: bool = False,
+                temperature_reference_degC: float = float("nan")) -> FitOptions:
+    """Options of a fit (FitOptions in calibrate.h; the defaults are the library's).
+
+    Staged calibration: prior a SensorModel whose values every parameter not estimated takes
+    (its S columns in the data's channel order, or none); hold a comma list of groups held at
+    the prior's values ("scale", "angles", "shape", "bias", "channels"); fixed single parameters
+    ({"bias_x_nT": 120.0, "rho_rad": None} or ["bias_x_nT=120", "rho_rad"]; None / no value: the
+    prior's). Model terms: estimate_time_shift (τ (s) of the channels, |τ| <= time_shift_max_s,
+    profiled over time_shift_grid_points; needs strictly increasing times), temperature_channel
+    (°C) with estimate_temperature_scale (k per axis, 1/°C, about temperature_reference_degC, NaN =
+    the mean).
+    """
+    o = _core._fit_options(level, reference, loss, loss_scale_nT, outlier_threshold_sigma,
+                           max_iterations, function_tolerance, parameter_tolerance, threads,
+                           start_from_identity)
+    if (prior is None and not hold and not fixed and not estimate_time_shift
+            and not temperature_channel and not estimate_temperature_scale):
+        return o
+    return _core._with_staging(o, prior, hold, _fixed_list(fixed), estimate_time_shift,
+                               time_shift_max_s, time_shift_grid_points, temperature_channel,
+                               estimate_temperature_scale, temperature_reference_degC)
+
+
+_STAGING = ("hold", "fixed", "estimate_time_shift", "time_shift_max_s",
+            "time_shift_grid_points", "temperature_channel", "estimate_temperature_scale",
+            "temperature_reference_degC")
+
+
+def _prior_for(prior, data_channels):
+    """A prior calibration (FitResult, CalibrationFile, SensorModel) aligned by channel name to
+    the data's channels."""
+    if prior is None:
+        return None
+    model, names = _model_and_names(prior)
+    if model.num_channels == 0 or (not names and model.num_channels == len(data_channels)):
+        return model
+    aligned, _dropped = align_prior_channels(model, names, list(data_channels))
+    return aligned
 
 
 def calibrate(raw_nT=None, channels=None, *, data=None, level: str | None = None,
               loss: str = "squared", loss_scale_nT: float = 0.0,
               outlier_threshold_sigma: float = 5.0, max_iterations: int = 50,
               function_tolerance: float = 1e-12, parameter_tolerance: float = 1e-10,
-              threads: int = 1, start_from_identity: bool = False, **dataset_args):
+              threads: int = 1, start_from_identity: bool = False, prior=None,
+              **dataset_args):
     """Fits the sensor model to raw readings from |B| alone (Calibrate() of the C++ library).
 
     Inputs as make_dataset (raw_nT (N, 3) nT sensor frame, channels (N, K), reference_nT array /
@@ -172,23 +241,35 @@ def calibrate(raw_nT=None, channels=None, *, data=None, level: str | None = None
     loss: "squared", "huber" or "cauchy"; loss_scale_nT 0 picks 2.5 robust σ. threads: for the
     normal equations. The GIL is released during the fit. Returns a FitResult (parameters, 1σ,
     covariance, correlation, diagnostics, status, RMSEs in nT, BIC).
+    Staged calibration and model terms as fit_options (prior may also be a FitResult or a
+    CalibrationFile: its S columns are matched to the data's channels by name; hold, fixed,
+    estimate_time_shift, temperature_channel, ...). A fit reads the arrays in place (float64)
+    while the GIL is released: do not modify them from another thread meanwhile.
     """
+    staging = {key: dataset_args.pop(key) for key in _STAGING if key in dataset_args}
     if isinstance(data, Dataset):
-        ds = data
+        k, has_ref, data_names = data.num_channels, data.has_reference, data.channel_names
     else:
-        ds = make_dataset(raw_nT, channels, data=data, **dataset_args)
+        raw, aux, names, ref, t, source = _inputs(raw_nT, channels, data=data, **dataset_args)
+        k = _arrays.num_channels(aux, _arrays.num_rows3(raw, "raw_nT"))
+        has_ref = ref is not None
+        data_names = names or [f"u{c}" for c in range(k)]
     if level is None:
-        level = "full" if ds.num_channels > 0 else "constant"
+        level = "full" if k > 0 else "constant"
     fit_level = level
     if level == "all":
-        fit_level = "full" if ds.num_channels > 0 else "constant"
-    reference = "given" if ds.reference_nT is not None else "unknown"
-    opts = fit_options(fit_level, reference=reference, loss=loss, loss_scale_nT=loss_scale_nT,
+        fit_level = "full" if k > 0 else "constant"
+    opts = fit_options(fit_level, reference="given" if has_ref else "unknown", loss=loss,
+                       loss_scale_nT=loss_scale_nT,
                        outlier_threshold_sigma=outlier_threshold_sigma,
                        max_iterations=max_iterations, function_tolerance=function_tolerance,
                        parameter_tolerance=parameter_tolerance, threads=threads,
-                       start_from_identity=start_from_identity)
-    return _core.calibrate_dataset(ds, level, opts)
+                       start_from_identity=start_from_identity,
+                       prior=_prior_for(prior, data_names), **staging)
+    if isinstance(data, Dataset):
+        return _core.calibrate_dataset(data, level, opts)
+    # The arrays are read in place (no copy for float64; see calibrate_arrays).
+    return _core.calibrate_arrays(raw, aux, names, ref, t, source, level, opts)
 
 
 def _model_and_names(calibration):

@@ -22,6 +22,24 @@ def rows3(a, name: str = "array") -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.float64)
 
 
+def num_rows3(a, name: str = "array") -> int:
+    """N of an (N, 3) or (3, N) array (an (3, 3) one is read as rows)."""
+    if a.ndim != 2 or (a.shape[1] != 3 and a.shape[0] != 3):
+        raise ValueError(f"{name} must be an (N, 3) or (3, N) array, got shape {a.shape}")
+    return a.shape[0] if a.shape[1] == 3 else a.shape[1]
+
+
+def num_channels(a, n: int) -> int:
+    """K of channels given as None, (N,), (N, K) or (K, N) (the rule calibrate_arrays uses)."""
+    if a is None:
+        return 0
+    if a.ndim == 1:
+        return 1
+    if a.ndim != 2:
+        raise ValueError(f"channels must be an (N, K) array, got shape {a.shape}")
+    return a.shape[1] if (a.shape[0] == n or a.shape[1] != n) else a.shape[0]
+
+
 def was_columns(a) -> bool:
     """True if `a` is (3, N) with N != 3 (the result is then returned as (3, N) too)."""
     a = np.asarray(a)

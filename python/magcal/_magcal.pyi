@@ -50,6 +50,9 @@ class Dataset:
     @property
     def num_channels(self) -> int: ...
     @property
+    def has_reference(self) -> bool:
+        """True if the data set has a per-sample reference magnitude (nT)."""
+    @property
     def channel_names(self) -> list[str]: ...
     @property
     def source(self) -> str: ...
@@ -134,7 +137,24 @@ def accumulate_chunk(chunk: Dataset, offset: int, request: SumRequest,
                      threads: int = 1) -> PartialSums: ...
 def calibrate_from_sums(sums: Callable[[SumRequest], PartialSums], channel_names: Sequence[str],
                         options: FitOptions) -> FitResult: ...
+def compare_levels_from_sums(sums: Callable[[SumRequest], PartialSums],
+                             channel_names: Sequence[str],
+                             options: FitOptions) -> list[FitResult]:
+    """CompareModelLevels() driven by `sums`: every level up to options' level (bias ... ),
+    each with its hold-out RMSE (nT); what calibrate(level="all") returns, from sums."""
 def calibrate_dataset(data: Dataset, level: str, options: FitOptions) -> FitResult | list[FitResult]: ...
+def calibrate_arrays(raw_nT: ArrayLike, channels: ArrayLike | None, channel_names: Sequence[str],
+                     reference_nT: ArrayLike | None, time_s: ArrayLike | None, source: str,
+                     level: str, options: FitOptions) -> FitResult | list[FitResult]:
+    """Calibrate() (CompareModelLevels() for level "all") on arrays read in place (the
+    library's DatasetView): raw_nT (N, 3) or (3, N) nT sensor frame, channels (N,), (N, K) or
+    (K, N) in their own units, reference_nT (N,) nT or None (unknown constant), time_s (N,)
+    Unix UTC s or None. float64 with non-negative strides (C or F order, slices, broadcast
+    constants) is not copied; anything else is converted once. GIL released during the fit."""
+def _array_layout(raw_nT: ArrayLike, channels: ArrayLike | None = None,
+                  reference_nT: ArrayLike | None = None,
+                  time_s: ArrayLike | None = None) -> dict[str, str]:
+    """'view' (read in place), 'copy' (converted) or 'none' for each input."""
 def magnitude_residuals(model: SensorModel, data: Dataset,
                         constant_reference_nT: float = 0.0) -> Array: ...
 def angular_accuracy_deg(rmse_nT: float, field_nT: float) -> float: ...

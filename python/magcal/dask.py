@@ -180,11 +180,10 @@ def calibrate(data=None, *, raw_nT=None, channels=None, reference_nT=None, times
     DataFrame with those columns, or a dict of make_dataset arguments). Or dask arrays:
     raw_nT (N, 3) nT, channels (N, K), reference_nT (N,) nT (a number for a constant), times.
     Without a reference the constant |B| is unknown (estimated). level, loss and the other
-    options as magcal.calibrate (level "all" is not distributed). Uses the current Dask client
-    (or scheduler); each pass is one Dask computation.
+    options as magcal.calibrate; level "all" returns the list magcal.calibrate(level="all")
+    returns (every level with its hold-out RMSE; pick one with magcal.select_best_level). Uses
+    the current Dask client (or scheduler); each pass is one Dask computation.
     """
-    if level == "all":
-        raise ValueError("level 'all' is not available distributed: fit each level")
     spec: dict[str, Any] = {
         "frame_args": dict(raw_columns=raw_columns, channel_columns=channel_columns,
                            reference_column=reference_column, channel_names=channel_names),
@@ -206,17 +205,21 @@ def calibrate(data=None, *, raw_nT=None, channels=None, reference_nT=None, times
         unknown_reference = not has_ref
     if level is None:
         level = "full" if k > 0 else "constant"
+    every_level = level == "all"
+    if every_level:
+        level = "full" if k > 0 else "constant"
     opts = _mc.fit_options(level, reference="unknown" if unknown_reference else "given",
                            loss=loss, loss_scale_nT=loss_scale_nT,
                            outlier_threshold_sigma=outlier_threshold_sigma,
                            max_iterations=max_iterations, function_tolerance=function_tolerance,
                            parameter_tolerance=parameter_tolerance, threads=threads)
-    result = _mc.calibrate_from_sums(problem.sums, list(names), opts)
-    return result
+    if every_level:  # the ladder of magcal.calibrate(level="all"), with its hold-out passes
+        return _mc.compare_levels_from_sums(problem.sums, list(names), opts)
+    return _mc.calibrate_from_sums(problem.sums, list(names), opts)
 
 
 def _first_info(ds):
-    return list(ds.channel_names), ds.num_channels, ds.reference_nT is not None
+    return list(ds.channel_names), ds.num_channels, ds.has_reference
 
 
 def _fit_unit(unit_data, options: dict):

@@ -128,6 +128,8 @@ time_s (N,) Unix UTC seconds (optional).)doc")
       .def_property_readonly("size", &Dataset::size)
       .def("__len__", &Dataset::size)
       .def_property_readonly("num_channels", &Dataset::num_channels)
+      .def_property_readonly("has_reference", &Dataset::has_reference,
+                             "True if the data set has a per-sample reference magnitude")
       .def_readonly("channel_names", &Dataset::aux_names)
       .def_readonly("source", &Dataset::source)
       .def_property_readonly("raw_nT", [](const Dataset& d) { return ToRows(d.raw_nT); })

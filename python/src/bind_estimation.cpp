@@ -1,4 +1,8 @@
 // Bindings of the estimation module: options, fit results, calibrate.
+#include <optional>
+#include <utility>
+
+#include "array_view.h"
 #include "bindings.h"
 #include "magcal/core/dataset.h"
 #include "magcal/estimation/calibrate.h"
@@ -29,6 +33,29 @@ FitOptions MakeOptions(const std::string& level, const std::string& reference,
   o.parameter_tolerance = parameter_tolerance;
   o.num_threads = threads;
   o.start_from_identity = start_from_identity;
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError("fit options: " + why);
+  return o;
+}
+
+/// `base` with the staged-calibration and model-term options (FitOptions in calibrate.h).
+FitOptions WithStaging(const FitOptions& base, const std::optional<SensorModel>& prior,
+                       const std::string& hold,
+                       const std::vector<std::pair<std::string, std::optional<double>>>& fixed,
+                       bool estimate_time_shift, double time_shift_max_s,
+                       int time_shift_grid_points, const std::string& temperature_channel,
+                       bool estimate_temperature_scale, double temperature_reference_degC) {
+  FitOptions o = base;
+  o.prior = prior;
+  o.hold = ParseParameterGroups(hold);
+  o.fixed.clear();
+  for (const auto& [name, value] : fixed) o.fixed.push_back(FixedParameter{name, value});
+  o.estimate_time_shift = estimate_time_shift;
+  o.time_shift_max_s = time_shift_max_s;
+  o.time_shift_grid_points = time_shift_grid_points;
+  o.temperature_channel = temperature_channel;
+  o.estimate_temperature_scale = estimate_temperature_scale;
+  o.temperature_reference_degC = temperature_reference_degC;
   std::string why;
   if (!o.IsValid(&why)) throw InputError("fit options: " + why);
   return o;
@@ -76,6 +103,14 @@ py::dict FitDict(const FitResult& r) {
   out["bic"] = r.bic;
   out["holdout_rmse_nT"] = r.holdout_rmse_nT;
   out["outliers"] = r.outliers;
+  out["time_shift_s"] = r.time_shift_s;
+  out["time_shift_sigma_s"] = r.time_shift_sigma_s;
+  out["time_shift_profile_s"] = r.time_shift_profile_s;
+  out["time_shift_profile_rmse_nT"] = r.time_shift_profile_rmse_nT;
+  out["temperature_channel"] = r.temperature_channel;
+  out["temperature_scale_per_degC"] = r.temperature_scale_per_degC;
+  out["temperature_scale_sigma_per_degC"] = r.temperature_scale_sigma_per_degC;
+  out["temperature_reference_degC"] = r.temperature_reference_degC;
   py::list diags;
   for (const Diagnostic& d : r.diagnostics) diags.append(DiagnosticDict(d));
   out["diagnostics"] = diags;
@@ -127,6 +162,20 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       .def_readonly("bic", &FitResult::bic)
       .def_readonly("holdout_rmse_nT", &FitResult::holdout_rmse_nT)
       .def_readonly("outliers", &FitResult::outliers, "indices of outlier samples, sorted")
+      .def_readonly("time_shift_s", &FitResult::time_shift_s,
+                    "time shift τ (s) of the channels, u(t − τ); 0 without the term")
+      .def_readonly("time_shift_sigma_s", &FitResult::time_shift_sigma_s, "1σ of τ (s)")
+      .def_readonly("time_shift_profile_s", &FitResult::time_shift_profile_s,
+                    "the start's τ grid (s)")
+      .def_readonly("time_shift_profile_rmse_nT", &FitResult::time_shift_profile_rmse_nT,
+                    "RMS magnitude residual (nT) of the closed-form solve at each grid τ")
+      .def_readonly("temperature_channel", &FitResult::temperature_channel)
+      .def_readonly("temperature_scale_per_degC", &FitResult::temperature_scale_per_degC,
+                    "k (3,) per sensor axis (1/°C): a(θ) = a·(1 + k_x(θ − θ₀)), likewise b, c")
+      .def_readonly("temperature_scale_sigma_per_degC",
+                    &FitResult::temperature_scale_sigma_per_degC, "1σ of k (1/°C)")
+      .def_readonly("temperature_reference_degC", &FitResult::temperature_reference_degC,
+                    "θ₀ (°C)")
       .def_readonly("diagnostics", &FitResult::diagnostics)
       .def_property_readonly(
           "status", [](const FitResult& r) { return std::string(ToString(r.summary.status)); },
@@ -149,6 +198,21 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
         py::arg("function_tolerance"), py::arg("parameter_tolerance"), py::arg("threads"),
         py::arg("start_from_identity"));
   py::class_<FitOptions>(m, "FitOptions");
+  m.def("_with_staging", &WithStaging, py::arg("options"), py::arg("prior"), py::arg("hold"),
+        py::arg("fixed"), py::arg("estimate_time_shift"), py::arg("time_shift_max_s"),
+        py::arg("time_shift_grid_points"), py::arg("temperature_channel"),
+        py::arg("estimate_temperature_scale"), py::arg("temperature_reference_degC"));
+  m.def(
+      "align_prior_channels",
+      [](const SensorModel& prior, const std::vector<std::string>& prior_channels,
+         const std::vector<std::string>& data_channels) {
+        std::vector<std::string> dropped;
+        SensorModel aligned = AlignPriorChannels(prior, prior_channels, data_channels, &dropped);
+        return py::make_tuple(aligned, dropped);
+      },
+      py::arg("prior"), py::arg("prior_channels"), py::arg("data_channels"),
+      "(prior with its S columns in the data's channel order, the prior channels dropped): a "
+      "data channel the prior lacks gets S = 0.");
 
   m.def(
       "calibrate_dataset",
@@ -170,6 +234,46 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       },
       py::arg("data"), py::arg("level"), py::arg("options"),
       "Calibrate() (or CompareModelLevels() for level 'all') on a Dataset; the GIL is released.");
+
+  m.def(
+      "calibrate_arrays",
+      [](const py::object& raw_nT, const py::object& channels,
+         std::vector<std::string> channel_names, const py::object& reference_nT,
+         const py::object& time_s, std::string source, const std::string& level,
+         const FitOptions& options) -> py::object {
+        const ArrayDataset arrays(raw_nT, channels, std::move(channel_names), reference_nT,
+                                  time_s, std::move(source));
+        if (level == "all") {
+          std::vector<FitResult> out;
+          {
+            py::gil_scoped_release release;
+            out = CompareModelLevels(arrays.View(), options);
+          }
+          return py::cast(std::move(out));
+        }
+        FitResult r;
+        {
+          py::gil_scoped_release release;
+          r = Calibrate(arrays.View(), options);
+        }
+        return py::cast(std::move(r));
+      },
+      py::arg("raw_nT"), py::arg("channels"), py::arg("channel_names"), py::arg("reference_nT"),
+      py::arg("time_s"), py::arg("source"), py::arg("level"), py::arg("options"),
+      "Calibrate() (CompareModelLevels() for level 'all') on numpy arrays read in place "
+      "(DatasetView): float64 with non-negative strides, (N, 3) or (3, N), C- or F-ordered, is "
+      "not copied; other dtypes are converted once. The GIL is released during the fit; do not "
+      "modify the arrays from another thread meanwhile.");
+  m.def(
+      "_array_layout",
+      [](const py::object& raw_nT, const py::object& channels, const py::object& reference_nT,
+         const py::object& time_s) {
+        return ArrayDataset(raw_nT, channels, {}, reference_nT, time_s, "<array>").Layout();
+      },
+      py::arg("raw_nT"), py::arg("channels") = py::none(), py::arg("reference_nT") = py::none(),
+      py::arg("time_s") = py::none(),
+      "For each input, 'view' (read in place by calibrate_arrays), 'copy' (converted) or "
+      "'none'.");
 
   m.def(
       "magnitude_residuals",

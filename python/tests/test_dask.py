@@ -119,3 +119,31 @@ def test_partitions_stay_on_their_workers(client, frame):
     assert fit.usable and problem.passes > 5 and problem.num_samples == len(frame)
     who = client.who_has(problem.futures)
     assert [list(who[f.key]) for f in problem.futures] == problem.homes  # never copied elsewhere
+
+
+def same_ladder(dist, mem):
+    assert [f.level for f in dist] == [f.level for f in mem]
+    for a, b in zip(dist, mem):
+        same(a, b)
+        assert abs(a.holdout_rmse_nT - b.holdout_rmse_nT) <= 1e-9 * b.holdout_rmse_nT
+        assert abs(a.bic - b.bic) <= 1e-9 * abs(b.bic)
+    assert magcal.select_best_level(dist) == magcal.select_best_level(mem)
+
+
+@pytest.mark.parametrize("loss", ["squared", "huber"])
+def test_level_all_equals_in_memory(client, frame, loss):
+    # Every level with its hold-out RMSE, as magcal.calibrate(level="all") fits them in memory.
+    mem = magcal.calibrate(data=frame, channel_columns=CH, reference_column="bref_nT",
+                           level="all", loss=loss)
+    assert len(mem) == 4 and all(np.isfinite(f.holdout_rmse_nT) for f in mem)
+    dist = mdask.calibrate(dd.from_pandas(frame, npartitions=5), channel_columns=CH,
+                           reference_column="bref_nT", level="all", loss=loss)
+    same_ladder(dist, mem)
+
+
+def test_level_all_unknown_reference(client, frame):
+    raw = frame[["bx_nT", "by_nT", "bz_nT"]].to_numpy()
+    mem = magcal.calibrate(raw, reference_nT="unknown", level="all")
+    dist = mdask.calibrate(raw_nT=da.from_array(raw, chunks=(700, 3)), level="all")
+    assert [f.level for f in mem] == ["bias", "bias-scale", "constant"]
+    same_ladder(dist, mem)

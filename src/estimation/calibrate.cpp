@@ -498,6 +498,59 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   return finish(lm.summary.status, "");
 }
 
+double HoldoutRmseFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
+                           const FitOptions& opt, Eigen::Index num_samples) {
+  constexpr int kBlocks = 10;
+  const int k = static_cast<int>(channel_names.size());
+  const int np = NumParameters(k);
+  SampleSelection sel;
+  sel.block_length = std::max<Eigen::Index>(1, (num_samples + kBlocks - 1) / kBlocks);
+  double ss = 0.0;
+  Eigen::Index count = 0;
+  for (int parity = 0; parity < 2; ++parity) {
+    sel.parity = parity;
+    const FitResult fold = FitFromSums(sums, channel_names, opt, sel);
+    if (!fold.summary.IsUsable()) return std::numeric_limits<double>::quiet_NaN();
+    // Residual sums of the fold's model on the other fold's blocks (no outlier limit: every
+    // finite residual counts; the coverage stride skips all but sample 0).
+    SumRequest req;
+    req.pass = SumPass::kFinal;
+    req.level = opt.level;
+    req.reference = opt.reference;
+    req.loss = opt.loss;
+    req.num_channels = k;
+    req.x = Eigen::VectorXd::Zero(np + 1);
+    req.x.head(np) = fold.model.Pack();
+    if (opt.reference == ReferenceMode::kUnknownConstant) req.x[np] = fold.reference_nT;
+    req.total_samples = num_samples;
+    req.stride = num_samples + 1;
+    req.block_length = sel.block_length;
+    req.parity = 1 - parity;
+    const PartialSums other = sums(req);
+    ss += other.ss_all;
+    count += other.num_inliers;
+  }
+  return count > 0 ? std::sqrt(ss / static_cast<double>(count))
+                   : std::numeric_limits<double>::quiet_NaN();
+}
+
+std::vector<FitResult> LevelLadder(const FitOptions& options,
+                                   const std::function<FitResult(const FitOptions&)>& fit,
+                                   const std::function<double(const FitOptions&)>& holdout) {
+  std::vector<FitResult> out;
+  for (ModelLevel level : kModelLevels) {
+    FitOptions o = options;
+    o.level = level;
+    // A term enters the ladder at the levels it acts on: τ shifts S·u (full), k the scales.
+    o.estimate_time_shift = options.estimate_time_shift && level == ModelLevel::kFull;
+    o.estimate_temperature_scale = options.estimate_temperature_scale && level != ModelLevel::kBias;
+    out.push_back(fit(o));
+    out.back().holdout_rmse_nT = holdout(o);
+    if (level == options.level) break;
+  }
+  return out;
+}
+
 }  // namespace estimation_detail
 
 namespace {
@@ -517,6 +570,13 @@ void CheckInputs(const DatasetView& data, const FitOptions& options) {
 /// Two-fold hold-out RMSE over alternating blocks (see FitResult::holdout_rmse_nT); NaN if a fold
 /// cannot be fitted.
 double HoldoutRmse(const DatasetView& data, const FitOptions& options) {
+  if (!estimation_detail::UsesExtendedModel(options)) {  // the plain model: through the sums
+    const SumFunction sums = [&](const SumRequest& req) {
+      return AccumulateChunk(data, 0, req, options.num_threads);
+    };
+    return estimation_detail::HoldoutRmseFromSums(sums, data.aux_names, options, data.size());
+  }
+  // The extended model's residuals need neighbouring samples (τ): evaluated in memory.
   constexpr int kBlocks = 10;
   const Eigen::Index n = data.size();
   estimation_detail::SampleSelection sel;
@@ -553,19 +613,9 @@ FitResult Calibrate(const DatasetView& data, const FitOptions& options) {
 
 std::vector<FitResult> CompareModelLevels(const DatasetView& data, const FitOptions& options) {
   CheckInputs(data, options);
-  std::vector<FitResult> out;
-  for (ModelLevel level :
-       {ModelLevel::kBias, ModelLevel::kBiasScale, ModelLevel::kConstant, ModelLevel::kFull}) {
-    FitOptions o = options;
-    o.level = level;
-    // A term enters the ladder at the levels it acts on: τ shifts S·u (full), k the scales.
-    o.estimate_time_shift = options.estimate_time_shift && level == ModelLevel::kFull;
-    o.estimate_temperature_scale = options.estimate_temperature_scale && level != ModelLevel::kBias;
-    out.push_back(estimation_detail::FitImpl(data, o, {}));
-    out.back().holdout_rmse_nT = HoldoutRmse(data, o);
-    if (level == options.level) break;
-  }
-  return out;
+  return estimation_detail::LevelLadder(
+      options, [&](const FitOptions& o) { return estimation_detail::FitImpl(data, o, {}); },
+      [&](const FitOptions& o) { return HoldoutRmse(data, o); });
 }
 
 LmResult MinimizeLevenbergMarquardt(

@@ -1,5 +1,6 @@
 #pragma once
 // The fit driven by partial sums (partial_sums.h); Calibrate() is this on one in-memory chunk.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -11,5 +12,17 @@ namespace magcal::estimation_detail {
 /// Fits options.level from the sums `sums` returns, on the samples `selection` keeps.
 FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                       const FitOptions& options, const SampleSelection& selection);
+
+/// FitResult::holdout_rmse_nT of the plain model (no prior, held parameters or terms) over the
+/// `num_samples` samples the sums see: each fold fitted from the sums on its blocks, its
+/// residuals summed (a kFinal pass) on the other blocks. NaN if a fold cannot be fitted.
+double HoldoutRmseFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
+                           const FitOptions& options, Eigen::Index num_samples);
+
+/// The ladder of CompareModelLevels: options.level's lower levels and itself, in order, each with
+/// the terms that act on it; `fit(o)` fits options `o`, `holdout(o)` gives its hold-out RMSE.
+std::vector<FitResult> LevelLadder(const FitOptions& options,
+                                   const std::function<FitResult(const FitOptions&)>& fit,
+                                   const std::function<double(const FitOptions&)>& holdout);
 
 }  // namespace magcal::estimation_detail

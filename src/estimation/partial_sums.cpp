@@ -520,4 +520,24 @@ FitResult CalibrateFromSums(const SumFunction& sums, const std::vector<std::stri
   return estimation_detail::FitFromSums(sums, channel_names, options, {});
 }
 
+std::vector<FitResult> CompareModelLevelsFromSums(const SumFunction& sums,
+                                                  const std::vector<std::string>& channel_names,
+                                                  const FitOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("fit options: " + why);
+  SumRequest count_req;  // N, for the hold-out blocks
+  count_req.level = options.level;
+  count_req.reference = options.reference;
+  count_req.num_channels = static_cast<int>(channel_names.size());
+  const Eigen::Index n = sums(count_req).total;
+  return estimation_detail::LevelLadder(
+      options,
+      [&](const FitOptions& o) {
+        return estimation_detail::FitFromSums(sums, channel_names, o, {});
+      },
+      [&](const FitOptions& o) {
+        return estimation_detail::HoldoutRmseFromSums(sums, channel_names, o, n);
+      });
+}
+
 }  // namespace magcal

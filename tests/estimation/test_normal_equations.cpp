@@ -38,7 +38,7 @@ SensorModel SomeModel(int k) {
 }
 
 void ExpectMatchesBruteForce(const Problem& pb, const SensorModel& m, double ref_nT) {
-  const Dataset& d = *pb.data;
+  const DatasetView& d = *pb.data;
   const int np = NumParameters(d.num_channels());
   const int p = static_cast<int>(pb.free.size());
   Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(p, p);
@@ -50,7 +50,10 @@ void ExpectMatchesBruteForce(const Problem& pb, const SensorModel& m, double ref
   for (Eigen::Index i = 0; i < d.size(); ++i) {
     if (!pb.selection.Uses(i)) continue;
     const double ri = pb.unknown_reference ? ref_nT : d.ref_nT[i];
-    const double r = res.Evaluate(d.raw_nT.col(i).data(), d.aux.col(i).data(), ri, jac.data());
+    const Eigen::Vector3d y = d.Raw(i);
+    Eigen::VectorXd u(d.num_channels());
+    d.Channels(i, u.data());
+    const double r = res.Evaluate(y.data(), u.data(), ri, jac.data());
     jac[np] = -1.0;
     double rho, drho;
     EvaluateLoss(pb.loss, pb.loss_scale_nT, r * r, &rho, &drho);
@@ -77,16 +80,18 @@ void ExpectMatchesBruteForce(const Problem& pb, const SensorModel& m, double ref
 
 TEST(NormalEquations, BlockAccumulationEqualsPerSampleSum) {
   const Dataset d = RandomData(1000, 3);  // not a multiple of the block size
+  const DatasetView view(d);
   Problem pb;
-  pb.data = &d;
+  pb.data = &view;
   for (int j = 0; j < NumParameters(3); ++j) pb.free.push_back(j);
   ExpectMatchesBruteForce(pb, SomeModel(3), 0.0);
 }
 
 TEST(NormalEquations, SubsetOfParametersRobustLossUnknownReferenceAndSelection) {
   const Dataset d = RandomData(777, 2);
+  const DatasetView view(d);
   Problem pb;
-  pb.data = &d;
+  pb.data = &view;
   pb.free = {1, 2, 3, 4, 5, 6, 7, 8, 10, 14, NumParameters(2)};  // a fixed, R free
   pb.unknown_reference = true;
   pb.loss = LossFunction::kHuber;

@@ -126,6 +126,31 @@ TEST_F(PartialSumsFit, RobustLossWithOutliersAndAutomaticScaleEqualsInMemoryFit)
   }
 }
 
+TEST_F(PartialSumsFit, EveryLevelWithHoldoutFromSumsEqualsCompareModelLevels) {
+  for (LossFunction loss : {LossFunction::kSquared, LossFunction::kHuber}) {
+    FitOptions o;
+    o.loss = loss;
+    const std::vector<FitResult> mem = CompareModelLevels(pass_->data, o);
+    ASSERT_EQ(mem.size(), 4u);
+    for (const auto& sizes : kChunkings) {
+      const std::vector<Dataset> chunks = Chunk(pass_->data, sizes);
+      const std::vector<FitResult> dist =
+          CompareModelLevelsFromSums(ChunkedSums(chunks), pass_->data.aux_names, o);
+      ASSERT_EQ(dist.size(), mem.size());
+      for (std::size_t l = 0; l < mem.size(); ++l) {
+        const std::string what = std::string(ToString(mem[l].level)) + ", " +
+                                 std::string(ToString(loss)) + ", " +
+                                 std::to_string(chunks.size()) + " chunks";
+        ExpectSameFit(mem[l], dist[l], what);
+        ASSERT_TRUE(std::isfinite(mem[l].holdout_rmse_nT)) << what;
+        EXPECT_NEAR(dist[l].holdout_rmse_nT, mem[l].holdout_rmse_nT,
+                    1e-9 * mem[l].holdout_rmse_nT)
+            << what;
+      }
+    }
+  }
+}
+
 TEST(PartialSums, UnknownConstantReferenceEqualsInMemoryFit) {
   sim::PassConfig cfg;
   cfg.duration_s = 6000.0;

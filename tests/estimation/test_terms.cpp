@@ -84,7 +84,7 @@ void ExpectJacobianMatches(bool shift, bool temp, bool unknown_ref) {
   const Dataset d = SmoothData(600, k);
   const ExtLayout layout{NumParameters(k)};
   TermSetup setup;
-  if (shift) setup.time_s = &d.time_s;
+  if (shift) setup.shift = true;
   if (temp) {
     setup.temperature_channel = k - 1;
     setup.temperature_reference_degC = 18.0;
@@ -99,8 +99,9 @@ void ExpectJacobianMatches(bool shift, bool temp, bool unknown_ref) {
   ext[layout.R()] = 30000.0;
   ext[layout.Tau()] = 0.37;
   ext.segment<3>(layout.K(0)) = Eigen::Vector3d(2e-4, -1.5e-4, 3e-4);
+  const DatasetView view(d);
   Problem pb;
-  pb.data = &d;
+  pb.data = &view;
   pb.unknown_reference = unknown_ref;
   pb.terms = setup;
   for (int j = unknown_ref ? 1 : 0; j < layout.np; ++j) pb.free.push_back(j);
@@ -152,7 +153,7 @@ TEST(TermInterpolation, CubicHermiteIsExactOnACubicAndSmoothAcrossKnots) {
   }
   double u = 0, du = 0;
   for (double t : {3.33, 7.01, 12.9, -0.5, 25.0}) {
-    estimation_detail::InterpolateChannels(d, d.time_s, 5, t, &u, &du);
+    estimation_detail::InterpolateChannels(d, 5, t, &u, &du);
     EXPECT_NEAR(u, 2.0 * t - 1.0, 1e-12) << t;
     EXPECT_NEAR(du, 2.0, 1e-12) << t;
   }

@@ -124,6 +124,13 @@ using SumFunction = std::function<PartialSums(const SumRequest&)>;
 FitResult CalibrateFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                             const FitOptions& options = {});
 
+/// CompareModelLevels() driven by `sums`: every level up to options.level, in order, each with
+/// its hold-out RMSE (two more fits per level on alternating blocks and a pass on the others),
+/// the same results as CompareModelLevels on the concatenated data, to rounding.
+std::vector<FitResult> CompareModelLevelsFromSums(const SumFunction& sums,
+                                                  const std::vector<std::string>& channel_names,
+                                                  const FitOptions& options = {});
+
 /// Levenberg–Marquardt on a callable: `normal(x)` returns JᵀWJ, JᵀWr and the cost over the free
 /// parameters `free` of the extended vector x (a kNormal pass). The driver Calibrate() uses.
 struct LmResult {
