@@ -47,8 +47,8 @@ def bench_calibrate(n: int, k: int, repeats: int, layout: str = "C (N,3)"):
     """CPU times (s) of magcal.calibrate on the arrays and of the C++ Calibrate() on a Dataset
     holding the same data (the engine alone), alternating the order of the two."""
     raw, u, ref = synthetic.chunk(1, n, k)
-    if layout == "F (3,N)":
-        raw, u = np.asfortranarray(raw.T), np.asfortranarray(u.T)
+    if layout == "C (3,N)":  # each axis contiguous: another memory layout than the Dataset's
+        raw, u = np.ascontiguousarray(raw.T), np.ascontiguousarray(u.T)
     names = [f"u{j}" for j in range(k)]
     ds = magcal.make_dataset(raw, u, reference_nT=ref, channel_names=names)
     opts = magcal.fit_options("full")
@@ -80,7 +80,7 @@ def main():
     print("| N | K | layout | magcal.calibrate (ms CPU) | C++ Calibrate() (ms CPU) | overhead, "
           "medians | overhead, minima |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
-    for n, k, layout in [(86_400, 4, "C (N,3)"), (86_400, 4, "F (3,N)"), (86_400, 20, "C (N,3)"),
+    for n, k, layout in [(86_400, 4, "C (N,3)"), (86_400, 4, "C (3,N)"), (86_400, 20, "C (N,3)"),
                          (1_000_000, 4, "C (N,3)"), (1_000_000, 20, "C (N,3)")]:
         reps = args.repeats if n < 500_000 else max(3, args.repeats // 3)
         py_cpu, cpp_cpu = bench_calibrate(n, k, reps, layout)

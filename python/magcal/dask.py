@@ -171,7 +171,8 @@ def calibrate(data=None, *, raw_nT=None, channels=None, reference_nT=None, times
               threads: int = 1, persist: bool = True, split_every: int = 8,
               raw_columns: Sequence[str] = ("bx_nT", "by_nT", "bz_nT"),
               channel_columns: Sequence[str] | None = None, reference_column: str | None = None,
-              unknown_reference: bool | None = None, **array_args) -> "_mc.FitResult":
+              unknown_reference: bool | None = None, prior=None, hold: str = "", fixed=None,
+              **array_args) -> "_mc.FitResult":
     """Calibrates data spread over a Dask cluster; the same result as magcal.calibrate on the
     concatenated data (to rounding).
 
@@ -183,7 +184,13 @@ def calibrate(data=None, *, raw_nT=None, channels=None, reference_nT=None, times
     options as magcal.calibrate; level "all" returns the list magcal.calibrate(level="all")
     returns (every level with its hold-out RMSE; pick one with magcal.select_best_level). Uses
     the current Dask client (or scheduler); each pass is one Dask computation.
+    Staged calibration as magcal.calibrate: prior (a FitResult, CalibrationFile or SensorModel,
+    matched to the channels by name), hold and fixed run through the sums. The model terms
+    (estimate_time_shift, estimate_temperature_scale) are refused with a ValueError naming the
+    reason: the time shift interpolates the channels from neighbouring samples across partition
+    edges; fit them in memory.
     """
+    terms = {key: array_args.pop(key) for key in _mc._STAGING if key in array_args}
     spec: dict[str, Any] = {
         "frame_args": dict(raw_columns=raw_columns, channel_columns=channel_columns,
                            reference_column=reference_column, channel_names=channel_names),
@@ -212,7 +219,9 @@ def calibrate(data=None, *, raw_nT=None, channels=None, reference_nT=None, times
                            loss=loss, loss_scale_nT=loss_scale_nT,
                            outlier_threshold_sigma=outlier_threshold_sigma,
                            max_iterations=max_iterations, function_tolerance=function_tolerance,
-                           parameter_tolerance=parameter_tolerance, threads=threads)
+                           parameter_tolerance=parameter_tolerance, threads=threads,
+                           prior=_mc._prior_for(prior, names), hold=hold, fixed=fixed,
+                           **{k: v for k, v in terms.items() if k not in ("hold", "fixed")})
     if every_level:  # the ladder of magcal.calibrate(level="all"), with its hold-out passes
         return _mc.compare_levels_from_sums(problem.sums, list(names), opts)
     return _mc.calibrate_from_sums(problem.sums, list(names), opts)

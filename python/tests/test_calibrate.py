@@ -165,3 +165,50 @@ def test_input_errors_are_value_errors_with_the_library_message(sim_pass):
         magcal.calibrate(data=pd.DataFrame({"x": [1.0]}))
     with pytest.raises(ValueError, match="max_iterations|fit options"):
         magcal.calibrate(d.raw_nT, reference_nT=d.reference_nT, max_iterations=0)
+
+
+def _shifted_pass(tau_s, n=12000, dt_s=0.25, seed=3):
+    """Random field directions at |B| = 45000 nT, smooth channels; the readings see the channels
+    tau_s late (u(t - tau)), as a lagging telemetry clock does."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * dt_s
+    b = rng.normal(size=(n, 3))
+    b *= 45000.0 / np.linalg.norm(b, axis=1, keepdims=True)
+    periods = np.array([37.0, 53.0])
+    u_of = lambda tt: 1.0 + 0.8 * np.sin(2 * np.pi * tt[:, None] / periods)  # noqa: E731
+    truth = magcal.SensorModel(2)
+    truth.a, truth.b, truth.c = 1.02, 0.98, 1.01
+    truth.bias_nT = np.array([500.0, -300.0, 200.0])
+    truth.s_nT_per_unit = np.array([[900.0, -400.0], [-600.0, 700.0], [300.0, 500.0]])
+    raw = b @ truth.scale_skew().T + truth.bias_nT + u_of(t - tau_s) @ truth.s_nT_per_unit.T
+    raw += rng.normal(scale=5.0, size=raw.shape)
+    return t, raw, u_of(t), truth
+
+
+def test_time_shift_term_recovers_the_simulated_lag():
+    t, raw, u, truth = _shifted_pass(0.6)
+    fit = magcal.calibrate(raw, u, reference_nT=45000.0, times=t, estimate_time_shift=True,
+                           time_shift_max_s=2.0)
+    assert fit.usable, fit.message
+    assert abs(fit.time_shift_s - 0.6) < 5 * fit.time_shift_sigma_s + 1e-3, fit.time_shift_s
+    np.testing.assert_allclose(fit.model.s_nT_per_unit, truth.s_nT_per_unit, atol=5.0)
+    plain = magcal.calibrate(raw, u, reference_nT=45000.0)
+    assert fit.rmse_after_nT < 0.5 * plain.rmse_after_nT  # the lag is what the plain fit misses
+    assert len(fit.time_shift_profile_s) == 41
+
+
+def test_prior_hold_and_fixed_keep_their_values():
+    t, raw, u, truth = _shifted_pass(0.0)
+    prior = magcal.SensorModel(2)
+    prior.a, prior.b, prior.c = truth.a, truth.b, truth.c
+    prior.bias_nT = truth.bias_nT + np.array([30.0, 0.0, 0.0])
+    fit = magcal.calibrate(raw, u, reference_nT=45000.0, prior=prior, hold="shape,bias",
+                           fixed=["s_x_u1=-400"])
+    assert fit.usable
+    assert (fit.model.a, fit.model.b, fit.model.c) == (truth.a, truth.b, truth.c)
+    np.testing.assert_array_equal(fit.model.bias_nT, prior.bias_nT)
+    assert fit.model.s_nT_per_unit[0, 1] == -400.0
+    assert fit.estimated == [False] * 9 + [True, True, True, False, True, True]
+    assert fit.sigma[:9].tolist() == [0.0] * 9
+    with pytest.raises(ValueError, match="cannot fix 'nonsense'"):
+        magcal.calibrate(raw, u, reference_nT=45000.0, fixed={"nonsense": 1.0})

@@ -147,3 +147,23 @@ def test_level_all_unknown_reference(client, frame):
     dist = mdask.calibrate(raw_nT=da.from_array(raw, chunks=(700, 3)), level="all")
     assert [f.level for f in mem] == ["bias", "bias-scale", "constant"]
     same_ladder(dist, mem)
+
+
+def test_prior_and_held_groups_equal_in_memory(client, frame):
+    # Staged calibration (shape and bias from a prior, only S fitted) through the partial sums.
+    ground = magcal.calibrate(data=frame, channel_columns=CH, reference_column="bref_nT",
+                              level="constant")
+    args = dict(channel_columns=CH, reference_column="bref_nT", prior=ground,
+                hold="shape,bias", fixed={"s_z_i_py": 10.0})
+    mem = magcal.calibrate(data=frame, **args)
+    dist = mdask.calibrate(dd.from_pandas(frame, npartitions=4), **args)
+    same(dist, mem)
+    held = [not e for e in mem.estimated]
+    np.testing.assert_array_equal(mem.parameters[:9][held[:9]], ground.parameters[:9][held[:9]])
+    assert mem.parameters[mem.parameter_names.index("s_z_i_py")] == 10.0
+
+
+def test_time_shift_is_refused_with_the_reason(client, frame):
+    with pytest.raises(ValueError, match="neighbouring samples that cross chunk boundaries"):
+        mdask.calibrate(dd.from_pandas(frame, npartitions=2), channel_columns=CH,
+                        reference_column="bref_nT", estimate_time_shift=True)

@@ -21,6 +21,7 @@
 #include "magcal/estimation/partial_sums.h"
 #include "normal_equations.h"
 #include "parameters.h"
+#include "start.h"
 #include "term_diagnostics.h"
 #include "terms.h"
 
@@ -170,7 +171,7 @@ std::string Fmt(double v) {
 }  // namespace
 
 FitResult FitImpl(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel) {
-  if (UsesExtendedModel(opt)) return FitExtended(data, opt, sel);
+  if (UsesModelTerms(opt)) return FitExtended(data, opt, sel);
   const SumFunction sums = [&](const SumRequest& req) {
     return AccumulateChunk(data, 0, req, opt.num_threads);
   };
@@ -207,9 +208,10 @@ ChannelStats StatsFromMoments(const PartialSums& d) {
   return s;
 }
 
-/// The closed-form start on the gathered subsample (the rows ClosedFormOnSelection would use).
-ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::Index n_used,
-                               const FitOptions& opt) {
+/// The rows of the closed-form start's subsample (those ClosedFormOnSelection would use),
+/// gathered from the sums as a data set.
+Dataset StartRows(const SumFunction& sums, SumRequest req, Eigen::Index n_used,
+                  const FitOptions& opt, const std::vector<std::string>& channel_names) {
   const int k = req.num_channels;
   req.pass = SumPass::kStartSample;
   req.stride = ClosedFormStride(n_used, opt.level, k, kClosedFormMaxSamples);
@@ -218,11 +220,33 @@ ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::I
   sub.raw_nT = std::move(rows.sample_raw_nT);
   sub.aux = rows.sample_aux.rows() == k ? std::move(rows.sample_aux)
                                         : Eigen::MatrixXd(k, sub.raw_nT.cols());
-  sub.aux_names.assign(static_cast<std::size_t>(k), "");
+  sub.aux_names = channel_names;
   sub.ref_nT = std::move(rows.sample_ref_nT);
-  // Every row once: the subsample's own stride is 1.
-  return ClosedFormOnSelection(sub, opt.level, opt.reference, std::max<Eigen::Index>(1, sub.size()),
-                               {});
+  return sub;
+}
+
+/// A data set of no samples with the channel names (what MakePlan reads without model terms).
+Dataset NamesOnly(const std::vector<std::string>& channel_names) {
+  Dataset d;
+  d.aux = Eigen::MatrixXd(static_cast<Eigen::Index>(channel_names.size()), 0);
+  d.aux_names = channel_names;
+  return d;
+}
+
+/// The model terms need neighbouring samples or the data in memory: refused here, with why.
+void RefuseModelTerms(const FitOptions& opt) {
+  if (opt.estimate_time_shift) {
+    throw InputError(
+        "the time-shift term cannot be fitted from partial sums: the channels enter as u(t - tau),"
+        " interpolated from neighbouring samples that cross chunk boundaries; fit it in memory "
+        "(Calibrate, magcal.calibrate)");
+  }
+  if (opt.estimate_temperature_scale) {
+    throw InputError(
+        "the temperature-scale term cannot be fitted from partial sums yet (its start, residual "
+        "passes and the bound on k read the samples in memory); fit it in memory (Calibrate, "
+        "magcal.calibrate)");
+  }
 }
 
 }  // namespace
@@ -230,11 +254,7 @@ ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::I
 FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                       const FitOptions& opt, const SampleSelection& sel) {
   namespace th = diagnostic_thresholds;
-  if (UsesExtendedModel(opt)) {
-    throw InputError(
-        "the fit from partial sums supports the plain model only: a prior, held or fixed "
-        "parameters and the model terms need the data in memory (Calibrate)");
-  }
+  RefuseModelTerms(opt);
   const auto t0 = std::chrono::steady_clock::now();
   const int k = static_cast<int>(channel_names.size());
   const int np = NumParameters(k);
@@ -249,7 +269,9 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   res.covariance = Eigen::MatrixXd::Zero(np, np);
   res.sigma = Eigen::VectorXd::Zero(np);
   res.correlation = Eigen::MatrixXd::Identity(np, np);
-  const std::vector<int> free = LevelParameters(opt.level, k, unknown_ref);
+  // The level's parameters less those held (a prior, held groups, fixed parameters).
+  const ParameterPlan plan = MakePlan(NamesOnly(channel_names), opt, {});
+  const std::vector<int>& free = plan.free;
   res.estimated.assign(static_cast<std::size_t>(np), false);
   for (int j : free) {
     if (j < np) res.estimated[static_cast<std::size_t>(j)] = true;
@@ -298,7 +320,9 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
         static_cast<double>(n_used), th::kSamplesPerParameterWarn * p));
   }
   const ChannelStats stats = StatsFromMoments(data_sums);
-  if (with_s) CheckChannels(stats, channel_names, &res.diagnostics);
+  bool s_free = false;
+  for (int j = param::kFirstS; j < np; ++j) s_free = s_free || plan.IsFree(j);
+  if (with_s && s_free) CheckChannels(stats, channel_names, &res.diagnostics);
   if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
 
   // --- Start ----------------------------------------------------------------------------------
@@ -307,8 +331,23 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
       data_sums.sum_raw_norm_nT / static_cast<double>(std::max<Eigen::Index>(1, n_used));
   ext.head(np) = SensorModel::Identity(k).Pack();
   ext[np] = unknown_ref ? mean_raw_norm : 0.0;
-  if (!opt.start_from_identity) {
-    const ClosedFormResult start = StartFromSums(sums, base, n_used, opt);
+  const bool staged = UsesExtendedModel(opt);
+  if (staged) {
+    // The start with the held values applied, on the gathered rows (MakeStart's closed form
+    // with the held parameters taken out of the linear problem).
+    Eigen::VectorXd start = plan.held_values;
+    start.head(np + 1) = ext;
+    ApplyHeld(plan, &start);
+    if (!opt.start_from_identity) {
+      const Dataset rows = StartRows(sums, base, n_used, opt, channel_names);
+      start = MakeStart(rows, opt, {}, plan, mean_raw_norm, &res);
+    }
+    ext = start.head(np + 1);
+  } else if (!opt.start_from_identity) {
+    const Dataset rows = StartRows(sums, base, n_used, opt, channel_names);
+    // Every row once: the subsample's own stride is 1.
+    const ClosedFormResult start = ClosedFormOnSelection(
+        rows, opt.level, opt.reference, std::max<Eigen::Index>(1, rows.size()), {});
     if (start.ok) {
       ext.head(np) = start.model.Pack();
       if (unknown_ref) ext[np] = start.reference_nT;
@@ -570,7 +609,7 @@ void CheckInputs(const DatasetView& data, const FitOptions& options) {
 /// Two-fold hold-out RMSE over alternating blocks (see FitResult::holdout_rmse_nT); NaN if a fold
 /// cannot be fitted.
 double HoldoutRmse(const DatasetView& data, const FitOptions& options) {
-  if (!estimation_detail::UsesExtendedModel(options)) {  // the plain model: through the sums
+  if (!estimation_detail::UsesModelTerms(options)) {  // no model term: through the sums
     const SumFunction sums = [&](const SumRequest& req) {
       return AccumulateChunk(data, 0, req, options.num_threads);
     };

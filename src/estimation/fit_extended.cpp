@@ -347,8 +347,11 @@ void DiagnoseFit(const FitOptions& opt, const std::vector<int>& free, int np, do
 }  // namespace
 
 bool UsesExtendedModel(const FitOptions& o) {
-  return o.prior.has_value() || o.hold.Any() || !o.fixed.empty() || o.estimate_time_shift ||
-         o.estimate_temperature_scale;
+  return o.prior.has_value() || o.hold.Any() || !o.fixed.empty() || UsesModelTerms(o);
+}
+
+bool UsesModelTerms(const FitOptions& o) {
+  return o.estimate_time_shift || o.estimate_temperature_scale;
 }
 
 FitResult FitExtended(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel) {

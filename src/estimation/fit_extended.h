@@ -11,8 +11,12 @@ namespace magcal::estimation_detail {
 /// fixed parameters or a model term).
 bool UsesExtendedModel(const FitOptions& options);
 
-/// Fits `options` to the selected samples of `data` (same result fields as the plain fit, plus
-/// the terms'); throws InputError for options the data cannot support (see MakePlan).
+/// True if `options` switch on a model term (time shift, temperature scale): the fits that need
+/// the data in memory. A prior, held groups and fixed parameters alone go through the sums.
+bool UsesModelTerms(const FitOptions& options);
+
+/// Fits `options` (with a model term) to the selected samples of `data` (same result fields as
+/// the plain fit, plus the terms'); throws InputError for options the data cannot support (see MakePlan).
 FitResult FitExtended(const DatasetView& data, const FitOptions& options,
                       const SampleSelection& selection);
 

@@ -9,11 +9,13 @@
 
 namespace magcal::estimation_detail {
 
-/// Fits options.level from the sums `sums` returns, on the samples `selection` keeps.
+/// Fits options.level from the sums `sums` returns, on the samples `selection` keeps: the plain
+/// model, or with a prior, held groups and fixed parameters; throws InputError for the model
+/// terms (time shift, temperature scale), which need the data in memory.
 FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                       const FitOptions& options, const SampleSelection& selection);
 
-/// FitResult::holdout_rmse_nT of the plain model (no prior, held parameters or terms) over the
+/// FitResult::holdout_rmse_nT of a model without terms (a prior and held parameters allowed) over the
 /// `num_samples` samples the sums see: each fold fitted from the sums on its blocks, its
 /// residuals summed (a kFinal pass) on the other blocks. NaN if a fold cannot be fitted.
 double HoldoutRmseFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,

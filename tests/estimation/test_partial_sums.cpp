@@ -68,8 +68,13 @@ void ExpectSameFit(const FitResult& a, const FitResult& b, const std::string& wh
   EXPECT_NEAR(a.bic, b.bic, 1e-9 * std::abs(a.bic));
   EXPECT_EQ(a.num_samples, b.num_samples);
   EXPECT_EQ(a.outliers, b.outliers);
+  // The model-term checks (time shift or temperature scale suspected) need neighbouring samples:
+  // the in-memory fit (a) makes them, the fit from sums (b) cannot.
   std::multiset<std::string> ca, cb;
-  for (const Diagnostic& d : a.diagnostics) ca.insert(d.code);
+  for (const Diagnostic& d : a.diagnostics) {
+    if (d.code != "time_shift_suspected" && d.code != "temperature_scale_suspected")
+      ca.insert(d.code);
+  }
   for (const Diagnostic& d : b.diagnostics) cb.insert(d.code);
   EXPECT_EQ(ca, cb);
 }
@@ -149,6 +154,64 @@ TEST_F(PartialSumsFit, EveryLevelWithHoldoutFromSumsEqualsCompareModelLevels) {
       }
     }
   }
+}
+
+/// Staged options: a prior (shifted from the truth) with the shape and bias held, one S
+/// coefficient fixed at a value; and, with an unknown reference, only the scale held.
+std::vector<FitOptions> StagedOptions(const sim::SimulatedPass& pass) {
+  SensorModel prior = pass.truth;
+  prior.bias_nT += Eigen::Vector3d(40.0, -25.0, 10.0);
+  FitOptions only_s;
+  only_s.prior = prior;
+  only_s.hold = ParseParameterGroups("shape,bias");
+  only_s.fixed.push_back({"s_y_" + pass.data.aux_names[1], 123.0});
+  FitOptions unknown = only_s;
+  unknown.reference = ReferenceMode::kUnknownConstant;
+  unknown.level = ModelLevel::kConstant;
+  unknown.hold = ParseParameterGroups("scale");
+  unknown.fixed.clear();
+  unknown.loss = LossFunction::kHuber;
+  return {only_s, unknown};
+}
+
+TEST_F(PartialSumsFit, PriorHeldAndFixedParametersEqualInMemoryFit) {
+  for (const FitOptions& o : StagedOptions(*pass_)) {
+    const FitResult mem = Calibrate(pass_->data, o);
+    ASSERT_TRUE(mem.summary.IsUsable()) << mem.summary.message;
+    // Held values are the prior's (or the fixed value) exactly, and not estimated.
+    const Eigen::VectorXd held = o.prior->Pack(), got = mem.model.Pack();
+    for (std::size_t j = 0; j < mem.estimated.size(); ++j) {
+      if (mem.estimated[j]) continue;
+      const bool fixed = !o.fixed.empty() && mem.parameter_names[j] == o.fixed[0].name;
+      const double want = fixed ? *o.fixed[0].value : held[static_cast<Eigen::Index>(j)];
+      EXPECT_EQ(got[static_cast<Eigen::Index>(j)], want) << mem.parameter_names[j];
+      EXPECT_EQ(mem.sigma[static_cast<Eigen::Index>(j)], 0.0) << mem.parameter_names[j];
+    }
+    for (const auto& sizes : kChunkings) {
+      const std::vector<Dataset> chunks = Chunk(pass_->data, sizes);
+      ExpectSameFit(mem, CalibrateFromSums(ChunkedSums(chunks), pass_->data.aux_names, o),
+                    std::string(ToString(o.reference)) + ", " + std::to_string(chunks.size()) +
+                        " chunks");
+    }
+  }
+}
+
+TEST_F(PartialSumsFit, ModelTermsAreRefusedWithTheReason) {
+  FitOptions shift;
+  shift.estimate_time_shift = true;
+  const std::vector<Dataset> chunks = Chunk(pass_->data, {1000});
+  try {
+    CalibrateFromSums(ChunkedSums(chunks), pass_->data.aux_names, shift);
+    FAIL() << "a time shift was fitted from sums";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("neighbouring samples that cross chunk boundaries"),
+              std::string::npos)
+        << e.what();
+  }
+  FitOptions temp;
+  temp.estimate_temperature_scale = true;
+  temp.temperature_channel = pass_->data.aux_names[0];
+  EXPECT_THROW(CalibrateFromSums(ChunkedSums(chunks), pass_->data.aux_names, temp), InputError);
 }
 
 TEST(PartialSums, UnknownConstantReferenceEqualsInMemoryFit) {

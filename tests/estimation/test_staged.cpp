@@ -2,8 +2,10 @@
 // parameters, covariance for the fitted part only (against the simulator's truth).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "../../src/estimation/fit_extended.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/sim/simulator.h"
@@ -143,6 +145,35 @@ TEST(StagedOptions, AlignPriorChannelsByName) {
   EXPECT_EQ(m.s_nT_per_unit.col(1).norm(), 0.0);
   ASSERT_EQ(dropped.size(), 1u);
   EXPECT_EQ(dropped[0], "i_a");
+}
+
+}  // namespace
+}  // namespace magcal
+
+namespace magcal {
+namespace {
+
+// A prior with held groups runs through the partial-sum driver; the extended in-memory fit
+// (its own Levenberg–Marquardt loop, used for the model terms) reaches the same minimum.
+TEST_F(StagedPass, StagedFitThroughTheSumsEqualsTheExtendedInMemoryFit) {
+  SensorModel prior = pass_->truth;
+  prior.bias_nT += Eigen::Vector3d(40.0, -25.0, 10.0);
+  FitOptions o;
+  o.prior = prior;
+  o.hold = ParseParameterGroups("shape,bias");
+  const FitResult sums = Calibrate(pass_->data, o);
+  const FitResult extended = estimation_detail::FitExtended(pass_->data, o, {});
+  ASSERT_TRUE(sums.summary.IsUsable());
+  ASSERT_TRUE(extended.summary.IsUsable());
+  const Eigen::VectorXd a = sums.model.Pack(), b = extended.model.Pack();
+  for (Eigen::Index j = 0; j < a.size(); ++j) {
+    EXPECT_NEAR(a[j], b[j], 1e-6 * std::max(1.0, std::abs(b[j])))
+        << sums.parameter_names[static_cast<std::size_t>(j)];
+    EXPECT_NEAR(sums.sigma[j], extended.sigma[j], 1e-4 * extended.sigma[j] + 1e-300);
+  }
+  EXPECT_EQ(sums.estimated, extended.estimated);
+  EXPECT_NEAR(sums.rmse_after_nT, extended.rmse_after_nT, 1e-6 * extended.rmse_after_nT);
+  EXPECT_NEAR(sums.bic, extended.bic, 1e-6 * std::abs(extended.bic));
 }
 
 }  // namespace
