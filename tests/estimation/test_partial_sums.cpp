@@ -156,6 +156,44 @@ TEST_F(PartialSumsFit, EveryLevelWithHoldoutFromSumsEqualsCompareModelLevels) {
   }
 }
 
+/// The samples of the blocks of `block` consecutive samples with index % 2 == parity.
+Dataset Fold(const Dataset& d, Eigen::Index block, int parity) {
+  std::vector<Eigen::Index> idx;
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    if ((i / block) % 2 == parity) idx.push_back(i);
+  }
+  Dataset f = d;
+  f.raw_nT = d.raw_nT(Eigen::all, idx);
+  f.aux = d.aux(Eigen::all, idx);
+  f.ref_nT = d.ref_nT(idx);
+  f.time_s = d.time_s(idx);
+  return f;
+}
+
+TEST_F(PartialSumsFit, HoldoutRmseIsTheOtherFoldsResidualOfEachFoldsFit) {
+  // Independently of the sums: each fold's blocks copied into a data set of their own, fitted,
+  // and its model's magnitude residuals taken on the other fold.
+  const Dataset& d = pass_->data;
+  const Eigen::Index block = (d.size() + 9) / 10;
+  const std::vector<FitResult> ladder = CompareModelLevels(d, {});
+  for (const FitResult& level : ladder) {
+    FitOptions o;
+    o.level = level.level;
+    double ss = 0.0;
+    Eigen::Index n = 0;
+    for (int parity = 0; parity < 2; ++parity) {
+      const FitResult fold = Calibrate(Fold(d, block, parity), o);
+      ASSERT_TRUE(fold.summary.IsUsable());
+      const Eigen::VectorXd r = MagnitudeResiduals(fold.model, Fold(d, block, 1 - parity));
+      ss += r.squaredNorm();
+      n += r.size();
+    }
+    EXPECT_NEAR(level.holdout_rmse_nT, std::sqrt(ss / static_cast<double>(n)),
+                1e-9 * level.holdout_rmse_nT)
+        << ToString(level.level);
+  }
+}
+
 /// Staged options: a prior (shifted from the truth) with the shape and bias held, one S
 /// coefficient fixed at a value; and, with an unknown reference, only the scale held.
 std::vector<FitOptions> StagedOptions(const sim::SimulatedPass& pass) {
