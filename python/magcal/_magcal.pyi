@@ -77,6 +77,17 @@ class Diagnostic:
 
 
 class FitOptions: ...
+def _with_staging(options: FitOptions, prior: SensorModel | None, hold: str,
+                  fixed: Sequence[tuple[str, float | None]], estimate_time_shift: bool,
+                  time_shift_max_s: float, time_shift_grid_points: int,
+                  temperature_channel: str, estimate_temperature_scale: bool,
+                  temperature_reference_degC: float) -> FitOptions:
+    """`options` with a prior, held groups ("scale,angles,shape,bias,channels"), fixed
+    parameters (name, value or None = the prior's) and the model terms (τ in s, k in 1/°C)."""
+def align_prior_channels(prior: SensorModel, prior_channels: Sequence[str],
+                         data_channels: Sequence[str]) -> tuple[SensorModel, list[str]]:
+    """The prior with its S columns in the data's channel order (S = 0 for channels it lacks)
+    and the prior channels the data lack."""
 
 
 class FitResult:
@@ -101,6 +112,14 @@ class FitResult:
     bic: float
     holdout_rmse_nT: float
     outliers: list[int]
+    time_shift_s: float  # τ (s): the channels enter as u(t − τ); 0 without the term
+    time_shift_sigma_s: float
+    time_shift_profile_s: list[float]  # the start's τ grid (s)
+    time_shift_profile_rmse_nT: list[float]  # RMS residual (nT) of the closed form at each τ
+    temperature_channel: str
+    temperature_scale_per_degC: Array  # k (3,), 1/°C: a(θ) = a·(1 + k_x(θ − θ₀)), likewise b, c
+    temperature_scale_sigma_per_degC: Array
+    temperature_reference_degC: float  # θ₀ (°C)
     diagnostics: list[Diagnostic]
     status: str  # "converged", "max-iterations", "failed", "refused"
     message: str

@@ -49,7 +49,7 @@ StridedArray ArrayDataset::Matrix(const py::object& obj, Eigen::Index axes,
   const py::array a = Usable(obj, &s.copied);
   s.data = static_cast<const double*>(a.data());
   const Eigen::Index n = raw_.cols;  // 0 while raw_nT itself is read
-  if (a.ndim() == 1 && axes < 0) {  // one channel
+  if (a.ndim() == 1 && axes < 0) {   // one channel
     s.rows = 1;
     s.cols = a.shape(0);
     s.outer = Stride(a, 0);
@@ -61,8 +61,7 @@ StridedArray ArrayDataset::Matrix(const py::object& obj, Eigen::Index axes,
   const Eigen::Index r0 = a.shape(0), r1 = a.shape(1);
   // Samples along the first axis unless the array only fits the other way: (3, N) for raw_nT,
   // (K, N) for channels whose first axis is not N.
-  const bool rows_are_samples =
-      axes > 0 ? r1 == axes : (n == 0 || r0 == n || r1 != n);
+  const bool rows_are_samples = axes > 0 ? r1 == axes : (n == 0 || r0 == n || r1 != n);
   if (axes > 0 && r1 != axes && r0 != axes) {
     throw InputError(name + " must be an (N, 3) or (3, N) array, got shape " + ShapeOf(a));
   }

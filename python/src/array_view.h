@@ -16,9 +16,9 @@ namespace magcal::python {
 /// One array as a strided map's parameters (strides in doubles).
 struct StridedArray {
   const double* data = nullptr;
-  Eigen::Index rows = 0, cols = 0;  ///< rows: axes / channels (3, K); cols: samples (N)
+  Eigen::Index rows = 0, cols = 0;    ///< rows: axes / channels (3, K); cols: samples (N)
   Eigen::Index outer = 1, inner = 1;  ///< stride between samples, between axes
-  bool copied = false;              ///< converted (not the caller's buffer)
+  bool copied = false;                ///< converted (not the caller's buffer)
 };
 
 /// Arrays of one data set; build with the GIL held, then View() may be used without it.

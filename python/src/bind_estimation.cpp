@@ -175,8 +175,7 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
                     "k (3,) per sensor axis (1/°C): a(θ) = a·(1 + k_x(θ − θ₀)), likewise b, c")
       .def_readonly("temperature_scale_sigma_per_degC",
                     &FitResult::temperature_scale_sigma_per_degC, "1σ of k (1/°C)")
-      .def_readonly("temperature_reference_degC", &FitResult::temperature_reference_degC,
-                    "θ₀ (°C)")
+      .def_readonly("temperature_reference_degC", &FitResult::temperature_reference_degC, "θ₀ (°C)")
       .def_readonly("diagnostics", &FitResult::diagnostics)
       .def_property_readonly(
           "status", [](const FitResult& r) { return std::string(ToString(r.summary.status)); },
@@ -242,8 +241,8 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
          std::vector<std::string> channel_names, const py::object& reference_nT,
          const py::object& time_s, std::string source, const std::string& level,
          const FitOptions& options) -> py::object {
-        const ArrayDataset arrays(raw_nT, channels, std::move(channel_names), reference_nT,
-                                  time_s, std::move(source));
+        const ArrayDataset arrays(raw_nT, channels, std::move(channel_names), reference_nT, time_s,
+                                  std::move(source));
         if (level == "all") {
           std::vector<FitResult> out;
           {

@@ -50,8 +50,7 @@ void BindPartialSums(py::module_& m) {
   m.def(
       "calibrate_from_sums",
       [](const std::function<PartialSums(const SumRequest&)>& sums,
-         const std::vector<std::string>& channel_names,
-         const FitOptions& options) {
+         const std::vector<std::string>& channel_names, const FitOptions& options) {
         py::gil_scoped_release release;  // `sums` takes the GIL back while it runs
         return CalibrateFromSums(sums, channel_names, options);
       },

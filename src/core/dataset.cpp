@@ -19,7 +19,8 @@ DatasetView::SeriesMap SeriesOf(const Eigen::VectorXd& v) {
 DatasetView::DatasetView(const Dataset& d)
     : time_s(SeriesOf(d.time_s)),
       raw_nT(d.raw_nT.data(), 3, d.raw_nT.cols(), Strides(3, 1)),
-      aux(d.aux.data(), d.aux.rows(), d.aux.cols(), Strides(std::max<Eigen::Index>(1, d.aux.rows()), 1)),
+      aux(d.aux.data(), d.aux.rows(), d.aux.cols(),
+          Strides(std::max<Eigen::Index>(1, d.aux.rows()), 1)),
       aux_names(d.aux_names),
       ref_nT(SeriesOf(d.ref_nT)),
       source(d.source) {}

@@ -264,10 +264,10 @@ PassStats ResidualPass(const DatasetView& data, const SampleSelection& sel, cons
 
 /// Residual statistics of the final model: RMSEs, BIC, outliers; returns the pass's coverage and
 /// the RMS reference magnitude (nT) through the out-parameters.
-void FillResidualStatistics(const DatasetView& data, const SampleSelection& sel, const FitOptions& opt,
-                            const TermSetup& terms, int p, double mean_raw_norm,
-                            double* outlier_limit, DirectionCoverage* coverage,
-                            double* field_rms_nT, FitResult* res) {
+void FillResidualStatistics(const DatasetView& data, const SampleSelection& sel,
+                            const FitOptions& opt, const TermSetup& terms, int p,
+                            double mean_raw_norm, double* outlier_limit,
+                            DirectionCoverage* coverage, double* field_rms_nT, FitResult* res) {
   const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
   TermValues values;
   values.time_shift_s = res->time_shift_s;

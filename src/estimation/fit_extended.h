@@ -16,7 +16,8 @@ bool UsesExtendedModel(const FitOptions& options);
 bool UsesModelTerms(const FitOptions& options);
 
 /// Fits `options` (with a model term) to the selected samples of `data` (same result fields as
-/// the plain fit, plus the terms'); throws InputError for options the data cannot support (see MakePlan).
+/// the plain fit, plus the terms'); throws InputError for options the data cannot support (see
+/// MakePlan).
 FitResult FitExtended(const DatasetView& data, const FitOptions& options,
                       const SampleSelection& selection);
 

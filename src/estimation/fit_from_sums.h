@@ -15,8 +15,8 @@ namespace magcal::estimation_detail {
 FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                       const FitOptions& options, const SampleSelection& selection);
 
-/// FitResult::holdout_rmse_nT of a model without terms (a prior and held parameters allowed) over the
-/// `num_samples` samples the sums see: each fold fitted from the sums on its blocks, its
+/// FitResult::holdout_rmse_nT of a model without terms (a prior and held parameters allowed) over
+/// the `num_samples` samples the sums see: each fold fitted from the sums on its blocks, its
 /// residuals summed (a kFinal pass) on the other blocks. NaN if a fold cannot be fitted.
 double HoldoutRmseFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                            const FitOptions& options, Eigen::Index num_samples);

@@ -250,8 +250,8 @@ void FinalRange(const DatasetView& d, const estimation_detail::SampleSelection& 
   s->coverage = coverage.ToVector();
 }
 
-void FinalPass(const DatasetView& d, const estimation_detail::SampleSelection& sel, Eigen::Index offset,
-               const SumRequest& req, int num_threads, PartialSums* s) {
+void FinalPass(const DatasetView& d, const estimation_detail::SampleSelection& sel,
+               Eigen::Index offset, const SumRequest& req, int num_threads, PartialSums* s) {
   const Eigen::Index n = d.size();
   const int threads = static_cast<int>(
       std::max<Eigen::Index>(1, std::min<Eigen::Index>(num_threads, n / 4096 + 1)));

@@ -83,8 +83,8 @@ bool SolveAt(const DatasetView& data, const FitOptions& opt, const ParameterPlan
 }
 
 /// RMS magnitude residual (nT) of `ext` on the samples `idx`.
-double RmsOn(const DatasetView& data, const ParameterPlan& plan, const std::vector<Eigen::Index>& idx,
-             const Eigen::VectorXd& ext, bool unknown_ref) {
+double RmsOn(const DatasetView& data, const ParameterPlan& plan,
+             const std::vector<Eigen::Index>& idx, const Eigen::VectorXd& ext, bool unknown_ref) {
   const SensorModel m = SensorModel::Unpack(ext.head(plan.layout.np));
   const TermResidual res(m, plan.terms, TermValues::FromExt(ext, plan.layout), data);
   double ss = 0.0;
@@ -128,8 +128,9 @@ void AddStartDiagnostic(const ClosedFormResult& start, FitResult* res) {
 
 }  // namespace
 
-Eigen::VectorXd MakeStart(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel,
-                          const ParameterPlan& plan, double mean_raw_norm, FitResult* res) {
+Eigen::VectorXd MakeStart(const DatasetView& data, const FitOptions& opt,
+                          const SampleSelection& sel, const ParameterPlan& plan,
+                          double mean_raw_norm, FitResult* res) {
   const int k = data.num_channels();
   const int np = plan.layout.np;
   const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;

@@ -20,7 +20,8 @@ namespace magcal::estimation_detail {
 /// - Time shift: the closed form is solved on the channels shifted to each τ of a grid over
 ///   [−max, max]; the τ of least RMS magnitude residual (refined by a parabola through its
 ///   neighbours) and its solve start the refinement.
-Eigen::VectorXd MakeStart(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel,
-                          const ParameterPlan& plan, double mean_raw_norm, FitResult* res);
+Eigen::VectorXd MakeStart(const DatasetView& data, const FitOptions& opt,
+                          const SampleSelection& sel, const ParameterPlan& plan,
+                          double mean_raw_norm, FitResult* res);
 
 }  // namespace magcal::estimation_detail

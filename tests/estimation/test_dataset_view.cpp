@@ -21,7 +21,9 @@ struct ForeignArrays {
   RowMajor raw, aux;
   Eigen::VectorXd ref_interleaved, time;
   explicit ForeignArrays(const Dataset& d)
-      : raw(d.raw_nT), aux(d.aux), ref_interleaved(Eigen::VectorXd::Zero(2 * d.size())),
+      : raw(d.raw_nT),
+        aux(d.aux),
+        ref_interleaved(Eigen::VectorXd::Zero(2 * d.size())),
         time(d.time_s) {
     for (Eigen::Index i = 0; i < d.size(); ++i) ref_interleaved[2 * i] = d.ref_nT[i];
   }
@@ -74,7 +76,8 @@ TEST_F(DatasetViewFit, StridedLayoutsFitExactlyAsTheOwningDataset) {
   staged.hold = ParseParameterGroups("bias");
   staged.loss = LossFunction::kHuber;
   ExpectIdentical(Calibrate(view, staged), Calibrate(d, staged));
-  const std::vector<FitResult> a = CompareModelLevels(view, plain), b = CompareModelLevels(d, plain);
+  const std::vector<FitResult> a = CompareModelLevels(view, plain),
+                               b = CompareModelLevels(d, plain);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t l = 0; l < a.size(); ++l) {
     ExpectIdentical(a[l], b[l]);

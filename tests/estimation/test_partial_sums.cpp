@@ -148,8 +148,7 @@ TEST_F(PartialSumsFit, EveryLevelWithHoldoutFromSumsEqualsCompareModelLevels) {
                                  std::to_string(chunks.size()) + " chunks";
         ExpectSameFit(mem[l], dist[l], what);
         ASSERT_TRUE(std::isfinite(mem[l].holdout_rmse_nT)) << what;
-        EXPECT_NEAR(dist[l].holdout_rmse_nT, mem[l].holdout_rmse_nT,
-                    1e-9 * mem[l].holdout_rmse_nT)
+        EXPECT_NEAR(dist[l].holdout_rmse_nT, mem[l].holdout_rmse_nT, 1e-9 * mem[l].holdout_rmse_nT)
             << what;
       }
     }
@@ -227,9 +226,9 @@ TEST_F(PartialSumsFit, PriorHeldAndFixedParametersEqualInMemoryFit) {
     }
     for (const auto& sizes : kChunkings) {
       const std::vector<Dataset> chunks = Chunk(pass_->data, sizes);
-      ExpectSameFit(mem, CalibrateFromSums(ChunkedSums(chunks), pass_->data.aux_names, o),
-                    std::string(ToString(o.reference)) + ", " + std::to_string(chunks.size()) +
-                        " chunks");
+      ExpectSameFit(
+          mem, CalibrateFromSums(ChunkedSums(chunks), pass_->data.aux_names, o),
+          std::string(ToString(o.reference)) + ", " + std::to_string(chunks.size()) + " chunks");
     }
   }
 }

@@ -63,11 +63,11 @@ struct DatasetView {
   DatasetView(const DatasetView&) = default;
   DatasetView& operator=(const DatasetView&) = delete;
 
-  SeriesMap time_s;     ///< sample times (s); empty or N long
-  FieldMap raw_nT;      ///< 3×N raw readings, sensor frame (nT)
-  ChannelMap aux;       ///< K×N channels, own units
+  SeriesMap time_s;                           ///< sample times (s); empty or N long
+  FieldMap raw_nT;                            ///< 3×N raw readings, sensor frame (nT)
+  ChannelMap aux;                             ///< K×N channels, own units
   const std::vector<std::string>& aux_names;  ///< K channel names
-  SeriesMap ref_nT;     ///< N reference magnitudes |B| (nT); empty: unknown constant
+  SeriesMap ref_nT;         ///< N reference magnitudes |B| (nT); empty: unknown constant
   std::string_view source;  ///< where the data came from, for messages
 
   Eigen::Index size() const { return raw_nT.cols(); }

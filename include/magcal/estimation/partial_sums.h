@@ -111,8 +111,8 @@ struct PartialSums {
 /// chunk's first sample (chunks are numbered in the order of the concatenated data). Throws
 /// InputError (naming chunk.source) for a chunk that fails Dataset::Validate, lacks a
 /// reference magnitude that the request needs, or has the wrong number of channels.
-PartialSums AccumulateChunk(const DatasetView& chunk, Eigen::Index offset, const SumRequest& request,
-                            int num_threads = 1);
+PartialSums AccumulateChunk(const DatasetView& chunk, Eigen::Index offset,
+                            const SumRequest& request, int num_threads = 1);
 
 /// Returns the sums over all the data for a request (e.g. a map over chunks and a reduction).
 using SumFunction = std::function<PartialSums(const SumRequest&)>;
