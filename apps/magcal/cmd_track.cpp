@@ -99,6 +99,12 @@ void Run(TrackFlags& f) {
   if (!f.prior.empty()) {
     // Read the data as the calibration's were (columns, units, channels, reference), flags win.
     cal = workflow::ReadCalibrationJson(f.prior);
+    if (cal->bins) {
+      throw InputError("the calibration's parameters change with time (" + cal->bins->Describe() +
+                           "): a tracking prior is one constant model; use a calibration "
+                           "without --bins",
+                       f.prior);
+    }
     if (!workflow::CompleteFromCalibration(cal->meta, &opts, &why)) {
       throw CLI::ValidationError("--ref-*", why);
     }

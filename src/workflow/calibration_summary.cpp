@@ -78,8 +78,14 @@ std::string FormatAccuracyTable(const CalibrationFile& file) {
     const FitResult& r = file.levels[i];
     std::string name(ToString(r.level));
     if (static_cast<int>(i) == file.selected) name += " *";
+    int params = NumEstimated(r);
+    if (file.bins && static_cast<int>(i) == file.selected) {  // plus every bin's own parameters
+      for (bool b : file.bins->per_bin_parameters) {
+        params += b ? static_cast<int>(file.bins->bins.size()) : 0;
+      }
+    }
     std::snprintf(buf, sizeof buf, "  %-14s %6d %12.1f %12.1f %14.3f %14.3f %14.1f  %s\n",
-                  name.c_str(), NumEstimated(r), r.rmse_after_nT, r.rmse_all_nT,
+                  name.c_str(), params, r.rmse_after_nT, r.rmse_all_nT,
                   AngularAccuracyDeg(r.rmse_after_nT, 20000),
                   AngularAccuracyDeg(r.rmse_after_nT, 50000), r.bic,
                   std::string(ToString(r.summary.status)).c_str());
@@ -179,8 +185,13 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     name.resize(std::max<std::size_t>(name.size(), 16), ' ');
     std::string line =
         "  " + name + " " + std::string(vt.size() < 14 ? 14 - vt.size() : 0, ' ') + vt;
+    const bool per_bin = file.bins &&
+                         static_cast<std::size_t>(i) < file.bins->per_bin_parameters.size() &&
+                         file.bins->per_bin_parameters[static_cast<std::size_t>(i)];
     if (est) {
       line += " +/- " + st;
+    } else if (per_bin) {
+      line += "     (per bin: the bins' mean, see below)";
     } else if (m.staged.Any()) {
       line += "     (held)";  // held at the prior's or a --fix value: no 1 sigma
     } else {
