@@ -99,8 +99,9 @@ BlockNormal AccumulateBinned(const BinnedProblem& pb, const BinnedState& state,
   out.hss = Eigen::MatrixXd::Zero(ps, ps);
   out.gs = Eigen::VectorXd::Zero(ps);
   for (int j = 0; j < pb.num_bins(); ++j) {
+    const DatasetView view(pb.bin_data[static_cast<std::size_t>(j)]);
     Problem problem;
-    problem.data = &pb.bin_data[static_cast<std::size_t>(j)];
+    problem.data = &view;
     problem.free = pb.free;
     problem.unknown_reference = pb.unknown_reference;
     problem.loss = pb.loss;
