@@ -50,6 +50,9 @@ class Dataset:
     @property
     def num_channels(self) -> int: ...
     @property
+    def has_reference(self) -> bool:
+        """True if the data set has a per-sample reference magnitude (nT)."""
+    @property
     def channel_names(self) -> list[str]: ...
     @property
     def source(self) -> str: ...
@@ -74,6 +77,17 @@ class Diagnostic:
 
 
 class FitOptions: ...
+def _with_staging(options: FitOptions, prior: SensorModel | None, hold: str,
+                  fixed: Sequence[tuple[str, float | None]], estimate_time_shift: bool,
+                  time_shift_max_s: float, time_shift_grid_points: int,
+                  temperature_channel: str, estimate_temperature_scale: bool,
+                  temperature_reference_degC: float) -> FitOptions:
+    """`options` with a prior, held groups ("scale,angles,shape,bias,channels"), fixed
+    parameters (name, value or None = the prior's) and the model terms (τ in s, k in 1/°C)."""
+def align_prior_channels(prior: SensorModel, prior_channels: Sequence[str],
+                         data_channels: Sequence[str]) -> tuple[SensorModel, list[str]]:
+    """The prior with its S columns in the data's channel order (S = 0 for channels it lacks)
+    and the prior channels the data lack."""
 
 
 class FitResult:
@@ -98,6 +112,14 @@ class FitResult:
     bic: float
     holdout_rmse_nT: float
     outliers: list[int]
+    time_shift_s: float  # τ (s): the channels enter as u(t − τ); 0 without the term
+    time_shift_sigma_s: float
+    time_shift_profile_s: list[float]  # the start's τ grid (s)
+    time_shift_profile_rmse_nT: list[float]  # RMS residual (nT) of the closed form at each τ
+    temperature_channel: str
+    temperature_scale_per_degC: Array  # k (3,), 1/°C: a(θ) = a·(1 + k_x(θ − θ₀)), likewise b, c
+    temperature_scale_sigma_per_degC: Array
+    temperature_reference_degC: float  # θ₀ (°C)
     diagnostics: list[Diagnostic]
     status: str  # "converged", "max-iterations", "failed", "refused"
     message: str
@@ -134,7 +156,24 @@ def accumulate_chunk(chunk: Dataset, offset: int, request: SumRequest,
                      threads: int = 1) -> PartialSums: ...
 def calibrate_from_sums(sums: Callable[[SumRequest], PartialSums], channel_names: Sequence[str],
                         options: FitOptions) -> FitResult: ...
+def compare_levels_from_sums(sums: Callable[[SumRequest], PartialSums],
+                             channel_names: Sequence[str],
+                             options: FitOptions) -> list[FitResult]:
+    """CompareModelLevels() driven by `sums`: every level up to options' level (bias ... ),
+    each with its hold-out RMSE (nT); what calibrate(level="all") returns, from sums."""
 def calibrate_dataset(data: Dataset, level: str, options: FitOptions) -> FitResult | list[FitResult]: ...
+def calibrate_arrays(raw_nT: ArrayLike, channels: ArrayLike | None, channel_names: Sequence[str],
+                     reference_nT: ArrayLike | None, time_s: ArrayLike | None, source: str,
+                     level: str, options: FitOptions) -> FitResult | list[FitResult]:
+    """Calibrate() (CompareModelLevels() for level "all") on arrays read in place (the
+    library's DatasetView): raw_nT (N, 3) or (3, N) nT sensor frame, channels (N,), (N, K) or
+    (K, N) in their own units, reference_nT (N,) nT or None (unknown constant), time_s (N,)
+    Unix UTC s or None. float64 with non-negative strides (C or F order, slices, broadcast
+    constants) is not copied; anything else is converted once. GIL released during the fit."""
+def _array_layout(raw_nT: ArrayLike, channels: ArrayLike | None = None,
+                  reference_nT: ArrayLike | None = None,
+                  time_s: ArrayLike | None = None) -> dict[str, str]:
+    """'view' (read in place), 'copy' (converted) or 'none' for each input."""
 def magnitude_residuals(model: SensorModel, data: Dataset,
                         constant_reference_nT: float = 0.0) -> Array: ...
 def angular_accuracy_deg(rmse_nT: float, field_nT: float) -> float: ...

@@ -119,3 +119,51 @@ def test_partitions_stay_on_their_workers(client, frame):
     assert fit.usable and problem.passes > 5 and problem.num_samples == len(frame)
     who = client.who_has(problem.futures)
     assert [list(who[f.key]) for f in problem.futures] == problem.homes  # never copied elsewhere
+
+
+def same_ladder(dist, mem):
+    assert [f.level for f in dist] == [f.level for f in mem]
+    for a, b in zip(dist, mem):
+        same(a, b)
+        assert abs(a.holdout_rmse_nT - b.holdout_rmse_nT) <= 1e-9 * b.holdout_rmse_nT
+        assert abs(a.bic - b.bic) <= 1e-9 * abs(b.bic)
+    assert magcal.select_best_level(dist) == magcal.select_best_level(mem)
+
+
+@pytest.mark.parametrize("loss", ["squared", "huber"])
+def test_level_all_equals_in_memory(client, frame, loss):
+    # Every level with its hold-out RMSE, as magcal.calibrate(level="all") fits them in memory.
+    mem = magcal.calibrate(data=frame, channel_columns=CH, reference_column="bref_nT",
+                           level="all", loss=loss)
+    assert len(mem) == 4 and all(np.isfinite(f.holdout_rmse_nT) for f in mem)
+    dist = mdask.calibrate(dd.from_pandas(frame, npartitions=5), channel_columns=CH,
+                           reference_column="bref_nT", level="all", loss=loss)
+    same_ladder(dist, mem)
+
+
+def test_level_all_unknown_reference(client, frame):
+    raw = frame[["bx_nT", "by_nT", "bz_nT"]].to_numpy()
+    mem = magcal.calibrate(raw, reference_nT="unknown", level="all")
+    dist = mdask.calibrate(raw_nT=da.from_array(raw, chunks=(700, 3)), level="all")
+    assert [f.level for f in mem] == ["bias", "bias-scale", "constant"]
+    same_ladder(dist, mem)
+
+
+def test_prior_and_held_groups_equal_in_memory(client, frame):
+    # Staged calibration (shape and bias from a prior, only S fitted) through the partial sums.
+    ground = magcal.calibrate(data=frame, channel_columns=CH, reference_column="bref_nT",
+                              level="constant")
+    args = dict(channel_columns=CH, reference_column="bref_nT", prior=ground,
+                hold="shape,bias", fixed={"s_z_i_py": 10.0})
+    mem = magcal.calibrate(data=frame, **args)
+    dist = mdask.calibrate(dd.from_pandas(frame, npartitions=4), **args)
+    same(dist, mem)
+    held = [not e for e in mem.estimated]
+    np.testing.assert_array_equal(mem.parameters[:9][held[:9]], ground.parameters[:9][held[:9]])
+    assert mem.parameters[mem.parameter_names.index("s_z_i_py")] == 10.0
+
+
+def test_time_shift_is_refused_with_the_reason(client, frame):
+    with pytest.raises(ValueError, match="neighbouring samples that cross chunk boundaries"):
+        mdask.calibrate(dd.from_pandas(frame, npartitions=2), channel_columns=CH,
+                        reference_column="bref_nT", estimate_time_shift=True)

@@ -21,6 +21,7 @@
 #include "magcal/estimation/partial_sums.h"
 #include "normal_equations.h"
 #include "parameters.h"
+#include "start.h"
 #include "term_diagnostics.h"
 #include "terms.h"
 
@@ -163,8 +164,8 @@ LmOutcome Refine(const NormalFunction& normal, const std::vector<int>& free, int
 
 }  // namespace
 
-FitResult FitImpl(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
-  if (UsesExtendedModel(opt)) return FitExtended(data, opt, sel);
+FitResult FitImpl(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel) {
+  if (UsesModelTerms(opt)) return FitExtended(data, opt, sel);
   const SumFunction sums = [&](const SumRequest& req) {
     return AccumulateChunk(data, 0, req, opt.num_threads);
   };
@@ -201,9 +202,10 @@ ChannelStats StatsFromMoments(const PartialSums& d) {
   return s;
 }
 
-/// The closed-form start on the gathered subsample (the rows ClosedFormOnSelection would use).
-ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::Index n_used,
-                               const FitOptions& opt) {
+/// The rows of the closed-form start's subsample (those ClosedFormOnSelection would use),
+/// gathered from the sums as a data set.
+Dataset StartRows(const SumFunction& sums, SumRequest req, Eigen::Index n_used,
+                  const FitOptions& opt, const std::vector<std::string>& channel_names) {
   const int k = req.num_channels;
   req.pass = SumPass::kStartSample;
   req.stride = ClosedFormStride(n_used, opt.level, k, kClosedFormMaxSamples);
@@ -212,11 +214,33 @@ ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::I
   sub.raw_nT = std::move(rows.sample_raw_nT);
   sub.aux = rows.sample_aux.rows() == k ? std::move(rows.sample_aux)
                                         : Eigen::MatrixXd(k, sub.raw_nT.cols());
-  sub.aux_names.assign(static_cast<std::size_t>(k), "");
+  sub.aux_names = channel_names;
   sub.ref_nT = std::move(rows.sample_ref_nT);
-  // Every row once: the subsample's own stride is 1.
-  return ClosedFormOnSelection(sub, opt.level, opt.reference, std::max<Eigen::Index>(1, sub.size()),
-                               {});
+  return sub;
+}
+
+/// A data set of no samples with the channel names (what MakePlan reads without model terms).
+Dataset NamesOnly(const std::vector<std::string>& channel_names) {
+  Dataset d;
+  d.aux = Eigen::MatrixXd(static_cast<Eigen::Index>(channel_names.size()), 0);
+  d.aux_names = channel_names;
+  return d;
+}
+
+/// The model terms need neighbouring samples or the data in memory: refused here, with why.
+void RefuseModelTerms(const FitOptions& opt) {
+  if (opt.estimate_time_shift) {
+    throw InputError(
+        "the time-shift term cannot be fitted from partial sums: the channels enter as u(t - tau),"
+        " interpolated from neighbouring samples that cross chunk boundaries; fit it in memory "
+        "(Calibrate, magcal.calibrate)");
+  }
+  if (opt.estimate_temperature_scale) {
+    throw InputError(
+        "the temperature-scale term cannot be fitted from partial sums yet (its start, residual "
+        "passes and the bound on k read the samples in memory); fit it in memory (Calibrate, "
+        "magcal.calibrate)");
+  }
 }
 
 }  // namespace
@@ -224,11 +248,7 @@ ClosedFormResult StartFromSums(const SumFunction& sums, SumRequest req, Eigen::I
 FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                       const FitOptions& opt, const SampleSelection& sel) {
   namespace th = diagnostic_thresholds;
-  if (UsesExtendedModel(opt)) {
-    throw InputError(
-        "the fit from partial sums supports the plain model only: a prior, held or fixed "
-        "parameters and the model terms need the data in memory (Calibrate)");
-  }
+  RefuseModelTerms(opt);
   const auto t0 = std::chrono::steady_clock::now();
   const int k = static_cast<int>(channel_names.size());
   const int np = NumParameters(k);
@@ -243,7 +263,9 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   res.covariance = Eigen::MatrixXd::Zero(np, np);
   res.sigma = Eigen::VectorXd::Zero(np);
   res.correlation = Eigen::MatrixXd::Identity(np, np);
-  const std::vector<int> free = LevelParameters(opt.level, k, unknown_ref);
+  // The level's parameters less those held (a prior, held groups, fixed parameters).
+  const ParameterPlan plan = MakePlan(NamesOnly(channel_names), opt, {});
+  const std::vector<int>& free = plan.free;
   res.estimated.assign(static_cast<std::size_t>(np), false);
   for (int j : free) {
     if (j < np) res.estimated[static_cast<std::size_t>(j)] = true;
@@ -292,7 +314,9 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
         static_cast<double>(n_used), th::kSamplesPerParameterWarn * p));
   }
   const ChannelStats stats = StatsFromMoments(data_sums);
-  if (with_s) CheckChannels(stats, channel_names, &res.diagnostics);
+  bool s_free = false;
+  for (int j = param::kFirstS; j < np; ++j) s_free = s_free || plan.IsFree(j);
+  if (with_s && s_free) CheckChannels(stats, channel_names, &res.diagnostics);
   if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
 
   // --- Start ----------------------------------------------------------------------------------
@@ -301,8 +325,23 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
       data_sums.sum_raw_norm_nT / static_cast<double>(std::max<Eigen::Index>(1, n_used));
   ext.head(np) = SensorModel::Identity(k).Pack();
   ext[np] = unknown_ref ? mean_raw_norm : 0.0;
-  if (!opt.start_from_identity) {
-    const ClosedFormResult start = StartFromSums(sums, base, n_used, opt);
+  const bool staged = UsesExtendedModel(opt);
+  if (staged) {
+    // The start with the held values applied, on the gathered rows (MakeStart's closed form
+    // with the held parameters taken out of the linear problem).
+    Eigen::VectorXd start = plan.held_values;
+    start.head(np + 1) = ext;
+    ApplyHeld(plan, &start);
+    if (!opt.start_from_identity) {
+      const Dataset rows = StartRows(sums, base, n_used, opt, channel_names);
+      start = MakeStart(rows, opt, {}, plan, mean_raw_norm, &res);
+    }
+    ext = start.head(np + 1);
+  } else if (!opt.start_from_identity) {
+    const Dataset rows = StartRows(sums, base, n_used, opt, channel_names);
+    // Every row once: the subsample's own stride is 1.
+    const ClosedFormResult start = ClosedFormOnSelection(
+        rows, opt.level, opt.reference, std::max<Eigen::Index>(1, rows.size()), {});
     if (start.ok) {
       ext.head(np) = start.model.Pack();
       if (unknown_ref) ext[np] = start.reference_nT;
@@ -493,11 +532,64 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   return finish(lm.summary.status, "");
 }
 
+double HoldoutRmseFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
+                           const FitOptions& opt, Eigen::Index num_samples) {
+  constexpr int kBlocks = 10;
+  const int k = static_cast<int>(channel_names.size());
+  const int np = NumParameters(k);
+  SampleSelection sel;
+  sel.block_length = std::max<Eigen::Index>(1, (num_samples + kBlocks - 1) / kBlocks);
+  double ss = 0.0;
+  Eigen::Index count = 0;
+  for (int parity = 0; parity < 2; ++parity) {
+    sel.parity = parity;
+    const FitResult fold = FitFromSums(sums, channel_names, opt, sel);
+    if (!fold.summary.IsUsable()) return std::numeric_limits<double>::quiet_NaN();
+    // Residual sums of the fold's model on the other fold's blocks (no outlier limit: every
+    // finite residual counts; the coverage stride skips all but sample 0).
+    SumRequest req;
+    req.pass = SumPass::kFinal;
+    req.level = opt.level;
+    req.reference = opt.reference;
+    req.loss = opt.loss;
+    req.num_channels = k;
+    req.x = Eigen::VectorXd::Zero(np + 1);
+    req.x.head(np) = fold.model.Pack();
+    if (opt.reference == ReferenceMode::kUnknownConstant) req.x[np] = fold.reference_nT;
+    req.total_samples = num_samples;
+    req.stride = num_samples + 1;
+    req.block_length = sel.block_length;
+    req.parity = 1 - parity;
+    const PartialSums other = sums(req);
+    ss += other.ss_all;
+    count += other.num_inliers;
+  }
+  return count > 0 ? std::sqrt(ss / static_cast<double>(count))
+                   : std::numeric_limits<double>::quiet_NaN();
+}
+
+std::vector<FitResult> LevelLadder(const FitOptions& options,
+                                   const std::function<FitResult(const FitOptions&)>& fit,
+                                   const std::function<double(const FitOptions&)>& holdout) {
+  std::vector<FitResult> out;
+  for (ModelLevel level : kModelLevels) {
+    FitOptions o = options;
+    o.level = level;
+    // A term enters the ladder at the levels it acts on: τ shifts S·u (full), k the scales.
+    o.estimate_time_shift = options.estimate_time_shift && level == ModelLevel::kFull;
+    o.estimate_temperature_scale = options.estimate_temperature_scale && level != ModelLevel::kBias;
+    out.push_back(fit(o));
+    out.back().holdout_rmse_nT = holdout(o);
+    if (level == options.level) break;
+  }
+  return out;
+}
+
 }  // namespace estimation_detail
 
 namespace {
 
-void CheckInputs(const Dataset& data, const FitOptions& options) {
+void CheckInputs(const DatasetView& data, const FitOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("fit options: " + why);
   data.Validate();
@@ -505,13 +597,20 @@ void CheckInputs(const Dataset& data, const FitOptions& options) {
     throw InputError(
         "the data set has no reference magnitude: give one (a constant, a column or a field "
         "model) or fit with an unknown constant reference",
-        data.source);
+        std::string(data.source));
   }
 }
 
 /// Two-fold hold-out RMSE over alternating blocks (see FitResult::holdout_rmse_nT); NaN if a fold
 /// cannot be fitted.
-double HoldoutRmse(const Dataset& data, const FitOptions& options) {
+double HoldoutRmse(const DatasetView& data, const FitOptions& options) {
+  if (!estimation_detail::UsesModelTerms(options)) {  // no model term: through the sums
+    const SumFunction sums = [&](const SumRequest& req) {
+      return AccumulateChunk(data, 0, req, options.num_threads);
+    };
+    return estimation_detail::HoldoutRmseFromSums(sums, data.aux_names, options, data.size());
+  }
+  // The extended model's residuals need neighbouring samples (τ): evaluated in memory.
   constexpr int kBlocks = 10;
   const Eigen::Index n = data.size();
   estimation_detail::SampleSelection sel;
@@ -541,26 +640,16 @@ double HoldoutRmse(const Dataset& data, const FitOptions& options) {
 
 }  // namespace
 
-FitResult Calibrate(const Dataset& data, const FitOptions& options) {
+FitResult Calibrate(const DatasetView& data, const FitOptions& options) {
   CheckInputs(data, options);
   return estimation_detail::FitImpl(data, options, {});
 }
 
-std::vector<FitResult> CompareModelLevels(const Dataset& data, const FitOptions& options) {
+std::vector<FitResult> CompareModelLevels(const DatasetView& data, const FitOptions& options) {
   CheckInputs(data, options);
-  std::vector<FitResult> out;
-  for (ModelLevel level :
-       {ModelLevel::kBias, ModelLevel::kBiasScale, ModelLevel::kConstant, ModelLevel::kFull}) {
-    FitOptions o = options;
-    o.level = level;
-    // A term enters the ladder at the levels it acts on: τ shifts S·u (full), k the scales.
-    o.estimate_time_shift = options.estimate_time_shift && level == ModelLevel::kFull;
-    o.estimate_temperature_scale = options.estimate_temperature_scale && level != ModelLevel::kBias;
-    out.push_back(estimation_detail::FitImpl(data, o, {}));
-    out.back().holdout_rmse_nT = HoldoutRmse(data, o);
-    if (level == options.level) break;
-  }
-  return out;
+  return estimation_detail::LevelLadder(
+      options, [&](const FitOptions& o) { return estimation_detail::FitImpl(data, o, {}); },
+      [&](const FitOptions& o) { return HoldoutRmse(data, o); });
 }
 
 LmResult MinimizeLevenbergMarquardt(
@@ -583,25 +672,27 @@ LmResult MinimizeLevenbergMarquardt(
   return out;
 }
 
-Eigen::VectorXd MagnitudeResiduals(const SensorModel& model, const Dataset& data,
+Eigen::VectorXd MagnitudeResiduals(const SensorModel& model, const DatasetView& data,
                                    double constant_reference_nT) {
   if (model.num_channels() != data.num_channels()) {
     throw InputError("the model has " + std::to_string(model.num_channels()) +
                          " telemetry channels but the data set has " +
                          std::to_string(data.num_channels()),
-                     data.source);
+                     std::string(data.source));
   }
   if (!data.has_reference() && !(constant_reference_nT > 0)) {
     throw InputError("no reference magnitude: the data set has none and no constant was given",
-                     data.source);
+                     std::string(data.source));
   }
   const MagnitudeResidual res(model);
   const int k = data.num_channels();
   Eigen::VectorXd r(data.size());
+  Eigen::VectorXd u(k);
   for (Eigen::Index i = 0; i < data.size(); ++i) {
     const double ref = data.has_reference() ? data.ref_nT[i] : constant_reference_nT;
-    r[i] = res.Evaluate(data.raw_nT.col(i).data(), k > 0 ? data.aux.col(i).data() : nullptr, ref,
-                        nullptr);
+    const Eigen::Vector3d y = data.Raw(i);
+    data.Channels(i, u.data());
+    r[i] = res.Evaluate(y.data(), k > 0 ? u.data() : nullptr, ref, nullptr);
   }
   return r;
 }

@@ -29,7 +29,7 @@ namespace estimation_detail {
 namespace {
 
 /// The result before fitting: identity model, zero covariance, the estimated flags of `free`.
-FitResult InitResult(const Dataset& data, const FitOptions& opt, const std::vector<int>& free) {
+FitResult InitResult(const DatasetView& data, const FitOptions& opt, const std::vector<int>& free) {
   const int np = NumParameters(data.num_channels());
   FitResult res;
   res.level = opt.level;
@@ -49,7 +49,7 @@ FitResult InitResult(const Dataset& data, const FitOptions& opt, const std::vect
 
 /// Checks on the data before fitting: enough samples for the refinement and the linear start,
 /// channels excited and not collinear (when S is estimated).
-void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, const ParameterPlan& plan,
+void CheckDataBeforeFit(const DatasetView& data, const FitOptions& opt, const ParameterPlan& plan,
                         Eigen::Index n_used, const ChannelStats& stats, FitResult* res) {
   const int p = static_cast<int>(plan.free.size());
   namespace th = diagnostic_thresholds;
@@ -80,7 +80,7 @@ void CheckDataBeforeFit(const Dataset& data, const FitOptions& opt, const Parame
 }
 
 /// Mean |raw| (nT) over the selection: the uncalibrated reference of an unknown constant field.
-double MeanRawNorm(const Dataset& data, const SampleSelection& sel, Eigen::Index n_used) {
+double MeanRawNorm(const DatasetView& data, const SampleSelection& sel, Eigen::Index n_used) {
   double mean_raw_norm = 0.0;
   for (Eigen::Index i = 0; i < data.size(); ++i) {
     if (sel.Uses(i)) mean_raw_norm += data.raw_nT.col(i).norm();
@@ -91,7 +91,7 @@ double MeanRawNorm(const Dataset& data, const SampleSelection& sel, Eigen::Index
 /// Levenberg–Marquardt from `ext` with the loss scale chosen (when automatic) from the start's
 /// residuals and, once, re-estimated from the refined residuals.
 LmOutcome RefineWithLossScale(Problem* problem, const Eigen::VectorXd& ext, const FitOptions& opt) {
-  const Dataset& data = *problem->data;
+  const DatasetView& data = *problem->data;
   const int np = NumParameters(data.num_channels());
   const SampleSelection& sel = problem->selection;
   const bool unknown_ref = problem->unknown_reference;
@@ -199,7 +199,7 @@ struct PassStats {
 
 /// One pass over the selected samples at the final model, split over the threads like the normal
 /// equations: residual sums, outliers beyond `outlier_limit`, and the direction coverage.
-PassStats ResidualPass(const Dataset& data, const SampleSelection& sel, const FitResult& res,
+PassStats ResidualPass(const DatasetView& data, const SampleSelection& sel, const FitResult& res,
                        const TermSetup& terms, bool unknown_ref, double mean_raw_norm,
                        double outlier_limit, int num_threads) {
   TermValues values;
@@ -258,10 +258,10 @@ PassStats ResidualPass(const Dataset& data, const SampleSelection& sel, const Fi
 
 /// Residual statistics of the final model: RMSEs, BIC, outliers; returns the pass's coverage and
 /// the RMS reference magnitude (nT) through the out-parameters.
-void FillResidualStatistics(const Dataset& data, const SampleSelection& sel, const FitOptions& opt,
-                            const TermSetup& terms, int p, double mean_raw_norm,
-                            double* outlier_limit, DirectionCoverage* coverage,
-                            double* field_rms_nT, FitResult* res) {
+void FillResidualStatistics(const DatasetView& data, const SampleSelection& sel,
+                            const FitOptions& opt, const TermSetup& terms, int p,
+                            double mean_raw_norm, double* outlier_limit,
+                            DirectionCoverage* coverage, double* field_rms_nT, FitResult* res) {
   const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
   TermValues values;
   values.time_shift_s = res->time_shift_s;
@@ -342,11 +342,14 @@ void DiagnoseFit(const FitOptions& opt, const std::vector<int>& free, int np, do
 }  // namespace
 
 bool UsesExtendedModel(const FitOptions& o) {
-  return o.prior.has_value() || o.hold.Any() || !o.fixed.empty() || o.estimate_time_shift ||
-         o.estimate_temperature_scale;
+  return o.prior.has_value() || o.hold.Any() || !o.fixed.empty() || UsesModelTerms(o);
 }
 
-FitResult FitExtended(const Dataset& data, const FitOptions& opt, const SampleSelection& sel) {
+bool UsesModelTerms(const FitOptions& o) {
+  return o.estimate_time_shift || o.estimate_temperature_scale;
+}
+
+FitResult FitExtended(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel) {
   const auto t0 = std::chrono::steady_clock::now();
   const int k = data.num_channels();
   const int np = NumParameters(k);

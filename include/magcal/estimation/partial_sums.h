@@ -111,8 +111,8 @@ struct PartialSums {
 /// chunk's first sample (chunks are numbered in the order of the concatenated data). Throws
 /// InputError (naming chunk.source) for a chunk that fails Dataset::Validate, lacks a
 /// reference magnitude that the request needs, or has the wrong number of channels.
-PartialSums AccumulateChunk(const Dataset& chunk, Eigen::Index offset, const SumRequest& request,
-                            int num_threads = 1);
+PartialSums AccumulateChunk(const DatasetView& chunk, Eigen::Index offset,
+                            const SumRequest& request, int num_threads = 1);
 
 /// Returns the sums over all the data for a request (e.g. a map over chunks and a reduction).
 using SumFunction = std::function<PartialSums(const SumRequest&)>;
@@ -123,6 +123,13 @@ using SumFunction = std::function<PartialSums(const SumRequest&)>;
 /// passes.
 FitResult CalibrateFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                             const FitOptions& options = {});
+
+/// CompareModelLevels() driven by `sums`: every level up to options.level, in order, each with
+/// its hold-out RMSE (two more fits per level on alternating blocks and a pass on the others),
+/// the same results as CompareModelLevels on the concatenated data, to rounding.
+std::vector<FitResult> CompareModelLevelsFromSums(const SumFunction& sums,
+                                                  const std::vector<std::string>& channel_names,
+                                                  const FitOptions& options = {});
 
 /// Levenberg–Marquardt on a callable: `normal(x)` returns JᵀWJ, JᵀWr and the cost over the free
 /// parameters `free` of the extended vector x (a kNormal pass). The driver Calibrate() uses.
