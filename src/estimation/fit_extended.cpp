@@ -357,12 +357,6 @@ FitResult FitExtended(const DatasetView& data, const FitOptions& opt, const Samp
   const ParameterPlan plan = MakePlan(data, opt, sel);
   const std::vector<int>& free = plan.free;
   const int p = static_cast<int>(free.size());
-  if (p == 0) {
-    throw InputError(
-        "nothing to fit: at level " + std::string(ToString(opt.level)) +
-        " every parameter is held or fixed; free at least one group, or evaluate the "
-        "calibration on these data with `magcal validate CAL.json DATA.csv`");
-  }
   FitResult res = InitResult(data, opt, free);
   auto finish = [&](FitStatus status, const std::string& message) {
     res.summary.status = status;

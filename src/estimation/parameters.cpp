@@ -165,6 +165,13 @@ ParameterPlan MakePlan(const DatasetView& data, const FitOptions& opt, const Sam
   for (int j = 0; j < plan.layout.size(); ++j) {
     if (keep[static_cast<std::size_t>(j)]) plan.free.push_back(j);
   }
+  if (plan.free.empty()) {
+    throw InputError("nothing to fit: at level " + std::string(ToString(opt.level)) +
+                         " every parameter is held or fixed; free at least one group, or "
+                         "evaluate the calibration on these data with `magcal validate CAL.json "
+                         "DATA.csv`",
+                     std::string(data.source));
+  }
   return plan;
 }
 

@@ -34,8 +34,8 @@ std::vector<std::string> ExtendedNames(const std::vector<std::string>& channel_n
 
 /// The plan for `options` on `data` over the selected samples (θ₀ is the selection's mean when
 /// not given). Throws InputError naming the problem for an unknown fixed name, a prior with the
-/// wrong channel count, a temperature channel the data do not have, or a time shift on data
-/// without strictly increasing times.
+/// wrong channel count, a temperature channel the data do not have, a time shift on data
+/// without strictly increasing times, or nothing left to fit (every parameter held).
 ParameterPlan MakePlan(const DatasetView& data, const FitOptions& options,
                        const SampleSelection& selection);
 
