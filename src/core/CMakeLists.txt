@@ -3,7 +3,8 @@ add_library(magcal_core
   sensor_model.cpp
   dataset.cpp
   time.cpp
-  bounded_input.cpp)
+  bounded_input.cpp
+  attitude.cpp)
 add_library(magcal::core ALIAS magcal_core)
 target_include_directories(magcal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

@@ -12,6 +12,9 @@ add_library(magcal_estimation
   fit_extended.cpp
   calibrate.cpp
   model_selection.cpp
-  partial_sums.cpp)
+  partial_sums.cpp
+  vector_residual.cpp
+  vector_attitude_check.cpp
+  vector_calibration.cpp)
 add_library(magcal::estimation ALIAS magcal_estimation)
 target_link_libraries(magcal_estimation PUBLIC magcal_core PRIVATE Threads::Threads $<BUILD_INTERFACE:magcal_warnings>)

@@ -574,8 +574,10 @@ LmResult MinimizeLevenbergMarquardt(
     const FitOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("fit options: " + why);
-  if (x0.size() != NumParameters(num_channels) + 1) {
-    throw InputError("the start vector has " + std::to_string(x0.size()) + " values, expected " +
+  // Entries after R (e.g. the alignment rotation of the vector fit) are passed through.
+  if (x0.size() < NumParameters(num_channels) + 1) {
+    throw InputError("the start vector has " + std::to_string(x0.size()) +
+                     " values, expected at least " +
                      std::to_string(NumParameters(num_channels) + 1) + " (9 + 3K + 1)");
   }
   estimation_detail::LmOutcome lm =

@@ -161,6 +161,9 @@ bool PassConfig::IsValid(std::string* why) const {
       !(temperature_scale_per_degC.cwiseAbs().maxCoeff() * temperature_swing_degC < 0.5)) {
     return fail("temperature scale coefficients times the swing must stay below 0.5");
   }
+  if (!(misalignment_deg.allFinite() && misalignment_deg.norm() < 90.0)) {
+    return fail("misalignment must be finite and below 90 degrees");
+  }
   if (truth.num_channels() != 4) {
     return fail("the panel model simulates exactly four channels (±x, ±y panels)");
   }
@@ -234,6 +237,15 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
   if (with_temp) out.data.aux_names.push_back(config.temperature_channel_name);
   out.data.ref_nT.resize(n);
   out.b_sensor_nT.resize(3, n);
+  out.b_body_nT.resize(3, n);
+  out.b_teme_nT.resize(3, n);
+  out.q_teme_from_body.resize(4, n);
+  out.misalignment_rad = config.misalignment_deg * kDeg;
+  const double mis_angle = out.misalignment_rad.norm();
+  const Eigen::Matrix3d sensor_from_body =
+      mis_angle > 0
+          ? Eigen::AngleAxisd(mis_angle, out.misalignment_rad / mis_angle).toRotationMatrix()
+          : Eigen::Matrix3d::Identity();
   out.r_ecef_km.resize(3, n);
   out.in_eclipse.assign(static_cast<std::size_t>(n), false);
   out.noise_floor_nT = std::sqrt(config.noise_nT * config.noise_nT +
@@ -292,6 +304,7 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
     const Eigen::Vector3d b_eci = ecef_from_eci.transpose() * field_fn(t, r_ecef);
     const Eigen::Matrix3d body_from_eci = body.q_inertial_from_body.toRotationMatrix().transpose();
     const Eigen::Vector3d b_body = body_from_eci * b_eci;
+    const Eigen::Vector3d b_sensor = sensor_from_body * b_body;
 
     // Cylindrical shadow: behind the Earth and within its radius of the Earth–Sun line.
     const double along = r_eci.dot(sun_eci);
@@ -326,9 +339,9 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
       const Eigen::Vector3d scale =
           Eigen::Vector3d::Ones() +
           config.temperature_scale_per_degC * (u_mag[k_panels] - config.temperature_mean_degC);
-      y = scale.asDiagonal() * (config.truth.ScaleSkew() * b_body) + out.truth.Offset(u_mag);
+      y = scale.asDiagonal() * (config.truth.ScaleSkew() * b_sensor) + out.truth.Offset(u_mag);
     } else {
-      y = config.truth.Distort(b_body, u_mag);
+      y = config.truth.Distort(b_sensor, u_mag);
     }
     for (int r = 0; r < 3; ++r) {
       y[r] += config.noise_nT * noise(rng);
@@ -340,7 +353,11 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
     out.data.raw_nT.col(i) = y;
     out.data.aux.col(i) = u;
     out.data.ref_nT[i] = b_body.norm();
-    out.b_sensor_nT.col(i) = b_body;
+    out.b_sensor_nT.col(i) = b_sensor;
+    out.b_body_nT.col(i) = b_body;
+    out.b_teme_nT.col(i) = b_eci;
+    const Eigen::Quaterniond& q = body.q_inertial_from_body;
+    out.q_teme_from_body.col(i) << q.w(), q.x(), q.y(), q.z();
     out.r_ecef_km.col(i) = r_ecef;
     out.in_eclipse[static_cast<std::size_t>(i)] = eclipse;
   }

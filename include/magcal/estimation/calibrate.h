@@ -170,6 +170,25 @@ struct FitSummary {
   std::string BriefReport() const;
 };
 
+/// The rotation from the attitude's body axes to the sensor axes, fitted by the attitude-aided
+/// vector calibration (vector_calibration.h); magnitudes alone cannot see it.
+struct Alignment {
+  bool estimated = false;  ///< false: scalar fit, no alignment known (identity assumed)
+  /// Rotation vector θ (rad, sensor frame): R_sensor_from_body = exp([θ]×), so that
+  /// raw = T·R_sensor_from_body·B_body + bias + S·u.
+  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation_sigma_rad = Eigen::Vector3d::Zero();  ///< 1σ of θ (rad)
+  /// The frame the attitude rotates the body into and the reference vectors are given in:
+  /// "ned", "ecef", "teme", or as the user named it.
+  std::string reference_frame;
+  std::string attitude_convention;  ///< as the attitude was read (ToString(AttitudeConvention))
+  /// RMS over samples and axes of R_body_from_sensor·Correct(raw) − B_body (nT): the vector
+  /// accuracy (in the start: the scalar fit with the identity alignment).
+  double vector_rmse_nT = 0.0;
+  double vector_rmse_start_nT = 0.0;
+  Eigen::Matrix3d SensorFromBody() const;  ///< exp([θ]×)
+};
+
 /// The result of a fit at one model level.
 struct FitResult {
   ModelLevel level = ModelLevel::kFull;
@@ -207,6 +226,8 @@ struct FitResult {
   Eigen::Vector3d temperature_scale_sigma_per_degC = Eigen::Vector3d::Zero();
   double temperature_reference_degC = 0.0;
   std::string temperature_channel;
+  /// The alignment rotation (attitude-aided vector calibration only; else not estimated).
+  Alignment alignment;
   std::vector<Diagnostic> diagnostics;
   FitSummary summary;
 

@@ -126,6 +126,8 @@ FitResult CalibrateFromSums(const SumFunction& sums, const std::vector<std::stri
 
 /// Levenberg–Marquardt on a callable: `normal(x)` returns JᵀWJ, JᵀWr and the cost over the free
 /// parameters `free` of the extended vector x (a kNormal pass). The driver Calibrate() uses.
+/// x0 holds at least 9 + 3K + 1 values; further entries (e.g. the alignment rotation of the
+/// vector fit, vector_calibration.h) are free or held like the others and never checked.
 struct LmResult {
   Eigen::VectorXd x;   ///< extended vector at the solution
   PartialSums normal;  ///< kNormal sums at the solution

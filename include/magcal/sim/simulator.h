@@ -80,6 +80,10 @@ struct PassConfig {
   Eigen::Vector3d temperature_scale_per_degC = Eigen::Vector3d::Zero();      ///< k (1/°C)
   Eigen::Vector3d temperature_offset_nT_per_degC = Eigen::Vector3d::Zero();  ///< S_θ (nT/°C)
   std::string temperature_channel_name = "temp_degC";
+  /// Misalignment of the magnetometer axes to the body (attitude) axes: rotation vector (deg) of
+  /// R_sensor_from_body = exp([θ]×); the sensor sees B_sensor = R_sensor_from_body·B_body.
+  /// Magnitudes cannot see it; the attitude-aided vector fit recovers it.
+  Eigen::Vector3d misalignment_deg = Eigen::Vector3d::Zero();
 
   /// A RAX-like sensor: scales within ±5 %, angles within ±3°, bias of a few µT, S of 1–3 µT/A.
   static SensorModel DefaultTruth();
@@ -99,7 +103,12 @@ struct SimulatedPass {
   double time_shift_s = 0.0;  ///< the simulated τ (s)
   Eigen::Vector3d temperature_scale_per_degC = Eigen::Vector3d::Zero();  ///< simulated k
   double temperature_reference_degC = 0.0;  ///< θ₀ of k (the swing's mean), °C
-  Eigen::Matrix3Xd b_sensor_nT;             ///< 3×N true field in the sensor (body) frame
+  Eigen::Matrix3Xd b_sensor_nT;             ///< 3×N true field in the sensor frame
+  Eigen::Matrix3Xd b_body_nT;               ///< 3×N true field in the body (attitude) frame
+  Eigen::Matrix3Xd b_teme_nT;               ///< 3×N true field in TEME (the inertial frame)
+  /// 4×N attitude q_teme_from_body (w, x, y, z; Hamilton, v_teme = q v_body q*).
+  Eigen::Matrix4Xd q_teme_from_body;
+  Eigen::Vector3d misalignment_rad = Eigen::Vector3d::Zero();  ///< the simulated θ (rad)
   Eigen::Matrix3Xd r_ecef_km;               ///< 3×N positions
   std::vector<bool> in_eclipse;             ///< N flags
   /// Per-axis noise floor of the magnitude residual, sqrt(noise² + quantization²/12) (nT).
