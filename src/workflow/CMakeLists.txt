@@ -4,7 +4,9 @@ add_library(magcal_workflow
   dataset_reader.cpp
   log_dataset.cpp
   reference_model.cpp
+  attitude_reference.cpp
   calibration_json.cpp
+  alignment_json.cpp
   calibration_summary.cpp
   cross_validation.cpp
   apply.cpp

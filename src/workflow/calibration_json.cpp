@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "alignment_json.h"
 #include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
@@ -221,6 +222,7 @@ json LevelToJson(const FitResult& r, bool selected) {
                   {"temperature_scale_per_degC", Vec(r.temperature_scale_per_degC)},
                   {"temperature_scale_sigma_per_degC", Vec(r.temperature_scale_sigma_per_degC)}};
   }
+  if (r.alignment.estimated) j["alignment"] = detail::AlignmentToJson(r.alignment);
   json diags = json::array();
   for (const auto& d : r.diagnostics) {
     diags.push_back({{"severity", EnumName(d.severity)},
@@ -314,6 +316,9 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
       (std::string(key) == "temperature_scale_per_degC" ? r.temperature_scale_per_degC
                                                         : r.temperature_scale_sigma_per_degC) = k;
     }
+  }
+  if (j.contains("alignment")) {
+    r.alignment = detail::AlignmentFromJson(j.at("alignment"), path + ".alignment", rd.source);
   }
   const json& out = rd.At(j, "outliers", path);
   if (!out.is_array()) rd.Fail(path + ".outliers", "expected an array of sample indices");

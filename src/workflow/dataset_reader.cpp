@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 
+#include "magcal/core/attitude.h"
 #include "magcal/core/error.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/columns.h"
@@ -15,6 +16,7 @@
 #include "magcal/io/telemetry.h"
 #include "magcal/io/time_column.h"
 #include "magcal/io/units.h"
+#include "magcal/workflow/attitude_reference.h"
 #include "magcal/workflow/log_dataset.h"
 #include "magcal/workflow/reference_model.h"
 
@@ -46,6 +48,7 @@ struct RowColumns {
   int time = -1;
   std::array<int, 3> pos{-1, -1, -1};
   bool has_pos = false;
+  std::vector<int> att;  // the four attitude columns, or none
 };
 
 }  // namespace
@@ -95,6 +98,21 @@ bool DatasetOptions::IsValid(std::string* why) const {
       break;
     default:
       break;
+  }
+  if (!attitude_columns.empty()) {
+    if (attitude_columns.size() != 4) {
+      return fail("--attitude-columns needs exactly four names (the quaternion)");
+    }
+    if (reference != ReferenceSource::kModel) {
+      return fail("attitude columns need a field model reference (--ref-model) for the "
+                  "reference vectors");
+    }
+    try {
+      ParseAttitudeConvention(attitude_convention);
+      ParseAttitudeFrame(attitude_frame);
+    } catch (const InputError& e) {
+      return fail(e.message());
+    }
   }
   return true;
 }
@@ -150,6 +168,7 @@ struct Loader {
   Eigen::MatrixXd aux_read;  // k_here x N
   Eigen::VectorXd ref, time;
   Eigen::Matrix3Xd raw, pos;
+  Eigen::Matrix4Xd att;  // attitude columns as read (file order)
   std::vector<std::uint64_t> hashes;  // of each row's values, to find exact duplicates
   std::vector<std::size_t> skipped;   // lines of skipped rows
 
@@ -164,7 +183,33 @@ struct Loader {
   void Reorder();
   void MergeTelemetry(Dataset& d, std::vector<bool>* keep);
   void Reference(Dataset& d);
+  void Attitude(const TleOptions& tle, const Eigen::Matrix3Xd& deg_km,
+                const Eigen::VectorXd& unix_s);
 };
+
+// The attitude as q_ref_from_body and the model's field vectors in its frame.
+void Loader::Attitude(const TleOptions& tle, const Eigen::Matrix3Xd& deg_km,
+                      const Eigen::VectorXd& unix_s) {
+  const AttitudeConvention conv = ParseAttitudeConvention(o.attitude_convention);
+  const AttitudeFrame frame = ParseAttitudeFrame(o.attitude_frame);
+  AttitudeReference& a = out.attitude;
+  a.convention = ToString(conv);
+  a.frame = std::string(ToString(frame));
+  a.q_ref_from_body.resize(4, att.cols());
+  for (Eigen::Index i = 0; i < att.cols(); ++i) {
+    const double norm = att.col(i).norm();
+    if (!(std::abs(norm - 1.0) < 1e-3)) {
+      throw InputError("the attitude quaternion has norm " + std::to_string(norm) +
+                           " (a unit quaternion is expected: check --attitude-columns)",
+                       src(), out.lines[static_cast<std::size_t>(i)], o.attitude_columns[0]);
+    }
+    const Eigen::Quaterniond q = ReferenceFromBody(att.col(i), conv);
+    a.q_ref_from_body.col(i) << q.w(), q.x(), q.y(), q.z();
+  }
+  a.b_ref_nT = ReferenceVectors(o.ref_model, tle,
+                                positions ? positions->kind : PositionColumns::Kind::kEcef,
+                                deg_km, unix_s, frame, src(), nullptr);
+}
 
 void Loader::ResolveColumns() {
   const auto& header = reader.header();
@@ -247,6 +292,9 @@ void Loader::ResolveColumns() {
     meta.position_columns.assign(positions->names.begin(), positions->names.end());
     meta.position_units = positions->UnitsText();
   }
+  for (const std::string& name : o.attitude_columns) {
+    cols.att.push_back(reader.RequireColumn(name, "attitude quaternion"));
+  }
 }
 
 std::vector<io::CsvColumn> Loader::Wanted() const {
@@ -258,6 +306,7 @@ std::vector<io::CsvColumn> Loader::Wanted() const {
   if (cols.has_pos) {
     for (int c : cols.pos) want.push_back({c, false, 1.0, false});
   }
+  for (int c : cols.att) want.push_back({c, false, 1.0, false});
   return want;
 }
 
@@ -318,6 +367,8 @@ void Loader::Read() {
   if (cols.ref >= 0) ref.resize(N);
   if (has_time) time.resize(N);
   pos.resize(3, cols.has_pos ? N : 0);
+  const std::size_t att_at = pos_at + (cols.has_pos ? 3 : 0);
+  att.resize(4, cols.att.empty() ? 0 : N);
   out.lines.resize(table.rows);
   hashes.resize(table.rows);
   const std::size_t w = table.width;
@@ -331,6 +382,9 @@ void Loader::Read() {
       if (has_time) time[i] = v[time_at] + time_base.offset_s;
       if (cols.has_pos) {
         for (int a = 0; a < 3; ++a) pos(a, i) = v[pos_at + static_cast<std::size_t>(a)];
+      }
+      if (!cols.att.empty()) {
+        for (int a = 0; a < 4; ++a) att(a, i) = v[att_at + static_cast<std::size_t>(a)];
       }
       out.lines[static_cast<std::size_t>(i)] = b.lines[r];
       hashes[static_cast<std::size_t>(i)] = io::RowHash(std::string_view(
@@ -368,6 +422,7 @@ void Loader::Reorder() {
   if (ref.size()) ref = Eigen::VectorXd(ref(idx));
   time = Eigen::VectorXd(time(idx));
   if (pos.cols()) pos = Eigen::Matrix3Xd(pos(Eigen::all, idx));
+  if (att.cols()) att = Eigen::Matrix4Xd(att(Eigen::all, idx));
   std::vector<std::size_t> lines;
   for (std::size_t i : order.keep) lines.push_back(out.lines[i]);
   out.lines = std::move(lines);
@@ -452,6 +507,7 @@ void Loader::Reference(Dataset& d) {
       d.ref_nT = ReferenceMagnitudes(
           o.ref_model, tle, positions ? positions->kind : PositionColumns::Kind::kEcef, deg_km,
           d.time_s, src(), &out.warnings);
+      if (att.cols() > 0) Attitude(tle, deg_km, d.time_s);
       break;
     }
     case ReferenceSource::kNone:
@@ -465,7 +521,13 @@ void Loader::Reference(Dataset& d) {
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) return LoadLogDataset(path, options);
+  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) {
+    if (!options.attitude_columns.empty()) {
+      throw InputError("attitude columns are read from CSV files only (not from a flight log)",
+                       path);
+    }
+    return LoadLogDataset(path, options);
+  }
   io::CsvOptions csv;
   csv.compute_sha256 = options.compute_checksum && path != "-";
   Loader L(path, options, csv);
@@ -533,6 +595,10 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
     if (d.time_s.size()) s.time_s = d.time_s(idx);
     s.aux = d.aux(Eigen::all, idx);
     if (d.ref_nT.size()) s.ref_nT = d.ref_nT(idx);
+    if (out.attitude.size() > 0) {
+      out.attitude.q_ref_from_body = Eigen::Matrix4Xd(out.attitude.q_ref_from_body(Eigen::all, idx));
+      out.attitude.b_ref_nT = Eigen::Matrix3Xd(out.attitude.b_ref_nT(Eigen::all, idx));
+    }
     std::vector<std::size_t> lines;
     for (auto i : idx) lines.push_back(out.lines[static_cast<std::size_t>(i)]);
     out.lines = std::move(lines);

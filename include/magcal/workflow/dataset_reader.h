@@ -12,6 +12,7 @@
 
 #include "magcal/core/dataset.h"
 #include "magcal/core/progress.h"
+#include "magcal/estimation/vector_calibration.h"
 #include "magcal/workflow/calibration_json.h"
 
 namespace magcal::workflow {
@@ -90,6 +91,16 @@ struct DatasetOptions {
   /// applied on board) instead of undoing them to get the raw field (default false: undo).
   bool log_as_logged = false;
 
+  /// Attitude quaternion columns for the attitude-aided vector calibration: four names in the
+  /// file's order (w,x,y,z for scalar-first, x,y,z,w for scalar-last), read from the data file
+  /// (CSV only, never interpolated from a telemetry file). Empty: no attitude. Needs a field
+  /// model reference (kModel), whose vectors are computed in `attitude_frame`.
+  std::vector<std::string> attitude_columns;
+  /// How the quaternions are written (core/attitude.h): "" = "scalar-first,body-to-ref,hamilton"
+  /// (PX4 vehicle_attitude.q: body FRD to NED).
+  std::string attitude_convention;
+  /// The frame the attitude rotates the body into: "ned" (default), "ecef" or "teme".
+  std::string attitude_frame = "ned";
   /// Compute the SHA-256 of the data file for the calibration's metadata.
   bool compute_checksum = true;
   /// Called as the data file is read (bytes done, of its size if it is a regular file); empty:
@@ -110,6 +121,9 @@ struct LoadedDataset {
   /// What was read, for the data summary (a flight log: topic, instance, samples, time span,
   /// where the telemetry and the position came from). Empty for CSV.
   std::vector<std::string> notes;
+  /// The attitude (q_ref_from_body) and the model's reference vectors in its frame, one per
+  /// sample; empty (size 0) without DatasetOptions::attitude_columns.
+  AttitudeReference attitude;
 };
 
 /// Reads a data set. Throws InputError naming the file, line and column for malformed input,
