@@ -8,6 +8,7 @@
 #include "progress_display.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
+#include "magcal/estimation/vector_calibration.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/calibration_summary.h"
@@ -32,7 +33,46 @@ struct CalibrateFlags {
   double time_shift_max_s = 2.0;
   std::string temperature_scale;  // channel name
   double temperature_ref_degC = std::numeric_limits<double>::quiet_NaN();
+  // Attitude-aided vector calibration (docs/estimation.md, "Attitude-aided vector calibration").
+  bool vector = false;
+  std::string attitude_columns;
+  std::string attitude_convention;
+  std::string attitude_frame = "ned";
 };
+
+/// The attitude flags into the data set options (usage errors: exit 2).
+void ApplyAttitudeFlags(const CalibrateFlags& f, workflow::DatasetOptions* o) {
+  if (!f.vector) {
+    if (!f.attitude_columns.empty()) {
+      throw CLI::ValidationError("--attitude-columns", "is used by --vector only");
+    }
+    return;
+  }
+  if (f.attitude_columns.empty()) {
+    throw CLI::ValidationError("--vector", "needs --attitude-columns (e.g. qw,qx,qy,qz)");
+  }
+  if (o->reference != workflow::ReferenceSource::kModel) {
+    throw CLI::ValidationError("--vector",
+                               "needs --ref-model (the reference is the model's field vector)");
+  }
+  o->attitude_columns = SplitList(f.attitude_columns);
+  o->attitude_convention = f.attitude_convention;
+  o->attitude_frame = f.attitude_frame;
+  std::string why;
+  if (!o->IsValid(&why)) throw CLI::ValidationError("--attitude-*", why);
+}
+
+/// The fit: the vector fit with --vector, else the scalar fit of one level or of all.
+std::vector<FitResult> Fit(const CalibrateFlags& f, const workflow::LoadedDataset& loaded,
+                           const FitOptions& fit, bool all) {
+  if (!f.vector) {
+    if (all) return CompareModelLevels(loaded.data, fit);
+    return {Calibrate(loaded.data, fit)};
+  }
+  VectorFitOptions vo;
+  vo.scalar = fit;
+  return {CalibrateVector(loaded.data, loaded.attitude, vo).fit};
+}
 
 void ApplyTermFlags(const CalibrateFlags& f, FitOptions* fit) {
   fit->estimate_time_shift = f.time_shift;
@@ -93,17 +133,19 @@ void Run(const CalibrateFlags& f) {
   }
   std::string why;
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
+  ApplyAttitudeFlags(f, &opts);
+  if (f.vector) {
+    VectorFitOptions vo;
+    vo.scalar = fit;
+    if (all) throw CLI::ValidationError("--vector", "fits one level: give --level, not all");
+    if (!vo.IsValid(&why)) throw CLI::ValidationError("--vector", why);
+  }
 
   io::CheckOutputPaths({f.output}, {f.input, opts.telemetry_file, opts.tle_file, opts.ref_model});
   const workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
   PrintDatasetNotes(loaded);
 
-  std::vector<FitResult> levels;
-  if (all) {
-    levels = CompareModelLevels(loaded.data, fit);
-  } else {
-    levels.push_back(Calibrate(loaded.data, fit));
-  }
+  std::vector<FitResult> levels = Fit(f, loaded, fit, all);
   workflow::AddPlausibilityDiagnostics(loaded.data, loaded.meta, &levels);
   workflow::CalibrationFile file =
       workflow::MakeCalibrationFile(loaded.meta, std::move(levels), all ? -1 : 0);
@@ -155,6 +197,19 @@ void AddCalibrateCommand(CLI::App& app) {
                   "--aux)");
   cmd->add_option("--temperature-ref", f->temperature_ref_degC,
                   "theta0 of --temperature-scale, degC (default: the channel's mean)");
+  cmd->add_flag("--vector", f->vector,
+                "attitude-aided vector calibration: fit T, bias, S and the alignment rotation "
+                "to the model's field vectors rotated by the attitude (needs --attitude-columns "
+                "and --ref-model)");
+  cmd->add_option("--attitude-columns", f->attitude_columns,
+                  "the four attitude quaternion columns in the file's order, e.g. "
+                  "qw,qx,qy,qz (scalar-first) or qx,qy,qz,qw (with --attitude-convention "
+                  "scalar-last)");
+  cmd->add_option("--attitude-convention", f->attitude_convention,
+                  "comma list: scalar-first|scalar-last, body-to-ref|ref-to-body, hamilton|jpl "
+                  "(default scalar-first,body-to-ref,hamilton: PX4 vehicle_attitude.q)");
+  cmd->add_option("--attitude-frame", f->attitude_frame,
+                  "frame the attitude rotates the body into: ned (default), ecef or teme");
   f->data.Register(cmd, /*reference=*/true);
   f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });

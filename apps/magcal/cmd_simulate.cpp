@@ -26,7 +26,8 @@ struct SimulateFlags {
   bool print_config = false;
   sim::PassConfig c;  // flag values (applied only if given)
   std::string start_utc;
-  std::vector<double> inertia, rate0, sun, bias, scale, angles_deg, temp_scale_ppm, temp_offset;
+  std::vector<double> inertia, rate0, sun, bias, scale, angles_deg, temp_scale_ppm, temp_offset,
+      misalignment_deg;
   std::string channels;
   std::string field;
   std::string tle, sat;
@@ -107,6 +108,11 @@ void Run(const SimulateFlags& f) {
       tf.levels[0].temperature_channel = config.temperature_channel_name;
       tf.levels[0].temperature_reference_degC = pass.temperature_reference_degC;
     }
+    // The alignment the simulated attitude (q_teme_from_body columns) refers to.
+    tf.levels[0].alignment.estimated = pass.misalignment_rad.norm() > 0;
+    tf.levels[0].alignment.rotation_rad = pass.misalignment_rad;
+    tf.levels[0].alignment.reference_frame = "teme";
+    tf.levels[0].alignment.attitude_convention = "scalar-first,body-to-ref,hamilton";
     tf.meta.input_file = f.output == "-" ? "<stdout>" : f.output;
     tf.meta.field_columns = {"bx_nT", "by_nT", "bz_nT"};
     tf.meta.reference_detail = "bref_nT (simulated |B|, noise floor " +
@@ -262,6 +268,13 @@ void AddSimulateCommand(CLI::App& app) {
           ->delimiter(',')
           ->expected(3),
       [fp](sim::PassConfig& p) { p.temperature_offset_nT_per_degC = V3(fp->temp_offset); });
+  s.emplace_back(
+      cmd->add_option("--misalignment-deg", fp->misalignment_deg,
+                      "rotation vector x,y,z (deg) of the magnetometer axes against the body "
+                      "(attitude) axes, R_sensor_from_body = exp([theta]x) (default 0)")
+          ->delimiter(',')
+          ->expected(3),
+      [fp](sim::PassConfig& p) { p.misalignment_deg = V3(fp->misalignment_deg); });
   cmd->callback([f] { Run(*f); });
 }
 

@@ -10,6 +10,7 @@ add_library(magcal_workflow
   calibration_summary.cpp
   cross_validation.cpp
   apply.cpp
+  level_terms.cpp
   simulated_csv.cpp
   pass_config_json.cpp
   plausibility.cpp

@@ -13,6 +13,7 @@
 #include "magcal/io/units.h"
 #include "magcal/realtime/corrector.h"
 #include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/level_terms.h"
 
 namespace magcal::workflow {
 namespace {
@@ -53,18 +54,30 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
   if (!level->model.IsValid(&why)) {
     throw InputError("the " + level_name + " level is not a valid sensor model: " + why);
   }
+  // τ cannot be applied row by row (refused); k and the alignment rotation are applied.
+  RefuseUnsupportedTerms(*level, "apply", /*temperature_supported=*/true);
+  const bool temperature = HasTemperatureScale(*level);
+  const bool aligned = level->alignment.estimated;
   // A level without time-varying terms (S = 0: bias, bias-scale, constant) needs no channels.
   SensorModel model = level->model;
-  if (model.num_channels() > 0 && model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0) {
+  if (!temperature && model.num_channels() > 0 &&
+      model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0) {
     model.s_nT_per_unit.resize(3, 0);
   }
   const int K = model.num_channels();
+  const std::vector<std::string>& cal_channels =
+      level->channel_names.empty() ? cal.meta.channel_names : level->channel_names;
+  const int temperature_index = temperature ? TemperatureChannelIndex(*level, cal_channels) : -1;
+  const Eigen::Matrix3d a_matrix = model.Correction();
+  const Eigen::Matrix3d body_from_sensor = level->alignment.SensorFromBody().transpose();
   // The same arithmetic as flight code: the allocation-free Corrector (and so the C API and the
   // exported C header), bit for bit, up to its compile-time maximum of channels
   // (MAGCAL_C_MAX_CHANNELS); more channels are corrected with SensorModel::Correct (the same
   // formula, not necessarily the same last bit).
   std::unique_ptr<Corrector> corrector;
-  if (K <= Corrector::kMaxChannels) corrector = std::make_unique<Corrector>(model);
+  if (K <= Corrector::kMaxChannels && !temperature) {
+    corrector = std::make_unique<Corrector>(model);
+  }
 
   const auto& header = in.header();
   const std::array<int, 3> fc = io::FindFieldColumns(header, options.field_columns, in.source());
@@ -154,7 +167,16 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
   static constexpr const char* kNt[] = {"bx_cal_nT", "by_cal_nT", "bz_cal_nT", "b_cal_nT"};
   static constexpr const char* kRel[] = {"bx_cal_xunit", "by_cal_xunit", "bz_cal_xunit",
                                          "b_cal_xunit"};
-  for (const char* n : relative ? kRel : kNt) {
+  // With an alignment rotation the field is in the attitude's body axes.
+  static constexpr const char* kBody[] = {"bx_cal_body_nT", "by_cal_body_nT", "bz_cal_body_nT",
+                                          "b_cal_nT"};
+  if (aligned) {
+    sum.warnings.push_back(
+        "the calibration carries an alignment rotation (vector calibration against attitude in " +
+        level->alignment.reference_frame +
+        "): the calibrated field is in the attitude's body axes, columns bx_cal_body_nT, ...");
+  }
+  for (const char* n : aligned ? kBody : (relative ? kRel : kNt)) {
     line.push_back(',');
     line.append(n);
   }
@@ -190,11 +212,14 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
       u[k] = c >= 0 ? in.Number(c) : uf[f++];
     }
     Eigen::Vector3d b;
-    if (corrector) {
+    if (temperature) {
+      b = CorrectWithTemperature(*level, a_matrix, raw, u, temperature_index);
+    } else if (corrector) {
       corrector->Correct(raw.data(), u.data(), b.data());
     } else {
       b = model.Correct(raw, u);
     }
+    if (aligned) b = body_from_sensor * b;
     if (!b.allFinite() || !std::isfinite(b.norm())) {
       in.Fail(-1, "the calibrated field overflows (not a finite number): the values of this row "
                   "or the calibration's parameters are too extreme");

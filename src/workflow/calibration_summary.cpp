@@ -12,10 +12,38 @@ namespace magcal::workflow {
 namespace {
 
 
+/// Parameters the level estimated: the model's, the model terms' (τ, k; a term with a zero σ
+/// was held) and the alignment rotation's.
 int NumEstimated(const FitResult& r) {
   int n = 0;
   for (bool e : r.estimated) n += e ? 1 : 0;
+  if (r.time_shift_sigma_s > 0) ++n;
+  for (int a = 0; a < 3; ++a) n += r.temperature_scale_sigma_per_degC[a] > 0 ? 1 : 0;
+  if (r.alignment.estimated) n += 3;
   return n;
+}
+
+/// The alignment of a vector calibration, in degrees with 1σ ("" without one).
+std::string FormatAlignment(const FitResult& r) {
+  if (!r.alignment.estimated) return "";
+  const Alignment& a = r.alignment;
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "Alignment (sensor from body, attitude frame %s, %s): rotation vector (deg)\n"
+                "  (%.4f +/- %.4f, %.4f +/- %.4f, %.4f +/- %.4f), angle %.4f deg\n",
+                a.reference_frame.c_str(),
+                a.attitude_convention.empty() ? "convention not recorded"
+                                              : a.attitude_convention.c_str(),
+                a.rotation_rad[0] * kDegPerRad, a.rotation_sigma_rad[0] * kDegPerRad,
+                a.rotation_rad[1] * kDegPerRad, a.rotation_sigma_rad[1] * kDegPerRad,
+                a.rotation_rad[2] * kDegPerRad, a.rotation_sigma_rad[2] * kDegPerRad,
+                a.rotation_rad.norm() * kDegPerRad);
+  std::string s = buf;
+  std::snprintf(buf, sizeof buf,
+                "Vector RMSE in the body frame (per axis): %.1f nT (%.1f nT with the magnitude "
+                "fit alone)\n",
+                a.vector_rmse_nT, a.vector_rmse_start_nT);
+  return s + buf;
 }
 
 std::string Fmt(const char* f, double v) {
@@ -61,6 +89,14 @@ std::string FormatAccuracyTable(const CalibrationFile& file) {
                   AngularAccuracyDeg(r.rmse_after_nT, 50000), r.bic,
                   std::string(ToString(r.summary.status)).c_str());
     s += buf;
+  }
+  bool aligned = !file.levels.empty();
+  for (const FitResult& r : file.levels) aligned = aligned && r.alignment.estimated;
+  if (aligned) {
+    s += "  (* = selected level. RMSE leaves out the outliers (residual beyond 5 robust sigma);\n"
+         "  all = every sample. The alignment rotation was fitted against the attitude, so the\n"
+         "  corrected vectors are in the body frame; see the vector RMSE above.)\n";
+    return s;
   }
   s += "  (* = selected level. RMSE leaves out the outliers (residual beyond 5 robust sigma);\n"
        "  all = every sample. The angle is a magnitude metric: a magnitude fit cannot see a\n"
@@ -156,6 +192,7 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     }
     s += buf;
   }
+  s += FormatAlignment(r);
   s += "\n" + FormatAccuracyTable(file);
   bool any = false;
   for (const auto& l : file.levels) {

@@ -6,6 +6,7 @@
 #include "magcal/core/error.h"
 #include "magcal/estimation/model_selection.h"
 #include "magcal/io/units.h"
+#include "magcal/workflow/level_terms.h"
 
 namespace magcal::workflow {
 namespace {
@@ -67,6 +68,13 @@ std::string ExportLevel(const CalibrationFile& cal, const FitResult& level,
                      std::string(ToString(level.summary.status)) +
                      (level.HasErrors() ? " with errors (see its diagnostics)" : "") +
                      ": not exported; choose another --level or calibrate again");
+  }
+  RefuseUnsupportedTerms(level, "the export", /*temperature_supported=*/false);
+  if (level.alignment.estimated) {
+    warnings->push_back(
+        "the calibration's alignment rotation (vector calibration) is not exported: the "
+        "exported correction gives the field in the magnetometer's axes; set the board "
+        "rotation separately");
   }
   SensorModel model = level.model;
   std::vector<std::string> names = level.channel_names;

@@ -78,6 +78,15 @@ std::string PassConfigToJsonText(const sim::PassConfig& c) {
   j["noise_nT"] = c.noise_nT;
   j["quantization_nT"] = c.quantization_nT;
   j["truth"] = TruthToJson(c.truth, c.channel_names);
+  // Model terms and the misalignment (zero: off).
+  j["time_shift_s"] = c.time_shift_s;
+  j["temperature_swing_degC"] = c.temperature_swing_degC;
+  j["temperature_mean_degC"] = c.temperature_mean_degC;
+  j["temperature_period_s"] = c.temperature_period_s;
+  j["temperature_scale_per_degC"] = Vec3(c.temperature_scale_per_degC);
+  j["temperature_offset_nT_per_degC"] = Vec3(c.temperature_offset_nT_per_degC);
+  j["temperature_channel_name"] = c.temperature_channel_name;
+  j["misalignment_deg"] = Vec3(c.misalignment_deg);
   return j.dump(2) + "\n";
 }
 
@@ -146,6 +155,22 @@ sim::PassConfig PassConfigFromJsonText(std::string_view text, const std::string&
       c.noise_nT = Number(v, k, source);
     } else if (k == "quantization_nT") {
       c.quantization_nT = Number(v, k, source);
+    } else if (k == "time_shift_s") {
+      c.time_shift_s = Number(v, k, source);
+    } else if (k == "temperature_swing_degC") {
+      c.temperature_swing_degC = Number(v, k, source);
+    } else if (k == "temperature_mean_degC") {
+      c.temperature_mean_degC = Number(v, k, source);
+    } else if (k == "temperature_period_s") {
+      c.temperature_period_s = Number(v, k, source);
+    } else if (k == "temperature_scale_per_degC") {
+      c.temperature_scale_per_degC = Vector3(v, k, source);
+    } else if (k == "temperature_offset_nT_per_degC") {
+      c.temperature_offset_nT_per_degC = Vector3(v, k, source);
+    } else if (k == "temperature_channel_name") {
+      c.temperature_channel_name = string_value(v, k);
+    } else if (k == "misalignment_deg") {
+      c.misalignment_deg = Vector3(v, k, source);
     } else if (k != "truth") {
       throw InputError("unknown key '" + k + "' (see `magcal simulate --print-config`)", source);
     }

@@ -17,7 +17,9 @@ std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& cha
   std::vector<std::string> c = {"time_utc", "unix_s", "bx_nT", "by_nT", "bz_nT"};
   c.insert(c.end(), channel_names.begin(), channel_names.end());
   for (const char* n : {"bref_nT", "in_eclipse", "ecef_x_km", "ecef_y_km", "ecef_z_km", "lat_deg",
-                        "lon_deg", "alt_km", "bx_true_nT", "by_true_nT", "bz_true_nT"}) {
+                        "lon_deg", "alt_km", "bx_true_nT", "by_true_nT", "bz_true_nT",
+                        "q_teme_from_body_w", "q_teme_from_body_x", "q_teme_from_body_y",
+                        "q_teme_from_body_z"}) {
     c.emplace_back(n);
   }
   return c;
@@ -64,6 +66,10 @@ void WriteSimulatedCsv(const sim::SimulatedPass& pass, io::AtomicOutputFile& out
     for (int k = 0; k < 3; ++k) {
       line += ',';
       io::AppendNumber(&line, pass.b_sensor_nT(k, i));
+    }
+    for (int k = 0; k < 4; ++k) {
+      line += ',';
+      io::AppendNumber(&line, pass.q_teme_from_body(k, i));
     }
     line += '\n';
     out.Write(line);

@@ -1,7 +1,7 @@
 #pragma once
 // A simulated pass as the CSV `magcal simulate` writes: time (ISO 8601 UTC and Unix seconds),
 // raw field (nT), panel currents (A), reference magnitude (nT), eclipse flag, position (ECEF km
-// and WGS84 geodetic), and the true field in the sensor frame (nT).
+// and WGS84 geodetic), the true field in the sensor frame (nT) and the attitude (TEME from body).
 
 #include <string>
 #include <vector>
@@ -13,7 +13,8 @@ namespace magcal::workflow {
 
 /// The column names, in order: time_utc, unix_s, bx_nT, by_nT, bz_nT, <channels...>, bref_nT,
 /// in_eclipse, ecef_x_km, ecef_y_km, ecef_z_km, lat_deg, lon_deg, alt_km, bx_true_nT,
-/// by_true_nT, bz_true_nT.
+/// by_true_nT, bz_true_nT, q_teme_from_body_w, _x, _y, _z (the attitude: scalar-first,
+/// body-to-ref, Hamilton, into TEME).
 std::vector<std::string> SimulatedCsvColumns(const std::vector<std::string>& channel_names);
 
 /// Writes the pass (numbers in their shortest round-trip form). Throws InputError on write errors.

@@ -1,0 +1,52 @@
+// Applying or refusing a level's model terms (see level_terms.h).
+#include "magcal/workflow/level_terms.h"
+
+#include <cstdio>
+
+#include "magcal/core/error.h"
+
+namespace magcal::workflow {
+
+bool HasTemperatureScale(const FitResult& level) {
+  return level.temperature_scale_per_degC.cwiseAbs().maxCoeff() > 0;
+}
+
+void RefuseUnsupportedTerms(const FitResult& level, std::string_view what,
+                            bool temperature_supported) {
+  const std::string level_name(ToString(level.level));
+  if (level.time_shift_s != 0.0) {
+    char tau[64];
+    std::snprintf(tau, sizeof tau, "%.6g", level.time_shift_s);
+    throw InputError("the " + level_name + " level has a time shift tau = " + tau +
+                     " s between the magnetometer and the channels, which " + std::string(what) +
+                     " cannot apply (it would need the channels at t - tau): shift the "
+                     "telemetry's time stamps by tau, or calibrate without --time-shift");
+  }
+  if (!temperature_supported && HasTemperatureScale(level)) {
+    throw InputError("the " + level_name + " level has a temperature scale (channel " +
+                     level.temperature_channel + "), which " + std::string(what) +
+                     " cannot represent: calibrate without --temperature-scale for this use");
+  }
+}
+
+int TemperatureChannelIndex(const FitResult& level,
+                            const std::vector<std::string>& channel_names) {
+  for (std::size_t i = 0; i < channel_names.size(); ++i) {
+    if (channel_names[i] == level.temperature_channel) return static_cast<int>(i);
+  }
+  throw InputError("the temperature scale's channel '" + level.temperature_channel +
+                   "' is not among the calibration's channels");
+}
+
+Eigen::Vector3d CorrectWithTemperature(const FitResult& level, const Eigen::Matrix3d& a_matrix,
+                                       const Eigen::Vector3d& raw_nT,
+                                       const Eigen::Ref<const Eigen::VectorXd>& u,
+                                       int temperature_index) {
+  const double dtheta = u[temperature_index] - level.temperature_reference_degC;
+  const Eigen::Vector3d d =
+      Eigen::Vector3d::Ones() + level.temperature_scale_per_degC * dtheta;
+  const Eigen::Vector3d off = level.model.Offset(u);
+  return a_matrix * (raw_nT - off).cwiseQuotient(d);
+}
+
+}  // namespace magcal::workflow
