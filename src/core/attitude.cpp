@@ -67,16 +67,16 @@ Eigen::Quaterniond ReferenceFromBody(const Eigen::Vector4d& v, const AttitudeCon
   q.normalize();
   // A JPL quaternion of a rotation is the conjugate of the Hamilton quaternion of that rotation;
   // a reference-to-body quaternion is the conjugate of the body-to-reference one.
-  const bool conjugate = (c.direction == C::Direction::kReferenceToBody) !=
-                         (c.algebra == C::Algebra::kJpl);
+  const bool conjugate =
+      (c.direction == C::Direction::kReferenceToBody) != (c.algebra == C::Algebra::kJpl);
   return conjugate ? q.conjugate() : q;
 }
 
 Eigen::Vector4d AttitudeColumns(const Eigen::Quaterniond& q_ref_from_body,
                                 const AttitudeConvention& c) {
   using C = AttitudeConvention;
-  const bool conjugate = (c.direction == C::Direction::kReferenceToBody) !=
-                         (c.algebra == C::Algebra::kJpl);
+  const bool conjugate =
+      (c.direction == C::Direction::kReferenceToBody) != (c.algebra == C::Algebra::kJpl);
   const Eigen::Quaterniond q = conjugate ? q_ref_from_body.conjugate() : q_ref_from_body;
   return c.order == C::Order::kScalarFirst ? Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())
                                            : Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());

@@ -49,8 +49,8 @@ std::string BetterConvention(const AttitudeReference& att, const Eigen::Matrix3X
   for (int flip = 1; flip < 4; ++flip) {
     C other = as_read;
     if (flip & 1) {
-      other.order = as_read.order == C::Order::kScalarFirst ? C::Order::kScalarLast
-                                                            : C::Order::kScalarFirst;
+      other.order =
+          as_read.order == C::Order::kScalarFirst ? C::Order::kScalarLast : C::Order::kScalarFirst;
     }
     if (flip & 2) {
       other.direction = as_read.direction == C::Direction::kBodyToReference
@@ -76,8 +76,7 @@ void DiagnoseAttitude(const Dataset& data, const AttitudeReference& att, const F
                       const Eigen::Matrix3Xd& corrected, const PartialSums& normal,
                       const VectorFitOptions& options, FitResult* res) {
   (void)data;
-  const double vector_rms =
-      std::sqrt(normal.sum_weighted_r2 / std::max(1.0, normal.sum_weight));
+  const double vector_rms = std::sqrt(normal.sum_weighted_r2 / std::max(1.0, normal.sum_weight));
   const double scalar_rms = std::max(scalar.rmse_after_nT, 1e-9);
   const double ratio = vector_rms / scalar_rms;
   if (ratio > options.mismatch_ratio) {
@@ -88,8 +87,7 @@ void DiagnoseAttitude(const Dataset& data, const AttitudeReference& att, const F
             " nT): the attitude does not match the magnetometer. Check the quaternion "
             "convention (order, direction), that the reference field is in the attitude's "
             "reference frame (" +
-            att.frame + "), and the attitude's time stamps." +
-            BetterConvention(att, corrected),
+            att.frame + "), and the attitude's time stamps." + BetterConvention(att, corrected),
         ratio, options.mismatch_ratio));
   } else if (ratio > options.noise_ratio) {
     res->diagnostics.push_back(MakeDiagnostic(

@@ -139,15 +139,14 @@ void DiagnoseRefinement(const LmResult& lm, double condition, const FitOptions& 
   namespace th = diagnostic_thresholds;
   if (lm.summary.status == FitStatus::kFailed) {
     res->diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kError, "convergence",
-                                              "the vector refinement failed: " +
-                                                  lm.summary.message,
+                                              "the vector refinement failed: " + lm.summary.message,
                                               0.0, 0.0));
   } else if (lm.summary.status == FitStatus::kMaxIterations) {
-    res->diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kWarning, "convergence",
-        "the vector refinement stopped at max_iterations (" + std::to_string(opt.max_iterations) +
-            "): raise max_iterations, or check the attitude",
-        opt.max_iterations, opt.max_iterations));
+    res->diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kWarning, "convergence",
+                                              "the vector refinement stopped at max_iterations (" +
+                                                  std::to_string(opt.max_iterations) +
+                                                  "): raise max_iterations, or check the attitude",
+                                              opt.max_iterations, opt.max_iterations));
   }
   if (condition > th::kConditionWarn) {
     const bool error = condition > th::kConditionError;
@@ -201,9 +200,9 @@ void AttitudeReference::Validate(Eigen::Index n, const std::string& source) cons
                        source);
     }
     if (!b_ref_nT.col(i).allFinite() || !(b_ref_nT.col(i).norm() > 0)) {
-      throw InputError("sample " + std::to_string(i + 1) +
-                           ": the reference field vector is zero or not finite",
-                       source);
+      throw InputError(
+          "sample " + std::to_string(i + 1) + ": the reference field vector is zero or not finite",
+          source);
     }
   }
 }
@@ -280,11 +279,11 @@ VectorFitResult CalibrateVector(const Dataset& data, const AttitudeReference& at
     return out;
   };
   if (!out.scalar.summary.IsUsable()) {
-    res.diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kError, "vector_start",
-        "the scalar fit that starts the vector fit was " +
-            std::string(ToString(out.scalar.summary.status)) + " (see its diagnostics)",
-        0.0, 0.0));
+    res.diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kError, "vector_start",
+                                             "the scalar fit that starts the vector fit was " +
+                                                 std::string(ToString(out.scalar.summary.status)) +
+                                                 " (see its diagnostics)",
+                                             0.0, 0.0));
     return finish(FitStatus::kRefused, "the scalar start failed");
   }
   // --- Start: scalar model, Wahba rotation -------------------------------------------------

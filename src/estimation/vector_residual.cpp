@@ -42,8 +42,7 @@ Eigen::Matrix3d LeftJacobian(const Eigen::Vector3d& theta_rad) {
 }
 
 Eigen::Vector3d VectorResidual(const Eigen::VectorXd& ext, int k, const Eigen::Vector3d& v_body,
-                               const Eigen::Vector3d& raw, const double* u,
-                               Eigen::MatrixXd* jac) {
+                               const Eigen::Vector3d& raw, const double* u, Eigen::MatrixXd* jac) {
   const int np = NumParameters(k);
   const int ir = RotationIndex(k);
   const double a = ext[0], b = ext[1], c = ext[2], rho = ext[3], phi = ext[4], lam = ext[5];
@@ -86,8 +85,7 @@ PartialSums VectorNormalEquations(const Eigen::VectorXd& ext, const std::vector<
   Eigen::MatrixXd jac, jf(3, p);
   for (Eigen::Index i = 0; i < data.size(); ++i) {
     const double* u = k > 0 ? data.aux.col(i).data() : nullptr;
-    const Eigen::Vector3d r =
-        VectorResidual(ext, k, b_body_nT.col(i), data.raw_nT.col(i), u, &jac);
+    const Eigen::Vector3d r = VectorResidual(ext, k, b_body_nT.col(i), data.raw_nT.col(i), u, &jac);
     if (!r.allFinite()) {
       ps.finite = false;
       continue;

@@ -29,8 +29,7 @@ void RefuseUnsupportedTerms(const FitResult& level, std::string_view what,
   }
 }
 
-int TemperatureChannelIndex(const FitResult& level,
-                            const std::vector<std::string>& channel_names) {
+int TemperatureChannelIndex(const FitResult& level, const std::vector<std::string>& channel_names) {
   for (std::size_t i = 0; i < channel_names.size(); ++i) {
     if (channel_names[i] == level.temperature_channel) return static_cast<int>(i);
   }
@@ -43,8 +42,7 @@ Eigen::Vector3d CorrectWithTemperature(const FitResult& level, const Eigen::Matr
                                        const Eigen::Ref<const Eigen::VectorXd>& u,
                                        int temperature_index) {
   const double dtheta = u[temperature_index] - level.temperature_reference_degC;
-  const Eigen::Vector3d d =
-      Eigen::Vector3d::Ones() + level.temperature_scale_per_degC * dtheta;
+  const Eigen::Vector3d d = Eigen::Vector3d::Ones() + level.temperature_scale_per_degC * dtheta;
   const Eigen::Vector3d off = level.model.Offset(u);
   return a_matrix * (raw_nT - off).cwiseQuotient(d);
 }

@@ -65,13 +65,14 @@ TEST(CliVector, WrongConventionExitsOneAndWritesNothing) {
 TEST(CliVector, UsageErrorsOfTheAttitudeFlags) {
   testing::TempDir dir;
   ASSERT_EQ(Magcal(dir, "simulate --duration 200 -o sim.csv").status, 0);
-  const std::string base = "calibrate sim.csv --ref-model igrf --time-column unix_s "
-                           "--position-columns ecef_x_km,ecef_y_km,ecef_z_km";
-  EXPECT_EQ(Magcal(dir, base + " --vector").status, 2);  // no --attitude-columns
+  const std::string base =
+      "calibrate sim.csv --ref-model igrf --time-column unix_s "
+      "--position-columns ecef_x_km,ecef_y_km,ecef_z_km";
+  EXPECT_EQ(Magcal(dir, base + " --vector").status, 2);                    // no --attitude-columns
   EXPECT_EQ(Magcal(dir, base + " --attitude-columns a,b,c,d").status, 2);  // without --vector
   EXPECT_EQ(Magcal(dir, "calibrate sim.csv" + kAttitude + " --attitude-frame j2000").status, 2);
-  EXPECT_EQ(Magcal(dir, "calibrate sim.csv" + kAttitude + " --attitude-convention wxyz,left").status,
-            2);
+  EXPECT_EQ(
+      Magcal(dir, "calibrate sim.csv" + kAttitude + " --attitude-convention wxyz,left").status, 2);
   EXPECT_EQ(Magcal(dir, "calibrate sim.csv" + kAttitude + " --level all").status, 2);
   EXPECT_EQ(Magcal(dir, "calibrate sim.csv" + kAttitude + " --loss huber").status, 2);
 }

@@ -99,9 +99,9 @@ TEST(VectorCalibration, RecoversMisalignmentAndModelWithinThreeSigma) {
   ASSERT_TRUE(v.fit.summary.IsUsable()) << v.fit.summary.message;
   ASSERT_TRUE(v.fit.alignment.estimated);
   // The angle of R_fit·R_trueᵀ: the misalignment error.
-  const Eigen::Matrix3d err = v.fit.alignment.SensorFromBody() *
-                              estimation_detail::RotationFromVector(pass.misalignment_rad)
-                                  .transpose();
+  const Eigen::Matrix3d err =
+      v.fit.alignment.SensorFromBody() *
+      estimation_detail::RotationFromVector(pass.misalignment_rad).transpose();
   const double err_deg = Eigen::AngleAxisd(err).angle() / kDeg;
   EXPECT_LT(err_deg, 0.05);
   for (int a = 0; a < 3; ++a) {
@@ -116,8 +116,8 @@ TEST(VectorCalibration, RecoversMisalignmentAndModelWithinThreeSigma) {
     EXPECT_LT(std::abs(fit[j] - truth[j]), 3 * v.fit.sigma[j]) << v.fit.parameter_names[j];
   }
   // At the noise floor: the per-axis vector residual of the raw readings.
-  const Eigen::Matrix3Xd r = VectorResiduals(v.fit.model, v.fit.alignment.SensorFromBody(),
-                                             pass.data, pass.b_body_nT);
+  const Eigen::Matrix3Xd r =
+      VectorResiduals(v.fit.model, v.fit.alignment.SensorFromBody(), pass.data, pass.b_body_nT);
   const double rms = std::sqrt(r.squaredNorm() / (3.0 * static_cast<double>(r.cols())));
   EXPECT_NEAR(rms / pass.noise_floor_nT, 1.0, 0.05);
   EXPECT_EQ(Find(v.fit, "attitude_mismatch"), nullptr);

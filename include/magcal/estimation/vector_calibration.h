@@ -82,8 +82,8 @@ VectorFitResult CalibrateVector(const Dataset& data, const AttitudeReference& at
                                 const VectorFitOptions& options = {});
 
 /// The vector residuals r_i = T·R·B_body,i + bias + S·u_i − raw_i (3×N, nT, sensor frame).
-Eigen::Matrix3Xd VectorResiduals(const SensorModel& model,
-                                 const Eigen::Matrix3d& sensor_from_body, const Dataset& data,
+Eigen::Matrix3Xd VectorResiduals(const SensorModel& model, const Eigen::Matrix3d& sensor_from_body,
+                                 const Dataset& data,
                                  const Eigen::Ref<const Eigen::Matrix3Xd>& b_body_nT);
 
 /// The calibrated field in the body axes, R_body_from_sensor·Correct(raw, u) (nT).
