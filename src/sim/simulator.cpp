@@ -237,7 +237,7 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
   out.b_body_nT.resize(3, n);
   out.b_teme_nT.resize(3, n);
   out.q_teme_from_body.resize(4, n);
-  out.misalignment_rad = config.misalignment_deg * kDeg;
+  out.misalignment_rad = config.misalignment_deg * kRadPerDeg;
   const double mis_angle = out.misalignment_rad.norm();
   const Eigen::Matrix3d sensor_from_body =
       mis_angle > 0

@@ -3,13 +3,13 @@
 
 #include <cmath>
 
+#include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 
 namespace magcal::workflow::detail {
 namespace {
 
 using json = nlohmann::ordered_json;
-constexpr double kDegPerRad = 57.29577951308232;
 
 json Vec3(const Eigen::Vector3d& v) { return json::array({v[0], v[1], v[2]}); }
 
@@ -71,7 +71,7 @@ Alignment AlignmentFromJson(const json& j, const std::string& path, const std::s
   a.estimated = true;
   a.rotation_rad = ReadVec3(j, "rotation_vector_rad", path, source);
   a.rotation_sigma_rad = ReadVec3(j, "rotation_sigma_rad", path, source);
-  if (!(a.rotation_rad.norm() < 3.14159265358979323846)) {
+  if (!(a.rotation_rad.norm() < kPi)) {
     throw InputError(path + ".rotation_vector_rad: a rotation angle must be below pi", source);
   }
   a.reference_frame = ReadString(j, "reference_frame");

@@ -1,4 +1,5 @@
 // Reference field vectors in the attitude's frame (see attitude_reference.h).
+#include "magcal/core/angles.h"
 #include "magcal/workflow/attitude_reference.h"
 
 #include "magcal/core/error.h"
@@ -12,8 +13,6 @@
 
 namespace magcal::workflow {
 namespace {
-
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 /// ECEF positions (km) of the samples: the TLE's, geodetic converted, or ECEF as given.
 Eigen::Matrix3Xd EcefPositions(const TleOptions& tle, PositionColumns::Kind kind,
@@ -29,8 +28,8 @@ Eigen::Matrix3Xd EcefPositions(const TleOptions& tle, PositionColumns::Kind kind
   Eigen::Matrix3Xd r(3, positions.cols());
   for (Eigen::Index i = 0; i < positions.cols(); ++i) {
     geo::Geodetic p;
-    p.lat_rad = positions(0, i) * kDegToRad;
-    p.lon_rad = positions(1, i) * kDegToRad;
+    p.lat_rad = positions(0, i) * kRadPerDeg;
+    p.lon_rad = positions(1, i) * kRadPerDeg;
     p.height_km = positions(2, i);
     r.col(i) = geo::GeodeticToEcef(p);
   }

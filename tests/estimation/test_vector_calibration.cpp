@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "../../src/estimation/vector_residual.h"
+#include "magcal/core/angles.h"
 #include "magcal/core/attitude.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/vector_calibration.h"
@@ -15,7 +16,7 @@
 namespace magcal {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kRadPerDeg;
 
 const Diagnostic* Find(const FitResult& fit, const std::string& code) {
   for (const Diagnostic& d : fit.diagnostics) {

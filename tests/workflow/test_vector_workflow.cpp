@@ -8,6 +8,7 @@
 #include <random>
 
 #include "common/temp_dir.h"
+#include "magcal/core/angles.h"
 #include "magcal/core/attitude.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
@@ -26,7 +27,7 @@
 namespace magcal::workflow {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kRadPerDeg;
 
 sim::SimulatedPass Pass(double misalignment_deg, double noise_nT, double duration_s = 9000) {
   sim::PassConfig c;
