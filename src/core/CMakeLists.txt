@@ -4,6 +4,8 @@ add_library(magcal_core
   dataset.cpp
   time.cpp
   bounded_input.cpp
+  format.cpp
+  sphere_grid.cpp
   attitude.cpp)
 add_library(magcal::core ALIAS magcal_core)
 target_include_directories(magcal_core PUBLIC

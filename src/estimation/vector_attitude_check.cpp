@@ -2,22 +2,17 @@
 #include "vector_attitude_check.h"
 
 #include <cmath>
-#include <sstream>
 
 #include "diagnostics.h"
 #include "magcal/core/attitude.h"
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "vector_residual.h"
 
 namespace magcal::estimation_detail {
 namespace {
 
-std::string Fmt(double v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << v;
-  return os.str();
-}
+std::string Fmt4(double v) { return FormatSignificant(v, 4); }
 
 /// The attitude re-read under `other` (the same file numbers, another convention).
 AttitudeReference Reread(const AttitudeReference& att, const AttitudeConvention& as_read,
@@ -66,7 +61,7 @@ std::string BetterConvention(const AttitudeReference& att, const Eigen::Matrix3X
   }
   if (best_name.empty() || !(best < 0.5 * rms_now)) return "";
   return " Read as '" + best_name + "' the quaternions fit far better (best-rotation RMS " +
-         Fmt(best) + " nT against " + Fmt(rms_now) + " nT as read, '" + ToString(as_read) +
+         Fmt4(best) + " nT against " + Fmt4(rms_now) + " nT as read, '" + ToString(as_read) +
          "'): check --attitude-convention.";
 }
 
@@ -82,8 +77,8 @@ void DiagnoseAttitude(const Dataset& data, const AttitudeReference& att, const F
   if (ratio > options.mismatch_ratio) {
     res->diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kError, "attitude_mismatch",
-        "the vector residual (" + Fmt(vector_rms) + " nT per axis) is " + Fmt(ratio) +
-            " times the magnitude residual (" + Fmt(scalar_rms) +
+        "the vector residual (" + Fmt4(vector_rms) + " nT per axis) is " + Fmt4(ratio) +
+            " times the magnitude residual (" + Fmt4(scalar_rms) +
             " nT): the attitude does not match the magnetometer. Check the quaternion "
             "convention (order, direction), that the reference field is in the attitude's "
             "reference frame (" +
@@ -92,8 +87,8 @@ void DiagnoseAttitude(const Dataset& data, const AttitudeReference& att, const F
   } else if (ratio > options.noise_ratio) {
     res->diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kWarning, "attitude_noise",
-        "the vector residual (" + Fmt(vector_rms) + " nT per axis) is " + Fmt(ratio) +
-            " times the magnitude residual (" + Fmt(scalar_rms) +
+        "the vector residual (" + Fmt4(vector_rms) + " nT per axis) is " + Fmt4(ratio) +
+            " times the magnitude residual (" + Fmt4(scalar_rms) +
             " nT): attitude errors or an attitude time offset; the misalignment's 1-sigma "
             "includes them",
         ratio, options.noise_ratio));

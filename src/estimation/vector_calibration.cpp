@@ -8,10 +8,10 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "diagnostics.h"
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "magcal/estimation/partial_sums.h"
 #include "parameters.h"
 #include "vector_attitude_check.h"
@@ -22,12 +22,6 @@ namespace {
 
 using estimation_detail::MakeDiagnostic;
 using estimation_detail::RotationIndex;
-
-std::string Fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 /// Covariance σ²·(JᵀJ)⁻¹ over the free entries (pseudo-inverse after scaling to unit diagonal),
 /// scattered into an (np + 3)² matrix over [packed model, θ]; returns the condition number.
@@ -154,7 +148,7 @@ void DiagnoseRefinement(const LmResult& lm, double condition, const FitOptions& 
         error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning, "conditioning",
         "the vector fit's normal matrix is " +
             std::string(error ? "numerically singular" : "ill conditioned") +
-            " (condition number " + Fmt(condition) +
+            " (condition number " + FormatSignificant(condition) +
             " after diagonal scaling): the body-frame field directions do not span three "
             "dimensions (a rotation about them is unobservable); use data with more varied "
             "attitudes",
@@ -167,7 +161,7 @@ void DiagnoseRefinement(const LmResult& lm, double condition, const FitOptions& 
         frac > th::kOutlierFractionWarn ? DiagnosticSeverity::kWarning : DiagnosticSeverity::kInfo,
         "outliers",
         std::to_string(res->outliers.size()) + " samples have a vector residual component beyond " +
-            Fmt(opt.outlier_threshold_sigma) + " robust sigma",
+            FormatSignificant(opt.outlier_threshold_sigma) + " robust sigma",
         frac, th::kOutlierFractionWarn));
   }
 }
@@ -196,7 +190,7 @@ void AttitudeReference::Validate(Eigen::Index n, const std::string& source) cons
     const double qn = q_ref_from_body.col(i).norm();
     if (!q_ref_from_body.col(i).allFinite() || std::abs(qn - 1.0) > 1e-3) {
       throw InputError("sample " + std::to_string(i + 1) + ": the attitude quaternion has norm " +
-                           Fmt(qn) + " (expected a unit quaternion)",
+                           FormatSignificant(qn) + " (expected a unit quaternion)",
                        source);
     }
     if (!b_ref_nT.col(i).allFinite() || !(b_ref_nT.col(i).norm() > 0)) {

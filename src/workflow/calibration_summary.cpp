@@ -4,13 +4,12 @@
 #include <cstdio>
 #include <limits>
 
-#include "magcal/estimation/model_selection.h"
-
 #include "magcal/core/angles.h"
+#include "magcal/core/format.h"
+#include "magcal/estimation/model_selection.h"
 
 namespace magcal::workflow {
 namespace {
-
 
 /// Parameters the level estimated: the model's, the model terms' (τ, k; a term with a zero σ
 /// was held) and the alignment rotation's.
@@ -28,28 +27,22 @@ std::string FormatAlignment(const FitResult& r) {
   if (!r.alignment.estimated) return "";
   const Alignment& a = r.alignment;
   char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "Alignment (sensor from body, attitude frame %s, %s): rotation vector (deg)\n"
-                "  (%.4f +/- %.4f, %.4f +/- %.4f, %.4f +/- %.4f), angle %.4f deg\n",
-                a.reference_frame.c_str(),
-                a.attitude_convention.empty() ? "convention not recorded"
-                                              : a.attitude_convention.c_str(),
-                a.rotation_rad[0] * kDegPerRad, a.rotation_sigma_rad[0] * kDegPerRad,
-                a.rotation_rad[1] * kDegPerRad, a.rotation_sigma_rad[1] * kDegPerRad,
-                a.rotation_rad[2] * kDegPerRad, a.rotation_sigma_rad[2] * kDegPerRad,
-                a.rotation_rad.norm() * kDegPerRad);
+  std::snprintf(
+      buf, sizeof buf,
+      "Alignment (sensor from body, attitude frame %s, %s): rotation vector (deg)\n"
+      "  (%.4f +/- %.4f, %.4f +/- %.4f, %.4f +/- %.4f), angle %.4f deg\n",
+      a.reference_frame.c_str(),
+      a.attitude_convention.empty() ? "convention not recorded" : a.attitude_convention.c_str(),
+      a.rotation_rad[0] * kDegPerRad, a.rotation_sigma_rad[0] * kDegPerRad,
+      a.rotation_rad[1] * kDegPerRad, a.rotation_sigma_rad[1] * kDegPerRad,
+      a.rotation_rad[2] * kDegPerRad, a.rotation_sigma_rad[2] * kDegPerRad,
+      a.rotation_rad.norm() * kDegPerRad);
   std::string s = buf;
   std::snprintf(buf, sizeof buf,
                 "Vector RMSE in the body frame (per axis): %.1f nT (%.1f nT with the magnitude "
                 "fit alone)\n",
                 a.vector_rmse_nT, a.vector_rmse_start_nT);
   return s + buf;
-}
-
-std::string Fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 }  // namespace
@@ -68,9 +61,8 @@ std::string FormatAccuracyTable(const CalibrationFile& file) {
   std::string s;
   char buf[256];
   s += "Resulting magnetometer accuracy (RMSE of |B| - R; angle = RMSE/|B|):\n";
-  std::snprintf(buf, sizeof buf, "  %-14s %6s %12s %12s %14s %14s %14s  %s\n", "model",
-                "params", "RMSE (nT)", "all (nT)", "at 20 uT (deg)", "at 50 uT (deg)", "BIC",
-                "status");
+  std::snprintf(buf, sizeof buf, "  %-14s %6s %12s %12s %14s %14s %14s  %s\n", "model", "params",
+                "RMSE (nT)", "all (nT)", "at 20 uT (deg)", "at 50 uT (deg)", "BIC", "status");
   s += buf;
   if (!file.levels.empty()) {
     const double before = file.levels.front().rmse_before_nT;
@@ -143,7 +135,7 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
   s += "Channels: " + (ch.empty() ? std::string("none") : ch) + "\n";
   s += "Reference: " + m.reference_source;
   if (!m.reference_detail.empty()) s += " " + m.reference_detail;
-  if (m.reference_source == "constant") s += " " + Fmt("%.1f", m.reference_constant_nT) + " nT";
+  if (m.reference_source == "constant") s += " " + FormatFixed(m.reference_constant_nT, 1) + " nT";
   if (!m.position_columns.empty()) {
     s += " at positions " + m.position_columns[0];
     for (std::size_t i = 1; i < m.position_columns.size(); ++i) s += "," + m.position_columns[i];
@@ -158,13 +150,13 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
 
   const FitResult& r = file.Selected();
   s += "Selected level: " + std::string(ToString(r.level)) + " (" +
-       std::string(ToString(r.summary.status)) + ", " +
-       std::to_string(r.summary.iterations) + " iterations";
+       std::string(ToString(r.summary.status)) + ", " + std::to_string(r.summary.iterations) +
+       " iterations";
   if (!r.summary.message.empty()) s += ": " + r.summary.message;
   s += ")\n";
   if (r.reference == ReferenceMode::kUnknownConstant) {
-    s += "Estimated constant |B|: " + Fmt("%.1f", r.reference_nT) + " +/- " +
-         Fmt("%.1f", r.reference_sigma_nT) + " nT\n";
+    s += "Estimated constant |B|: " + FormatFixed(r.reference_nT, 1) + " +/- " +
+         FormatFixed(r.reference_sigma_nT, 1) + " nT\n";
   }
   s += "Parameters (+/- 1 sigma; angles in degrees):\n";
   const Eigen::VectorXd p = r.model.Pack();
@@ -199,8 +191,8 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     for (const auto& d : l.diagnostics) {
       if (!any) s += "\nDiagnostics:\n";
       any = true;
-      s += "  [" + std::string(ToString(l.level)) + "] " +
-           std::string(ToString(d.severity)) + " " + d.code + ": " + d.message + "\n";
+      s += "  [" + std::string(ToString(l.level)) + "] " + std::string(ToString(d.severity)) + " " +
+           d.code + ": " + d.message + "\n";
     }
   }
   if (!any) s += "\nDiagnostics: none\n";

@@ -1,9 +1,8 @@
 // Applying or refusing a level's model terms (see level_terms.h).
 #include "magcal/workflow/level_terms.h"
 
-#include <cstdio>
-
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 
 namespace magcal::workflow {
 
@@ -15,9 +14,8 @@ void RefuseUnsupportedTerms(const FitResult& level, std::string_view what,
                             bool temperature_supported) {
   const std::string level_name(ToString(level.level));
   if (level.time_shift_s != 0.0) {
-    char tau[64];
-    std::snprintf(tau, sizeof tau, "%.6g", level.time_shift_s);
-    throw InputError("the " + level_name + " level has a time shift tau = " + tau +
+    throw InputError("the " + level_name +
+                     " level has a time shift tau = " + FormatSignificant(level.time_shift_s) +
                      " s between the magnetometer and the channels, which " + std::string(what) +
                      " cannot apply (it would need the channels at t - tau): shift the "
                      "telemetry's time stamps by tau, or calibrate without --time-shift");
