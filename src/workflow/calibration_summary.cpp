@@ -61,8 +61,9 @@ std::string FormatAccuracyTable(const CalibrationFile& file) {
   std::string s;
   char buf[256];
   s += "Resulting magnetometer accuracy (RMSE of |B| - R; angle = RMSE/|B|):\n";
-  std::snprintf(buf, sizeof buf, "  %-14s %6s %12s %12s %14s %14s %14s  %s\n", "model", "params",
-                "RMSE (nT)", "all (nT)", "at 20 uT (deg)", "at 50 uT (deg)", "BIC", "status");
+  std::snprintf(buf, sizeof buf, "  %-14s %6s %12s %12s %14s %14s %14s  %s\n", "model",
+                "params", "RMSE (nT)", "all (nT)", "at 20 uT (deg)", "at 50 uT (deg)", "BIC",
+                "status");
   s += buf;
   if (!file.levels.empty()) {
     const double before = file.levels.front().rmse_before_nT;
@@ -150,8 +151,8 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
 
   const FitResult& r = file.Selected();
   s += "Selected level: " + std::string(ToString(r.level)) + " (" +
-       std::string(ToString(r.summary.status)) + ", " + std::to_string(r.summary.iterations) +
-       " iterations";
+       std::string(ToString(r.summary.status)) + ", " +
+       std::to_string(r.summary.iterations) + " iterations";
   if (!r.summary.message.empty()) s += ": " + r.summary.message;
   s += ")\n";
   if (r.reference == ReferenceMode::kUnknownConstant) {
@@ -191,8 +192,8 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     for (const auto& d : l.diagnostics) {
       if (!any) s += "\nDiagnostics:\n";
       any = true;
-      s += "  [" + std::string(ToString(l.level)) + "] " + std::string(ToString(d.severity)) + " " +
-           d.code + ": " + d.message + "\n";
+      s += "  [" + std::string(ToString(l.level)) + "] " +
+           std::string(ToString(d.severity)) + " " + d.code + ": " + d.message + "\n";
     }
   }
   if (!any) s += "\nDiagnostics: none\n";
