@@ -76,6 +76,7 @@ std::vector<FitResult> Fit(const CalibrateFlags& f, const workflow::LoadedDatase
   VectorFitOptions vo;
   vo.scalar = fit;
   return {CalibrateVector(loaded.data, loaded.attitude, vo).fit};
+}
 
 /// The --fix items; a malformed value is a usage error.
 workflow::FixRequest ParseFixFlags(const CalibrateFlags& f) {
@@ -172,6 +173,9 @@ void Run(const CalibrateFlags& f) {
     VectorFitOptions vo;
     vo.scalar = fit;
     if (all) throw CLI::ValidationError("--vector", "fits one level: give --level, not all");
+    if (!f.prior.empty() || !f.fix.empty()) {
+      throw CLI::ValidationError("--vector", "fits the plain model: no --prior or --fix");
+    }
     if (!vo.IsValid(&why)) throw CLI::ValidationError("--vector", why);
   }
 
