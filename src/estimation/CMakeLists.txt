@@ -15,6 +15,12 @@ add_library(magcal_estimation
   partial_sums.cpp
   vector_residual.cpp
   vector_attitude_check.cpp
-  vector_calibration.cpp)
+  vector_calibration.cpp
+
+  bins.cpp
+  block_normal.cpp
+  binned_problem.cpp
+  binned_refine.cpp
+  binned_fit.cpp)
 add_library(magcal::estimation ALIAS magcal_estimation)
 target_link_libraries(magcal_estimation PUBLIC magcal_core PRIVATE Threads::Threads $<BUILD_INTERFACE:magcal_warnings>)

@@ -7,6 +7,7 @@ add_library(magcal_workflow
   attitude_reference.cpp
   calibration_json.cpp
   alignment_json.cpp
+  calibration_bins.cpp
   calibration_summary.cpp
   cross_validation.cpp
   apply.cpp

@@ -84,6 +84,8 @@ struct PassConfig {
   /// R_sensor_from_body = exp([θ]×); the sensor sees B_sensor = R_sensor_from_body·B_body.
   /// Magnitudes cannot see it; the attitude-aided vector fit recovers it.
   Eigen::Vector3d misalignment_deg = Eigen::Vector3d::Zero();
+  /// Slow linear drift of the bias (nT/day): bias(t) = truth.bias_nT + drift·(t − start)/86400.
+  Eigen::Vector3d bias_drift_nT_per_day = Eigen::Vector3d::Zero();
 
   /// A RAX-like sensor: scales within ±5 %, angles within ±3°, bias of a few µT, S of 1–3 µT/A.
   static SensorModel DefaultTruth();
@@ -103,6 +105,8 @@ struct SimulatedPass {
   double time_shift_s = 0.0;  ///< the simulated τ (s)
   Eigen::Vector3d temperature_scale_per_degC = Eigen::Vector3d::Zero();  ///< simulated k
   double temperature_reference_degC = 0.0;  ///< θ₀ of k (the swing's mean), °C
+  /// The simulated bias drift (nT/day) from truth.bias_nT at the start (PassConfig).
+  Eigen::Vector3d bias_drift_nT_per_day = Eigen::Vector3d::Zero();
   Eigen::Matrix3Xd b_sensor_nT;             ///< 3×N true field in the sensor frame
   Eigen::Matrix3Xd b_body_nT;               ///< 3×N true field in the body (attitude) frame
   Eigen::Matrix3Xd b_teme_nT;               ///< 3×N true field in TEME (the inertial frame)
