@@ -13,6 +13,10 @@ add_library(magcal_estimation
   calibrate.cpp
   model_selection.cpp
   partial_sums.cpp
+  vector_residual.cpp
+  vector_attitude_check.cpp
+  vector_calibration.cpp
+
   bins.cpp
   block_normal.cpp
   binned_problem.cpp

@@ -4,11 +4,14 @@ add_library(magcal_workflow
   dataset_reader.cpp
   log_dataset.cpp
   reference_model.cpp
+  attitude_reference.cpp
   calibration_json.cpp
+  alignment_json.cpp
   calibration_bins.cpp
   calibration_summary.cpp
   cross_validation.cpp
   apply.cpp
+  level_terms.cpp
   simulated_csv.cpp
   pass_config_json.cpp
   plausibility.cpp
