@@ -58,7 +58,13 @@ json Vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
 
 json Mat(const Eigen::Ref<const Eigen::MatrixXd>& m) {
   json a = json::array();
-  for (Eigen::Index r = 0; r < m.rows(); ++r) a.push_back(Vec(m.row(r).transpose()));
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    json row = json::array();
+    // Element access, not m.row(r): a row of an R×0 matrix offsets its null data pointer, which
+    // is undefined behaviour (clang's UBSan flags it).
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(Num(m(r, c)));
+    a.push_back(std::move(row));
+  }
   return a;
 }
 
@@ -110,8 +116,9 @@ struct Reader {
     }
     Eigen::MatrixXd m(rows, cols);
     for (Eigen::Index r = 0; r < rows; ++r) {
-      m.row(r) = Vector(j[static_cast<std::size_t>(r)], path + "[" + std::to_string(r) + "]", cols)
-                     .transpose();
+      const Eigen::VectorXd v =
+          Vector(j[static_cast<std::size_t>(r)], path + "[" + std::to_string(r) + "]", cols);
+      for (Eigen::Index c = 0; c < cols; ++c) m(r, c) = v[c];  // not m.row(r): see Mat()
     }
     return m;
   }
