@@ -151,19 +151,9 @@ void ReportRefinement(const LmOutcome& lm, const FitOptions& opt, FitResult* res
 double FillCovariance(const NormalEquations& ne, const std::vector<int>& free, int np,
                       FitResult* res) {
   const int p = static_cast<int>(free.size());
-  const Eigen::MatrixXd& h = ne.jtj;
-  const Eigen::VectorXd d = h.diagonal().cwiseMax(1e-300).cwiseSqrt();
-  const Eigen::MatrixXd hs = d.cwiseInverse().asDiagonal() * h * d.cwiseInverse().asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(hs);
-  const Eigen::VectorXd ev = eig.eigenvalues();
-  const double condition = ev[0] > 0 ? ev[p - 1] / ev[0] : std::numeric_limits<double>::infinity();
-  const double dof = ne.sum_weight - p;
-  const double sigma2 = dof > 0 ? ne.sum_weighted_r2 / dof : 0.0;
-  Eigen::VectorXd ev_inv(p);
-  for (int j = 0; j < p; ++j) ev_inv[j] = ev[j] > 0 ? 1.0 / ev[j] : 0.0;
-  const Eigen::MatrixXd cov_free = sigma2 * d.cwiseInverse().asDiagonal() * eig.eigenvectors() *
-                                   ev_inv.asDiagonal() * eig.eigenvectors().transpose() *
-                                   d.cwiseInverse().asDiagonal();
+  double condition = 0.0;
+  const Eigen::MatrixXd cov_free =
+      FreeCovariance(ne.jtj, ne.sum_weight, ne.sum_weighted_r2, &condition);
   for (int i = 0; i < p; ++i) {
     for (int j = 0; j < p; ++j) {
       const int fi = free[static_cast<std::size_t>(i)], fj = free[static_cast<std::size_t>(j)];

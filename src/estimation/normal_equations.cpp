@@ -1,8 +1,10 @@
 #include "normal_equations.h"
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include "magcal/estimation/magnitude_residual.h"
@@ -250,6 +252,24 @@ NormalEquations Accumulate(const Problem& problem, const SensorModel& model, dou
   }
   total.jtj = total.jtj.selfadjointView<Eigen::Lower>();
   return total;
+}
+
+Eigen::MatrixXd FreeCovariance(const Eigen::MatrixXd& jtj, double sum_weight,
+                               double sum_weighted_r2, double* condition) {
+  const int p = static_cast<int>(jtj.rows());
+  const Eigen::VectorXd d_inv = jtj.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd hs = d_inv.asDiagonal() * jtj * d_inv.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(hs);
+  const Eigen::VectorXd ev = eig.eigenvalues();
+  if (condition != nullptr) {
+    *condition = ev[0] > 0 ? ev[p - 1] / ev[0] : std::numeric_limits<double>::infinity();
+  }
+  const double dof = sum_weight - p;
+  const double sigma2 = dof > 0 ? sum_weighted_r2 / dof : 0.0;
+  Eigen::VectorXd ev_inv(p);
+  for (int j = 0; j < p; ++j) ev_inv[j] = ev[j] > 0 ? 1.0 / ev[j] : 0.0;
+  return sigma2 * d_inv.asDiagonal() * eig.eigenvectors() * ev_inv.asDiagonal() *
+         eig.eigenvectors().transpose() * d_inv.asDiagonal();
 }
 
 }  // namespace magcal::estimation_detail

@@ -56,6 +56,14 @@ struct NormalEquations {
   bool finite = true;            ///< false if any residual was not finite
 };
 
+/// The covariance σ²·(JᵀWJ)⁻¹ of the p free parameters from normal equations `jtj` (p×p),
+/// with σ² = Σρ'r² / (Σρ' − p) the residual variance: the pseudo-inverse of JᵀWJ scaled to unit
+/// diagonal (eigenvalues ≤ 0 dropped, so an unobservable direction gets zero variance rather
+/// than a division by zero). `condition` (if non-null) receives the scaled matrix's condition
+/// number (∞ when singular). p >= 1.
+Eigen::MatrixXd FreeCovariance(const Eigen::MatrixXd& jtj, double sum_weight,
+                               double sum_weighted_r2, double* condition);
+
 /// Robust loss ρ(s) of s = r² and its derivative ρ'(s) (Ceres convention: cost ½ρ(r²)).
 void EvaluateLoss(LossFunction loss, double scale_nT, double r2, double* rho, double* drho);
 

@@ -13,6 +13,7 @@
 #include "magcal/core/error.h"
 #include "magcal/core/format.h"
 #include "magcal/estimation/partial_sums.h"
+#include "normal_equations.h"
 #include "parameters.h"
 #include "vector_attitude_check.h"
 #include "vector_residual.h"
@@ -29,18 +30,9 @@ double VectorCovariance(const PartialSums& ne, const std::vector<int>& free, int
                         Eigen::MatrixXd* cov) {
   const int np = NumParameters(k);
   const int p = static_cast<int>(free.size());
-  const Eigen::VectorXd d = ne.jtj.diagonal().cwiseMax(1e-300).cwiseSqrt();
-  const Eigen::MatrixXd hs = d.cwiseInverse().asDiagonal() * ne.jtj * d.cwiseInverse().asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(hs);
-  const Eigen::VectorXd ev = eig.eigenvalues();
-  const double condition = ev[0] > 0 ? ev[p - 1] / ev[0] : std::numeric_limits<double>::infinity();
-  const double dof = ne.sum_weight - p;
-  const double sigma2 = dof > 0 ? ne.sum_weighted_r2 / dof : 0.0;
-  Eigen::VectorXd ev_inv(p);
-  for (int j = 0; j < p; ++j) ev_inv[j] = ev[j] > 0 ? 1.0 / ev[j] : 0.0;
-  const Eigen::MatrixXd cf = sigma2 * d.cwiseInverse().asDiagonal() * eig.eigenvectors() *
-                             ev_inv.asDiagonal() * eig.eigenvectors().transpose() *
-                             d.cwiseInverse().asDiagonal();
+  double condition = 0.0;
+  const Eigen::MatrixXd cf =
+      estimation_detail::FreeCovariance(ne.jtj, ne.sum_weight, ne.sum_weighted_r2, &condition);
   *cov = Eigen::MatrixXd::Zero(np + 3, np + 3);
   auto slot = [&](int j) { return j < np ? j : j - 1; };  // drop the R slot
   for (int i = 0; i < p; ++i) {
