@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <limits>
 
 #include "magcal/core/angles.h"
 #include "magcal/core/format.h"
+#include "magcal/core/time.h"
 #include "magcal/estimation/model_selection.h"
 
 namespace magcal::workflow {
@@ -80,6 +82,10 @@ CalibrationFile MakeCalibrationFile(const CalibrationMetadata& meta, std::vector
                                     int selected) {
   CalibrationFile f;
   f.meta = meta;
+  // Stamped once here, so that writing the same file twice gives the same text.
+  if (f.meta.created_utc.empty()) {
+    f.meta.created_utc = FormatIso8601Utc(static_cast<double>(std::time(nullptr)), 0);
+  }
   if (selected < 0) selected = SelectBestLevel(levels);
   f.selected = selected < 0 ? 0 : selected;
   f.levels = std::move(levels);
