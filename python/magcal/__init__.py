@@ -18,6 +18,10 @@ import numpy as _np
 
 from . import _arrays
 from ._magcal import (  # noqa: F401  (re-exported)
+    Alignment,
+    BinFit,
+    BinInfo,
+    BinnedFitResult,
     CalibrationFile,
     CalibrationMetadata,
     Corrector,
@@ -33,6 +37,7 @@ from ._magcal import (  # noqa: F401  (re-exported)
     SimulatedPass,
     SumRequest,
     Tle,
+    VectorFitResult,
     __version__,
     accumulate_chunk,
     angular_accuracy_deg,
@@ -270,6 +275,78 @@ def calibrate(raw_nT=None, channels=None, *, data=None, level: str | None = None
         return _core.calibrate_dataset(data, level, opts)
     # The arrays are read in place (no copy for float64; see calibrate_arrays).
     return _core.calibrate_arrays(raw, aux, names, ref, t, source, level, opts)
+
+
+def _plain_options(level, k, has_ref, what, **kwargs):
+    """FitOptions of the plain model (no prior, hold, fixed or terms) for the vector and binned
+    fits; level None: full with channels, else constant."""
+    if level is None:
+        level = "full" if k > 0 else "constant"
+    if level == "all":
+        raise ValueError(f"{what} fits one level: give level, not 'all'")
+    return fit_options(level, reference="given" if has_ref else "unknown", **kwargs)
+
+
+def calibrate_vector(raw_nT=None, channels=None, *, attitude, b_ref_nT,
+                     attitude_convention: str = "", frame: str = "ned",
+                     level: str | None = None, loss: str = "squared",
+                     max_iterations: int = 50, threads: int = 1,
+                     mismatch_ratio: float = 10.0, noise_ratio: float = 3.0,
+                     **dataset_args) -> VectorFitResult:
+    """Attitude-aided vector calibration (CalibrateVector(), the CLI's --vector): fits T, bias, S
+    and the alignment rotation θ (R_sensor_from_body = exp([θ]×)) to the vector residuals
+    T·R·B_body + bias + S·u − raw, B_body = R_body_from_ref·b_ref.
+
+    attitude: (N, 4) quaternion columns as the file gives them, read with attitude_convention
+    (the CLI's --attitude-convention: comma list of scalar-first|scalar-last,
+    body-to-ref|ref-to-body, hamilton|jpl; default scalar-first,body-to-ref,hamilton, PX4's
+    vehicle_attitude.q). b_ref_nT: (N, 3) reference field vectors (nT) in `frame` (the frame the
+    attitude rotates the body into: "ned", "ecef", "teme"). The reference magnitude is |b_ref|
+    unless reference_nT is given. Other inputs as make_dataset (raw, channels, times, data=...).
+    Returns a VectorFitResult: fit (FitResult; fit.alignment.rotation_rad and its 1σ),
+    misalignment_deg / misalignment_sigma_deg, the starting scalar fit.
+    """
+    b_ref = _arrays.rows3(b_ref_nT, "b_ref_nT")
+    if dataset_args.get("reference_nT") is None and "model" not in dataset_args:
+        dataset_args["reference_nT"] = _np.linalg.norm(b_ref, axis=1)
+    data = dataset_args.pop("data", None)
+    ds = data if isinstance(data, Dataset) else make_dataset(raw_nT, channels, data=data,
+                                                             **dataset_args)
+    q = _np.ascontiguousarray(_np.asarray(attitude, dtype=_np.float64))
+    opts = _plain_options(level, ds.num_channels, True, "calibrate_vector", loss=loss,
+                          max_iterations=max_iterations, threads=threads)
+    return _core._calibrate_vector(ds, q, attitude_convention, b_ref, frame, opts,
+                                   mismatch_ratio, noise_ratio)
+
+
+def calibrate_binned(raw_nT=None, channels=None, *, bins="day", per_bin: str = "bias",
+                     level: str | None = None, loss: str = "squared", max_iterations: int = 50,
+                     threads: int = 1, min_samples_per_parameter: float = 5.0,
+                     **dataset_args) -> BinnedFitResult:
+    """Joint fit of bins of samples (CalibrateBinned(), the CLI's --bins / --bin-column /
+    --per-bin): the per_bin groups (comma list of scale, angles, shape, bias, channels) are fitted
+    per bin, the level's other parameters shared by every bin; block elimination, never a dense
+    (bins × p)² system.
+
+    bins: "day", "week" (ISO), "month" (UTC), a number of days (e.g. 7 or "0.5"), all needing
+    times; or an (N,) array of bin values (a pass or data-set id, the CLI's --bin-column).
+    Inputs as make_dataset. Returns a BinnedFitResult: fit (the joint FitResult), bins (each
+    bin's label, bounds, model and 1σ), bin_parameters / bin_sigma (bins, 9 + 3K).
+    """
+    data = dataset_args.pop("data", None)
+    ds = data if isinstance(data, Dataset) else make_dataset(raw_nT, channels, data=data,
+                                                             **dataset_args)
+    column = None
+    spec = ""
+    if isinstance(bins, str):
+        spec = bins
+    elif _np.ndim(bins) == 0:
+        spec = repr(float(bins))
+    else:
+        column = _np.ascontiguousarray(_np.asarray(bins, dtype=_np.float64).reshape(-1))
+    opts = _plain_options(level, ds.num_channels, ds.has_reference, "calibrate_binned", loss=loss,
+                          max_iterations=max_iterations, threads=threads)
+    return _core._calibrate_binned(ds, spec, column, per_bin, opts, min_samples_per_parameter)
 
 
 def _model_and_names(calibration):

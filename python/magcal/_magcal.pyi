@@ -120,6 +120,7 @@ class FitResult:
     temperature_scale_per_degC: Array  # k (3,), 1/°C: a(θ) = a·(1 + k_x(θ − θ₀)), likewise b, c
     temperature_scale_sigma_per_degC: Array
     temperature_reference_degC: float  # θ₀ (°C)
+    alignment: Alignment  # vector fit only; else alignment.estimated is False
     diagnostics: list[Diagnostic]
     status: str  # "converged", "max-iterations", "failed", "refused"
     message: str
@@ -267,6 +268,15 @@ class PassConfig:
     truth: SensorModel
     noise_nT: float
     quantization_nT: float
+    time_shift_s: float
+    temperature_swing_degC: float
+    temperature_mean_degC: float
+    temperature_period_s: float
+    temperature_scale_per_degC: Array
+    temperature_offset_nT_per_degC: Array
+    temperature_channel_name: str
+    misalignment_deg: Array  # rotation vector (deg) of R_sensor_from_body
+    bias_drift_nT_per_day: Array
     def is_valid(self) -> bool: ...
 
 
@@ -275,6 +285,14 @@ class SimulatedPass:
     truth: SensorModel
     b_sensor_nT: Array
     r_ecef_km: Array
+    b_body_nT: Array
+    b_teme_nT: Array
+    q_teme_from_body: Array  # (N, 4) w, x, y, z, Hamilton
+    misalignment_rad: Array
+    time_shift_s: float
+    temperature_scale_per_degC: Array
+    temperature_reference_degC: float
+    bias_drift_nT_per_day: Array
     in_eclipse: list[bool]
     noise_floor_nT: float
 
@@ -325,3 +343,60 @@ def load_dataset(path: str, field_columns: Sequence[str], units: str, counts_sca
                  reference: str, ref_column: str, ref_constant_nT: float, ref_model: str,
                  tle_file: str, position_columns: Sequence[str],
                  compute_checksum: bool) -> tuple[Dataset, CalibrationMetadata, list[str]]: ...
+
+
+class Alignment:
+    """R_sensor_from_body = exp([θ]×) of the attitude-aided vector fit."""
+    estimated: bool
+    rotation_rad: Array  # θ (3,), rad
+    rotation_sigma_rad: Array
+    reference_frame: str
+    attitude_convention: str
+    vector_rmse_nT: float
+    vector_rmse_start_nT: float
+    def sensor_from_body(self) -> Array: ...
+
+
+class VectorFitResult:
+    fit: FitResult
+    scalar: FitResult
+    covariance_with_rotation: Array  # (9 + 3K + 3)², packed model then θ
+    start_sensor_from_body: Array
+    start_rmse_nT: float
+    misalignment_deg: Array
+    misalignment_sigma_deg: Array
+
+
+class BinInfo:
+    label: str
+    begin_s: float
+    end_s: float
+    column_value: float
+    num_samples: int
+
+
+class BinFit:
+    info: BinInfo
+    model: SensorModel
+    parameters: Array
+    sigma: Array
+    covariance: Array
+    reference_nT: float
+    rmse_nT: float
+
+
+class BinnedFitResult:
+    fit: FitResult
+    per_bin: list[bool]
+    per_bin_groups: str
+    bin_kind: str  # "days", "week", "month", "column"
+    bins: list[BinFit]
+    bin_parameters: Array  # (bins, 9 + 3K)
+    bin_sigma: Array  # (bins, 9 + 3K)
+
+
+def _calibrate_vector(data: Dataset, attitude: ArrayLike, convention: str, b_ref_nT: ArrayLike,
+                      frame: str, options: FitOptions, mismatch_ratio: float,
+                      noise_ratio: float) -> VectorFitResult: ...
+def _calibrate_binned(data: Dataset, bins: str, column: ArrayLike | None, per_bin: str,
+                      options: FitOptions, min_samples_per_parameter: float) -> BinnedFitResult: ...

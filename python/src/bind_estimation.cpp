@@ -176,6 +176,8 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       .def_readonly("temperature_scale_sigma_per_degC",
                     &FitResult::temperature_scale_sigma_per_degC, "1σ of k (1/°C)")
       .def_readonly("temperature_reference_degC", &FitResult::temperature_reference_degC, "θ₀ (°C)")
+      .def_readonly("alignment", &FitResult::alignment,
+                    "the alignment rotation (vector fit only; else estimated False)")
       .def_readonly("diagnostics", &FitResult::diagnostics)
       .def_property_readonly(
           "status", [](const FitResult& r) { return std::string(ToString(r.summary.status)); },

@@ -29,6 +29,19 @@ void BindSim(py::module_& m) {
       .def_readwrite("truth", &PassConfig::truth)
       .def_readwrite("noise_nT", &PassConfig::noise_nT)
       .def_readwrite("quantization_nT", &PassConfig::quantization_nT)
+      .def_readwrite("time_shift_s", &PassConfig::time_shift_s,
+                     "τ (s): the magnetometer sees the currents of t − τ")
+      .def_readwrite("temperature_swing_degC", &PassConfig::temperature_swing_degC)
+      .def_readwrite("temperature_mean_degC", &PassConfig::temperature_mean_degC)
+      .def_readwrite("temperature_period_s", &PassConfig::temperature_period_s)
+      .def_readwrite("temperature_scale_per_degC", &PassConfig::temperature_scale_per_degC)
+      .def_readwrite("temperature_offset_nT_per_degC",
+                     &PassConfig::temperature_offset_nT_per_degC)
+      .def_readwrite("temperature_channel_name", &PassConfig::temperature_channel_name)
+      .def_readwrite("misalignment_deg", &PassConfig::misalignment_deg,
+                     "rotation vector (deg) of R_sensor_from_body")
+      .def_readwrite("bias_drift_nT_per_day", &PassConfig::bias_drift_nT_per_day,
+                     "bias(t) = truth.bias_nT + drift·(t − start)/86400 (nT/day)")
       .def("is_valid", [](const PassConfig& c) { return c.IsValid(); });
 
   py::class_<SimulatedPass>(m, "SimulatedPass", "Simulated data and its truth.")
@@ -40,6 +53,20 @@ void BindSim(py::module_& m) {
       .def_property_readonly(
           "r_ecef_km", [](const SimulatedPass& p) { return ToRows(p.r_ecef_km); },
           "positions (N, 3), ECEF (km)")
+      .def_property_readonly(
+          "b_body_nT", [](const SimulatedPass& p) { return ToRows(p.b_body_nT); },
+          "true field (N, 3) in the body (attitude) frame (nT)")
+      .def_property_readonly(
+          "b_teme_nT", [](const SimulatedPass& p) { return ToRows(p.b_teme_nT); },
+          "true field (N, 3) in TEME (nT)")
+      .def_property_readonly(
+          "q_teme_from_body", [](const SimulatedPass& p) { return ToRows(p.q_teme_from_body); },
+          "attitude (N, 4) w, x, y, z (Hamilton, v_teme = q v_body q*)")
+      .def_readonly("misalignment_rad", &SimulatedPass::misalignment_rad)
+      .def_readonly("time_shift_s", &SimulatedPass::time_shift_s)
+      .def_readonly("temperature_scale_per_degC", &SimulatedPass::temperature_scale_per_degC)
+      .def_readonly("temperature_reference_degC", &SimulatedPass::temperature_reference_degC)
+      .def_readonly("bias_drift_nT_per_day", &SimulatedPass::bias_drift_nT_per_day)
       .def_readonly("in_eclipse", &SimulatedPass::in_eclipse)
       .def_readonly("noise_floor_nT", &SimulatedPass::noise_floor_nT);
 

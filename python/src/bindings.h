@@ -73,5 +73,6 @@ void BindOrbit(py::module_& m);
 void BindRealtime(py::module_& m);
 void BindSim(py::module_& m);
 void BindFiles(py::module_& m);
+void BindTerms(py::module_& m);
 
 }  // namespace magcal::python

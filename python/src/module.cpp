@@ -22,4 +22,5 @@ PYBIND11_MODULE(_magcal, m) {
   magcal::python::BindRealtime(m);
   magcal::python::BindSim(m);
   magcal::python::BindFiles(m);
+  magcal::python::BindTerms(m);
 }
