@@ -28,11 +28,7 @@ workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::Calib
 void Run(const ReportFlags& f) {
   {  // No input may be one of the report's files (with --force it would be replaced).
     std::vector<std::string> outputs;
-    for (const char* name : {"summary.md", "summary.html"}) outputs.push_back(f.output + "/" + name);
-    for (const char* stem : {"fig1_magnitude", "fig2_error", "fig3_histogram",
-                             "fig4_current_bias", "fig5_coverage", "fig6_crossval"}) {
-      for (const char* ext : {".png", ".svg"}) outputs.push_back(f.output + "/" + stem + ext);
-    }
+    for (const std::string& name : report::ReportFileNames()) outputs.push_back(f.output + "/" + name);
     std::vector<std::string> inputs = f.inputs;
     inputs.insert(inputs.end(), {f.calibration, f.data.telemetry, f.data.tle, f.data.ref_model});
     io::CheckOutputPaths(outputs, inputs);
@@ -46,6 +42,11 @@ void Run(const ReportFlags& f) {
   in.title = f.title;
   in.calibration_source = f.calibration;
   in.stated_noise_floor_nT = f.noise_floor_nT;
+  if (cal.bins) {
+    in.bins = cal.bins->bins;
+    in.per_bin_parameters = cal.bins->per_bin_parameters;
+    in.bins_by_column = cal.bins->spec.kind == BinKind::kColumn;
+  }
   for (const auto& path : f.inputs) {
     workflow::LoadedDataset d = workflow::LoadDataset(path, opts);
     PrintDatasetNotes(d);

@@ -95,8 +95,9 @@ R_sensor_from_body = exp([θ]×), raw = T·R·B_body + bias + S·u.)doc")
   py::class_<BinFit>(m, "BinFit", "One bin's model (shared and own parameters) and its 1σ.")
       .def_readonly("info", &BinFit::info)
       .def_readonly("model", &BinFit::model)
-      .def_property_readonly("parameters", [](const BinFit& b) { return b.model.Pack(); },
-                             "packed parameters (9 + 3K,)")
+      .def_property_readonly(
+          "parameters", [](const BinFit& b) { return b.model.Pack(); },
+          "packed parameters (9 + 3K,)")
       .def_readonly("sigma", &BinFit::sigma, "1σ (9 + 3K,) of this bin's model")
       .def_readonly("covariance", &BinFit::covariance)
       .def_readonly("reference_nT", &BinFit::reference_nT)
@@ -110,8 +111,8 @@ parameters estimated per bin.)doc")
       .def_readonly("per_bin", &BinnedFitResult::per_bin)
       .def_property_readonly("per_bin_groups",
                              [](const BinnedFitResult& r) { return ToString(r.per_bin_groups); })
-      .def_property_readonly("bin_kind",
-                             [](const BinnedFitResult& r) { return std::string(ToString(r.spec.kind)); })
+      .def_property_readonly(
+          "bin_kind", [](const BinnedFitResult& r) { return std::string(ToString(r.spec.kind)); })
       .def_readonly("bins", &BinnedFitResult::bins)
       .def_property_readonly(
           "bin_parameters",

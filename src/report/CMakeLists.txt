@@ -10,6 +10,7 @@ add_library(magcal_report
   coverage.cpp
   analysis.cpp
   figures.cpp
+  term_figures.cpp
   time_axis.cpp
   document.cpp
   summary.cpp

@@ -11,6 +11,7 @@
 
 #include "magcal/core/error.h"
 #include "magcal/report/summary.h"
+#include "magcal/report/term_figures.h"
 
 namespace magcal::report {
 namespace {
@@ -24,16 +25,6 @@ void WriteText(const fs::path& path, const std::string& text) {
   if (!out) throw InputError("cannot write the report file", path.string());
 }
 
-// The report's file names: checked before anything is drawn.
-std::vector<std::string> ReportFileNames() {
-  std::vector<std::string> names = {"summary.md", "summary.html"};
-  for (const char* stem : {"fig1_magnitude", "fig2_error", "fig3_histogram", "fig4_current_bias",
-                           "fig5_coverage", "fig6_crossval"}) {
-    names.push_back(std::string(stem) + ".png");
-    names.push_back(std::string(stem) + ".svg");
-  }
-  return names;
-}
 
 fs::path ReportDir(const std::string& name) {
   fs::path p = fs::path(name).lexically_normal();
@@ -123,6 +114,18 @@ std::vector<std::string> MoveInto(const fs::path& stage, const fs::path& target,
 
 }  // namespace
 
+std::vector<std::string> ReportFileNames() {
+  std::vector<std::string> names = {"summary.md", "summary.html"};
+  for (const char* stem : {"fig1_magnitude", "fig2_error", "fig3_histogram", "fig4_current_bias",
+                           "fig5_coverage", "fig6_crossval", "fig7_temperature",
+                           "fig8_time_shift", "fig9_bins_bias", "fig9_bins_scale",
+                           "fig9_bins_angles", "fig9_bins_channels"}) {
+    names.push_back(std::string(stem) + ".png");
+    names.push_back(std::string(stem) + ".svg");
+  }
+  return names;
+}
+
 bool ReportOptions::IsValid(std::string* why) const {
   auto fail = [why](const std::string& reason) {
     if (why) *why = reason;
@@ -178,6 +181,17 @@ ReportSummary WriteReport(const ReportInput& input, const ReportOptions& options
        "Figure 5: directions of the calibrated field in the sensor frame (equal-area map).");
   save(CrossValidationFigure(input, a, size), "fig6_crossval",
        "Figure 6: RMSE of every model level on every data set.");
+  save(TemperatureResidualFigure(input, a, size), "fig7_temperature",
+       "Figure 7: magnitude residual against the temperature channel, with its mean per "
+       "temperature bin (and without the temperature scale k when k was fitted).");
+  save(TimeShiftProfileFigure(input, size), "fig8_time_shift",
+       "Figure 8: RMS residual of the closed-form start over the time shift τ, the refined "
+       "estimate and its ±1σ.");
+  for (const std::string& group : BinFigureGroups(input)) {
+    save(BinParametersFigure(input, group, size), "fig9_bins_" + group,
+         "Figure 9 (" + group + "): the per-bin " + group + " parameters over the bins with "
+         "their ±1σ.");
+  }
 
   const Document doc = BuildSummary(input, a, refs);
   if (options.write_markdown) {

@@ -1,5 +1,6 @@
 magcal_add_test(test_report_figure SOURCES test_ticks.cpp test_figure.cpp LIBS magcal_report)
 magcal_add_test(test_report_document SOURCES test_document.cpp LIBS magcal_report)
+magcal_add_test(test_report_terms SOURCES test_term_figures.cpp LIBS magcal_report magcal_sim)
 magcal_add_test(test_report SOURCES test_report.cpp test_real_data_figures.cpp
   LIBS magcal_report magcal_workflow)
 if(TARGET magcal_cli)

@@ -73,6 +73,27 @@ TEST_F(ReportCli, WritesTheReportOfTwoPasses) {
   EXPECT_NE(out.find("summary.html"), std::string::npos);
 }
 
+TEST_F(ReportCli, ABinnedCalibrationDrawsItsPerBinParameters) {
+  // Four days whose bias drifts: daily bins; the report draws the bias per bin, and only that.
+  ASSERT_EQ(RunCli(*dir_,
+                   "simulate --duration 345600 --rate 0.02 --field dipole "
+                   "--bias-drift-nT-per-day 5 -5 5 -o drift.csv"),
+            0);
+  ASSERT_EQ(RunCli(*dir_,
+                   "calibrate drift.csv --aux i_px_A,i_nx_A,i_py_A,i_ny_A --ref-column bref_nT "
+                   "--time-column unix_s --bins day -o bins.json"),
+            0)
+      << last_err;
+  ASSERT_EQ(RunCli(*dir_, "report bins.json drift.csv -o binned --no-svg"), 0) << last_err;
+  const fs::path png = *dir_ / "binned" / "fig9_bins_bias.png";
+  ASSERT_TRUE(fs::exists(png));
+  EXPECT_GT(ReadPngStats(png.string()).distinct_colors, 30);
+  EXPECT_FALSE(fs::exists(*dir_ / "binned" / "fig9_bins_scale.png"));
+  EXPECT_FALSE(fs::exists(*dir_ / "binned" / "fig8_time_shift.png"));
+  EXPECT_NE(testing::ReadText(*dir_ / "binned" / "summary.md").find("fig9_bins_bias.png"),
+            std::string::npos);
+}
+
 TEST_F(ReportCli, AMissingChannelIsExitCodeOneNamingIt) {
   // pass1.csv read without its i_py column: --aux names a channel the file lacks.
   EXPECT_EQ(RunCli(*dir_, "report cal.json pass1.csv --aux i_px,i_nx,i_zz,i_ny -o bad"), 1);

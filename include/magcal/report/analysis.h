@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "magcal/core/dataset.h"
+#include "magcal/estimation/binned_fit.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/report/coverage.h"
 
@@ -35,6 +36,12 @@ struct ReportInput {
   double stated_noise_floor_nT = 0.0;
   /// Remarks printed with the calibration's facts (e.g. levels the caller fitted in addition).
   std::vector<std::string> notes;
+  /// A binned calibration's bins (binned_fit.h: label, bounds, model, 1σ) and the 9 + 3K flags
+  /// of the parameters estimated per bin (SensorModel::ParameterNames order); empty when the
+  /// calibration has no bins. Only figure 9 uses them.
+  std::vector<BinFit> bins;
+  std::vector<bool> per_bin_parameters;
+  bool bins_by_column = false;  ///< the bins are a column's values (else time bins)
 
   /// True if the input can be reported on; otherwise false with the reason in `why`.
   bool IsValid(std::string* why = nullptr) const;

@@ -1,5 +1,5 @@
 #pragma once
-// A calibration report in a directory: the six figures (PNG and SVG) and the summary
+// A calibration report in a directory: the figures (PNG and SVG) and the summary
 // (summary.md referencing the PNGs, summary.html with them embedded).
 //
 //   fig1_magnitude    |B| over time: uncalibrated, constant calibration, time-varying, reference
@@ -8,6 +8,10 @@
 //   fig4_current_bias S·u(t) per sensor axis (when a level has S)
 //   fig5_coverage     direction coverage of the calibrated field (equal-area map)
 //   fig6_crossval     RMSE per data set and level (with two or more data sets)
+//   fig7_temperature  residual against the temperature channel (when there is one)
+//   fig8_time_shift   RMS residual over the time shift τ, the estimate and ±1σ (with τ)
+//   fig9_bins_GROUP   per-bin parameters over the bins with ±1σ (binned calibrations; GROUP
+//                     bias, scale, angles or channels)
 
 #include <string>
 #include <vector>
@@ -42,6 +46,10 @@ struct ReportSummary {
   std::vector<std::string> warnings;  ///< ReportWarnings(), also in the summary
   ReportAnalysis analysis;            ///< the numbers behind it
 };
+
+/// Every file name a report may write (summary.md, summary.html, figN_*.png/svg): checked before
+/// anything is drawn, and by callers that must keep their inputs apart from the report's files.
+std::vector<std::string> ReportFileNames();
 
 /// Analyses `input` (see Analyze), renders the figures and writes the summaries. Throws
 /// InputError for invalid input or options, or a file that cannot be written.
