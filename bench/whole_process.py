@@ -22,7 +22,7 @@ import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-AUX4 = "i_px,i_nx,i_py,i_ny"
+AUX4 = "i_px_A,i_nx_A,i_py_A,i_ny_A"
 
 
 TIME = "/usr/bin/time" if os.access("/usr/bin/time", os.X_OK) else None

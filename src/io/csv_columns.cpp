@@ -5,11 +5,12 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
-#include <deque>
-#include <new>
 #include <cstring>
+#include <deque>
 #include <limits>
+#include <new>
 #include <stdexcept>
 #include <thread>
 
@@ -23,15 +24,43 @@ namespace csv_detail {
 
 namespace {
 constexpr std::size_t kMapBytes = std::size_t{64} << 10;
-}
+// A transparent huge page on x86-64 and arm64 (4 KiB base pages).
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
 
+std::size_t MappedBytes(std::size_t bytes) {
+  return bytes >= kHugePage ? (bytes + kHugePage - 1) / kHugePage * kHugePage : bytes;
+}
+}  // namespace
+
+// Why not malloc: on a virtual machine a page fault costs microseconds, and a 10^7-row read
+// touches gigabytes of fresh pages. A block of 2 MiB or more is mapped 2 MiB-aligned and
+// advised for transparent huge pages (one fault per 2 MiB where the kernel allows it, i.e. THP
+// "madvise" or "always"); a smaller mapped block is populated at once (MAP_POPULATE: its pages
+// are zero-filled by the kernel in one call instead of one trap each). Both come back to the
+// system at once when freed.
 void* AllocatePages(std::size_t bytes) {
   if (bytes < kMapBytes) {
     if (void* p = std::malloc(bytes > 0 ? bytes : 1)) return p;
     throw std::bad_alloc();
   }
-  void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (p == MAP_FAILED) throw std::bad_alloc();
+  const std::size_t size = MappedBytes(bytes);
+  if (size < kHugePage) {
+    void* p = ::mmap(nullptr, size, PROT_READ | PROT_WRITE,
+                     MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    return p;
+  }
+  // Over-map by one huge page and trim both ends to an aligned range.
+  void* raw =
+      ::mmap(nullptr, size + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (raw == MAP_FAILED) throw std::bad_alloc();
+  const auto base = reinterpret_cast<std::uintptr_t>(raw);
+  const std::uintptr_t aligned = (base + kHugePage - 1) & ~(std::uintptr_t{kHugePage} - 1);
+  if (aligned > base) ::munmap(raw, aligned - base);
+  const std::size_t tail = (base + size + kHugePage) - (aligned + size);
+  if (tail > 0) ::munmap(reinterpret_cast<void*>(aligned + size), tail);
+  void* p = reinterpret_cast<void*>(aligned);
+  ::madvise(p, size, MADV_HUGEPAGE);  // advice only: without THP the pages are 4 KiB
   return p;
 }
 
@@ -39,7 +68,7 @@ void FreePages(void* p, std::size_t bytes) {
   if (bytes < kMapBytes) {
     std::free(p);
   } else {
-    ::munmap(p, bytes);
+    ::munmap(p, MappedBytes(bytes));
   }
 }
 

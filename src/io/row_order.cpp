@@ -7,17 +7,6 @@
 
 namespace magcal::io {
 
-std::uint64_t RowHash(std::string_view text) {
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
-  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-  std::uint64_t h = 14695981039346656037ull;
-  for (char c : text) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 std::vector<std::string> RowOrder::Warnings(const std::string& source) const {
   std::vector<std::string> w;
   if (duplicates > 0) {
@@ -35,7 +24,8 @@ std::vector<std::string> RowOrder::Warnings(const std::string& source) const {
   return w;
 }
 
-RowOrder OrderRows(const std::vector<double>& t, const std::vector<std::uint64_t>& hash,
+RowOrder OrderRows(std::span<const double> t,
+                   const std::function<bool(std::size_t, std::size_t)>& same_row,
                    const std::vector<std::size_t>& lines, const std::string& source) {
   RowOrder r;
   const std::size_t n = t.size();
@@ -52,7 +42,7 @@ RowOrder OrderRows(const std::vector<double>& t, const std::vector<std::uint64_t
       // Same time as a kept row: a duplicate if equal to any kept row at this time.
       bool dup = false;
       for (std::size_t m = r.keep.size(); m-- > 0 && t[r.keep[m]] == t[i];) {
-        if (hash[r.keep[m]] == hash[i]) dup = true;
+        if (same_row(r.keep[m], i)) dup = true;
       }
       if (!dup) {
         throw InputError("two different rows have the same time " + std::to_string(t[i]) +

@@ -51,7 +51,6 @@ TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string
     ts.columns.push_back(written);
   }
   std::vector<double> values, times, row(cols.size());
-  std::vector<std::uint64_t> hashes;
   std::vector<std::size_t> lines, skipped;
   while (reader.Next()) {
     double t = 0.0;
@@ -68,7 +67,6 @@ TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string
     }
     times.push_back(t);
     values.insert(values.end(), row.begin(), row.end());
-    hashes.push_back(RowHash(reader.row_text()));
     lines.push_back(reader.line());
   }
   if (!skipped.empty()) {
@@ -80,7 +78,13 @@ TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string
     ts.warnings.push_back(ts.source + ": skipped " + std::to_string(skipped.size()) +
                           " telemetry row(s) with a bad cell (lines " + list + ")");
   }
-  const RowOrder order = OrderRows(times, hashes, lines, ts.source);
+  const std::size_t width = cols.size();
+  const auto same_row = [&](std::size_t a, std::size_t b) {
+    return std::equal(values.begin() + static_cast<std::ptrdiff_t>(a * width),
+                      values.begin() + static_cast<std::ptrdiff_t>((a + 1) * width),
+                      values.begin() + static_cast<std::ptrdiff_t>(b * width));
+  };
+  const RowOrder order = OrderRows(times, same_row, lines, ts.source);
   for (auto& w : order.Warnings(ts.source)) ts.warnings.push_back(w);
   if (order.keep.size() < 2) {
     throw InputError("the telemetry file has " + std::to_string(order.keep.size()) +

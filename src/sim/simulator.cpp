@@ -84,11 +84,12 @@ SensorModel PassConfig::DefaultTruth() {
   return m;
 }
 
-// Usable: 1..5,000,000 samples (kept in memory, about 120 bytes each), times within the years
-// 0000..9999 (the CSV writes them as ISO 8601), finite values, unique channel names of 1..64
-// characters without blanks, commas, quotes or control characters (what the CSV reader accepts).
+// Usable: 1..20,000,000 samples (kept in memory, about 120 bytes each: 2.4 GB at the limit),
+// times within the years 0000..9999 (the CSV writes them as ISO 8601), finite values, unique
+// channel names of 1..64 characters without blanks, commas, quotes or control characters (what
+// the CSV reader accepts).
 namespace {
-constexpr std::int64_t kMaxSimulatedSamples = 5'000'000;  // kept in memory, ~120 bytes each
+constexpr std::int64_t kMaxSimulatedSamples = 20'000'000;  // kept in memory, ~120 bytes each
 }  // namespace
 
 bool PassConfig::IsValid(std::string* why) const {

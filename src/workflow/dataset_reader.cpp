@@ -184,8 +184,7 @@ struct Loader {
   Eigen::MatrixXd aux_read;  // k_here x N
   Eigen::VectorXd ref, time;
   Eigen::Matrix3Xd raw, pos;
-  Eigen::Matrix4Xd att;  // attitude columns as read (file order)
-  std::vector<std::uint64_t> hashes;  // of each row's values, to find exact duplicates
+  Eigen::Matrix4Xd att;               // attitude columns as read (file order)
   std::vector<std::size_t> skipped;   // lines of skipped rows
 
   Loader(const std::string& p, const DatasetOptions& options, const io::CsvOptions& csv)
@@ -408,7 +407,6 @@ void Loader::Read() {
   const std::size_t att_at = pos_at + (cols.has_pos ? 3 : 0);
   att.resize(4, cols.att.empty() ? 0 : N);
   out.lines.resize(table.rows);
-  hashes.resize(table.rows);
   const std::size_t w = table.width;
   Eigen::Index i = 0;
   for (io::CsvBlock& b : table.blocks) {  // each block freed once copied
@@ -425,8 +423,6 @@ void Loader::Read() {
         for (int a = 0; a < 4; ++a) att(a, i) = v[att_at + static_cast<std::size_t>(a)];
       }
       out.lines[static_cast<std::size_t>(i)] = b.lines[r];
-      hashes[static_cast<std::size_t>(i)] = io::RowHash(std::string_view(
-          reinterpret_cast<const char*>(v), w * sizeof(double)));
     }
     b = io::CsvBlock();
   }
@@ -448,8 +444,17 @@ void Loader::Read() {
 void Loader::Reorder() {
   const std::size_t n = out.lines.size();
   if (cols.time < 0 || n < 2) return;
-  const std::vector<double> t(time.data(), time.data() + time.size());
-  const io::RowOrder order = io::OrderRows(t, hashes, out.lines, src());
+  // Rows at the same time are exact duplicates when every value read is equal.
+  const auto same_row = [&](std::size_t a, std::size_t b) {
+    const auto ia = static_cast<Eigen::Index>(a), ib = static_cast<Eigen::Index>(b);
+    return raw.col(ia) == raw.col(ib) && aux_read.col(ia) == aux_read.col(ib) &&
+           (ref.size() == 0 || ref[ia] == ref[ib]) &&
+           (pos.cols() == 0 || pos.col(ia) == pos.col(ib)) &&
+           (att.cols() == 0 || att.col(ia) == att.col(ib));
+  };
+  const io::RowOrder order =
+      io::OrderRows(std::span<const double>(time.data(), static_cast<std::size_t>(time.size())),
+                    same_row, out.lines, src());
   for (auto& w : order.Warnings(src())) out.warnings.push_back(w);
   out.meta.duplicate_rows_dropped = order.duplicates;
   out.meta.rows_sorted = order.sorted();

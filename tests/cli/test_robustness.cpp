@@ -141,7 +141,7 @@ TEST_F(Robust, JsonNumberOverflowNamesTheFileAndLine) {
 TEST_F(Robust, HugeSizesAreRefusedUpFrontWithTheLimit) {
   Result r = Run("simulate --duration 1e9 --rate 1 -o p.csv");
   EXPECT_EQ(r.code, 1) << r.err;
-  EXPECT_TRUE(Has(r.err, "more than the limit of 5000000")) << r.err;
+  EXPECT_TRUE(Has(r.err, "more than the limit of 20000000")) << r.err;
   Write("iss.tle",
         "ISS (ZARYA)\n"
         "1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n"

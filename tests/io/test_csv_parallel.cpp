@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <thread>
 #include <vector>
@@ -18,6 +19,26 @@ namespace magcal::io {
 namespace {
 
 using magcal::testing::TempDir;
+
+// The block memory: every size class (malloc, populated pages, 2 MiB-aligned huge-page
+// ranges) gives writable memory of the size asked for, and frees it (ASan and the kernel check
+// the rest: a short mapping or a bad munmap faults).
+TEST(CsvBlockMemory, EverySizeClassIsWritableAndFreed) {
+  constexpr std::size_t kMiB = std::size_t{1} << 20;
+  for (const std::size_t bytes :
+       {std::size_t{0}, std::size_t{1}, std::size_t{65535}, std::size_t{65536}, 2 * kMiB - 1,
+        2 * kMiB, 2 * kMiB + 1, 9 * kMiB + 123}) {
+    char* p = static_cast<char*>(csv_detail::AllocatePages(bytes));
+    ASSERT_NE(p, nullptr) << bytes;
+    if (bytes >= 2 * kMiB) {
+      EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % (2 * kMiB), 0u) << bytes;
+    }
+    for (std::size_t i = 0; i < bytes; i += 4096) p[i] = static_cast<char>(i);
+    for (std::size_t i = 0; i < bytes; i += 4096) ASSERT_EQ(p[i], static_cast<char>(i)) << bytes;
+    if (bytes > 0) p[bytes - 1] = 1;  // the last byte asked for is mapped
+    csv_detail::FreePages(p, bytes);
+  }
+}
 
 // A file that puts quoted fields (with delimiters, '#' and "" inside), comment lines, blank
 // lines and CRLF line ends everywhere, so that chunk boundaries fall inside and next to them.

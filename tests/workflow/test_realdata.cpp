@@ -268,6 +268,11 @@ TEST(RealData, MessyRowsBlankCellsDuplicatesAndDisorder) {
       dir.Write("c.csv", "time_s,bx,by,bz\n10,30000,1,2\n11,30001,1,2\n11,30002,1,2\n");
   w = What([&] { LoadDataset(clash, {}); });
   EXPECT_TRUE(Has(w, "lines 3 and 4")) << w;
+  // Rows alike in the field but not in a channel are different rows too.
+  const std::string aux_clash = dir.Write(
+      "a.csv", "time_s,bx,by,bz,i_bat_A\n10,30000,1,2,0.5\n11,30001,1,2,0.5\n11,30001,1,2,0.6\n");
+  w = What([&] { LoadDataset(aux_clash, o); });
+  EXPECT_TRUE(Has(w, "lines 3 and 4")) << w;
 }
 
 TEST(RealData, GroundSoftwareColumnNames) {

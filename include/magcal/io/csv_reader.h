@@ -191,16 +191,24 @@ class CsvReader {
   std::FILE* file_ = nullptr;
   bool owns_file_ = false;
   bool eof_ = false;
-  // The read buffer, not zero-filled: its pages are touched only as input is read into them.
+  // The read buffer, not zero-filled: its pages are touched only as input is read into them;
+  // from csv_detail::AllocatePages (huge pages when large).
   struct Buffer {
-    std::unique_ptr<char[]> bytes;
+    char* bytes = nullptr;
     std::size_t capacity = 0;
-    char* data() const { return bytes.get(); }
+    Buffer() = default;
+    Buffer(const Buffer&) = delete;
+    Buffer& operator=(const Buffer&) = delete;
+    ~Buffer() {
+      if (bytes) csv_detail::FreePages(bytes, capacity);
+    }
+    char* data() const { return bytes; }
     std::size_t size() const { return capacity; }
     void Grow(std::size_t n, std::size_t keep) {
-      std::unique_ptr<char[]> b(new char[n]);
-      if (keep > 0) std::copy(bytes.get(), bytes.get() + keep, b.get());
-      bytes = std::move(b);
+      char* b = static_cast<char*>(csv_detail::AllocatePages(n));
+      if (keep > 0) std::copy(bytes, bytes + keep, b);
+      if (bytes) csv_detail::FreePages(bytes, capacity);
+      bytes = b;
       capacity = n;
     }
   };

@@ -5,8 +5,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <string>
-#include <string_view>
 #include <vector>
 
 namespace magcal::io {
@@ -22,13 +23,13 @@ struct RowOrder {
   std::vector<std::string> Warnings(const std::string& source) const;
 };
 
-/// Orders rows by `time_s`; rows are duplicates when their times are equal and `row_hash`
-/// (a hash of the row's text) is equal. Throws InputError naming `source` and the two lines
-/// (`lines`, 1-based) of two different rows with the same time.
-RowOrder OrderRows(const std::vector<double>& time_s, const std::vector<std::uint64_t>& row_hash,
+/// Orders `n` rows by `time_s` (n values). Rows at equal times are compared by `same_row(i, j)`
+/// (true when rows i and j hold the same values in every column read): equal ones are exact
+/// duplicates and dropped, keeping the first. Throws InputError naming `source` and the two
+/// lines (`lines`, 1-based) of two different rows with the same time. `same_row` is called only
+/// for rows with equal times, so a series with distinct times costs O(n) (O(n log n) unsorted).
+RowOrder OrderRows(std::span<const double> time_s,
+                   const std::function<bool(std::size_t, std::size_t)>& same_row,
                    const std::vector<std::size_t>& lines, const std::string& source);
-
-/// A 64-bit FNV-1a hash of a row's text (blanks at the ends ignored).
-std::uint64_t RowHash(std::string_view text);
 
 }  // namespace magcal::io

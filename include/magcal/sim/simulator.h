@@ -93,7 +93,7 @@ struct PassConfig {
   /// True if the orbit is the TLE's (either line non-empty), false for the circular orbit.
   bool UsesTle() const { return !tle_line1.empty() || !tle_line2.empty(); }
 
-  /// True if usable (1..5e6 samples, finite, unique plain names; see .cpp), else the reason.
+  /// True if usable (1..2e7 samples, finite, unique plain names; see .cpp), else the reason.
   bool IsValid(std::string* why = nullptr) const;
 };
 
