@@ -4,11 +4,13 @@
 #include <limits>
 #include <optional>
 #include <memory>
+#include <cmath>
 
 #include "cli_common.h"
 #include "commands.h"
 #include "progress_display.h"
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "magcal/estimation/binned_fit.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/estimation/vector_calibration.h"
@@ -37,6 +39,8 @@ struct CalibrateFlags {
   double time_shift_max_s = 2.0;
   std::string temperature_scale;  // channel name
   double temperature_ref_degC = std::numeric_limits<double>::quiet_NaN();
+  bool drift = false;  // slow linear bias drift, nT/day
+  double drift_t0_s = std::numeric_limits<double>::quiet_NaN();
   // Attitude-aided vector calibration (docs/estimation.md, "Attitude-aided vector calibration").
   bool vector = false;
   std::string attitude_columns;
@@ -170,6 +174,8 @@ void ApplyTermFlags(const CalibrateFlags& f, FitOptions* fit) {
     fit->estimate_temperature_scale = true;
   }
   fit->temperature_reference_degC = f.temperature_ref_degC;
+  fit->estimate_bias_drift = f.drift;
+  fit->bias_drift_reference_time_s = f.drift_t0_s;
 }
 
 /// The estimated terms, one line each (nothing when no term is on).
@@ -184,6 +190,13 @@ void PrintTerms(const FitResult& r, std::ostream& os) {
     os << "Temperature scale (channel " << r.temperature_channel << ", theta0 "
        << r.temperature_reference_degC << " degC): k = (" << k[0] << " +/- " << s[0] << ", " << k[1]
        << " +/- " << s[1] << ", " << k[2] << " +/- " << s[2] << ") ppm/degC\n";
+  }
+  if (r.has_bias_drift) {
+    const Eigen::Vector3d& d = r.bias_drift_nT_per_day;
+    const Eigen::Vector3d& s = r.bias_drift_sigma_nT_per_day;
+    os << "Bias drift (t0 = " << FormatSignificant(r.bias_drift_reference_time_s, 12) << " s): ("
+       << d[0] << " +/- " << s[0] << ", " << d[1] << " +/- " << s[1] << ", " << d[2] << " +/- "
+       << s[2] << ") nT/day\n";
   }
 }
 
@@ -232,6 +245,12 @@ void Run(const CalibrateFlags& f) {
     if (!vo.IsValid(&why)) throw CLI::ValidationError("--vector", why);
   }
   const std::optional<BinSpec> bin_spec = BinSpecOf(f, opts, all);
+  if (f.drift && bin_spec) {
+    throw CLI::ValidationError("--drift", "is an alternative to --bins/--bin-column: give one");
+  }
+  if (!f.drift && !std::isnan(f.drift_t0_s)) {
+    throw CLI::ValidationError("--drift-t0", "is used by --drift only");
+  }
   if (bin_spec && bin_spec->kind == BinKind::kColumn) {
     opts.aux_columns.push_back(f.bin_column);
     if (!opts.aux_units.empty()) opts.aux_units.push_back("");
@@ -313,6 +332,11 @@ void AddCalibrateCommand(CLI::App& app) {
                   "--aux)");
   cmd->add_option("--temperature-ref", f->temperature_ref_degC,
                   "theta0 of --temperature-scale, degC (default: the channel's mean)");
+  cmd->add_flag("--drift", f->drift,
+                "estimate a slow linear bias drift, bias(t) = b0 + drift * (t - t0) / 86400 "
+                "(nT/day per axis; an alternative to --bins; needs a time column)");
+  cmd->add_option("--drift-t0", f->drift_t0_s,
+                  "t0 of --drift, s in the data's time base (default: the mean sample time)");
   cmd->add_flag("--vector", f->vector,
                 "attitude-aided vector calibration: fit T, bias, S and the alignment rotation "
                 "to the model's field vectors rotated by the attitude (needs --attitude-columns "

@@ -191,7 +191,9 @@ def fit_options(level: str = "full", *, reference: str = "given", loss: str = "s
                 hold: str = "", fixed=None, estimate_time_shift: bool = False,
                 time_shift_max_s: float = 2.0, time_shift_grid_points: int = 41,
                 temperature_channel: str = "", estimate_temperature_scale: bool = False,
-                temperature_reference_degC: float = float("nan")) -> FitOptions:
+                temperature_reference_degC: float = float("nan"),
+                estimate_bias_drift: bool = False,
+                bias_drift_reference_time_s: float = float("nan")) -> FitOptions:
     """Options of a fit (FitOptions in calibrate.h; the defaults are the library's).
 
     Staged calibration: prior a SensorModel whose values every parameter not estimated takes
@@ -201,22 +203,26 @@ def fit_options(level: str = "full", *, reference: str = "given", loss: str = "s
     prior's). Model terms: estimate_time_shift (τ (s) of the channels, |τ| <= time_shift_max_s,
     profiled over time_shift_grid_points; needs strictly increasing times), temperature_channel
     (°C) with estimate_temperature_scale (k per axis, 1/°C, about temperature_reference_degC, NaN =
-    the mean).
+    the mean). estimate_bias_drift: a slow linear bias drift b(t) = b0 + drift·(t − t0)/86400
+    (nT/day per axis, the CLI's --drift; needs times) about bias_drift_reference_time_s (s; NaN =
+    the mean sample time): FitResult.bias_drift_nT_per_day and its 1σ.
     """
     o = _core._fit_options(level, reference, loss, loss_scale_nT, outlier_threshold_sigma,
                            max_iterations, function_tolerance, parameter_tolerance, threads,
                            start_from_identity)
     if (prior is None and not hold and not fixed and not estimate_time_shift
-            and not temperature_channel and not estimate_temperature_scale):
+            and not temperature_channel and not estimate_temperature_scale
+            and not estimate_bias_drift):
         return o
     return _core._with_staging(o, prior, hold, _fixed_list(fixed), estimate_time_shift,
                                time_shift_max_s, time_shift_grid_points, temperature_channel,
-                               estimate_temperature_scale, temperature_reference_degC)
+                               estimate_temperature_scale, temperature_reference_degC,
+                               estimate_bias_drift, bias_drift_reference_time_s)
 
 
 _STAGING = ("hold", "fixed", "estimate_time_shift", "time_shift_max_s",
             "time_shift_grid_points", "temperature_channel", "estimate_temperature_scale",
-            "temperature_reference_degC")
+            "temperature_reference_degC", "estimate_bias_drift", "bias_drift_reference_time_s")
 
 
 def _prior_for(prior, data_channels):

@@ -81,7 +81,8 @@ def _with_staging(options: FitOptions, prior: SensorModel | None, hold: str,
                   fixed: Sequence[tuple[str, float | None]], estimate_time_shift: bool,
                   time_shift_max_s: float, time_shift_grid_points: int,
                   temperature_channel: str, estimate_temperature_scale: bool,
-                  temperature_reference_degC: float) -> FitOptions:
+                  temperature_reference_degC: float, estimate_bias_drift: bool = False,
+                  bias_drift_reference_time_s: float = ...) -> FitOptions:
     """`options` with a prior, held groups ("scale,angles,shape,bias,channels"), fixed
     parameters (name, value or None = the prior's) and the model terms (τ in s, k in 1/°C)."""
 def align_prior_channels(prior: SensorModel, prior_channels: Sequence[str],
@@ -120,6 +121,10 @@ class FitResult:
     temperature_scale_per_degC: Array  # k (3,), 1/°C: a(θ) = a·(1 + k_x(θ − θ₀)), likewise b, c
     temperature_scale_sigma_per_degC: Array
     temperature_reference_degC: float  # θ₀ (°C)
+    has_bias_drift: bool
+    bias_drift_nT_per_day: Array  # ḃ (3,), nT/day: bias(t) = bias + ḃ·(t − t₀)/86400
+    bias_drift_sigma_nT_per_day: Array
+    bias_drift_reference_time_s: float  # t₀ (s)
     alignment: Alignment  # vector fit only; else alignment.estimated is False
     diagnostics: list[Diagnostic]
     status: str  # "converged", "max-iterations", "failed", "refused"

@@ -1,4 +1,5 @@
 // Bindings of the estimation module: options, fit results, calibrate.
+#include <limits>
 #include <optional>
 #include <utility>
 
@@ -45,7 +46,8 @@ FitOptions WithStaging(const FitOptions& base, const std::optional<SensorModel>&
                        const std::vector<std::pair<std::string, std::optional<double>>>& fixed,
                        bool estimate_time_shift, double time_shift_max_s,
                        int time_shift_grid_points, const std::string& temperature_channel,
-                       bool estimate_temperature_scale, double temperature_reference_degC) {
+                       bool estimate_temperature_scale, double temperature_reference_degC,
+                       bool estimate_bias_drift, double bias_drift_reference_time_s) {
   FitOptions o = base;
   o.prior = prior;
   o.hold = ParseParameterGroups(hold);
@@ -57,6 +59,8 @@ FitOptions WithStaging(const FitOptions& base, const std::optional<SensorModel>&
   o.temperature_channel = temperature_channel;
   o.estimate_temperature_scale = estimate_temperature_scale;
   o.temperature_reference_degC = temperature_reference_degC;
+  o.estimate_bias_drift = estimate_bias_drift;
+  o.bias_drift_reference_time_s = bias_drift_reference_time_s;
   std::string why;
   if (!o.IsValid(&why)) throw InputError("fit options: " + why);
   return o;
@@ -112,6 +116,10 @@ py::dict FitDict(const FitResult& r) {
   out["temperature_scale_per_degC"] = r.temperature_scale_per_degC;
   out["temperature_scale_sigma_per_degC"] = r.temperature_scale_sigma_per_degC;
   out["temperature_reference_degC"] = r.temperature_reference_degC;
+  out["has_bias_drift"] = r.has_bias_drift;
+  out["bias_drift_nT_per_day"] = r.bias_drift_nT_per_day;
+  out["bias_drift_sigma_nT_per_day"] = r.bias_drift_sigma_nT_per_day;
+  out["bias_drift_reference_time_s"] = r.bias_drift_reference_time_s;
   py::list diags;
   for (const Diagnostic& d : r.diagnostics) diags.append(DiagnosticDict(d));
   out["diagnostics"] = diags;
@@ -176,6 +184,13 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       .def_readonly("temperature_scale_sigma_per_degC",
                     &FitResult::temperature_scale_sigma_per_degC, "1σ of k (1/°C)")
       .def_readonly("temperature_reference_degC", &FitResult::temperature_reference_degC, "θ₀ (°C)")
+      .def_readonly("has_bias_drift", &FitResult::has_bias_drift)
+      .def_readonly("bias_drift_nT_per_day", &FitResult::bias_drift_nT_per_day,
+                    "ḃ (3,) nT/day, sensor frame: bias(t) = bias + ḃ·(t − t₀)/86400")
+      .def_readonly("bias_drift_sigma_nT_per_day", &FitResult::bias_drift_sigma_nT_per_day,
+                    "1σ of ḃ (nT/day)")
+      .def_readonly("bias_drift_reference_time_s", &FitResult::bias_drift_reference_time_s,
+                    "t₀ (s, the data's time base)")
       .def_readonly("alignment", &FitResult::alignment,
                     "the alignment rotation (vector fit only; else estimated False)")
       .def_readonly("diagnostics", &FitResult::diagnostics)
@@ -203,7 +218,9 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
   m.def("_with_staging", &WithStaging, py::arg("options"), py::arg("prior"), py::arg("hold"),
         py::arg("fixed"), py::arg("estimate_time_shift"), py::arg("time_shift_max_s"),
         py::arg("time_shift_grid_points"), py::arg("temperature_channel"),
-        py::arg("estimate_temperature_scale"), py::arg("temperature_reference_degC"));
+        py::arg("estimate_temperature_scale"), py::arg("temperature_reference_degC"),
+        py::arg("estimate_bias_drift") = false,
+        py::arg("bias_drift_reference_time_s") = std::numeric_limits<double>::quiet_NaN());
   m.def(
       "align_prior_channels",
       [](const SensorModel& prior, const std::vector<std::string>& prior_channels,

@@ -115,3 +115,22 @@ def test_binned_fit_by_column_equals_day_bins(drifting):
         magcal.calibrate_binned(d.raw_nT, d.channels, reference_nT=d.reference_nT, bins="day")
     with pytest.raises(ValueError, match="values"):
         magcal.calibrate_binned(data=d, bins=day[:-1])
+
+
+def test_bias_drift_recovered_within_3_sigma():
+    """30 days whose bias drifts 5 nT/day: the drift term recovers it (the CLI's --drift)."""
+    drift = np.array([5.0, -5.0, 5.0])
+    p = magcal.simulate(seed=21, duration_s=30 * 86400.0, rate_hz=0.02, field_model="dipole",
+                        bias_drift_nT_per_day=drift)
+    fit = magcal.calibrate(data=p.data, estimate_bias_drift=True)
+    assert fit.usable and not fit.has_errors() and fit.has_bias_drift
+    s = fit.bias_drift_sigma_nT_per_day
+    assert np.all(s > 0)
+    assert np.all(np.abs(fit.bias_drift_nT_per_day - drift) < 3 * s)
+    assert fit.bias_drift_reference_time_s == pytest.approx(p.data.time_s.mean())
+    assert fit.to_dict()["has_bias_drift"]
+    plain = magcal.calibrate(data=p.data)
+    assert not plain.has_bias_drift and plain.rmse_after_nT > 1.1 * fit.rmse_after_nT
+    # The calibration file keeps it.
+    back = magcal.calibration_from_json(magcal.calibration_file([fit]).to_json(), "<t>").levels[0]
+    np.testing.assert_array_equal(back.bias_drift_nT_per_day, fit.bias_drift_nT_per_day)

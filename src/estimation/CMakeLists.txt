@@ -11,6 +11,7 @@ add_library(magcal_estimation
   refine.cpp
   fit_extended.cpp
   calibrate.cpp
+  bias_drift.cpp
   model_selection.cpp
   partial_sums.cpp
   vector_residual.cpp

@@ -270,10 +270,10 @@ bool BinnedFitOptions::IsValid(std::string* why) const {
   };
   if (!fit.IsValid(why)) return false;
   if (fit.prior || fit.hold.Any() || !fit.fixed.empty() || fit.estimate_time_shift ||
-      fit.estimate_temperature_scale) {
+      fit.estimate_temperature_scale || fit.estimate_bias_drift) {
     return fail(
-        "a binned fit supports neither a prior, held or fixed parameters nor the time-shift and "
-        "temperature-scale terms");
+        "a binned fit supports neither a prior, held or fixed parameters nor the time-shift, "
+        "temperature-scale and bias-drift terms (bins and a drift are alternatives)");
   }
   if (fit.start_from_identity) return fail("a binned fit always starts from the closed form");
   if (!(min_samples_per_parameter >= 1.0 && std::isfinite(min_samples_per_parameter))) {

@@ -10,6 +10,7 @@
 #include <limits>
 #include <thread>
 
+#include "bias_drift.h"
 #include "closed_form_detail.h"
 #include "diagnostics.h"
 #include "fit_extended.h"
@@ -239,6 +240,12 @@ void RefuseModelTerms(const FitOptions& opt) {
     throw InputError(
         "the temperature-scale term cannot be fitted from partial sums yet (its start, residual "
         "passes and the bound on k read the samples in memory); fit it in memory (Calibrate, "
+        "magcal.calibrate)");
+  }
+  if (opt.estimate_bias_drift) {
+    throw InputError(
+        "the bias-drift term is not fitted from partial sums: add the channel (t - t0)/86400 "
+        "(days) to the chunks and fit its S column, or fit in memory (Calibrate, "
         "magcal.calibrate)");
   }
 }
@@ -642,11 +649,26 @@ double HoldoutRmse(const DatasetView& data, const FitOptions& options) {
 
 FitResult Calibrate(const DatasetView& data, const FitOptions& options) {
   CheckInputs(data, options);
+  if (options.estimate_bias_drift) {
+    const estimation_detail::DriftProblem drift(data, options);
+    const Dataset& aug = drift.augmented();
+    return drift.Strip(estimation_detail::FitImpl(aug, drift.Transform(options), {}), options);
+  }
   return estimation_detail::FitImpl(data, options, {});
 }
 
 std::vector<FitResult> CompareModelLevels(const DatasetView& data, const FitOptions& options) {
   CheckInputs(data, options);
+  if (options.estimate_bias_drift) {
+    const estimation_detail::DriftProblem drift(data, options);
+    const Dataset& aug = drift.augmented();
+    return estimation_detail::LevelLadder(
+        options,
+        [&](const FitOptions& o) {
+          return drift.Strip(estimation_detail::FitImpl(aug, drift.Transform(o), {}), o);
+        },
+        [&](const FitOptions& o) { return HoldoutRmse(aug, drift.Transform(o)); });
+  }
   return estimation_detail::LevelLadder(
       options, [&](const FitOptions& o) { return estimation_detail::FitImpl(data, o, {}); },
       [&](const FitOptions& o) { return HoldoutRmse(data, o); });

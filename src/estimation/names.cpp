@@ -129,6 +129,9 @@ bool FitOptions::IsValid(std::string* why) const {
   if (std::isinf(temperature_reference_degC)) {
     return fail("temperature_reference_degC must be finite (or NaN for the mean)");
   }
+  if (std::isinf(bias_drift_reference_time_s)) {
+    return fail("bias_drift_reference_time_s must be finite (or NaN for the mean time)");
+  }
   return true;
 }
 

@@ -214,10 +214,10 @@ bool VectorFitOptions::IsValid(std::string* why) const {
   }
   if (scalar.loss != LossFunction::kSquared) return fail("the vector fit uses the squared loss");
   if (scalar.prior || scalar.hold.Any() || !scalar.fixed.empty() || scalar.estimate_time_shift ||
-      scalar.estimate_temperature_scale) {
+      scalar.estimate_temperature_scale || scalar.estimate_bias_drift) {
     return fail(
         "the vector fit supports the plain model only (no prior, held or fixed parameters, "
-        "time shift or temperature scale)");
+        "time shift, temperature scale or bias drift)");
   }
   if (!(mismatch_ratio > 1) || !(noise_ratio > 1) || noise_ratio > mismatch_ratio) {
     return fail("need 1 < noise_ratio <= mismatch_ratio");

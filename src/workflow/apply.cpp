@@ -28,10 +28,11 @@ std::string ShortSeconds(double s) {
 /// the row's time or bin column. Rows outside every bin are refused (never extrapolated).
 class RowCorrection {
  public:
-  RowCorrection(const CalibrationFile& cal, const SensorModel& model, const io::CsvReader& in,
-                const ApplyOptions& options) {
+  RowCorrection(const CalibrationFile& cal, const FitResult& level, const SensorModel& model,
+                const io::CsvReader& in, const ApplyOptions& options) {
     models_.push_back(model);
     if (cal.bins) InitBins(cal, model.num_channels(), in, options);
+    if (level.has_bias_drift) InitDrift(cal, level, in, options);
     // The same arithmetic as flight code: the allocation-free Corrector (and so the C API and
     // the exported C header), bit for bit, up to its compile-time maximum of channels
     // (MAGCAL_C_MAX_CHANNELS); more channels are corrected with SensorModel::Correct (the same
@@ -39,6 +40,13 @@ class RowCorrection {
     if (model.num_channels() <= Corrector::kMaxChannels) {
       for (const SensorModel& m : models_) correctors_.push_back(std::make_unique<Corrector>(m));
     }
+  }
+  /// The bias drift at the row's time, ḃ·(t − t₀)/86400 (nT; zero without a drift): raw minus
+  /// it is corrected with the bias b₀ of t₀.
+  Eigen::Vector3d Drift(const io::CsvReader& in) {
+    if (drift_column_ < 0) return Eigen::Vector3d::Zero();
+    const double t = drift_time_base_.Read(in, drift_column_);
+    return drift_nT_per_day_ * ((t - drift_t0_s_) / 86400.0);
   }
   void Correct(const io::CsvReader& in, const Eigen::Vector3d& raw, const Eigen::VectorXd& u,
                Eigen::Vector3d* b) {
@@ -88,12 +96,33 @@ class RowCorrection {
                                      options.time_offset, in.source());
   }
 
+  void InitDrift(const CalibrationFile& cal, const FitResult& level, const io::CsvReader& in,
+                 const ApplyOptions& options) {
+    const std::string requested =
+        options.time_column.empty() ? cal.meta.time_column : options.time_column;
+    drift_column_ = io::FindTimeColumn(in.header(), requested, in.source());
+    if (drift_column_ < 0) {
+      throw InputError("the calibration's bias drifts with time (--drift): the data need a time "
+                       "column (--time-col)",
+                       in.source());
+    }
+    const std::string units = options.time_units.empty() ? cal.meta.time_unit : options.time_units;
+    drift_time_base_ = io::ResolveTimeBase(in.header()[static_cast<std::size_t>(drift_column_)],
+                                           units, options.time_offset, in.source());
+    drift_nT_per_day_ = level.bias_drift_nT_per_day;
+    drift_t0_s_ = level.bias_drift_reference_time_s;
+  }
+
   std::vector<SensorModel> models_;
   std::vector<std::unique_ptr<Corrector>> correctors_;
   const CalibrationBins* bins_ = nullptr;
   bool by_column_ = false;
   int column_ = -1;
   io::TimeBase time_base_;
+  int drift_column_ = -1;
+  io::TimeBase drift_time_base_;
+  Eigen::Vector3d drift_nT_per_day_ = Eigen::Vector3d::Zero();
+  double drift_t0_s_ = 0.0;
 };
 
 }  // namespace
@@ -129,7 +158,8 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
     throw InputError("the " + level_name + " level is not a valid sensor model: " + why);
   }
   // τ cannot be applied row by row (refused); k and the alignment rotation are applied.
-  RefuseUnsupportedTerms(*level, "apply", /*temperature_supported=*/true);
+  RefuseUnsupportedTerms(*level, "apply", /*temperature_supported=*/true,
+                         /*drift_supported=*/true);
   const bool temperature = HasTemperatureScale(*level);
   const bool aligned = level->alignment.estimated;
   // A level without time-varying terms (S = 0: bias, bias-scale, constant) needs no channels.
@@ -230,7 +260,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
                                                              : cal.meta.max_gap_s);
   }
 
-  RowCorrection correction(cal, model, in, options);
+  RowCorrection correction(cal, *level, model, in, options);
   ApplySummary sum;
   std::string line = in.header_line_text();
   // With an unknown constant reference the overall scale is the raw x axis's, not nT.
@@ -287,6 +317,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
       const int c = here[static_cast<std::size_t>(k)];
       u[k] = c >= 0 ? in.Number(c) : uf[f++];
     }
+    raw -= correction.Drift(in);
     Eigen::Vector3d b;
     if (temperature) {
       b = CorrectWithTemperature(*level, a_matrix, raw, u, temperature_index);

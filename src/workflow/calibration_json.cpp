@@ -225,6 +225,11 @@ json LevelToJson(const FitResult& r, bool selected) {
                   {"temperature_scale_per_degC", Vec(r.temperature_scale_per_degC)},
                   {"temperature_scale_sigma_per_degC", Vec(r.temperature_scale_sigma_per_degC)}};
   }
+  if (r.has_bias_drift) {
+    j["bias_drift"] = {{"nT_per_day", Vec(r.bias_drift_nT_per_day)},
+                       {"sigma_nT_per_day", Vec(r.bias_drift_sigma_nT_per_day)},
+                       {"reference_time_s", Num(r.bias_drift_reference_time_s)}};
+  }
   if (r.alignment.estimated) j["alignment"] = detail::AlignmentToJson(r.alignment);
   json diags = json::array();
   for (const auto& d : r.diagnostics) {
@@ -319,6 +324,23 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
       (std::string(key) == "temperature_scale_per_degC" ? r.temperature_scale_per_degC
                                                         : r.temperature_scale_sigma_per_degC) = k;
     }
+  }
+  if (j.contains("bias_drift")) {
+    const json& t = rd.At(j, "bias_drift", path);
+    const std::string tp = path + ".bias_drift";
+    for (const char* key : {"nT_per_day", "sigma_nT_per_day"}) {
+      const json& v = rd.At(t, key, tp);
+      if (!v.is_array() || v.size() != 3) rd.Fail(tp + "." + key, "expected 3 numbers");
+      Eigen::Vector3d x;
+      for (int a = 0; a < 3; ++a) {
+        if (!v[static_cast<std::size_t>(a)].is_number()) rd.Fail(tp + "." + key, "expected numbers");
+        x[a] = v[static_cast<std::size_t>(a)].get<double>();
+      }
+      (std::string(key) == "nT_per_day" ? r.bias_drift_nT_per_day
+                                         : r.bias_drift_sigma_nT_per_day) = x;
+    }
+    r.bias_drift_reference_time_s = rd.Double(t, "reference_time_s", tp);
+    r.has_bias_drift = true;
   }
   if (j.contains("alignment")) {
     r.alignment = detail::AlignmentFromJson(j.at("alignment"), path + ".alignment", rd.source);

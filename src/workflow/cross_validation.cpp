@@ -6,6 +6,7 @@
 
 #include "magcal/core/error.h"
 #include "magcal/io/csv_writer.h"
+#include "magcal/workflow/level_terms.h"
 
 namespace magcal::workflow {
 
@@ -96,7 +97,11 @@ CrossValidationTable CrossValidate(const CalibrationFile& cal, const std::vector
       const std::size_t s = t.rows.size();
       const Eigen::VectorXd values = s < bin_values.size() ? bin_values[s] : Eigen::VectorXd();
       double rmse = 0.0;
-      if (!binned) {
+      if (!binned && cal.levels[l].has_bias_drift) {
+        Dataset undrifted = d;
+        RemoveBiasDrift(cal.levels[l], &undrifted);
+        rmse = MagnitudeRmse(cal.levels[l].model, undrifted);
+      } else if (!binned) {
         rmse = MagnitudeRmse(cal.levels[l].model, d);
       } else if (!refit) {
         rmse = BinnedRmse(*cal.bins, d, values);

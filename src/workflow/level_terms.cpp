@@ -11,7 +11,7 @@ bool HasTemperatureScale(const FitResult& level) {
 }
 
 void RefuseUnsupportedTerms(const FitResult& level, std::string_view what,
-                            bool temperature_supported) {
+                            bool temperature_supported, bool drift_supported) {
   const std::string level_name(ToString(level.level));
   if (level.time_shift_s != 0.0) {
     throw InputError("the " + level_name +
@@ -24,6 +24,25 @@ void RefuseUnsupportedTerms(const FitResult& level, std::string_view what,
     throw InputError("the " + level_name + " level has a temperature scale (channel " +
                      level.temperature_channel + "), which " + std::string(what) +
                      " cannot represent: calibrate without --temperature-scale for this use");
+  }
+  if (!drift_supported && level.has_bias_drift) {
+    throw InputError("the " + level_name + " level has a bias drifting with time (--drift), which " +
+                     std::string(what) +
+                     " cannot represent: calibrate without --drift (e.g. on recent data) for "
+                     "this use");
+  }
+}
+
+void RemoveBiasDrift(const FitResult& level, Dataset* data) {
+  if (!level.has_bias_drift) return;
+  if (data->time_s.size() != data->size()) {
+    throw InputError("the calibration's bias drifts with time (--drift): the data need a time "
+                     "column",
+                     data->source);
+  }
+  for (Eigen::Index i = 0; i < data->size(); ++i) {
+    data->raw_nT.col(i) -= level.bias_drift_nT_per_day *
+                           ((data->time_s[i] - level.bias_drift_reference_time_s) / 86400.0);
   }
 }
 

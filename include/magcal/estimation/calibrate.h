@@ -126,6 +126,14 @@ struct FitOptions {
   bool estimate_temperature_scale = false;
   /// θ₀ (°C); NaN (the default) = the mean of θ over the fitted samples.
   double temperature_reference_degC = std::numeric_limits<double>::quiet_NaN();
+  /// Slow linear drift of the bias, an alternative to bins: b(t) = b₀ + ḃ·(t − t₀)/86400 with
+  /// ḃ in nT/day per sensor axis (sensor frame) and t in the data's seconds; b₀ is the bias at
+  /// t₀. Needs the time of every sample. Estimated as the S column of a channel (t − t₀)/86400
+  /// (days), so it takes the closed-form start, the refinement and the covariance of S; at
+  /// every level (below full the real channels' S stay at the prior / nominal values).
+  bool estimate_bias_drift = false;
+  /// t₀ (s, the data's time base); NaN (the default) = the mean time of the samples.
+  double bias_drift_reference_time_s = std::numeric_limits<double>::quiet_NaN();
 
   /// True if every option is in range; otherwise false with the reason in `why`.
   bool IsValid(std::string* why = nullptr) const;
@@ -226,6 +234,12 @@ struct FitResult {
   Eigen::Vector3d temperature_scale_sigma_per_degC = Eigen::Vector3d::Zero();
   double temperature_reference_degC = 0.0;
   std::string temperature_channel;
+  /// Linear bias drift ḃ (nT/day, sensor frame) and its 1σ, and t₀ (s, the data's time base):
+  /// bias(t) = model.bias_nT + ḃ·(t − t₀)/86400. Zero (and has_bias_drift false) without it.
+  bool has_bias_drift = false;
+  Eigen::Vector3d bias_drift_nT_per_day = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bias_drift_sigma_nT_per_day = Eigen::Vector3d::Zero();
+  double bias_drift_reference_time_s = 0.0;
   /// The alignment rotation (attitude-aided vector calibration only; else not estimated).
   Alignment alignment;
   std::vector<Diagnostic> diagnostics;

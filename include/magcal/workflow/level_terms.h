@@ -17,9 +17,15 @@ bool HasTemperatureScale(const FitResult& level);
 
 /// Throws InputError if the level has a time shift τ ≠ 0 (`what` cannot shift the channels by
 /// τ: a sample's correction would need the channels' neighbouring samples) or, unless
-/// `temperature_supported`, a temperature scale. `what` names the consumer ("apply", ...).
+/// `temperature_supported`, a temperature scale, or, unless `drift_supported`, a bias drift.
+/// `what` names the consumer ("apply", ...).
 void RefuseUnsupportedTerms(const FitResult& level, std::string_view what,
-                            bool temperature_supported);
+                            bool temperature_supported, bool drift_supported = false);
+
+/// The level's bias drift taken out of `data`'s raw readings, raw − ḃ·(t − t₀)/86400, so that
+/// the level's model (bias b₀ of t₀) applies; nothing without a drift. Throws InputError naming
+/// the data set if it has no times.
+void RemoveBiasDrift(const FitResult& level, Dataset* data);
 
 /// Index of the level's temperature channel among `channel_names` (the S columns' order);
 /// throws InputError if it is not there.
