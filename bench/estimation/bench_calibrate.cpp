@@ -47,7 +47,8 @@ void BM_ClosedFormRaxDay(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosedFormRaxDay)->Unit(benchmark::kMillisecond);
 
-/// Growth with N (K = 4) and with K (N = 10⁵), one thread.
+/// Growth with N (K = 4) and with K (N = 10⁵), one thread; K = 64 channels (magnetorquer, panel,
+/// battery currents, temperatures) at N = 10⁶ with one and two threads.
 void BM_CalibrateSynthetic(benchmark::State& state) {
   const auto n = static_cast<Eigen::Index>(state.range(0));
   const int k = static_cast<int>(state.range(1));
@@ -75,6 +76,9 @@ BENCHMARK(BM_CalibrateSynthetic)
     ->Args({100000, 2, 1})
     ->Args({100000, 8, 1})
     ->Args({100000, 16, 1})
+    ->Args({100000, 64, 1})
+    ->Args({1000000, 64, 1})
+    ->Args({1000000, 64, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

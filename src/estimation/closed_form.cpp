@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "closed_form_detail.h"
@@ -318,7 +319,9 @@ Eigen::Index ClosedFormStride(Eigen::Index n_selected, ModelLevel level, int num
                               Eigen::Index max_samples) {
   // At least kClosedFormSamplesPerUnknown samples per unknown of the linear system.
   const int k = num_channels;
-  const int n_unknowns = 9 + (level == ModelLevel::kFull ? 4 * k + k * (k + 1) / 2 : 0);
+  const bool quadratic = k <= kClosedFormMaxQuadraticChannels;
+  const int n_unknowns =
+      9 + (level == ModelLevel::kFull ? 4 * k + (quadratic ? k * (k + 1) / 2 : 0) : 0);
   const Eigen::Index target =
       std::max<Eigen::Index>(max_samples, kClosedFormSamplesPerUnknown * n_unknowns);
   return std::max<Eigen::Index>(1, (n_selected + target - 1) / target);
@@ -341,8 +344,65 @@ std::vector<Eigen::Index> SubsampleIndices(const DatasetView& data, ModelLevel l
   return idx;
 }
 
+namespace {
+
+/// The second stage of the start for many channels: Gauss–Newton on [bias, S] of `start` (shape
+/// held) over the rows `idx`, r = |A(y − b − S·u)| − R, ∂r/∂b = −wᵀ, ∂r/∂S(:,c) = −u_c·wᵀ with
+/// w = Aᵀv/|v|. A few steps: the residual is nearly linear in them (|S·u| ≪ |B|).
+void RefineBiasAndS(const DatasetView& data, const std::vector<Eigen::Index>& idx,
+                    ClosedFormResult* start) {
+  const int k = data.num_channels();
+  const int p = 3 + 3 * k;
+  const Eigen::Index ns = static_cast<Eigen::Index>(idx.size());
+  SensorModel& m = start->model;
+  const Eigen::Matrix3d a = m.Correction();
+  Eigen::MatrixXd jac(ns, p);
+  Eigen::VectorXd r(ns);
+  double cost = std::numeric_limits<double>::infinity();
+  for (int iter = 0; iter < 6; ++iter) {
+    for (Eigen::Index row = 0; row < ns; ++row) {
+      const Eigen::Index i = idx[static_cast<std::size_t>(row)];
+      const Eigen::VectorXd u = data.aux.col(i);
+      const Eigen::Vector3d v = a * (data.raw_nT.col(i) - m.bias_nT - m.s_nT_per_unit * u);
+      const double norm = v.norm();
+      const double ref = data.has_reference() ? data.ref_nT[i] : start->reference_nT;
+      const Eigen::Vector3d w = a.transpose() * (v / norm);
+      r[row] = norm - ref;
+      jac.block<1, 3>(row, 0) = -w.transpose();
+      for (int c = 0; c < k; ++c) jac.block<1, 3>(row, 3 + 3 * c) = -u[c] * w.transpose();
+    }
+    const double new_cost = r.squaredNorm();
+    if (!(new_cost < cost) || !std::isfinite(new_cost)) break;
+    cost = new_cost;
+    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(p, p);
+    h.selfadjointView<Eigen::Lower>().rankUpdate(jac.transpose());
+    h.diagonal() *= 1.0 + 1e-9;
+    const Eigen::VectorXd g = jac.transpose() * r;
+    const Eigen::VectorXd delta = h.selfadjointView<Eigen::Lower>().ldlt().solve(-g);
+    if (!delta.allFinite()) break;
+    SensorModel trial = m;
+    trial.bias_nT += delta.head<3>();
+    for (int c = 0; c < k; ++c) trial.s_nT_per_unit.col(c) += delta.segment<3>(3 + 3 * c);
+    m = trial;
+    if (delta.norm() < 1e-9 * (1.0 + m.bias_nT.norm())) break;
+  }
+}
+
+}  // namespace
+
 ClosedFormResult ClosedFormSolve(const DatasetView& data, const std::vector<Eigen::Index>& idx,
                                  const LinearSetup& ls) {
+  if (ls.with_s && data.num_channels() > kClosedFormMaxQuadraticChannels) {
+    LinearSetup shape = ls;
+    shape.with_s = false;
+    ClosedFormResult out = ClosedFormSolve(data, idx, shape);
+    if (out.ok) RefineBiasAndS(data, idx, &out);
+    if (out.ok && !out.model.Pack().allFinite()) {
+      out.ok = false;
+      out.message = "the two-stage start (many channels) is not finite";
+    }
+    return out;
+  }
   ClosedFormResult out;
   const int k = data.num_channels();
   out.model = SensorModel::Identity(k);

@@ -36,6 +36,11 @@ namespace magcal {
 /// only has to land in the basin of the refinement, which uses every sample.
 constexpr Eigen::Index kClosedFormMaxSamples = 5000;
 constexpr Eigen::Index kClosedFormSamplesPerUnknown = 40;
+/// Above this many channels the exact linear start (whose nuisance products SᵀMS add K(K+1)/2
+/// unknowns: 2080 at K = 64, an O(K⁶) solve) is replaced by two stages: the constant-level
+/// closed form for the shape and bias, then Gauss–Newton on the bias and S with the shape held
+/// (3 + 3K unknowns, linear but for the unit vector); the refinement then fits everything.
+constexpr int kClosedFormMaxQuadraticChannels = 16;
 
 struct ClosedFormResult {
   bool ok = false;          ///< false: the linear system was singular or the solution unusable
