@@ -6,7 +6,8 @@ add_library(magcal_core
   bounded_input.cpp
   format.cpp
   sphere_grid.cpp
-  attitude.cpp)
+  attitude.cpp
+  huge_pages.cpp)
 add_library(magcal::core ALIAS magcal_core)
 target_include_directories(magcal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

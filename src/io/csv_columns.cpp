@@ -16,6 +16,7 @@
 
 #include "csv_cells.h"
 #include "magcal/core/error.h"
+#include "magcal/core/huge_pages.h"
 #include "magcal/io/csv_reader.h"
 
 namespace magcal::io {
@@ -24,8 +25,7 @@ namespace csv_detail {
 
 namespace {
 constexpr std::size_t kMapBytes = std::size_t{64} << 10;
-// A transparent huge page on x86-64 and arm64 (4 KiB base pages).
-constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kHugePage = kHugePageBytes;
 
 std::size_t MappedBytes(std::size_t bytes) {
   return bytes >= kHugePage ? (bytes + kHugePage - 1) / kHugePage * kHugePage : bytes;
@@ -60,7 +60,7 @@ void* AllocatePages(std::size_t bytes) {
   const std::size_t tail = (base + size + kHugePage) - (aligned + size);
   if (tail > 0) ::munmap(reinterpret_cast<void*>(aligned + size), tail);
   void* p = reinterpret_cast<void*>(aligned);
-  ::madvise(p, size, MADV_HUGEPAGE);  // advice only: without THP the pages are 4 KiB
+  AdviseHugePages(p, size);  // advice only: without THP the pages are 4 KiB
   return p;
 }
 

@@ -29,7 +29,15 @@ RowOrder OrderRows(std::span<const double> t,
                    const std::vector<std::size_t>& lines, const std::string& source) {
   RowOrder r;
   const std::size_t n = t.size();
-  for (std::size_t i = 1; i < n; ++i) r.out_of_order += t[i] < t[i - 1] ? 1 : 0;
+  bool ties = false;
+  for (std::size_t i = 1; i < n; ++i) {
+    r.out_of_order += t[i] < t[i - 1] ? 1 : 0;
+    ties = ties || t[i] == t[i - 1];
+  }
+  if (r.out_of_order == 0 && !ties) {
+    r.unchanged = true;
+    return r;
+  }
   std::vector<std::size_t> idx(n);
   std::iota(idx.begin(), idx.end(), std::size_t{0});
   if (r.out_of_order > 0) {

@@ -86,15 +86,16 @@ TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string
   };
   const RowOrder order = OrderRows(times, same_row, lines, ts.source);
   for (auto& w : order.Warnings(ts.source)) ts.warnings.push_back(w);
-  if (order.keep.size() < 2) {
-    throw InputError("the telemetry file has " + std::to_string(order.keep.size()) +
+  const std::size_t kept = order.kept(times.size());
+  if (kept < 2) {
+    throw InputError("the telemetry file has " + std::to_string(kept) +
                          " usable data rows: at least two are needed to interpolate",
                      reader.source());
   }
   const std::size_t k = cols.size();
-  ts.values.resize(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(order.keep.size()));
-  for (std::size_t j = 0; j < order.keep.size(); ++j) {
-    const std::size_t i = order.keep[j];
+  ts.values.resize(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(kept));
+  for (std::size_t j = 0; j < kept; ++j) {
+    const std::size_t i = order.row(j);
     ts.time_s.push_back(times[i]);
     for (std::size_t c = 0; c < k; ++c) {
       ts.values(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(j)) = values[i * k + c];

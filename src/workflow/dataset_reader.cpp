@@ -7,6 +7,7 @@
 
 #include "magcal/core/attitude.h"
 #include "magcal/core/error.h"
+#include "magcal/core/huge_pages.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
@@ -28,6 +29,17 @@ double Median(std::vector<double> v) {
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   return *mid;
+}
+
+// The median of value(j) over at most 2^17 evenly spaced j in [0, n): what the unit checks use.
+// A unit is off by a factor of 1000 or more, which such a median tells as well as all samples.
+template <class Value>
+double MedianOfSpaced(std::size_t n, const Value& value) {
+  const std::size_t step = std::max<std::size_t>(1, n >> 17);
+  std::vector<double> v;
+  v.reserve(n / step + 1);
+  for (std::size_t j = 0; j < n; j += step) v.push_back(value(j));
+  return Median(std::move(v));
 }
 
 /// Makes a series of angles continuous (steps of more than half a turn are taken as wraps), so
@@ -406,7 +418,17 @@ void Loader::Read() {
   pos.resize(3, cols.has_pos ? N : 0);
   const std::size_t att_at = pos_at + (cols.has_pos ? 3 : 0);
   att.resize(4, cols.att.empty() ? 0 : N);
+  out.lines.reserve(table.rows);
+  AdviseHugePages(out.lines.data(), table.rows * sizeof(std::size_t));
   out.lines.resize(table.rows);
+  // The arrays are fresh and about to be written once, row by row: huge pages make that one
+  // page fault per 2 MiB instead of one per 4 KiB.
+  AdviseHugePagesFor(raw);
+  AdviseHugePagesFor(aux_read);
+  AdviseHugePagesFor(ref);
+  AdviseHugePagesFor(time);
+  AdviseHugePagesFor(pos);
+  AdviseHugePagesFor(att);
   const std::size_t w = table.width;
   Eigen::Index i = 0;
   for (io::CsvBlock& b : table.blocks) {  // each block freed once copied
@@ -458,7 +480,7 @@ void Loader::Reorder() {
   for (auto& w : order.Warnings(src())) out.warnings.push_back(w);
   out.meta.duplicate_rows_dropped = order.duplicates;
   out.meta.rows_sorted = order.sorted();
-  if (order.keep.size() == n && !order.sorted()) return;
+  if (order.unchanged || (order.keep.size() == n && !order.sorted())) return;
   std::vector<Eigen::Index> idx(order.keep.begin(), order.keep.end());
   raw = Eigen::Matrix3Xd(raw(Eigen::all, idx));
   aux_read = Eigen::MatrixXd(aux_read(Eigen::all, idx));
@@ -593,14 +615,17 @@ void CheckReferenceUnit(const DatasetOptions& o, const Dataset& d, const std::st
     io::CheckReferenceMagnitude(o.ref_constant_nT, "--ref-constant",
                                 "give --ref-constant in nT (48 uT is 48000)", src);
   } else if (o.reference == ReferenceSource::kColumn && d.ref_nT.size() > 0) {
-    std::vector<double> r(d.ref_nT.data(), d.ref_nT.data() + d.ref_nT.size());
+    const double median =
+        MedianOfSpaced(static_cast<std::size_t>(d.ref_nT.size()),
+                       [&](std::size_t j) { return d.ref_nT[static_cast<Eigen::Index>(j)]; });
     const std::string base = io::StripUnitSuffix(o.ref_column);
     io::CheckReferenceMagnitude(
-        Median(std::move(r)), "the reference column '" + o.ref_column + "'",
+        median, "the reference column '" + o.ref_column + "'",
         io::UnitFromColumnName(o.ref_column)
             ? "check the column's unit suffix, or pass --no-unit-check for a weak field"
             : "the column has no unit, so it was read in the field's unit: name it with its "
-              "unit (" + base + "_nT, " + base + "_uT)",
+              "unit (" +
+                  base + "_nT, " + base + "_uT)",
         src);
   }
 }
@@ -639,12 +664,10 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
 
   // Plausibility of the unit, on the median magnitude as written in the file.
   if (options.check_units) {
-    std::vector<double> mag(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      mag[j] = L.raw.col(static_cast<Eigen::Index>(j)).norm() / L.scale;
-    }
-    io::CheckFieldMagnitude(Median(std::move(mag)), io::ParseFieldUnit(meta.field_unit),
-                            options.counts_scale_nT, src);
+    const double median = MedianOfSpaced(
+        n, [&](std::size_t j) { return L.raw.col(static_cast<Eigen::Index>(j)).norm() / L.scale; });
+    io::CheckFieldMagnitude(median, io::ParseFieldUnit(meta.field_unit), options.counts_scale_nT,
+                            src);
   }
 
   Dataset& d = out.data;
@@ -653,7 +676,14 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   if (L.cols.time >= 0) d.time_s = std::move(L.time);
   const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
   const Eigen::Index N = static_cast<Eigen::Index>(n);
-  d.aux.setZero(K, N);
+  // Every channel read from this file: its rows are already in the order asked for.
+  const bool all_here =
+      std::all_of(L.aux_here.begin(), L.aux_here.end(), [](int c) { return c >= 0; });
+  if (all_here) {
+    d.aux = std::move(L.aux_read);
+  } else {
+    d.aux.setZero(K, N);
+  }
   for (Eigen::Index k = 0, here = 0; k < K; ++k) {
     const int c = L.aux_here[static_cast<std::size_t>(k)];
     // The column's name as written, unless --aux named it without its unit ("i_px" for
@@ -662,7 +692,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
     d.aux_names.push_back(c >= 0 && io::FindName({header[static_cast<std::size_t>(c)]}, given) == 0
                               ? header[static_cast<std::size_t>(c)]
                               : given);
-    if (c >= 0) d.aux.row(k) = L.aux_read.row(here++);
+    if (c >= 0 && !all_here) d.aux.row(k) = L.aux_read.row(here++);
   }
   L.aux_read.resize(0, 0);
   if (L.cols.ref >= 0) d.ref_nT = std::move(L.ref);

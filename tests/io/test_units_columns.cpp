@@ -125,8 +125,12 @@ TEST(Units, ImplausibleReferenceNamesTheLikelyUnit) {
       EXPECT_NE(w.find("f.csv"), std::string::npos) << w;
       EXPECT_NE(w.find("'bref'"), std::string::npos) << w;
       EXPECT_NE(w.find("name it bref_uT"), std::string::npos) << w;
-      if (bad == 48.5) EXPECT_NE(w.find("almost certainly microtesla"), std::string::npos) << w;
-      if (bad == 0.485) EXPECT_NE(w.find("almost certainly gauss"), std::string::npos) << w;
+      if (bad == 48.5) {
+        EXPECT_NE(w.find("almost certainly microtesla"), std::string::npos) << w;
+      }
+      if (bad == 0.485) {
+        EXPECT_NE(w.find("almost certainly gauss"), std::string::npos) << w;
+      }
     }
   }
 }

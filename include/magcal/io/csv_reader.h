@@ -44,7 +44,7 @@ struct CsvOptions {
   char comment = '#';    ///< a line whose first non-blank character is this is skipped
   /// Read-block size, bytes: the input is read this much at a time (it grows up to
   /// max_line_bytes only if one line is longer).
-  std::size_t buffer_bytes = std::size_t{8} << 20;
+  std::size_t buffer_bytes = std::size_t{32} << 20;
   /// Longest line accepted, bytes (header or row, without its line end): 16 MiB. A longer line
   /// is refused naming this limit.
   std::size_t max_line_bytes = std::size_t{16} << 20;

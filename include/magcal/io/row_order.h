@@ -14,7 +14,15 @@ namespace magcal::io {
 
 /// What OrderRows did.
 struct RowOrder {
-  std::vector<std::size_t> keep;  ///< indices of the rows to keep, in increasing time
+  /// Indices of the rows to keep, in increasing time; empty when `unchanged`.
+  std::vector<std::size_t> keep;
+  /// The rows were in time order with no duplicate: every row is kept as it is, and `keep` is
+  /// left empty (a 10^7-row file then costs no index array).
+  bool unchanged = false;
+  /// Number of rows kept.
+  std::size_t kept(std::size_t rows) const { return unchanged ? rows : keep.size(); }
+  /// Index of the j-th row kept.
+  std::size_t row(std::size_t j) const { return unchanged ? j : keep[j]; }
   std::size_t duplicates = 0;     ///< exact duplicate rows dropped
   std::size_t out_of_order = 0;   ///< rows whose time was before the previous row's
   std::vector<std::size_t> duplicate_lines;  ///< file lines of the dropped duplicates (first 20)
