@@ -1,0 +1,66 @@
+// AdviseHugePages marks exactly the whole 2 MiB pages inside the range it is given (the kernel
+// shows the advice as the "hg" flag of the mapping in /proc/self/smaps), and nothing for a
+// range holding no whole huge page.
+#include <gtest/gtest.h>
+#include <sys/mman.h>
+
+#include <cstdint>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "magcal/core/huge_pages.h"
+
+namespace magcal {
+namespace {
+
+// The VmFlags of the mapping that contains `address`, from /proc/self/smaps ("" if none).
+std::string VmFlagsAt(std::uintptr_t address) {
+  std::ifstream smaps("/proc/self/smaps");
+  std::string line;
+  bool inside = false;
+  while (std::getline(smaps, line)) {
+    std::uintptr_t lo = 0, hi = 0;
+    char dash = 0;
+    std::istringstream head(line);
+    if (head >> std::hex >> lo >> dash >> hi && dash == '-') {
+      inside = lo <= address && address < hi;
+    } else if (inside && line.rfind("VmFlags:", 0) == 0) {
+      return line;
+    }
+  }
+  return "";
+}
+
+bool Advised(std::uintptr_t address) {
+  return VmFlagsAt(address).find(" hg") != std::string::npos;
+}
+
+TEST(HugePages, AdvisesTheWholeHugePagesInsideTheRange) {
+  if (!std::ifstream("/proc/self/smaps")) GTEST_SKIP() << "no /proc/self/smaps";
+  constexpr std::size_t kMap = 8 * kHugePageBytes;
+  void* raw = ::mmap(nullptr, kMap, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(raw, MAP_FAILED);
+  const auto base = reinterpret_cast<std::uintptr_t>(raw);
+  const std::uintptr_t first = (base + kHugePageBytes - 1) & ~(std::uintptr_t{kHugePageBytes} - 1);
+  // A range short of one whole aligned huge page: no advice.
+  AdviseHugePages(reinterpret_cast<void*>(first + 1), kHugePageBytes);
+  EXPECT_FALSE(Advised(first + kHugePageBytes / 2));
+  // Four huge pages' length from an unaligned start: the three whole pages inside.
+  AdviseHugePages(reinterpret_cast<void*>(first + 100), 4 * kHugePageBytes);
+  EXPECT_FALSE(Advised(first)) << "the partial page before the range";
+  EXPECT_TRUE(Advised(first + kHugePageBytes)) << VmFlagsAt(first + kHugePageBytes);
+  EXPECT_TRUE(Advised(first + 3 * kHugePageBytes));
+  EXPECT_FALSE(Advised(first + 4 * kHugePageBytes)) << "the partial page after the range";
+  // The memory stays ordinary memory.
+  auto* bytes = static_cast<unsigned char*>(raw);
+  for (std::size_t i = 0; i < kMap; i += 4096) bytes[i] = static_cast<unsigned char>(i >> 12);
+  for (std::size_t i = 0; i < kMap; i += 4096) {
+    ASSERT_EQ(bytes[i], static_cast<unsigned char>(i >> 12));
+  }
+  AdviseHugePages(nullptr, kMap);  // ignored
+  ::munmap(raw, kMap);
+}
+
+}  // namespace
+}  // namespace magcal
