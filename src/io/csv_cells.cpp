@@ -6,6 +6,10 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/io/csv_reader.h"
@@ -96,6 +100,68 @@ bool SplitFields(std::string_view text, char d, std::size_t max_fields,
     out->push_back(text.substr(pos, at - pos));
     pos = at + 1;
   }
+}
+
+namespace {
+
+// Bit i set where byte i of the 16 at `p` equals the delimiter or a double quote (SSE2), or
+// computed byte by byte elsewhere.
+struct ByteMasks {
+  unsigned delimiter = 0;
+  unsigned quote = 0;
+};
+
+inline ByteMasks Masks16(const char* p, char delimiter) {
+  ByteMasks m;
+#if defined(__SSE2__)
+  const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  m.delimiter =
+      static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8(delimiter))));
+  m.quote = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8('"'))));
+#else
+  for (unsigned i = 0; i < 16; ++i) {
+    m.delimiter |= static_cast<unsigned>(p[i] == delimiter) << i;
+    m.quote |= static_cast<unsigned>(p[i] == '"') << i;
+  }
+#endif
+  return m;
+}
+
+}  // namespace
+
+// Why not SplitFields for every line: it finds each field with its own memchr call, and a
+// telemetry row has tens of short fields of which a fit reads a few. One pass of 16-byte
+// compares finds every boundary and the absence of quotes at once.
+bool SplitUnquotedFields(std::string_view text, char delimiter, const std::vector<char>& wanted,
+                         std::vector<std::string_view>* out, std::size_t* fields) {
+  const std::size_t num_fields = wanted.size();
+  out->resize(num_fields);
+  const char* data = text.data();
+  const std::size_t n = text.size();
+  std::size_t field = 0;  // index of the field that starts at `start`
+  std::size_t start = 0;
+  auto close = [&](std::size_t end) {
+    if (field >= num_fields) return false;  // more fields than the header: the slow path says so
+    if (wanted[field]) (*out)[field] = std::string_view(data + start, end - start);
+    ++field;
+    start = end + 1;
+    return true;
+  };
+  std::size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const ByteMasks m = Masks16(data + i, delimiter);
+    if (m.quote != 0) return false;
+    for (unsigned bits = m.delimiter; bits != 0; bits &= bits - 1) {
+      if (!close(i + static_cast<std::size_t>(__builtin_ctz(bits)))) return false;
+    }
+  }
+  for (; i < n; ++i) {
+    if (data[i] == '"') return false;
+    if (data[i] == delimiter && !close(i)) return false;
+  }
+  if (!close(n)) return false;
+  *fields = field;
+  return true;
 }
 
 std::string NumberProblem(std::string_view cell) {

@@ -124,6 +124,8 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
   std::vector<std::string_view> fields;
   std::deque<std::string> unescaped;
   std::vector<bool> alive(width, true);
+  std::vector<char> wanted(job.num_fields, 0);  // the fields a request reads
+  for (const CsvColumn& c : cols) wanted[static_cast<std::size_t>(c.column)] = 1;
   std::string error;
   const char* p = job.begin;
   std::size_t line = 0;
@@ -143,14 +145,19 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
     std::size_t i = 0;
     while (i < text.size() && IsBlank(text[i])) ++i;
     if (i == text.size() || text[i] == job.options->comment) continue;
-    if (!csv_detail::SplitFields(text, job.options->delimiter, job.options->max_columns, &fields,
-                                 &unescaped, &error)) {
-      res->error = {line, -1, error};
-      break;
+    std::size_t num_fields = 0;
+    if (!csv_detail::SplitUnquotedFields(text, job.options->delimiter, wanted, &fields,
+                                         &num_fields)) {
+      if (!csv_detail::SplitFields(text, job.options->delimiter, job.options->max_columns, &fields,
+                                   &unescaped, &error)) {
+        res->error = {line, -1, error};
+        break;
+      }
+      num_fields = fields.size();
     }
-    if (fields.size() != job.num_fields) {
+    if (num_fields != job.num_fields) {
       res->error = {line, -1,
-                    "row has " + std::to_string(fields.size()) + " fields, the header has " +
+                    "row has " + std::to_string(num_fields) + " fields, the header has " +
                         std::to_string(job.num_fields) + " (unequal row length)"};
       break;
     }

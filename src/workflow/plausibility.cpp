@@ -107,7 +107,7 @@ void CheckExcitation(const FitResult& r, const Dataset& data, const CalibrationM
         !r.estimated[static_cast<std::size_t>(first)]) {
       continue;
     }
-    const Eigen::VectorXd u = data.aux.row(c).transpose();
+    const auto u = data.aux.row(c).array();  // a view: no copy of the channel
     const double mean = u.mean();
     const double sd = std::sqrt((u.array() - mean).square().mean());
     const double rms = std::sqrt(u.array().square().mean());

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -108,6 +109,68 @@ TEST(CsvParallel, ChunksSplitAnywhereGiveTheRowsOfTheSequentialReader) {
       EXPECT_EQ(got.x, want.x);
       EXPECT_EQ(got.y, want.y);
       EXPECT_EQ(got.lines, want.lines);
+    }
+  }
+}
+
+// Random rows (fields of 0..40 characters so that boundaries fall everywhere in and across the
+// 16-byte steps of the unquoted fast path, blanks, empty fields, the odd quoted field, rows with
+// a field too many or too few): ReadColumns gives the row-at-a-time reader's values, or its
+// error at the same line with the same message.
+TEST(CsvParallel, RandomRowsReadAsTheRowAtATimeReaderReadsThem) {
+  TempDir dir;
+  std::mt19937 rng(7);
+  auto pick = [&](int n) { return static_cast<int>(rng() % static_cast<unsigned>(n)); };
+  for (int trial = 0; trial < 60; ++trial) {
+    const int columns = 1 + pick(30);
+    std::string text;
+    for (int c = 0; c < columns; ++c) text += (c ? "," : "") + std::string("c") + std::to_string(c);
+    text += "\n";
+    const bool ragged = trial % 3 == 0;  // one row somewhere with a field too many or too few
+    const int ragged_row = pick(200);
+    for (int row = 0; row < 200; ++row) {
+      int fields = columns;
+      if (ragged && row == ragged_row) fields += pick(2) == 0 ? 1 : -1;
+      for (int f = 0; f < fields; ++f) {
+        if (f) text += ',';
+        std::string cell = std::to_string(pick(100000)) + "." + std::string(pick(30), '7');
+        if (pick(10) == 0) cell = " " + cell + "\t";
+        if (pick(50) == 0) cell = "\"" + cell + "\"";
+        text += cell;
+      }
+      text += pick(5) == 0 ? "\r\n" : "\n";
+    }
+    const std::string path = dir.Write("r" + std::to_string(trial) + ".csv", text);
+    std::vector<CsvColumn> want;
+    for (int c = 0; c < columns; ++c) {
+      if (pick(3) == 0 || c == columns - 1) want.push_back({c, false, 1.0, false});
+    }
+    std::vector<double> seq;
+    std::string seq_error;
+    std::size_t seq_line = 0;
+    try {
+      CsvReader r(path);
+      while (r.Next()) {
+        for (const CsvColumn& c : want) seq.push_back(r.Number(c.column));
+      }
+    } catch (const InputError& e) {
+      seq_error = e.what();
+      seq_line = e.line();
+    }
+    CsvOptions o;
+    o.buffer_bytes = 1000 + static_cast<std::size_t>(pick(5000));
+    o.threads = 2;
+    o.parallel_min_bytes = 0;
+    try {
+      CsvReader r(path, o);
+      const CsvColumns got = r.ReadColumns(want);
+      EXPECT_TRUE(seq_error.empty()) << "trial " << trial << ": no error, expected " << seq_error;
+      std::vector<double> par;
+      for (const CsvBlock& b : got.blocks) par.insert(par.end(), b.values.begin(), b.values.end());
+      EXPECT_EQ(par, seq) << "trial " << trial;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.what(), seq_error) << "trial " << trial;
+      EXPECT_EQ(e.line(), seq_line) << "trial " << trial;
     }
   }
 }
