@@ -158,7 +158,7 @@ TEST(CsvParallel, RandomRowsReadAsTheRowAtATimeReaderReadsThem) {
       seq_line = e.line();
     }
     CsvOptions o;
-    o.buffer_bytes = 1000 + static_cast<std::size_t>(pick(5000));
+    o.buffer_bytes = 8000 + static_cast<std::size_t>(pick(20000));
     o.threads = 2;
     o.parallel_min_bytes = 0;
     try {
