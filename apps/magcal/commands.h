@@ -1,4 +1,6 @@
 #pragma once
+#include <string>
+#include <vector>
 // Subcommand registration. Each cmd_<name>.cpp defines one Add<Name>Command; main.cpp calls them.
 // The CLI is a thin layer: a command parses flags, calls the library, prints. No logic of its own.
 
@@ -20,7 +22,8 @@ void AddFieldCommand(CLI::App& app);
 void AddOrbitCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
 void AddTrackCommand(CLI::App& app);
-void AddReportCommand(CLI::App& app);
+/// `args`: the command line as given (argv), handed to the report's helper program.
+void AddReportCommand(CLI::App& app, std::vector<std::string> args);
 void AddLogCommand(CLI::App& app);
 
 }  // namespace magcal::cli

@@ -1,8 +1,6 @@
 // magcal: attitude-independent magnetometer calibration, command line.
-#include <iostream>
-
+#include "cli_main.h"
 #include "commands.h"
-#include "magcal/core/error.h"
 #include "magcal/version.h"
 
 int main(int argc, char** argv) {
@@ -21,22 +19,9 @@ int main(int argc, char** argv) {
   magcal::cli::AddOrbitCommand(app);
   magcal::cli::AddTrackCommand(app);
   magcal::cli::AddExportCommand(app);
-  magcal::cli::AddReportCommand(app);
+  magcal::cli::AddReportCommand(app, {argv, argv + argc});
   magcal::cli::AddLogCommand(app);
   // MAGCAL_COMMANDS_END
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    // CLI11 returns 0 for --help/--version; any other parse failure is a usage error.
-    return code == 0 ? magcal::cli::kExitOk : magcal::cli::kExitUsage;
-  } catch (const magcal::InputError& e) {
-    std::cerr << "magcal: error: " << e.what() << "\n";
-    return magcal::cli::kExitFailure;
-  } catch (const std::exception& e) {
-    std::cerr << "magcal: error: " << e.what() << "\n";
-    return magcal::cli::kExitFailure;
-  }
-  return magcal::cli::kExitOk;
+  return magcal::cli::RunCommandLine(app, argc, argv);
 }

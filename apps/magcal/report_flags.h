@@ -1,6 +1,7 @@
 #pragma once
-// The flags of `magcal report`, shared by the command (which parses them) and the report plugin
-// (which runs it): the drawing libraries are loaded only when a report is drawn.
+// The flags of `magcal report`, shared by the command (which checks them and hands the command
+// line to the report's helper program) and the helper (which parses them again and draws): only
+// the helper links the drawing libraries.
 #include <string>
 #include <vector>
 
@@ -24,9 +25,13 @@ struct ReportFlags {
   ProgressFlags progress;
 };
 
-/// The plugin's entry point, looked up by name (extern "C": no mangling).
-using RunReportFn = void (*)(const ReportFlags& flags);
-inline constexpr const char* kReportPluginSymbol = "magcal_cli_run_report";
-inline constexpr const char* kReportPluginFile = "magcal-report.so";
+/// Registers the report command's arguments and flags on `cmd`, bound to `f`.
+void RegisterReportFlags(CLI::App* cmd, ReportFlags& f);
+
+inline constexpr const char* kReportCommand = "report";
+inline constexpr const char* kReportDescription =
+    "Figures (PNG, SVG) and a summary (Markdown, HTML) of a calibration on data sets";
+/// The helper program that draws reports (installed in <libexecdir>/magcal).
+inline constexpr const char* kReportHelperFile = "magcal-report";
 
 }  // namespace magcal::cli

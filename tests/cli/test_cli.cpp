@@ -95,6 +95,25 @@ TEST_F(Cli, HelpAndVersion) {
   EXPECT_TRUE(Has(v.out, "magcal ")) << v.out;
 }
 
+// `magcal report` runs its helper program (beside the executable, or in the installed helper
+// directory): without it, the command fails saying what is missing and where it looked.
+TEST_F(Cli, ReportWithoutItsHelperProgramSaysWhatIsMissing) {
+  const fs::path alone = dir_ / "alone";
+  fs::create_directory(alone);
+  fs::copy_file(MAGCAL_CLI_PATH, alone / "magcal");
+  const std::string cal = Write("cal.json", "{}"), data = GroundCsv("g.csv");
+  const std::string err = (dir_ / "err.txt").string();
+  const std::string cmd = "'" + (alone / "magcal").string() + "' report '" + cal + "' '" + data +
+                          "' -o '" + P("rep") + "' 2> '" + err + "'";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string text = ReadAll(err);
+  EXPECT_NE(text.find("cannot run the program magcal-report"), std::string::npos) << text;
+  EXPECT_NE(text.find((alone / "magcal-report").string()), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(P("rep")));
+}
+
 TEST_F(Cli, UsageErrorsExitTwo) {
   GroundCsv("g.csv");
   Result r = Run("calibrate g.csv --ref-constant 48500 --no-such-flag -o cal.json");

@@ -1,8 +1,10 @@
-// The `magcal report` command's work, in a shared module the command loads when it runs, so that
-// Cairo, fontconfig and freetype are loaded only when a report is drawn (the other commands start
-// without them). The work is magcal::report::WriteReport's.
+// magcal-report: the helper program that `magcal report` hands its command line to, so that only
+// this program links Cairo, fontconfig and freetype (the other commands start without them). It
+// parses the same flags (report_flags.h) and runs magcal::report::WriteReport.
 #include <iostream>
+#include <memory>
 
+#include "cli_main.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/report/report.h"
 #include "magcal/workflow/calibration_json.h"
@@ -78,7 +80,12 @@ void Run(const ReportFlags& f) {
 }  // namespace
 }  // namespace magcal::cli
 
-extern "C" __attribute__((visibility("default"))) void magcal_cli_run_report(
-    const magcal::cli::ReportFlags& flags) {
-  magcal::cli::Run(flags);
+int main(int argc, char** argv) {
+  CLI::App app{"magcal-report: the report command of magcal (run as `magcal report`)"};
+  app.require_subcommand(1);
+  auto flags = std::make_shared<magcal::cli::ReportFlags>();
+  CLI::App* cmd = app.add_subcommand(magcal::cli::kReportCommand, magcal::cli::kReportDescription);
+  magcal::cli::RegisterReportFlags(cmd, *flags);
+  cmd->callback([flags] { magcal::cli::Run(*flags); });
+  return magcal::cli::RunCommandLine(app, argc, argv);
 }
