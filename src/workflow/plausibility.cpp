@@ -97,20 +97,44 @@ void CheckResidual(const FitResult& r, double field_nT, std::vector<Diagnostic>*
            frac, error ? th::kResidualError : th::kResidualWarn));
 }
 
+// Per channel (row of `u`, K x N): mean, standard deviation and RMS, in two passes over the
+// columns (the storage order: a pass per row would stride through all of u once per channel).
+struct ChannelSpread {
+  Eigen::VectorXd mean, sd, rms;
+};
+
+ChannelSpread SpreadOfChannels(const Eigen::MatrixXd& u) {
+  ChannelSpread s;
+  const double n = static_cast<double>(std::max<Eigen::Index>(1, u.cols()));
+  s.mean = u.rowwise().sum() / n;
+  Eigen::VectorXd centred = Eigen::VectorXd::Zero(u.rows());
+  Eigen::VectorXd square = Eigen::VectorXd::Zero(u.rows());
+  for (Eigen::Index i = 0; i < u.cols(); ++i) {
+    centred.array() += (u.col(i) - s.mean).array().square();
+    square.array() += u.col(i).array().square();
+  }
+  s.sd = (centred / n).cwiseSqrt();
+  s.rms = (square / n).cwiseSqrt();
+  return s;
+}
+
 void CheckExcitation(const FitResult& r, const Dataset& data, const CalibrationMetadata& meta,
                      std::vector<Diagnostic>* out) {
   const int k = data.num_channels();
   const int np = r.model.num_parameters();
-  for (int c = 0; c < k; ++c) {
+  const auto fitted = [&](int c) {
     const int first = param::S(c, 0);
-    if (first >= np || static_cast<std::size_t>(first) >= r.estimated.size() ||
-        !r.estimated[static_cast<std::size_t>(first)]) {
-      continue;
-    }
-    const auto u = data.aux.row(c).array();  // a view: no copy of the channel
-    const double mean = u.mean();
-    const double sd = std::sqrt((u.array() - mean).square().mean());
-    const double rms = std::sqrt(u.array().square().mean());
+    return first < np && static_cast<std::size_t>(first) < r.estimated.size() &&
+           r.estimated[static_cast<std::size_t>(first)];
+  };
+  bool any = false;
+  for (int c = 0; c < k; ++c) any = any || fitted(c);
+  if (!any) return;
+  const ChannelSpread spread = SpreadOfChannels(data.aux);
+  for (int c = 0; c < k; ++c) {
+    if (!fitted(c)) continue;
+    const int first = param::S(c, 0);
+    const double mean = spread.mean[c], sd = spread.sd[c], rms = spread.rms[c];
     const double rel = rms > 0 ? sd / rms : 0.0;
     double best_t = 0.0;
     for (int a = 0; a < 3; ++a) {
