@@ -8,6 +8,7 @@ add_library(magcal_estimation
   parameters.cpp
   start.cpp
   term_diagnostics.cpp
+  levenberg_marquardt.cpp
   refine.cpp
   fit_extended.cpp
   calibrate.cpp

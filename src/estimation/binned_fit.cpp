@@ -328,12 +328,12 @@ BinnedFitResult CalibrateBinned(const Dataset& data, const BinAssignment& bins,
     return finish(FitStatus::kFailed, "");
   }
   const int p_total = static_cast<int>(pb.shared.size() + pb.local.size() * pb.bin_data.size());
-  const double dof = lm.ne.sum_weight - p_total;
+  const double dof = lm.normal.sum_weight - p_total;
   const BlockCovariance cov =
-      InvertBlockNormal(lm.ne, dof > 0 ? lm.ne.sum_weighted_r2 / dof : 0.0);
-  FillModels(pb, lm.state, bins, &out);
+      InvertBlockNormal(lm.normal, dof > 0 ? lm.normal.sum_weighted_r2 / dof : 0.0);
+  FillModels(pb, lm.x, bins, &out);
   if (cov.ok) FillBinnedCovariance(pb, cov, &out);
-  FillBinnedStatistics(pb, lm.state, opt, p_total, &out);
+  FillBinnedStatistics(pb, lm.x, opt, p_total, &out);
   DiagnoseBinned(lm, cov, opt, &fit);
   if (fit.HasErrors()) {
     return finish(FitStatus::kRefused,

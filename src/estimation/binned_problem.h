@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "block_normal.h"
+#include "levenberg_marquardt.h"
 #include "magcal/core/dataset.h"
 #include "magcal/estimation/binned_fit.h"
 
@@ -51,14 +52,10 @@ BlockNormal AccumulateBinned(const BinnedProblem& pb, const BinnedState& state,
 BinnedState BinnedStart(const BinnedProblem& pb, const FitOptions& options,
                         std::vector<std::string>* notes);
 
-struct BinnedLmOutcome {
-  BinnedState state;
-  BlockNormal ne;  ///< at the solution
-  FitSummary summary;
-  int reflected_steps = 0;
-};
+/// The refinement's result: x = the state at the solution, its block normal equations, ...
+using BinnedLmOutcome = LmRun<BinnedState, BlockNormal>;
 
-/// Levenberg–Marquardt (Marquardt's damping, Nielsen's update) with block-eliminated steps.
+/// Levenberg–Marquardt (levenberg_marquardt.h) with block-eliminated steps.
 BinnedLmOutcome RefineBinned(const BinnedProblem& pb, const BinnedState& start,
                              const FitOptions& options);
 

@@ -14,6 +14,7 @@
 #include "diagnostics.h"
 #include "fit_extended.h"
 #include "fit_from_sums.h"
+#include "levenberg_marquardt.h"
 #include "magcal/core/error.h"
 #include "magcal/core/format.h"
 #include "magcal/estimation/closed_form.h"
@@ -29,7 +30,6 @@ namespace magcal {
 namespace estimation_detail {
 namespace {
 
-constexpr double kHalfPi = 1.5707963267948966;
 /// Samples used for the robust σ (MAD) of the residuals and for the direction coverage: a
 /// deterministic stride subsample (1 % precision on σ; the 72 coverage cells need far fewer).
 constexpr Eigen::Index kRobustSigmaSamples = 20000;
@@ -49,117 +49,6 @@ double RobustSigma(const SumFunction& sums, SumRequest req, const Eigen::VectorX
   for (double& v : r) v = std::abs(v - med);
   std::nth_element(r.begin(), mid, r.end());
   return 1.4826 * *mid;
-}
-
-struct LmOutcome {
-  Eigen::VectorXd ext;  // [packed model, R] at the solution
-  PartialSums ne;       // at the solution
-  FitSummary summary;
-  int reflected_steps = 0;
-};
-
-using NormalFunction = std::function<PartialSums(const Eigen::VectorXd&)>;
-
-/// Levenberg–Marquardt (Marquardt's diagonal damping, Nielsen's damping update) over the free
-/// parameters `free` of the extended vector, from `ext0`; `normal(x)` returns the sums at x.
-LmOutcome Refine(const NormalFunction& normal, const std::vector<int>& free, int k,
-                 bool unknown_reference, const Eigen::VectorXd& ext0, const FitOptions& opt) {
-  const int np = NumParameters(k);
-  const int p = static_cast<int>(free.size());
-  LmOutcome out;
-  out.ext = ext0;
-  auto model_of = [&](const Eigen::VectorXd& ext) { return SensorModel::Unpack(ext.head(np)); };
-  auto admissible = [&](const Eigen::VectorXd& ext) {
-    const SensorModel m = model_of(ext);
-    // a, b, c > 0: a reflected solution fits the magnitudes and gets every vector wrong.
-    if (!(m.a > 0 && m.b > 0 && m.c > 0)) return false;
-    if (!(std::abs(m.rho) < kHalfPi && std::abs(m.phi) < kHalfPi && std::abs(m.lambda) < kHalfPi))
-      return false;
-    if (unknown_reference && !(ext[np] > 0)) return false;
-    return ext.allFinite();
-  };
-  out.ne = normal(out.ext);
-  out.summary.initial_cost = out.ne.cost;
-  if (!out.ne.finite || !std::isfinite(out.ne.cost)) {
-    out.summary.status = FitStatus::kFailed;
-    out.summary.message = "the cost at the start is not finite";
-    out.summary.final_cost = out.ne.cost;
-    return out;
-  }
-  double mu = 1e-4;
-  double nu = 2.0;
-  out.summary.status = FitStatus::kMaxIterations;
-  out.summary.message = "stopped at the iteration limit";
-  for (int iter = 1; iter <= opt.max_iterations; ++iter) {
-    out.summary.iterations = iter;
-    const Eigen::MatrixXd& h = out.ne.jtj;
-    const Eigen::VectorXd& g = out.ne.jtr;
-    const Eigen::VectorXd diag = h.diagonal().cwiseMax(1e-300);
-    Eigen::MatrixXd damped = h;
-    damped.diagonal() += mu * diag;
-    Eigen::LLT<Eigen::MatrixXd> llt(damped);
-    Eigen::VectorXd delta =
-        llt.info() == Eigen::Success ? Eigen::VectorXd(-llt.solve(g)) : Eigen::VectorXd();
-    if (delta.size() != p || !delta.allFinite()) {
-      mu *= nu;
-      nu *= 2;
-      if (mu > 1e30) {
-        out.summary.status = FitStatus::kFailed;
-        out.summary.message = "the normal matrix is singular";
-        break;
-      }
-      continue;
-    }
-    const double predicted = -(g.dot(delta) + 0.5 * delta.dot(h * delta));
-    if (!(predicted > opt.function_tolerance * out.ne.cost)) {
-      out.summary.status = FitStatus::kConverged;
-      out.summary.message = "the predicted decrease of the cost is below function_tolerance";
-      break;
-    }
-    Eigen::VectorXd trial = out.ext;
-    for (int j = 0; j < p; ++j) trial[free[static_cast<std::size_t>(j)]] += delta[j];
-    if (!admissible(trial)) {
-      ++out.reflected_steps;
-      mu *= nu;
-      nu *= 2;
-      continue;
-    }
-    PartialSums ne_trial = normal(trial);
-    const double actual = out.ne.cost - ne_trial.cost;
-    if (ne_trial.finite && std::isfinite(ne_trial.cost) && actual > 0) {
-      const double ratio = actual / predicted;
-      mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3));
-      nu = 2.0;
-      const double old_cost = out.ne.cost;
-      double x_norm = 0.0;
-      for (int j = 0; j < p; ++j) {
-        x_norm +=
-            out.ext[free[static_cast<std::size_t>(j)]] * out.ext[free[static_cast<std::size_t>(j)]];
-      }
-      out.ext = trial;
-      out.ne = std::move(ne_trial);
-      if (actual <= opt.function_tolerance * old_cost) {
-        out.summary.status = FitStatus::kConverged;
-        out.summary.message = "the relative decrease of the cost is below function_tolerance";
-        break;
-      }
-      if (delta.norm() <= opt.parameter_tolerance * (std::sqrt(x_norm) + opt.parameter_tolerance)) {
-        out.summary.status = FitStatus::kConverged;
-        out.summary.message = "the relative step is below parameter_tolerance";
-        break;
-      }
-    } else {
-      mu *= nu;
-      nu *= 2;
-      if (mu > 1e20) {
-        out.summary.status = FitStatus::kConverged;
-        out.summary.message = "no step decreases the cost any further";
-        break;
-      }
-    }
-  }
-  out.summary.final_cost = out.ne.cost;
-  return out;
 }
 
 }  // namespace
@@ -364,33 +253,19 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   SumRequest normal_req = base;
   normal_req.pass = SumPass::kNormal;
   normal_req.free = free;
-  normal_req.loss_scale_nT = opt.loss_scale_nT;
-  if (opt.loss != LossFunction::kSquared && normal_req.loss_scale_nT == 0.0) {
-    const double s = RobustSigma(sums, base, ext);
-    normal_req.loss_scale_nT = 2.5 * std::max(s, 1e-9);
-  }
-  const NormalFunction normal = [&](const Eigen::VectorXd& x) {
+  const auto normal = [&](const Eigen::VectorXd& x) {
     normal_req.x = x;
     return sums(normal_req);
   };
-  LmOutcome lm = Refine(normal, free, k, unknown_ref, ext, opt);
-  if (opt.loss != LossFunction::kSquared && opt.loss_scale_nT == 0.0 && lm.summary.IsUsable()) {
-    // The start's residuals overstate σ when the start is biased (e.g. by outliers): refit once
-    // with the scale re-estimated from the refined residuals.
-    const double s = RobustSigma(sums, base, lm.ext);
-    const double scale = 2.5 * std::max(s, 1e-9);
-    if (scale < 0.8 * normal_req.loss_scale_nT) {
-      normal_req.loss_scale_nT = scale;
-      const double first_initial = lm.summary.initial_cost;
-      const int first_iterations = lm.summary.iterations;
-      lm = Refine(normal, free, k, unknown_ref, lm.ext, opt);
-      lm.summary.iterations += first_iterations;
-      lm.summary.initial_cost = first_initial;  // note: in the first pass's loss scale
-    }
-  }
+  const LmResult lm = RefineWithLossScale<LmResult>(
+      opt, ext, [&](const Eigen::VectorXd& x) { return RobustSigma(sums, base, x); },
+      [&](double scale) { normal_req.loss_scale_nT = scale; },
+      [&](const Eigen::VectorXd& x) {
+        return MinimizeLevenbergMarquardt(normal, x, free, k, unknown_ref, opt);
+      });
   res.summary = lm.summary;
-  res.model = SensorModel::Unpack(lm.ext.head(np));
-  if (unknown_ref) res.reference_nT = lm.ext[np];
+  res.model = SensorModel::Unpack(lm.x.head(np));
+  if (unknown_ref) res.reference_nT = lm.x[np];
   if (lm.reflected_steps > 0) {
     res.diagnostics.push_back(MakeDiagnostic(
         DiagnosticSeverity::kInfo, "reflected_step",
@@ -414,14 +289,14 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   }
 
   // --- Covariance -----------------------------------------------------------------------------
-  const Eigen::MatrixXd& h = lm.ne.jtj;
+  const Eigen::MatrixXd& h = lm.normal.jtj;
   const Eigen::VectorXd d = h.diagonal().cwiseMax(1e-300).cwiseSqrt();
   const Eigen::MatrixXd hs = d.cwiseInverse().asDiagonal() * h * d.cwiseInverse().asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(hs);
   const Eigen::VectorXd ev = eig.eigenvalues();
   const double condition = ev[0] > 0 ? ev[p - 1] / ev[0] : std::numeric_limits<double>::infinity();
-  const double dof = lm.ne.sum_weight - p;
-  const double sigma2 = dof > 0 ? lm.ne.sum_weighted_r2 / dof : 0.0;
+  const double dof = lm.normal.sum_weight - p;
+  const double sigma2 = dof > 0 ? lm.normal.sum_weighted_r2 / dof : 0.0;
   Eigen::VectorXd ev_inv(p);
   for (int j = 0; j < p; ++j) ev_inv[j] = ev[j] > 0 ? 1.0 / ev[j] : 0.0;
   const Eigen::MatrixXd cov_free = sigma2 * d.cwiseInverse().asDiagonal() * eig.eigenvectors() *
@@ -446,11 +321,11 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   }
 
   // --- Residual statistics, outliers, coverage ------------------------------------------------
-  const double robust_sigma = RobustSigma(sums, base, lm.ext);
+  const double robust_sigma = RobustSigma(sums, base, lm.x);
   const double outlier_limit = opt.outlier_threshold_sigma * robust_sigma;
   SumRequest final_req = base;
   final_req.pass = SumPass::kFinal;
-  final_req.x = lm.ext;
+  final_req.x = lm.x;
   if (!unknown_ref) final_req.x[np] = 0.0;
   final_req.outlier_limit_nT = outlier_limit;
   final_req.mean_raw_norm_nT = mean_raw_norm;
@@ -485,7 +360,7 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   for (int j : free) {
     if (j >= np) continue;
     const double sig = res.sigma[j];
-    const double value = lm.ext[j];
+    const double value = lm.x[j];
     // The field change a 1σ error of the parameter causes (nT): scale and angles act on |B|,
     // S on the channel's spread.
     double effect = sig;
@@ -664,11 +539,16 @@ LmResult MinimizeLevenbergMarquardt(
                      " values, expected at least " +
                      std::to_string(NumParameters(num_channels) + 1) + " (9 + 3K + 1)");
   }
-  estimation_detail::LmOutcome lm =
-      estimation_detail::Refine(normal, free, num_channels, unknown_reference, x0, options);
+  estimation_detail::DenseLmProblem<PartialSums> problem;
+  problem.evaluate = normal;
+  problem.free = free;
+  problem.num_channels = num_channels;
+  problem.unknown_reference = unknown_reference;
+  estimation_detail::LmRun<Eigen::VectorXd, PartialSums> lm =
+      estimation_detail::MinimizeLm(problem, x0, estimation_detail::LmOptions::Of(options));
   LmResult out;
-  out.x = std::move(lm.ext);
-  out.normal = std::move(lm.ne);
+  out.x = std::move(lm.x);
+  out.normal = std::move(lm.normal);
   out.summary = lm.summary;
   out.reflected_steps = lm.reflected_steps;
   return out;

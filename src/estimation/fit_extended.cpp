@@ -89,36 +89,19 @@ double MeanRawNorm(const DatasetView& data, const SampleSelection& sel, Eigen::I
 }
 
 /// Levenberg–Marquardt from `ext` with the loss scale chosen (when automatic) from the start's
-/// residuals and, once, re-estimated from the refined residuals.
-LmOutcome RefineWithLossScale(Problem* problem, const Eigen::VectorXd& ext, const FitOptions& opt) {
+/// residuals and, once, re-estimated from the refined residuals (RefineWithLossScale).
+LmOutcome RefineExtended(Problem* problem, const Eigen::VectorXd& ext, const FitOptions& opt) {
   const DatasetView& data = *problem->data;
-  const int np = NumParameters(data.num_channels());
-  const SampleSelection& sel = problem->selection;
-  const bool unknown_ref = problem->unknown_reference;
-  problem->loss_scale_nT = opt.loss_scale_nT;
-  const ExtLayout layout{np};
-  if (opt.loss != LossFunction::kSquared && problem->loss_scale_nT == 0.0) {
-    const double s = RobustSigma(SensorModel::Unpack(ext.head(np)), ext[np], data, sel, unknown_ref,
-                                 problem->terms, TermValues::FromExt(ext, layout));
-    problem->loss_scale_nT = 2.5 * std::max(s, 1e-9);
-  }
-  LmOutcome lm = Refine(*problem, ext, opt);
-  if (opt.loss != LossFunction::kSquared && opt.loss_scale_nT == 0.0 && lm.summary.IsUsable()) {
-    // The start's residuals overstate σ when the start is biased (e.g. by outliers): refit once
-    // with the scale re-estimated from the refined residuals.
-    const double s = RobustSigma(SensorModel::Unpack(lm.ext.head(np)), lm.ext[np], data, sel,
-                                 unknown_ref, problem->terms, TermValues::FromExt(lm.ext, layout));
-    const double scale = 2.5 * std::max(s, 1e-9);
-    if (scale < 0.8 * problem->loss_scale_nT) {
-      problem->loss_scale_nT = scale;
-      const double first_initial = lm.summary.initial_cost;
-      const int first_iterations = lm.summary.iterations;
-      lm = Refine(*problem, lm.ext, opt);
-      lm.summary.iterations += first_iterations;
-      lm.summary.initial_cost = first_initial;  // note: in the first pass's loss scale
-    }
-  }
-  return lm;
+  const ExtLayout layout{NumParameters(data.num_channels())};
+  return RefineWithLossScale<LmOutcome>(
+      opt, ext,
+      [&](const Eigen::VectorXd& x) {
+        return RobustSigma(SensorModel::Unpack(x.head(layout.np)), x[layout.np], data,
+                           problem->selection, problem->unknown_reference, problem->terms,
+                           TermValues::FromExt(x, layout));
+      },
+      [&](double scale) { problem->loss_scale_nT = scale; },
+      [&](const Eigen::VectorXd& x) { return Refine(*problem, x, opt); });
 }
 
 /// Diagnostics of the refinement itself: rejected steps, failure, iteration limit.
@@ -378,23 +361,23 @@ FitResult FitExtended(const DatasetView& data, const FitOptions& opt, const Samp
   problem.selection = sel;
   problem.num_threads = opt.num_threads;
   problem.terms = plan.terms;
-  const LmOutcome lm = RefineWithLossScale(&problem, ext, opt);
+  const LmOutcome lm = RefineExtended(&problem, ext, opt);
   res.summary = lm.summary;
-  res.model = SensorModel::Unpack(lm.ext.head(np));
-  if (unknown_ref) res.reference_nT = lm.ext[np];
-  const TermValues values = TermValues::FromExt(lm.ext, plan.layout);
+  res.model = SensorModel::Unpack(lm.x.head(np));
+  if (unknown_ref) res.reference_nT = lm.x[np];
+  const TermValues values = TermValues::FromExt(lm.x, plan.layout);
   res.time_shift_s = values.time_shift_s;
   res.temperature_scale_per_degC = values.temperature_scale_per_degC;
   ReportRefinement(lm, opt, &res);
   if (lm.summary.status == FitStatus::kFailed) return finish(FitStatus::kFailed, "");
 
-  const double condition = FillCovariance(lm.ne, free, np, &res);
+  const double condition = FillCovariance(lm.normal, free, np, &res);
   double outlier_limit = 0.0, field_rms_nT = 0.0;
   DirectionCoverage coverage;
   FillResidualStatistics(data, sel, opt, plan.terms, p, mean_raw_norm, &outlier_limit, &coverage,
                          &field_rms_nT, &res);
   CheckCoverage(coverage, &res.diagnostics);
-  DiagnoseFit(opt, free, np, condition, lm.ext, stats, field_rms_nT, outlier_limit, &res);
+  DiagnoseFit(opt, free, np, condition, lm.x, stats, field_rms_nT, outlier_limit, &res);
   DiagnoseTerms(data, sel, opt, plan, &res);
   if (res.HasErrors()) {
     return finish(

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include "levenberg_marquardt.h"
 #include "magcal/core/dataset.h"
 #include "magcal/core/sensor_model.h"
 #include "magcal/estimation/calibrate.h"
@@ -20,16 +21,12 @@ double RobustSigma(const SensorModel& model, double reference_nT, const DatasetV
                    const SampleSelection& sel, bool unknown_reference, const TermSetup& terms = {},
                    const TermValues& values = {});
 
-struct LmOutcome {
-  Eigen::VectorXd ext;  ///< the extended vector (terms.h) at the solution
-  NormalEquations ne;   ///< at the solution
-  FitSummary summary;
-  int reflected_steps = 0;  ///< trial steps rejected as inadmissible (a reflected axis, ...)
-};
+/// The refinement's result: x = the extended vector (terms.h) at the solution, its normal
+/// equations, the summary and the trial steps rejected as inadmissible (a reflected axis, ...).
+using LmOutcome = LmRun<Eigen::VectorXd, NormalEquations>;
 
-/// Levenberg–Marquardt (Marquardt's diagonal damping, Nielsen's damping update) over the free
-/// parameters of `problem`, from the extended vector `ext0` (terms.h; its size is that of
-/// ExtLayout, or 9 + 3K + 1 without terms).
+/// Levenberg–Marquardt (levenberg_marquardt.h) over the free parameters of `problem`, from the
+/// extended vector `ext0` (terms.h; its size is that of ExtLayout, or 9 + 3K + 1 without terms).
 LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitOptions& opt);
 
 }  // namespace magcal::estimation_detail
