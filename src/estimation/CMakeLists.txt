@@ -10,6 +10,7 @@ add_library(magcal_estimation
   term_diagnostics.cpp
   levenberg_marquardt.cpp
   refine.cpp
+  fit_common.cpp
   fit_extended.cpp
   calibrate.cpp
   model_selection.cpp

@@ -12,6 +12,7 @@
 
 #include "closed_form_detail.h"
 #include "diagnostics.h"
+#include "fit_common.h"
 #include "fit_extended.h"
 #include "fit_from_sums.h"
 #include "levenberg_marquardt.h"
@@ -132,34 +133,96 @@ void RefuseModelTerms(const FitOptions& opt) {
   }
 }
 
+/// The start on the rows gathered from the sums: the plain model's closed form (with its
+/// warnings), or with held parameters MakeStart's closed form with them taken out of the linear
+/// problem; the identity model with start_from_identity. Returns [packed model, R].
+Eigen::VectorXd StartFromSums(const SumFunction& sums, const SumRequest& base, Eigen::Index n_used,
+                              const FitOptions& opt, const ParameterPlan& plan,
+                              const std::vector<std::string>& channel_names, double mean_raw_norm,
+                              FitResult* res) {
+  const int k = static_cast<int>(channel_names.size());
+  const int np = NumParameters(k);
+  const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
+  Eigen::VectorXd ext = Eigen::VectorXd::Zero(np + 1);
+  ext.head(np) = SensorModel::Identity(k).Pack();
+  ext[np] = unknown_ref ? mean_raw_norm : 0.0;
+  if (UsesExtendedModel(opt)) {
+    Eigen::VectorXd start = plan.held_values;
+    start.head(np + 1) = ext;
+    ApplyHeld(plan, &start);
+    if (!opt.start_from_identity) {
+      const Dataset rows = StartRows(sums, base, n_used, opt, channel_names);
+      start = MakeStart(rows, opt, {}, plan, mean_raw_norm, res);
+    }
+    return start.head(np + 1);
+  }
+  if (opt.start_from_identity) return ext;
+  const Dataset rows = StartRows(sums, base, n_used, opt, channel_names);
+  // Every row once: the subsample's own stride is 1.
+  const ClosedFormResult start = ClosedFormOnSelection(rows, opt.level, opt.reference,
+                                                       std::max<Eigen::Index>(1, rows.size()), {});
+  if (!start.ok) {
+    res->diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kWarning, "closed_form_start",
+                                              "the closed-form start failed (" + start.message +
+                                                  "); refining from the identity model instead",
+                                              0.0, 0.0));
+    return ext;
+  }
+  ext.head(np) = start.model.Pack();
+  if (unknown_ref) ext[np] = start.reference_nT;
+  if (!start.positive_definite) {
+    res->diagnostics.push_back(MakeDiagnostic(
+        DiagnosticSeverity::kWarning, "closed_form_start",
+        "the linear start gave a matrix M that is not positive definite (" + start.message +
+            "): the data barely constrain the shape; check coverage and the reference",
+        0.0, 0.0));
+  }
+  return ext;
+}
+
+/// The residual statistics of the final model `x` from a kFinal pass: RMSEs, BIC and outliers
+/// into `res` (p free parameters); returns the direction coverage, the outlier limit (nT) and
+/// the RMS reference magnitude (nT) through the out-parameters.
+void FinalStatistics(const SumFunction& sums, const SumRequest& base, const Eigen::VectorXd& x,
+                     const FitOptions& opt, double mean_raw_norm, int p, FitResult* res,
+                     DirectionCoverage* coverage, double* outlier_limit, double* field_rms_nT) {
+  const int np = NumParameters(base.num_channels);
+  *outlier_limit = opt.outlier_threshold_sigma * RobustSigma(sums, base, x);
+  SumRequest final_req = base;
+  final_req.pass = SumPass::kFinal;
+  final_req.x = x;
+  if (opt.reference != ReferenceMode::kUnknownConstant) final_req.x[np] = 0.0;
+  final_req.outlier_limit_nT = *outlier_limit;
+  final_req.mean_raw_norm_nT = mean_raw_norm;
+  // Coverage on a deterministic subsample (the direction histogram needs no more).
+  final_req.stride = std::max<Eigen::Index>(1, base.total_samples / kRobustSigmaSamples);
+  PartialSums fin = sums(final_req);
+  std::sort(fin.outliers.begin(), fin.outliers.end());
+  res->outliers = std::move(fin.outliers);
+  *coverage = CoverageAccumulator::FromVector(fin.coverage).Result();
+  const double nn = static_cast<double>(std::max<Eigen::Index>(1, res->num_samples));
+  res->rmse_all_nT = std::sqrt(fin.ss_all / nn);
+  res->rmse_after_nT =
+      std::sqrt(fin.ss_inliers / static_cast<double>(std::max<Eigen::Index>(1, fin.num_inliers)));
+  res->rmse_before_nT = std::sqrt(fin.ss_before / nn);
+  res->bic = nn * std::log(std::max(fin.ss_all, 1e-300) / nn) + p * std::log(nn);
+  *field_rms_nT = std::sqrt(fin.ref_ss / nn);
+}
+
 }  // namespace
 
 FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                       const FitOptions& opt, const SampleSelection& sel) {
-  namespace th = diagnostic_thresholds;
   RefuseModelTerms(opt);
   const auto t0 = std::chrono::steady_clock::now();
   const int k = static_cast<int>(channel_names.size());
   const int np = NumParameters(k);
   const bool unknown_ref = opt.reference == ReferenceMode::kUnknownConstant;
-
-  FitResult res;
-  res.level = opt.level;
-  res.reference = opt.reference;
-  res.model = SensorModel::Identity(k);
-  res.channel_names = channel_names;
-  res.parameter_names = SensorModel::ParameterNames(channel_names);
-  res.covariance = Eigen::MatrixXd::Zero(np, np);
-  res.sigma = Eigen::VectorXd::Zero(np);
-  res.correlation = Eigen::MatrixXd::Identity(np, np);
   // The level's parameters less those held (a prior, held groups, fixed parameters).
   const ParameterPlan plan = MakePlan(NamesOnly(channel_names), opt, {});
   const std::vector<int>& free = plan.free;
-  res.estimated.assign(static_cast<std::size_t>(np), false);
-  for (int j : free) {
-    if (j < np) res.estimated[static_cast<std::size_t>(j)] = true;
-  }
   const int p = static_cast<int>(free.size());
+  FitResult res = InitResult(channel_names, opt, free);
   auto finish = [&](FitStatus status, const std::string& message) {
     res.summary.status = status;
     if (!message.empty()) res.summary.message = message;
@@ -168,6 +231,7 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
     return res;
   };
 
+  // --- Checks on the data before fitting ------------------------------------------------------
   SumRequest base;
   base.level = opt.level;
   base.reference = opt.reference;
@@ -180,76 +244,15 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   base.total_samples = data_sums.total;
   const Eigen::Index n_used = data_sums.count;
   res.num_samples = n_used;
-
-  // --- Checks on the data before fitting ------------------------------------------------------
-  const bool with_s = opt.level == ModelLevel::kFull && k > 0;
-  const int linear_unknowns = (opt.level == ModelLevel::kBias        ? 4
-                               : opt.level == ModelLevel::kBiasScale ? 6
-                                                                     : 9) +
-                              (with_s ? 4 * k + k * (k + 1) / 2 : 0) + 1;
-  const int needed = std::max(p, opt.start_from_identity ? 0 : linear_unknowns);
-  if (n_used < needed) {
-    res.diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kError, "too_few_samples",
-        std::to_string(n_used) + " samples cannot determine the " + std::to_string(p) +
-            " parameters of the '" + std::string(ToString(opt.level)) + "' model (need at least " +
-            std::to_string(needed) + "): use more data or a lower model level",
-        static_cast<double>(n_used), needed));
-  } else if (n_used < th::kSamplesPerParameterWarn * p) {
-    res.diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kWarning, "too_few_samples",
-        "only " + std::to_string(n_used) + " samples for " + std::to_string(p) +
-            " parameters: the uncertainties will be large and the diagnostics unreliable",
-        static_cast<double>(n_used), th::kSamplesPerParameterWarn * p));
-  }
   const ChannelStats stats = StatsFromMoments(data_sums);
-  bool s_free = false;
-  for (int j = param::kFirstS; j < np; ++j) s_free = s_free || plan.IsFree(j);
-  if (with_s && s_free) CheckChannels(stats, channel_names, &res.diagnostics);
+  CheckDataBeforeFit(channel_names, opt, plan, n_used, stats, &res);
   if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
 
-  // --- Start ----------------------------------------------------------------------------------
-  Eigen::VectorXd ext = Eigen::VectorXd::Zero(np + 1);
+  // --- Start, refinement ----------------------------------------------------------------------
   const double mean_raw_norm =
       data_sums.sum_raw_norm_nT / static_cast<double>(std::max<Eigen::Index>(1, n_used));
-  ext.head(np) = SensorModel::Identity(k).Pack();
-  ext[np] = unknown_ref ? mean_raw_norm : 0.0;
-  const bool staged = UsesExtendedModel(opt);
-  if (staged) {
-    // The start with the held values applied, on the gathered rows (MakeStart's closed form
-    // with the held parameters taken out of the linear problem).
-    Eigen::VectorXd start = plan.held_values;
-    start.head(np + 1) = ext;
-    ApplyHeld(plan, &start);
-    if (!opt.start_from_identity) {
-      const Dataset rows = StartRows(sums, base, n_used, opt, channel_names);
-      start = MakeStart(rows, opt, {}, plan, mean_raw_norm, &res);
-    }
-    ext = start.head(np + 1);
-  } else if (!opt.start_from_identity) {
-    const Dataset rows = StartRows(sums, base, n_used, opt, channel_names);
-    // Every row once: the subsample's own stride is 1.
-    const ClosedFormResult start = ClosedFormOnSelection(
-        rows, opt.level, opt.reference, std::max<Eigen::Index>(1, rows.size()), {});
-    if (start.ok) {
-      ext.head(np) = start.model.Pack();
-      if (unknown_ref) ext[np] = start.reference_nT;
-      if (!start.positive_definite) {
-        res.diagnostics.push_back(MakeDiagnostic(
-            DiagnosticSeverity::kWarning, "closed_form_start",
-            "the linear start gave a matrix M that is not positive definite (" + start.message +
-                "): the data barely constrain the shape; check coverage and the reference",
-            0.0, 0.0));
-      }
-    } else {
-      res.diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kWarning, "closed_form_start",
-                                               "the closed-form start failed (" + start.message +
-                                                   "); refining from the identity model instead",
-                                               0.0, 0.0));
-    }
-  }
-
-  // --- Refinement -----------------------------------------------------------------------------
+  const Eigen::VectorXd ext =
+      StartFromSums(sums, base, n_used, opt, plan, channel_names, mean_raw_norm, &res);
   SumRequest normal_req = base;
   normal_req.pass = SumPass::kNormal;
   normal_req.free = free;
@@ -266,139 +269,18 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
   res.summary = lm.summary;
   res.model = SensorModel::Unpack(lm.x.head(np));
   if (unknown_ref) res.reference_nT = lm.x[np];
-  if (lm.reflected_steps > 0) {
-    res.diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kInfo, "reflected_step",
-        std::to_string(lm.reflected_steps) +
-            " trial steps would have made a scale factor non-positive (a reflected axis) or an "
-            "angle reach 90° and were rejected",
-        lm.reflected_steps, 0.0));
-  }
-  if (lm.summary.status == FitStatus::kFailed) {
-    res.diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kError, "convergence",
-                                             "the refinement failed: " + lm.summary.message, 0.0,
-                                             0.0));
-    return finish(FitStatus::kFailed, "");
-  }
-  if (lm.summary.status == FitStatus::kMaxIterations) {
-    res.diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kWarning, "convergence",
-        "the refinement stopped at max_iterations (" + std::to_string(opt.max_iterations) +
-            ") before meeting a tolerance: raise max_iterations, or check the data",
-        opt.max_iterations, opt.max_iterations));
-  }
+  ReportRefinement(lm.summary, lm.reflected_steps, opt, &res);
+  if (lm.summary.status == FitStatus::kFailed) return finish(FitStatus::kFailed, "");
 
-  // --- Covariance -----------------------------------------------------------------------------
-  const Eigen::MatrixXd& h = lm.normal.jtj;
-  const Eigen::VectorXd d = h.diagonal().cwiseMax(1e-300).cwiseSqrt();
-  const Eigen::MatrixXd hs = d.cwiseInverse().asDiagonal() * h * d.cwiseInverse().asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(hs);
-  const Eigen::VectorXd ev = eig.eigenvalues();
-  const double condition = ev[0] > 0 ? ev[p - 1] / ev[0] : std::numeric_limits<double>::infinity();
-  const double dof = lm.normal.sum_weight - p;
-  const double sigma2 = dof > 0 ? lm.normal.sum_weighted_r2 / dof : 0.0;
-  Eigen::VectorXd ev_inv(p);
-  for (int j = 0; j < p; ++j) ev_inv[j] = ev[j] > 0 ? 1.0 / ev[j] : 0.0;
-  const Eigen::MatrixXd cov_free = sigma2 * d.cwiseInverse().asDiagonal() * eig.eigenvectors() *
-                                   ev_inv.asDiagonal() * eig.eigenvectors().transpose() *
-                                   d.cwiseInverse().asDiagonal();
-  for (int i = 0; i < p; ++i) {
-    for (int j = 0; j < p; ++j) {
-      const int fi = free[static_cast<std::size_t>(i)], fj = free[static_cast<std::size_t>(j)];
-      if (fi < np && fj < np) res.covariance(fi, fj) = cov_free(i, j);
-    }
-    if (free[static_cast<std::size_t>(i)] == np) {
-      res.reference_sigma_nT = std::sqrt(std::max(0.0, cov_free(i, i)));
-    }
-  }
-  for (int j = 0; j < np; ++j) res.sigma[j] = std::sqrt(std::max(0.0, res.covariance(j, j)));
-  for (int i = 0; i < np; ++i) {
-    for (int j = 0; j < np; ++j) {
-      if (i != j && res.sigma[i] > 0 && res.sigma[j] > 0) {
-        res.correlation(i, j) = res.covariance(i, j) / (res.sigma[i] * res.sigma[j]);
-      }
-    }
-  }
-
-  // --- Residual statistics, outliers, coverage ------------------------------------------------
-  const double robust_sigma = RobustSigma(sums, base, lm.x);
-  const double outlier_limit = opt.outlier_threshold_sigma * robust_sigma;
-  SumRequest final_req = base;
-  final_req.pass = SumPass::kFinal;
-  final_req.x = lm.x;
-  if (!unknown_ref) final_req.x[np] = 0.0;
-  final_req.outlier_limit_nT = outlier_limit;
-  final_req.mean_raw_norm_nT = mean_raw_norm;
-  // Coverage on a deterministic subsample (the direction histogram needs no more).
-  final_req.stride = std::max<Eigen::Index>(1, base.total_samples / kRobustSigmaSamples);
-  PartialSums fin = sums(final_req);
-  std::sort(fin.outliers.begin(), fin.outliers.end());
-  res.outliers = std::move(fin.outliers);
-  const CoverageAccumulator coverage = CoverageAccumulator::FromVector(fin.coverage);
-  const double ss_all = fin.ss_all, ss_in = fin.ss_inliers, ss_before = fin.ss_before;
-  const double ref_ss = fin.ref_ss;
-  const Eigen::Index n_in = fin.num_inliers;
-  const double nn = static_cast<double>(std::max<Eigen::Index>(1, n_used));
-  res.rmse_all_nT = std::sqrt(ss_all / nn);
-  res.rmse_after_nT = std::sqrt(ss_in / static_cast<double>(std::max<Eigen::Index>(1, n_in)));
-  res.rmse_before_nT = std::sqrt(ss_before / nn);
-  res.bic = nn * std::log(std::max(ss_all, 1e-300) / nn) + p * std::log(nn);
-  const double field_rms_nT = std::sqrt(ref_ss / nn);
-
-  // --- Diagnostics after the fit --------------------------------------------------------------
-  CheckCoverage(coverage.Result(), &res.diagnostics);
-  if (condition > th::kConditionWarn) {
-    const bool error = condition > th::kConditionError;
-    res.diagnostics.push_back(MakeDiagnostic(
-        error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning, "conditioning",
-        "the normal matrix is " + std::string(error ? "numerically singular" : "ill conditioned") +
-            " (condition number " + FormatSignificant(condition) +
-            " after diagonal scaling): some parameters are nearly indistinguishable; use a lower "
-            "model level, fewer channels, or data with more varied orientations and currents",
-        condition, error ? th::kConditionError : th::kConditionWarn));
-  }
-  for (int j : free) {
-    if (j >= np) continue;
-    const double sig = res.sigma[j];
-    const double value = lm.x[j];
-    // The field change a 1σ error of the parameter causes (nT): scale and angles act on |B|,
-    // S on the channel's spread.
-    double effect = sig;
-    if (j < param::kBiasX) effect = sig * field_rms_nT;
-    if (j >= param::kFirstS) effect = sig * stats.rms[(j - param::kFirstS) / 3];
-    if (sig > std::abs(value) && effect > res.rmse_after_nT) {
-      res.diagnostics.push_back(MakeDiagnostic(
-          DiagnosticSeverity::kWarning, "unsupported_parameter",
-          "parameter " + res.parameter_names[static_cast<std::size_t>(j)] + " = " +
-              FormatSignificant(value) + " has a 1-sigma of " + FormatSignificant(sig) +
-              ", larger than itself: the data cannot support it; use a lower model level or "
-              "data that excite it",
-          sig, std::abs(value)));
-    }
-  }
-  if (!(res.rmse_after_nT < th::kNoImprovementRatio * res.rmse_before_nT)) {
-    res.diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kWarning, "no_improvement",
-        "the calibration does not improve the magnitude residual (RMSE " +
-            FormatSignificant(res.rmse_before_nT) + " nT -> " +
-            FormatSignificant(res.rmse_after_nT) +
-            " nT): the sensor may already be calibrated, or the reference magnitude is wrong",
-        res.rmse_after_nT / std::max(res.rmse_before_nT, 1e-300), th::kNoImprovementRatio));
-  }
-  if (!unknown_ref) {
-    if (auto d = ScaleFactorDiagnostic(res.model)) res.diagnostics.push_back(std::move(*d));
-  }
-  if (!res.outliers.empty()) {
-    const double frac = static_cast<double>(res.outliers.size()) / nn;
-    res.diagnostics.push_back(MakeDiagnostic(
-        frac > th::kOutlierFractionWarn ? DiagnosticSeverity::kWarning : DiagnosticSeverity::kInfo,
-        "outliers",
-        std::to_string(res.outliers.size()) + " samples (" + FormatSignificant(100 * frac) +
-            " %) have residuals beyond " + FormatSignificant(opt.outlier_threshold_sigma) +
-            " robust sigma (" + FormatSignificant(outlier_limit) + " nT)" +
-            (opt.loss == LossFunction::kSquared ? ": consider --loss huber or cauchy" : ""),
-        frac, th::kOutlierFractionWarn));
-  }
+  // --- Covariance, residual statistics, diagnostics after the fit -----------------------------
+  const double condition = FillCovariance(lm.normal.jtj, lm.normal.sum_weight,
+                                          lm.normal.sum_weighted_r2, free, np, &res);
+  DirectionCoverage coverage;
+  double outlier_limit = 0.0, field_rms_nT = 0.0;
+  FinalStatistics(sums, base, lm.x, opt, mean_raw_norm, p, &res, &coverage, &outlier_limit,
+                  &field_rms_nT);
+  CheckCoverage(coverage, &res.diagnostics);
+  DiagnoseFit(opt, free, np, condition, lm.x, stats, field_rms_nT, outlier_limit, true, &res);
   if (res.HasErrors()) {
     return finish(
         FitStatus::kRefused,

@@ -13,6 +13,7 @@
 
 #include "closed_form_detail.h"
 #include "diagnostics.h"
+#include "fit_common.h"
 #include "magcal/core/error.h"
 #include "magcal/core/format.h"
 #include "magcal/estimation/closed_form.h"
@@ -27,57 +28,6 @@
 namespace magcal {
 namespace estimation_detail {
 namespace {
-
-/// The result before fitting: identity model, zero covariance, the estimated flags of `free`.
-FitResult InitResult(const DatasetView& data, const FitOptions& opt, const std::vector<int>& free) {
-  const int np = NumParameters(data.num_channels());
-  FitResult res;
-  res.level = opt.level;
-  res.reference = opt.reference;
-  res.model = SensorModel::Identity(data.num_channels());
-  res.channel_names = data.aux_names;
-  res.parameter_names = SensorModel::ParameterNames(data.aux_names);
-  res.covariance = Eigen::MatrixXd::Zero(np, np);
-  res.sigma = Eigen::VectorXd::Zero(np);
-  res.correlation = Eigen::MatrixXd::Identity(np, np);
-  res.estimated.assign(static_cast<std::size_t>(np), false);
-  for (int j : free) {
-    if (j < np) res.estimated[static_cast<std::size_t>(j)] = true;
-  }
-  return res;
-}
-
-/// Checks on the data before fitting: enough samples for the refinement and the linear start,
-/// channels excited and not collinear (when S is estimated).
-void CheckDataBeforeFit(const DatasetView& data, const FitOptions& opt, const ParameterPlan& plan,
-                        Eigen::Index n_used, const ChannelStats& stats, FitResult* res) {
-  const int p = static_cast<int>(plan.free.size());
-  namespace th = diagnostic_thresholds;
-  const int k = data.num_channels();
-  const bool with_s = opt.level == ModelLevel::kFull && k > 0;
-  const int linear_unknowns = (opt.level == ModelLevel::kBias        ? 4
-                               : opt.level == ModelLevel::kBiasScale ? 6
-                                                                     : 9) +
-                              (with_s ? 4 * k + k * (k + 1) / 2 : 0) + 1;
-  const int needed = std::max(p, opt.start_from_identity ? 0 : linear_unknowns);
-  if (n_used < needed) {
-    res->diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kError, "too_few_samples",
-        std::to_string(n_used) + " samples cannot determine the " + std::to_string(p) +
-            " parameters of the '" + std::string(ToString(opt.level)) + "' model (need at least " +
-            std::to_string(needed) + "): use more data or a lower model level",
-        static_cast<double>(n_used), needed));
-  } else if (n_used < th::kSamplesPerParameterWarn * p) {
-    res->diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kWarning, "too_few_samples",
-        "only " + std::to_string(n_used) + " samples for " + std::to_string(p) +
-            " parameters: the uncertainties will be large and the diagnostics unreliable",
-        static_cast<double>(n_used), th::kSamplesPerParameterWarn * p));
-  }
-  bool s_free = false;
-  for (int j = param::kFirstS; j < NumParameters(k); ++j) s_free = s_free || plan.IsFree(j);
-  if (with_s && s_free) CheckChannels(stats, data.aux_names, &res->diagnostics);
-}
 
 /// Mean |raw| (nT) over the selection: the uncalibrated reference of an unknown constant field.
 double MeanRawNorm(const DatasetView& data, const SampleSelection& sel, Eigen::Index n_used) {
@@ -102,64 +52,6 @@ LmOutcome RefineExtended(Problem* problem, const Eigen::VectorXd& ext, const Fit
       },
       [&](double scale) { problem->loss_scale_nT = scale; },
       [&](const Eigen::VectorXd& x) { return Refine(*problem, x, opt); });
-}
-
-/// Diagnostics of the refinement itself: rejected steps, failure, iteration limit.
-void ReportRefinement(const LmOutcome& lm, const FitOptions& opt, FitResult* res) {
-  if (lm.reflected_steps > 0) {
-    res->diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kInfo, "reflected_step",
-        std::to_string(lm.reflected_steps) +
-            " trial steps would have made a scale factor non-positive (a reflected axis) or an "
-            "angle reach 90° and were rejected",
-        lm.reflected_steps, 0.0));
-  }
-  if (lm.summary.status == FitStatus::kFailed) {
-    res->diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kError, "convergence",
-                                              "the refinement failed: " + lm.summary.message, 0.0,
-                                              0.0));
-  }
-  if (lm.summary.status == FitStatus::kMaxIterations) {
-    res->diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kWarning, "convergence",
-        "the refinement stopped at max_iterations (" + std::to_string(opt.max_iterations) +
-            ") before meeting a tolerance: raise max_iterations, or check the data",
-        opt.max_iterations, opt.max_iterations));
-  }
-}
-
-/// Covariance σ²·(JᵀWJ)⁻¹ of the free parameters (pseudo-inverse after scaling to unit diagonal),
-/// scattered into the result's packed covariance, σ and correlation. Returns the condition number
-/// of the scaled normal matrix.
-double FillCovariance(const NormalEquations& ne, const std::vector<int>& free, int np,
-                      FitResult* res) {
-  const int p = static_cast<int>(free.size());
-  double condition = 0.0;
-  const Eigen::MatrixXd cov_free =
-      FreeCovariance(ne.jtj, ne.sum_weight, ne.sum_weighted_r2, &condition);
-  for (int i = 0; i < p; ++i) {
-    for (int j = 0; j < p; ++j) {
-      const int fi = free[static_cast<std::size_t>(i)], fj = free[static_cast<std::size_t>(j)];
-      if (fi < np && fj < np) res->covariance(fi, fj) = cov_free(i, j);
-    }
-    const int fi = free[static_cast<std::size_t>(i)];
-    const double sd = std::sqrt(std::max(0.0, cov_free(i, i)));
-    const ExtLayout layout{np};
-    if (fi == layout.R()) res->reference_sigma_nT = sd;
-    if (fi == layout.Tau()) res->time_shift_sigma_s = sd;
-    if (fi >= layout.K(0) && fi <= layout.K(2)) {
-      res->temperature_scale_sigma_per_degC[fi - layout.K(0)] = sd;
-    }
-  }
-  for (int j = 0; j < np; ++j) res->sigma[j] = std::sqrt(std::max(0.0, res->covariance(j, j)));
-  for (int i = 0; i < np; ++i) {
-    for (int j = 0; j < np; ++j) {
-      if (i != j && res->sigma[i] > 0 && res->sigma[j] > 0) {
-        res->correlation(i, j) = res->covariance(i, j) / (res->sigma[i] * res->sigma[j]);
-      }
-    }
-  }
-  return condition;
 }
 
 /// Sums of one pass over the selected samples at the final model.
@@ -255,63 +147,6 @@ void FillResidualStatistics(const DatasetView& data, const SampleSelection& sel,
   *coverage = st.coverage.Result();
 }
 
-/// Diagnostics after the fit: conditioning, unsupported parameters, no improvement, outliers.
-void DiagnoseFit(const FitOptions& opt, const std::vector<int>& free, int np, double condition,
-                 const Eigen::VectorXd& ext, const ChannelStats& stats, double field_rms_nT,
-                 double outlier_limit, FitResult* res) {
-  namespace th = diagnostic_thresholds;
-  if (condition > th::kConditionWarn) {
-    const bool error = condition > th::kConditionError;
-    res->diagnostics.push_back(MakeDiagnostic(
-        error ? DiagnosticSeverity::kError : DiagnosticSeverity::kWarning, "conditioning",
-        "the normal matrix is " + std::string(error ? "numerically singular" : "ill conditioned") +
-            " (condition number " + FormatSignificant(condition) +
-            " after diagonal scaling): some parameters are nearly indistinguishable; use a lower "
-            "model level, fewer channels, or data with more varied orientations and currents",
-        condition, error ? th::kConditionError : th::kConditionWarn));
-  }
-  for (int j : free) {
-    if (j >= np) continue;
-    const double sig = res->sigma[j];
-    const double value = ext[j];
-    // The field change a 1σ error of the parameter causes (nT): scale and angles act on |B|,
-    // S on the channel's spread.
-    double effect = sig;
-    if (j < param::kBiasX) effect = sig * field_rms_nT;
-    if (j >= param::kFirstS) effect = sig * stats.rms[(j - param::kFirstS) / 3];
-    if (sig > std::abs(value) && effect > res->rmse_after_nT) {
-      res->diagnostics.push_back(MakeDiagnostic(
-          DiagnosticSeverity::kWarning, "unsupported_parameter",
-          "parameter " + res->parameter_names[static_cast<std::size_t>(j)] + " = " +
-              FormatSignificant(value) + " has a 1-sigma of " + FormatSignificant(sig) +
-              ", larger than itself: the data cannot support it; use a lower model level or "
-              "data that excite it",
-          sig, std::abs(value)));
-    }
-  }
-  if (!(res->rmse_after_nT < th::kNoImprovementRatio * res->rmse_before_nT)) {
-    res->diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kWarning, "no_improvement",
-        "the calibration does not improve the magnitude residual (RMSE " +
-            FormatSignificant(res->rmse_before_nT) + " nT -> " +
-            FormatSignificant(res->rmse_after_nT) +
-            " nT): the sensor may already be calibrated, or the reference magnitude is wrong",
-        res->rmse_after_nT / std::max(res->rmse_before_nT, 1e-300), th::kNoImprovementRatio));
-  }
-  if (!res->outliers.empty()) {
-    const double nn = static_cast<double>(std::max<Eigen::Index>(1, res->num_samples));
-    const double frac = static_cast<double>(res->outliers.size()) / nn;
-    res->diagnostics.push_back(MakeDiagnostic(
-        frac > th::kOutlierFractionWarn ? DiagnosticSeverity::kWarning : DiagnosticSeverity::kInfo,
-        "outliers",
-        std::to_string(res->outliers.size()) + " samples (" + FormatSignificant(100 * frac) +
-            " %) have residuals beyond " + FormatSignificant(opt.outlier_threshold_sigma) +
-            " robust sigma (" + FormatSignificant(outlier_limit) + " nT)" +
-            (opt.loss == LossFunction::kSquared ? ": consider --loss huber or cauchy" : ""),
-        frac, th::kOutlierFractionWarn));
-  }
-}
-
 }  // namespace
 
 bool UsesExtendedModel(const FitOptions& o) {
@@ -330,7 +165,7 @@ FitResult FitExtended(const DatasetView& data, const FitOptions& opt, const Samp
   const ParameterPlan plan = MakePlan(data, opt, sel);
   const std::vector<int>& free = plan.free;
   const int p = static_cast<int>(free.size());
-  FitResult res = InitResult(data, opt, free);
+  FitResult res = InitResult(data.aux_names, opt, free);
   auto finish = [&](FitStatus status, const std::string& message) {
     res.summary.status = status;
     if (!message.empty()) res.summary.message = message;
@@ -347,7 +182,7 @@ FitResult FitExtended(const DatasetView& data, const FitOptions& opt, const Samp
   }
 
   const ChannelStats stats = ComputeChannelStats(data, sel);
-  CheckDataBeforeFit(data, opt, plan, n_used, stats, &res);
+  CheckDataBeforeFit(data.aux_names, opt, plan, n_used, stats, &res);
   if (res.HasErrors()) return finish(FitStatus::kRefused, "the data cannot support the model");
 
   const double mean_raw_norm = MeanRawNorm(data, sel, n_used);
@@ -368,16 +203,17 @@ FitResult FitExtended(const DatasetView& data, const FitOptions& opt, const Samp
   const TermValues values = TermValues::FromExt(lm.x, plan.layout);
   res.time_shift_s = values.time_shift_s;
   res.temperature_scale_per_degC = values.temperature_scale_per_degC;
-  ReportRefinement(lm, opt, &res);
+  ReportRefinement(lm.summary, lm.reflected_steps, opt, &res);
   if (lm.summary.status == FitStatus::kFailed) return finish(FitStatus::kFailed, "");
 
-  const double condition = FillCovariance(lm.normal, free, np, &res);
+  const double condition = FillCovariance(lm.normal.jtj, lm.normal.sum_weight,
+                                          lm.normal.sum_weighted_r2, free, np, &res);
   double outlier_limit = 0.0, field_rms_nT = 0.0;
   DirectionCoverage coverage;
   FillResidualStatistics(data, sel, opt, plan.terms, p, mean_raw_norm, &outlier_limit, &coverage,
                          &field_rms_nT, &res);
   CheckCoverage(coverage, &res.diagnostics);
-  DiagnoseFit(opt, free, np, condition, lm.x, stats, field_rms_nT, outlier_limit, &res);
+  DiagnoseFit(opt, free, np, condition, lm.x, stats, field_rms_nT, outlier_limit, false, &res);
   DiagnoseTerms(data, sel, opt, plan, &res);
   if (res.HasErrors()) {
     return finish(

@@ -46,6 +46,9 @@ constexpr int kBlock = 256;
 // One block of up to kBlock samples at a time, vectorised across samples: the residuals and the
 // Jacobian columns are array expressions over the block (structure of arrays), the normal
 // equations a blocked rank update JᵀWJ += BᵀB of the kBlock×p block B.
+// Longer than the usual limit on purpose: it is the hot kernel of every fit, and its stages
+// (corrected field, loss weights, Jacobian columns, rank update) share a dozen block-local arrays
+// that stay in cache; split into functions they would be passed around or re-allocated per block.
 void AccumulateRange(const Problem& pb, const SensorModel& model, double reference_nT,
                      const TermValues& tv, bool with_jacobian, Eigen::Index begin, Eigen::Index end,
                      NormalEquations* out) {
