@@ -250,14 +250,49 @@ void Figure::DataBounds(double* x_lo, double* x_hi, double* y_lo, double* y_hi) 
   }
 }
 
+/// Everything Render computes before drawing: the data range, the ticks, where the legend
+/// entries go and the plot area.
+struct Figure::Layout {
+  struct Placed {
+    const Series* s;
+    double x, row;
+  };
+  double x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;  // data range
+  std::vector<Tick> x_ticks, y_ticks;
+  std::vector<Placed> placed;  // legend entries in rows under the title
+  double swatch = 26.0, row_h = 0.0, title_h = 0.0, label_h = 0.0;
+  Transform tf{};
+};
+
 void Figure::Render(void* context) const {
   cairo_t* cr = static_cast<cairo_t*>(context);
-  const double w = width_px_, h = height_px_;
-
   // Background.
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
+  const Layout layout = ComputeLayout(cr);
+  // Title.
+  if (!title_.empty()) {
+    SetFont(cr, kTitleSize, true);
+    SetColor(cr, kTextColor);
+    DrawText(cr, title_, width_px_ / 2.0, kPad, 0.5, 0.0);
+  }
+  DrawGrid(cr, layout);
+  // Data, clipped to the plot area.
+  cairo_save(cr);
+  cairo_rectangle(cr, layout.tf.left, layout.tf.top, layout.tf.width, layout.tf.height);
+  cairo_clip(cr);
+  DrawCellsAndHistograms(cr, layout);
+  DrawBars(cr, layout);
+  DrawLinesAndPoints(cr, layout);
+  cairo_restore(cr);
+  DrawFrameAndLabels(cr, layout);
+  DrawLegend(cr, layout);
+}
 
+Figure::Layout Figure::ComputeLayout(void* context) const {
+  cairo_t* cr = static_cast<cairo_t*>(context);
+  const double w = width_px_, h = height_px_;
+  Layout out;
   // Data range.
   double x_lo, x_hi, y_lo, y_hi;
   DataBounds(&x_lo, &x_hi, &y_lo, &y_hi);
@@ -273,41 +308,36 @@ void Figure::Render(void* context) const {
   }
   if (x_range_.fixed) x_lo = x_range_.lo, x_hi = x_range_.hi;
   if (y_range_.fixed) y_lo = y_range_.lo, y_hi = y_range_.hi;
+  out.x_lo = x_lo, out.x_hi = x_hi, out.y_lo = y_lo, out.y_hi = y_hi;
 
-  std::vector<Tick> x_ticks = x_ticks_, y_ticks = y_ticks_;
-  if (!categories_.empty() && x_ticks.empty()) {
+  out.x_ticks = x_ticks_, out.y_ticks = y_ticks_;
+  if (!categories_.empty() && out.x_ticks.empty()) {
     for (std::size_t i = 0; i < categories_.size(); ++i) {
-      x_ticks.push_back({static_cast<double>(i), categories_[i]});
+      out.x_ticks.push_back({static_cast<double>(i), categories_[i]});
     }
   }
-  if (x_ticks.empty()) x_ticks = AutoTicks(x_lo, x_hi, 8);
-  if (y_ticks.empty()) y_ticks = AutoTicks(y_lo, y_hi, 7);
+  if (out.x_ticks.empty()) out.x_ticks = AutoTicks(x_lo, x_hi, 8);
+  if (out.y_ticks.empty()) out.y_ticks = AutoTicks(y_lo, y_hi, 7);
 
   // Legend layout: entries in rows under the title, so it never hides data.
   SetFont(cr, kLegendSize);
   cairo_font_extents_t legend_fe;
   cairo_font_extents(cr, &legend_fe);
-  const double swatch = 26.0, entry_gap = 22.0, row_h = legend_fe.height + 4.0;
-  struct Placed {
-    const Series* s;
-    double x, row;
-  };
-  std::vector<Placed> placed;
-  {
-    double cx = kPad + 60.0;
-    int row = 0;
-    for (const Series& s : series_) {
-      if (s.label.empty()) continue;
-      const double ew = swatch + 6.0 + TextWidth(cr, s.label);
-      if (cx + ew > w - kPad && cx > kPad + 60.0) {
-        ++row;
-        cx = kPad + 60.0;
-      }
-      placed.push_back({&s, cx, static_cast<double>(row)});
-      cx += ew + entry_gap;
+  const double entry_gap = 22.0;
+  out.row_h = legend_fe.height + 4.0;
+  double cx = kPad + 60.0;
+  int row = 0;
+  for (const Series& s : series_) {
+    if (s.label.empty()) continue;
+    const double ew = out.swatch + 6.0 + TextWidth(cr, s.label);
+    if (cx + ew > w - kPad && cx > kPad + 60.0) {
+      ++row;
+      cx = kPad + 60.0;
     }
+    out.placed.push_back({&s, cx, static_cast<double>(row)});
+    cx += ew + entry_gap;
   }
-  const int legend_rows = placed.empty() ? 0 : static_cast<int>(placed.back().row) + 1;
+  const int legend_rows = out.placed.empty() ? 0 : static_cast<int>(out.placed.back().row) + 1;
 
   // Margins.
   SetFont(cr, kTitleSize, true);
@@ -317,96 +347,95 @@ void Figure::Render(void* context) const {
   cairo_font_extents_t tick_fe;
   cairo_font_extents(cr, &tick_fe);
   double y_tick_w = 0;
-  for (const Tick& t : y_ticks) y_tick_w = std::max(y_tick_w, TextWidth(cr, t.label));
+  for (const Tick& t : out.y_ticks) y_tick_w = std::max(y_tick_w, TextWidth(cr, t.label));
   SetFont(cr, kLabelSize);
   cairo_font_extents_t label_fe;
   cairo_font_extents(cr, &label_fe);
+  out.label_h = label_fe.height;
 
-  const double title_h = title_.empty() ? 0.0 : title_fe.height + 6.0;
-  const double top = kPad + title_h + legend_rows * row_h + (legend_rows ? 8.0 : 0.0) + 4.0;
+  out.title_h = title_.empty() ? 0.0 : title_fe.height + 6.0;
+  const double top = kPad + out.title_h + legend_rows * out.row_h + (legend_rows ? 8.0 : 0.0) + 4.0;
   const double left =
       kPad + (y_label_.empty() ? 0.0 : label_fe.height + 8.0) + y_tick_w + kTickLength + 6.0;
   const double bottom =
       kPad + (x_label_.empty() ? 0.0 : label_fe.height + 6.0) + tick_fe.height + kTickLength + 6.0;
   const double right = kPad + 16.0;
-  const Transform tf{left, top, w - left - right, h - top - bottom, x_lo, x_hi, y_lo, y_hi};
+  out.tf = Transform{left, top, w - left - right, h - top - bottom, x_lo, x_hi, y_lo, y_hi};
+  return out;
+}
 
-  // Title.
-  if (!title_.empty()) {
-    SetFont(cr, kTitleSize, true);
-    SetColor(cr, kTextColor);
-    DrawText(cr, title_, w / 2, kPad, 0.5, 0.0);
-  }
-
-  // Grid.
+void Figure::DrawGrid(void* context, const Layout& layout) const {
+  cairo_t* cr = static_cast<cairo_t*>(context);
+  const Transform& tf = layout.tf;
   cairo_set_line_width(cr, 1.0);
   SetColor(cr, kGridColor);
-  for (const Tick& t : y_ticks) {
-    if (t.value < y_lo || t.value > y_hi) continue;
+  for (const Tick& t : layout.y_ticks) {
+    if (t.value < layout.y_lo || t.value > layout.y_hi) continue;
     cairo_move_to(cr, tf.left, std::round(tf.Y(t.value)) + 0.5);
     cairo_line_to(cr, tf.left + tf.width, std::round(tf.Y(t.value)) + 0.5);
   }
   if (categories_.empty()) {
-    for (const Tick& t : x_ticks) {
-      if (t.value < x_lo || t.value > x_hi) continue;
+    for (const Tick& t : layout.x_ticks) {
+      if (t.value < layout.x_lo || t.value > layout.x_hi) continue;
       cairo_move_to(cr, std::round(tf.X(t.value)) + 0.5, tf.top);
       cairo_line_to(cr, std::round(tf.X(t.value)) + 0.5, tf.top + tf.height);
     }
   }
   cairo_stroke(cr);
+}
 
-  // Data, clipped to the plot area.
-  cairo_save(cr);
-  cairo_rectangle(cr, tf.left, tf.top, tf.width, tf.height);
-  cairo_clip(cr);
+void Figure::DrawCellsAndHistograms(void* context, const Layout& layout) const {
+  cairo_t* cr = static_cast<cairo_t*>(context);
+  const Transform& tf = layout.tf;
   for (const Cell& c : cells_) {
     SetColor(cr, c.fill);
     const double x0 = tf.X(c.x0), x1 = tf.X(c.x1), y0 = tf.Y(c.y1), y1 = tf.Y(c.y0);
     cairo_rectangle(cr, x0, y0, x1 - x0, y1 - y0);
     cairo_fill(cr);
   }
-  std::vector<const Series*> bar_series;
   for (const Series& s : series_) {
-    switch (s.kind) {
-      case Kind::kHistogram: {
-        for (std::size_t i = 0; i < s.y.size(); ++i) {
-          const double x0 = tf.X(s.x[i]), x1 = tf.X(s.x[i + 1]);
-          const double y0 = tf.Y(std::max(s.y[i], y_lo)), yb = tf.Y(std::max(0.0, y_lo));
-          if (!(s.y[i] > 0)) continue;
-          cairo_rectangle(cr, x0, y0, x1 - x0, yb - y0);
-          SetColor(cr, Mix(s.color, {1, 1, 1}, 0.25));
-          cairo_fill_preserve(cr);
-          SetColor(cr, Mix(s.color, {0, 0, 0}, 0.35));
-          cairo_set_line_width(cr, 0.8);
-          cairo_stroke(cr);
-        }
-        break;
-      }
-      case Kind::kBars:
-        bar_series.push_back(&s);
-        break;
-      default:
-        break;
+    if (s.kind != Kind::kHistogram) continue;
+    for (std::size_t i = 0; i < s.y.size(); ++i) {
+      const double x0 = tf.X(s.x[i]), x1 = tf.X(s.x[i + 1]);
+      const double y0 = tf.Y(std::max(s.y[i], layout.y_lo)), yb = tf.Y(std::max(0.0, layout.y_lo));
+      if (!(s.y[i] > 0)) continue;
+      cairo_rectangle(cr, x0, y0, x1 - x0, yb - y0);
+      SetColor(cr, Mix(s.color, {1, 1, 1}, 0.25));
+      cairo_fill_preserve(cr);
+      SetColor(cr, Mix(s.color, {0, 0, 0}, 0.35));
+      cairo_set_line_width(cr, 0.8);
+      cairo_stroke(cr);
     }
   }
+}
+
+void Figure::DrawBars(void* context, const Layout& layout) const {
+  cairo_t* cr = static_cast<cairo_t*>(context);
+  const Transform& tf = layout.tf;
   const double group = 0.8;
-  for (const Series* s : bar_series) {
+  for (const Series& s : series_) {
+    if (s.kind != Kind::kBars) continue;
     const double bw = group / num_bar_series_;
-    for (std::size_t i = 0; i < s->y.size(); ++i) {
-      if (!std::isfinite(s->y[i])) continue;
-      const double xc = static_cast<double>(i) - group / 2 + bw * (s->size_px + 0.5);
+    for (std::size_t i = 0; i < s.y.size(); ++i) {
+      if (!std::isfinite(s.y[i])) continue;
+      const double xc = static_cast<double>(i) - group / 2 + bw * (s.size_px + 0.5);
       const double x0 = tf.X(xc - bw * 0.45), x1 = tf.X(xc + bw * 0.45);
-      const double y0 = tf.Y(s->y[i]), yb = tf.Y(std::max(0.0, y_lo));
+      const double y0 = tf.Y(s.y[i]), yb = tf.Y(std::max(0.0, layout.y_lo));
       cairo_rectangle(cr, x0, y0, x1 - x0, yb - y0);
-      SetColor(cr, s->color);
+      SetColor(cr, s.color);
       cairo_fill(cr);
-      if (s->value_decimals >= 0) {
+      if (s.value_decimals >= 0) {
         SetFont(cr, kTickSize - 1.0);
         SetColor(cr, kTextColor);
-        DrawText(cr, FormatTick(s->y[i], s->value_decimals), (x0 + x1) / 2, y0 - 3.0, 0.5, 1.0);
+        DrawText(cr, FormatTick(s.y[i], s.value_decimals), (x0 + x1) / 2, y0 - 3.0, 0.5, 1.0);
       }
     }
   }
+}
+
+void Figure::DrawLinesAndPoints(void* context, const Layout& layout) const {
+  cairo_t* cr = static_cast<cairo_t*>(context);
+  const Transform& tf = layout.tf;
   for (const Series& s : series_) {
     if (s.kind == Kind::kLine) {
       SetColor(cr, s.color);
@@ -441,16 +470,19 @@ void Figure::Render(void* context) const {
       cairo_fill(cr);
     }
   }
-  cairo_restore(cr);
+}
 
+void Figure::DrawFrameAndLabels(void* context, const Layout& layout) const {
+  cairo_t* cr = static_cast<cairo_t*>(context);
+  const Transform& tf = layout.tf;
   // Frame and ticks.
   SetColor(cr, kFrameColor);
   cairo_set_line_width(cr, 1.2);
   cairo_rectangle(cr, tf.left, tf.top, tf.width, tf.height);
   cairo_stroke(cr);
   SetFont(cr, kTickSize);
-  for (const Tick& t : x_ticks) {
-    if (t.value < x_lo - 1e-12 || t.value > x_hi + 1e-12) continue;
+  for (const Tick& t : layout.x_ticks) {
+    if (t.value < layout.x_lo - 1e-12 || t.value > layout.x_hi + 1e-12) continue;
     const double px = tf.X(t.value);
     SetColor(cr, kFrameColor);
     cairo_move_to(cr, px, tf.top + tf.height);
@@ -459,8 +491,8 @@ void Figure::Render(void* context) const {
     SetColor(cr, kTextColor);
     DrawText(cr, t.label, px, tf.top + tf.height + kTickLength + 3.0, 0.5, 0.0);
   }
-  for (const Tick& t : y_ticks) {
-    if (t.value < y_lo - 1e-12 || t.value > y_hi + 1e-12) continue;
+  for (const Tick& t : layout.y_ticks) {
+    if (t.value < layout.y_lo - 1e-12 || t.value > layout.y_hi + 1e-12) continue;
     const double py = tf.Y(t.value);
     SetColor(cr, kFrameColor);
     cairo_move_to(cr, tf.left - kTickLength, py);
@@ -469,12 +501,12 @@ void Figure::Render(void* context) const {
     SetColor(cr, kTextColor);
     DrawText(cr, t.label, tf.left - kTickLength - 4.0, py, 1.0, 0.5);
   }
-
   // Axis labels.
   SetFont(cr, kLabelSize);
   SetColor(cr, kTextColor);
   if (!x_label_.empty()) {
-    DrawText(cr, x_label_, tf.left + tf.width / 2, h - kPad - label_fe.height + 2.0, 0.5, 0.0);
+    DrawText(cr, x_label_, tf.left + tf.width / 2, height_px_ - kPad - layout.label_h + 2.0, 0.5,
+             0.0);
   }
   if (!y_label_.empty()) {
     cairo_save(cr);
@@ -483,13 +515,16 @@ void Figure::Render(void* context) const {
     DrawText(cr, y_label_, 0, 0, 0.5, 0.0);
     cairo_restore(cr);
   }
+}
 
-  // Legend.
+void Figure::DrawLegend(void* context, const Layout& layout) const {
+  cairo_t* cr = static_cast<cairo_t*>(context);
+  const double swatch = layout.swatch;
   SetFont(cr, kLegendSize);
-  const double legend_top = kPad + title_h + 4.0;
-  for (const Placed& p : placed) {
-    const double ry = legend_top + p.row * row_h;
-    const double mid = ry + row_h / 2;
+  const double legend_top = kPad + layout.title_h + 4.0;
+  for (const Layout::Placed& p : layout.placed) {
+    const double ry = legend_top + p.row * layout.row_h;
+    const double mid = ry + layout.row_h / 2;
     SetColor(cr, p.s->color);
     const bool patch = p.s->patch || p.s->kind == Kind::kHistogram || p.s->kind == Kind::kBars;
     if (patch) {

@@ -96,8 +96,19 @@ class Figure {
     bool fixed = false;
   };
 
-  void Render(void* cairo_context) const;  // cairo_t*, kept out of the header
+  /// The plot area, data range, ticks and legend placement of one rendering (figure.cpp).
+  struct Layout;
+
+  // The steps of Render, in drawing order; `cr` is the cairo_t*, kept out of the header.
+  void Render(void* cairo_context) const;
   void DataBounds(double* x_lo, double* x_hi, double* y_lo, double* y_hi) const;
+  Layout ComputeLayout(void* cr) const;
+  void DrawGrid(void* cr, const Layout& layout) const;
+  void DrawCellsAndHistograms(void* cr, const Layout& layout) const;
+  void DrawBars(void* cr, const Layout& layout) const;
+  void DrawLinesAndPoints(void* cr, const Layout& layout) const;
+  void DrawFrameAndLabels(void* cr, const Layout& layout) const;
+  void DrawLegend(void* cr, const Layout& layout) const;
 
   int width_px_;
   int height_px_;
