@@ -1,6 +1,7 @@
 # The application layer: composes io tables, reference magnitudes (field model o SGP4), fits,
 # cross-validation and apply into the jobs the CLI and the Python module run.
 add_library(magcal_workflow
+  column_resolution.cpp
   dataset_reader.cpp
   log_dataset.cpp
   reference_model.cpp

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "column_resolution.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/io/columns.h"
@@ -96,6 +97,150 @@ class RowCorrection {
   io::TimeBase time_base_;
 };
 
+/// The level `options.level` names (default: the selected one), refused if it is not a valid
+/// sensor model.
+const FitResult& ChooseLevel(const CalibrationFile& cal, const ApplyOptions& options) {
+  const FitResult* level = &cal.Selected();
+  if (!options.level.empty()) {
+    level = nullptr;
+    for (ModelLevel l : kModelLevels) {
+      if (options.level == ToString(l)) level = cal.Find(l);
+    }
+    if (!level) {
+      throw InputError("the calibration has no level '" + options.level + "'", "--level");
+    }
+  }
+  std::string why;
+  if (!level->model.IsValid(&why)) {
+    throw InputError("the " + std::string(ToString(level->level)) +
+                     " level is not a valid sensor model: " + why);
+  }
+  return *level;
+}
+
+/// The level's model as applied: without channels when S is zero everywhere (bias, bias-scale,
+/// constant, and every bin of a binned calibration) and no temperature scale needs them. Only
+/// the selected level of a binned calibration can be applied.
+SensorModel ModelToApply(const CalibrationFile& cal, const FitResult& level, bool temperature) {
+  // A level without time-varying terms (S = 0: bias, bias-scale, constant) needs no channels.
+  SensorModel model = level.model;
+  bool s_zero = !temperature && model.num_channels() > 0 && model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0;
+  if (cal.bins) {
+    if (&level != &cal.Selected()) {
+      throw InputError("the calibration's parameters change with time: only its binned level '" +
+                           std::string(ToString(cal.Selected().level)) + "' can be applied",
+                       "--level");
+    }
+    for (const BinFit& f : cal.bins->bins) {
+      s_zero = s_zero && f.model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0;
+    }
+  }
+  if (s_zero) model.s_nT_per_unit.resize(3, 0);
+  return model;
+}
+
+/// Appends a row of the output: the input row's text and the calibrated field x, y, z, |B|.
+void AppendCalibratedRow(std::string_view row_text, const Eigen::Vector3d& b, int decimals,
+                         std::string* buf) {
+  buf->append(row_text);
+  for (int i = 0; i < 3; ++i) {
+    buf->push_back(',');
+    io::AppendNumber(buf, b[i], decimals);
+  }
+  buf->push_back(',');
+  io::AppendNumber(buf, b.norm(), decimals);
+  buf->push_back('\n');
+}
+
+/// Refuses an input without rows or without a row that had telemetry; warns about rows dropped
+/// for want of telemetry (`outside` its span, in a `gap` longer than `max_gap_s`).
+void FinishSummary(std::size_t outside, std::size_t gap, double max_gap_s,
+                   const std::string& source, ApplySummary* sum) {
+  if (sum->rows_in == 0)
+    throw InputError("no data rows: the input has a header but no samples", source);
+  if (sum->rows_out == 0) {
+    throw InputError("no row has telemetry: all " + std::to_string(sum->rows_in) +
+                         " lie outside the telemetry's span or in its gaps (never extrapolated)",
+                     source);
+  }
+  if (sum->rows_dropped > 0) {
+    sum->warnings.push_back(
+        "dropped " + std::to_string(sum->rows_dropped) + " of " + std::to_string(sum->rows_in) +
+        " rows without telemetry: " + std::to_string(outside) + " outside its time span, " +
+        std::to_string(gap) + " in gaps longer than " + ShortSeconds(max_gap_s) +
+        " (never extrapolated)");
+  }
+}
+
+/// The telemetry file's channels merged by time, row by row (streaming interpolation).
+struct StreamedTelemetry {
+  std::unique_ptr<io::TimeSeries> ts;  ///< null: every channel is in the data file
+  int time_column = -1;                ///< the data file's time column
+  double max_gap_s = 0.0;
+  io::TimeBase time_base;
+};
+
+/// Opens the telemetry file for the channels `far` (none: nothing to open). The data file's time
+/// column and unit and the telemetry's time column and max gap are those the calibration file
+/// recorded, unless the options say otherwise.
+StreamedTelemetry OpenTelemetry(const CalibrationFile& cal, const io::CsvReader& in,
+                                const std::vector<std::string>& far, const DatasetOptions& read,
+                                const ApplyOptions& options) {
+  StreamedTelemetry t;
+  if (far.empty()) return t;
+  const bool reuse_time = options.time_column.empty() && !cal.meta.time_column.empty() &&
+                          in.FindColumn(cal.meta.time_column) >= 0;
+  const std::string time_column = reuse_time ? cal.meta.time_column : options.time_column;
+  const std::string time_units =
+      options.time_units.empty() && reuse_time ? cal.meta.time_unit : options.time_units;
+  const io::TimeSeriesOptions to = detail::TelemetryReadOptions(
+      read, options.telemetry_time_column.empty() ? cal.meta.telemetry_time_column
+                                                  : options.telemetry_time_column);
+  t.ts = std::make_unique<io::TimeSeries>(io::ReadTimeSeries(options.telemetry_file, far, to));
+  t.time_column = io::FindTimeColumn(in.header(), time_column, in.source());
+  if (t.time_column < 0) {
+    throw InputError("no time column to merge the telemetry on", in.source());
+  }
+  t.time_base = io::ResolveTimeBase(in.header()[static_cast<std::size_t>(t.time_column)],
+                                    time_units, options.time_offset, in.source());
+  t.max_gap_s =
+      io::EffectiveMaxGap(*t.ts, options.max_gap_s > 0 ? options.max_gap_s : cal.meta.max_gap_s);
+  return t;
+}
+
+/// The output's header line: the input's columns and the calibrated field's, named for its
+/// frame and unit (warnings for a relative scale or the alignment's body axes into `warnings`).
+std::string OutputHeader(const io::CsvReader& in, const FitResult& level,
+                         std::vector<std::string>* warnings) {
+  std::string line = in.header_line_text();
+  // With an unknown constant reference the overall scale is the raw x axis's, not nT.
+  const bool relative = level.reference == ReferenceMode::kUnknownConstant;
+  const bool aligned = level.alignment.estimated;
+  if (relative) {
+    warnings->push_back(
+        "the calibration estimated an unknown constant |B| (--ref-unknown): the corrected field "
+        "is in the raw x axis's units, not nT; the columns are named bx_cal_xunit, ...");
+  }
+  static constexpr const char* kNt[] = {"bx_cal_nT", "by_cal_nT", "bz_cal_nT", "b_cal_nT"};
+  static constexpr const char* kRel[] = {"bx_cal_xunit", "by_cal_xunit", "bz_cal_xunit",
+                                         "b_cal_xunit"};
+  // With an alignment rotation the field is in the attitude's body axes.
+  static constexpr const char* kBody[] = {"bx_cal_body_nT", "by_cal_body_nT", "bz_cal_body_nT",
+                                          "b_cal_nT"};
+  if (aligned) {
+    warnings->push_back(
+        "the calibration carries an alignment rotation (vector calibration against attitude in " +
+        level.alignment.reference_frame +
+        "): the calibrated field is in the attitude's body axes, columns bx_cal_body_nT, ...");
+  }
+  for (const char* n : aligned ? kBody : (relative ? kRel : kNt)) {
+    line.push_back(',');
+    line.append(n);
+  }
+  line.push_back('\n');
+  return line;
+}
+
 }  // namespace
 
 bool ApplyOptions::IsValid(std::string* why) const {
@@ -114,38 +259,12 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
                               io::AtomicOutputFile& out, const ApplyOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  const FitResult* level = &cal.Selected();
-  if (!options.level.empty()) {
-    level = nullptr;
-    for (ModelLevel l : kModelLevels) {
-      if (options.level == ToString(l)) level = cal.Find(l);
-    }
-    if (!level) {
-      throw InputError("the calibration has no level '" + options.level + "'", "--level");
-    }
-  }
-  const std::string level_name(ToString(level->level));
-  if (!level->model.IsValid(&why)) {
-    throw InputError("the " + level_name + " level is not a valid sensor model: " + why);
-  }
+  const FitResult* level = &ChooseLevel(cal, options);
   // τ cannot be applied row by row (refused); k and the alignment rotation are applied.
   RefuseUnsupportedTerms(*level, "apply", /*temperature_supported=*/true);
   const bool temperature = HasTemperatureScale(*level);
   const bool aligned = level->alignment.estimated;
-  // A level without time-varying terms (S = 0: bias, bias-scale, constant) needs no channels.
-  SensorModel model = level->model;
-  bool s_zero = !temperature && model.num_channels() > 0 && model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0;
-  if (cal.bins) {
-    if (level != &cal.Selected()) {
-      throw InputError("the calibration's parameters change with time: only its binned level '" +
-                           std::string(ToString(cal.Selected().level)) + "' can be applied",
-                       "--level");
-    }
-    for (const BinFit& f : cal.bins->bins) {
-      s_zero = s_zero && f.model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0;
-    }
-  }
-  if (s_zero) model.s_nT_per_unit.resize(3, 0);
+  const SensorModel model = ModelToApply(cal, *level, temperature);
   const int K = model.num_channels();
   const std::vector<std::string>& cal_channels =
       level->channel_names.empty() ? cal.meta.channel_names : level->channel_names;
@@ -154,24 +273,17 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
   const Eigen::Matrix3d body_from_sensor = level->alignment.SensorFromBody().transpose();
 
   const auto& header = in.header();
-  const std::array<int, 3> fc = io::FindFieldColumns(header, options.field_columns, in.source());
-  std::vector<std::string> field_names;
-  for (int c : fc) field_names.push_back(header[static_cast<std::size_t>(c)]);
-  double scale = 1.0;
-  io::FieldUnit unit = io::FieldUnit::kNanotesla;
-  bool suffix = false;
-  for (const auto& n : field_names) suffix = suffix || io::UnitFromColumnName(n).has_value();
-  if (options.units.empty() && !suffix) {
-    scale = cal.meta.field_scale_to_nT;
-    unit = io::ParseFieldUnit(cal.meta.field_unit, in.source());
-  } else {
-    DatasetOptions d;
-    d.units = options.units;
-    d.counts_scale_nT = options.counts_scale_nT;
-    std::string unit_name;
-    scale = ResolveFieldScale(d, field_names, in.source(), &unit_name);
-    unit = io::ParseFieldUnit(unit_name);
-  }
+  DatasetOptions read;  // the reading options ApplyOptions shares with LoadDataset
+  read.field_columns = options.field_columns;
+  read.units = options.units;
+  read.counts_scale_nT = options.counts_scale_nT;
+  read.time_units = options.time_units;
+  read.time_offset = options.time_offset;
+  const detail::FieldColumns field =
+      detail::ResolveFieldColumns(header, read, in.source(), &cal.meta);
+  const std::array<int, 3>& fc = field.index;
+  const double scale = field.scale_to_nT;
+  const io::FieldUnit unit = field.unit;
   // The unit check on the first rows' median |B| (in the file's unit).
   constexpr std::size_t kCheckRows = 1000;
   std::vector<double> first_mags;
@@ -192,72 +304,17 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
                          std::to_string(names.size()) + " were named",
                      "--aux");
   }
-  std::vector<int> here(static_cast<std::size_t>(K), -1);
-  std::vector<std::string> far;
-  for (int k = 0; k < K; ++k) {
-    here[static_cast<std::size_t>(k)] =
-        io::FindChannelColumn(in.header(), names[static_cast<std::size_t>(k)]);
-    if (here[static_cast<std::size_t>(k)] < 0) {
-      if (options.telemetry_file.empty()) {
-        in.RequireColumn(names[static_cast<std::size_t>(k)],
-                         "telemetry channel of the calibration");
-      }
-      far.push_back(names[static_cast<std::size_t>(k)]);
-    }
-  }
-  std::unique_ptr<io::TimeSeries> ts;
-  int tcol = -1;
-  double max_gap = 0;
-  io::TimeBase time_base;
-  if (!far.empty()) {
-    io::TimeSeriesOptions to;
-    // What the calibration file recorded, unless the options say otherwise.
-    const bool reuse_time = options.time_column.empty() && !cal.meta.time_column.empty() &&
-                            in.FindColumn(cal.meta.time_column) >= 0;
-    const std::string time_column = reuse_time ? cal.meta.time_column : options.time_column;
-    const std::string time_units =
-        options.time_units.empty() && reuse_time ? cal.meta.time_unit : options.time_units;
-    to.time_column = options.telemetry_time_column.empty() ? cal.meta.telemetry_time_column
-                                                           : options.telemetry_time_column;
-    to.time_units = options.time_units;
-    to.time_offset = options.time_offset;
-    ts = std::make_unique<io::TimeSeries>(io::ReadTimeSeries(options.telemetry_file, far, to));
-    tcol = io::FindTimeColumn(header, time_column, in.source());
-    if (tcol < 0) throw InputError("no time column to merge the telemetry on", in.source());
-    time_base = io::ResolveTimeBase(header[static_cast<std::size_t>(tcol)], time_units,
-                                    options.time_offset, in.source());
-    max_gap = io::EffectiveMaxGap(*ts, options.max_gap_s > 0 ? options.max_gap_s
-                                                             : cal.meta.max_gap_s);
-  }
+  const detail::ChannelColumns channels = detail::ResolveChannelColumns(
+      in, names, !options.telemetry_file.empty(), "telemetry channel of the calibration");
+  const std::vector<int>& here = channels.here;
+  const std::vector<std::string>& far = channels.far;
+  StreamedTelemetry tel = OpenTelemetry(cal, in, far, read, options);
+  const io::TimeSeries* ts = tel.ts.get();
+  const double max_gap = tel.max_gap_s;
 
   RowCorrection correction(cal, model, in, options);
   ApplySummary sum;
-  std::string line = in.header_line_text();
-  // With an unknown constant reference the overall scale is the raw x axis's, not nT.
-  const bool relative = level->reference == ReferenceMode::kUnknownConstant;
-  if (relative) {
-    sum.warnings.push_back(
-        "the calibration estimated an unknown constant |B| (--ref-unknown): the corrected field "
-        "is in the raw x axis's units, not nT; the columns are named bx_cal_xunit, ...");
-  }
-  static constexpr const char* kNt[] = {"bx_cal_nT", "by_cal_nT", "bz_cal_nT", "b_cal_nT"};
-  static constexpr const char* kRel[] = {"bx_cal_xunit", "by_cal_xunit", "bz_cal_xunit",
-                                         "b_cal_xunit"};
-  // With an alignment rotation the field is in the attitude's body axes.
-  static constexpr const char* kBody[] = {"bx_cal_body_nT", "by_cal_body_nT", "bz_cal_body_nT",
-                                          "b_cal_nT"};
-  if (aligned) {
-    sum.warnings.push_back(
-        "the calibration carries an alignment rotation (vector calibration against attitude in " +
-        level->alignment.reference_frame +
-        "): the calibrated field is in the attitude's body axes, columns bx_cal_body_nT, ...");
-  }
-  for (const char* n : aligned ? kBody : (relative ? kRel : kNt)) {
-    line.push_back(',');
-    line.append(n);
-  }
-  line.push_back('\n');
-  out.Write(line);
+  out.Write(OutputHeader(in, *level, &sum.warnings));
 
   Eigen::VectorXd u(K), uf(static_cast<Eigen::Index>(far.size()));
   std::size_t hint = 0;
@@ -273,7 +330,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
       if (sum.rows_in == kCheckRows) check_units();
     }
     if (ts) {
-      const double t = time_base.Read(in, tcol);
+      const double t = tel.time_base.Read(in, tel.time_column);
       if (!io::InterpolateAt(*ts, t, max_gap, &hint, uf)) {
         ++sum.rows_dropped;
         if (t < ts->time_s.front() || t > ts->time_s.back())
@@ -298,14 +355,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
       in.Fail(-1, "the calibrated field overflows (not a finite number): the values of this row "
                   "or the calibration's parameters are too extreme");
     }
-    buf.append(in.row_text());
-    for (int i = 0; i < 3; ++i) {
-      buf.push_back(',');
-      io::AppendNumber(&buf, b[i], options.decimals);
-    }
-    buf.push_back(',');
-    io::AppendNumber(&buf, b.norm(), options.decimals);
-    buf.push_back('\n');
+    AppendCalibratedRow(in.row_text(), b, options.decimals, &buf);
     ++sum.rows_out;
     if (buf.size() > (1 << 16) - 512) {
       out.Write(buf);
@@ -314,20 +364,7 @@ ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
   }
   check_units();  // fewer than kCheckRows rows
   out.Write(buf);
-  if (sum.rows_in == 0)
-    throw InputError("no data rows: the input has a header but no samples", in.source());
-  if (sum.rows_out == 0) {
-    throw InputError("no row has telemetry: all " + std::to_string(sum.rows_in) +
-                         " lie outside the telemetry's span or in its gaps (never extrapolated)",
-                     in.source());
-  }
-  if (sum.rows_dropped > 0) {
-    sum.warnings.push_back(
-        "dropped " + std::to_string(sum.rows_dropped) + " of " + std::to_string(sum.rows_in) +
-        " rows without telemetry: " + std::to_string(outside) + " outside its time span, " +
-        std::to_string(gap) + " in gaps longer than " + ShortSeconds(max_gap) +
-        " (never extrapolated)");
-  }
+  FinishSummary(outside, gap, max_gap, in.source(), &sum);
   return sum;
 }
 

@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 
+#include "column_resolution.h"
 #include "magcal/core/attitude.h"
 #include "magcal/core/error.h"
 #include "magcal/field/magnetic_model.h"
@@ -231,11 +232,11 @@ void Loader::Attitude(const TleOptions& tle, const Eigen::Matrix3Xd& deg_km,
 void Loader::ResolveColumns() {
   const auto& header = reader.header();
   CalibrationMetadata& meta = out.meta;
-  cols.field = io::FindFieldColumns(header, o.field_columns, src());
-  std::vector<std::string> field_names;
-  for (int c : cols.field) field_names.push_back(header[static_cast<std::size_t>(c)]);
-  meta.field_columns = field_names;
-  scale = ResolveFieldScale(o, field_names, src(), &meta.field_unit);
+  const detail::FieldColumns field = detail::ResolveFieldColumns(header, o, src());
+  cols.field = field.index;
+  meta.field_columns = field.names;
+  meta.field_unit = field.unit_name;
+  scale = field.scale_to_nT;
   meta.field_scale_to_nT = scale;
 
   const bool need_time = !o.telemetry_file.empty() || o.reference == ReferenceSource::kModel;
@@ -273,13 +274,14 @@ void Loader::ResolveColumns() {
     meta.time_offset = o.time_offset;
   }
 
+  detail::ChannelColumns channels = detail::ResolveChannelColumns(
+      reader, o.aux_columns, !o.telemetry_file.empty(), "telemetry channel");
+  aux_here = std::move(channels.here);
+  aux_far = std::move(channels.far);
   for (std::size_t k = 0; k < o.aux_columns.size(); ++k) {
     const std::string& name = o.aux_columns[k];
-    const int c = io::FindChannelColumn(header, name);  // "i_px" finds "i_px_A"
-    if (c < 0 && o.telemetry_file.empty()) reader.RequireColumn(name, "telemetry channel");
-    aux_here.push_back(c);
+    const int c = aux_here[k];
     if (c >= 0) cols.aux.push_back(c);
-    if (c < 0) aux_far.push_back(name);
     const std::string& column = c >= 0 ? header[static_cast<std::size_t>(c)] : name;
     meta.channel_units.push_back(io::ResolveChannelUnit(
         column, o.aux_units.empty() ? std::string() : o.aux_units[k], src()));
@@ -469,12 +471,8 @@ void Loader::Reorder() {
 void Loader::MergeTelemetry(Dataset& d, std::vector<bool>* keep) {
   const std::size_t n = out.lines.size();
   const Eigen::Index K = static_cast<Eigen::Index>(o.aux_columns.size());
-  io::TimeSeriesOptions to;
-  to.time_column = o.telemetry_time_column;
-  to.time_units = o.time_units;
-  to.time_offset = o.time_offset;
-  to.skip_bad_rows = o.skip_bad_rows;
-  io::TimeSeries ts = io::ReadTimeSeries(o.telemetry_file, aux_far, to);
+  io::TimeSeries ts = io::ReadTimeSeries(o.telemetry_file, aux_far,
+                                         detail::TelemetryReadOptions(o, o.telemetry_time_column));
   const Eigen::Index pos_row = static_cast<Eigen::Index>(aux_far.size()) - 3;
   const bool geodetic = positions_far && positions->kind == PositionColumns::Kind::kGeodetic;
   const double turn = geodetic ? 360.0 / positions->deg_per_angle_unit : 0.0;  // in its unit
