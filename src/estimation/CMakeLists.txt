@@ -8,7 +8,9 @@ add_library(magcal_estimation
   parameters.cpp
   start.cpp
   term_diagnostics.cpp
+  levenberg_marquardt.cpp
   refine.cpp
+  fit_common.cpp
   fit_extended.cpp
   calibrate.cpp
   model_selection.cpp
