@@ -422,15 +422,16 @@ void Loader::Read() {
   att.resize(4, cols.att.empty() ? 0 : N);
   out.lines.reserve(table.rows);
   AdviseHugePages(out.lines.data(), table.rows * sizeof(std::size_t));
+  PopulatePages(out.lines.data(), table.rows * sizeof(std::size_t));
   out.lines.resize(table.rows);
-  // The arrays are fresh and about to be written once, row by row: huge pages make that one
-  // page fault per 2 MiB instead of one per 4 KiB.
-  AdviseHugePagesFor(raw);
-  AdviseHugePagesFor(aux_read);
-  AdviseHugePagesFor(ref);
-  AdviseHugePagesFor(time);
-  AdviseHugePagesFor(pos);
-  AdviseHugePagesFor(att);
+  // The arrays are fresh and about to be written once, row by row: huge pages, mapped in at
+  // once, instead of one page fault per 4 KiB.
+  PrepareForWrite(raw);
+  PrepareForWrite(aux_read);
+  PrepareForWrite(ref);
+  PrepareForWrite(time);
+  PrepareForWrite(pos);
+  PrepareForWrite(att);
   const std::size_t w = table.width;
   Eigen::Index i = 0;
   for (io::CsvBlock& b : table.blocks) {  // each block freed once copied

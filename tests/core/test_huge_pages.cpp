@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "magcal/core/huge_pages.h"
 
@@ -60,6 +61,33 @@ TEST(HugePages, AdvisesTheWholeHugePagesInsideTheRange) {
   }
   AdviseHugePages(nullptr, kMap);  // ignored
   ::munmap(raw, kMap);
+}
+
+// Pages resident in [p, p + bytes), from mincore (p page-aligned).
+std::size_t ResidentPages(void* p, std::size_t bytes) {
+  std::vector<unsigned char> v((bytes + 4095) / 4096);
+  if (::mincore(p, bytes, v.data()) != 0) return 0;
+  std::size_t n = 0;
+  for (unsigned char c : v) n += c & 1;
+  return n;
+}
+
+TEST(HugePages, PopulateMapsInExactlyTheWholePagesInsideTheRange) {
+  constexpr std::size_t kPages = 64, kPage = 4096;
+  void* raw =
+      ::mmap(nullptr, kPages * kPage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(raw, MAP_FAILED);
+  ::madvise(raw, kPages * kPage, MADV_NOHUGEPAGE);  // 4 KiB pages, so that counts are exact
+  EXPECT_EQ(ResidentPages(raw, kPages * kPage), 0u);
+  auto* bytes = static_cast<char*>(raw);
+  // From the middle of page 2 to the middle of page 12: the whole pages 3..11 (9 pages).
+  PopulatePages(bytes + 2 * kPage + 100, 10 * kPage);
+  const std::size_t resident = ResidentPages(raw, kPages * kPage);
+  if (resident == 0) GTEST_SKIP() << "kernel without MADV_POPULATE_WRITE (Linux < 5.14)";
+  EXPECT_EQ(resident, 9u);
+  EXPECT_EQ(ResidentPages(bytes + 3 * kPage, 9 * kPage), 9u);
+  PopulatePages(nullptr, kPages * kPage);  // ignored
+  ::munmap(raw, kPages * kPage);
 }
 
 }  // namespace

@@ -20,10 +20,19 @@ inline constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
 /// kernel's background collapse. Never fails: it is advice.
 void AdviseHugePages(void* p, std::size_t bytes);
 
-/// As AdviseHugePages on an Eigen-like array's storage (anything with data() and size()).
+/// Maps in at once, ready for writing, the whole 4 KiB pages inside [p, p + bytes) (Linux 5.14+
+/// madvise MADV_POPULATE_WRITE: one call instead of a fault per page; a no-op elsewhere or on
+/// an older kernel). Only for memory that is about to be written in full: its pages then count
+/// in the resident size at once.
+void PopulatePages(void* p, std::size_t bytes);
+
+/// For a fresh Eigen-like array (anything with data() and size()) about to be written in full:
+/// AdviseHugePages, then PopulatePages, on its storage.
 template <class Array>
-void AdviseHugePagesFor(Array& a) {
-  AdviseHugePages(a.data(), static_cast<std::size_t>(a.size()) * sizeof(*a.data()));
+void PrepareForWrite(Array& a) {
+  const std::size_t bytes = static_cast<std::size_t>(a.size()) * sizeof(*a.data());
+  AdviseHugePages(a.data(), bytes);
+  PopulatePages(a.data(), bytes);
 }
 
 }  // namespace magcal
