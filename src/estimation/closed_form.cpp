@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "closed_form_detail.h"
+#include "magcal/core/huge_pages.h"
 
 namespace magcal {
 
@@ -108,6 +109,7 @@ Design BuildDesign(const DatasetView& data, const std::vector<Eigen::Index>& idx
   const int m_all =
       (identity ? 0 : (ls.form == MatrixForm::kDiagonal ? 2 : 5)) + 3 + n_ms + ds.n_nuisance;
   ds.x.resize(ns, m_all);
+  PrepareForWrite(ds.x);  // written in full below: mapped in at once (core/huge_pages.h)
   ds.t.resize(ns);
   ds.omega.resize(ns);
   ds.ys.resize(static_cast<std::size_t>(ns));
