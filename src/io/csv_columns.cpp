@@ -16,6 +16,7 @@
 
 #include "csv_cells.h"
 #include "magcal/core/error.h"
+#include "magcal/core/huge_pages.h"
 #include "magcal/io/csv_reader.h"
 
 namespace magcal::io {
@@ -24,8 +25,7 @@ namespace csv_detail {
 
 namespace {
 constexpr std::size_t kMapBytes = std::size_t{64} << 10;
-// A transparent huge page on x86-64 and arm64 (4 KiB base pages).
-constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kHugePage = kHugePageBytes;
 
 std::size_t MappedBytes(std::size_t bytes) {
   return bytes >= kHugePage ? (bytes + kHugePage - 1) / kHugePage * kHugePage : bytes;
@@ -60,7 +60,7 @@ void* AllocatePages(std::size_t bytes) {
   const std::size_t tail = (base + size + kHugePage) - (aligned + size);
   if (tail > 0) ::munmap(reinterpret_cast<void*>(aligned + size), tail);
   void* p = reinterpret_cast<void*>(aligned);
-  ::madvise(p, size, MADV_HUGEPAGE);  // advice only: without THP the pages are 4 KiB
+  AdviseHugePages(p, size);  // advice only: without THP the pages are 4 KiB
   return p;
 }
 
@@ -124,6 +124,8 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
   std::vector<std::string_view> fields;
   std::deque<std::string> unescaped;
   std::vector<bool> alive(width, true);
+  std::vector<char> wanted(job.num_fields, 0);  // the fields a request reads
+  for (const CsvColumn& c : cols) wanted[static_cast<std::size_t>(c.column)] = 1;
   std::string error;
   const char* p = job.begin;
   std::size_t line = 0;
@@ -143,14 +145,19 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
     std::size_t i = 0;
     while (i < text.size() && IsBlank(text[i])) ++i;
     if (i == text.size() || text[i] == job.options->comment) continue;
-    if (!csv_detail::SplitFields(text, job.options->delimiter, job.options->max_columns, &fields,
-                                 &unescaped, &error)) {
-      res->error = {line, -1, error};
-      break;
+    std::size_t num_fields = 0;
+    if (!csv_detail::SplitUnquotedFields(text, job.options->delimiter, wanted, &fields,
+                                         &num_fields)) {
+      if (!csv_detail::SplitFields(text, job.options->delimiter, job.options->max_columns, &fields,
+                                   &unescaped, &error)) {
+        res->error = {line, -1, error};
+        break;
+      }
+      num_fields = fields.size();
     }
-    if (fields.size() != job.num_fields) {
+    if (num_fields != job.num_fields) {
       res->error = {line, -1,
-                    "row has " + std::to_string(fields.size()) + " fields, the header has " +
+                    "row has " + std::to_string(num_fields) + " fields, the header has " +
                         std::to_string(job.num_fields) + " (unequal row length)"};
       break;
     }

@@ -3,6 +3,7 @@ magcal_add_test(test_estimation
   test_normal_equations.cpp test_staged.cpp test_terms.cpp test_bias_drift.cpp
   test_many_channels.cpp
   test_partial_sums.cpp test_dataset_view.cpp test_vector_calibration.cpp
+  test_levenberg_marquardt.cpp
   LIBS magcal_estimation magcal_sim)
 magcal_add_test(test_binned
   SOURCES test_binned.cpp test_bins.cpp
