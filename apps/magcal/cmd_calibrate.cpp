@@ -86,6 +86,13 @@ std::vector<FitResult> Fit(const CalibrateFlags& f, const workflow::LoadedDatase
   }
   VectorFitOptions vo;
   vo.scalar = fit;
+  if (all) {
+    std::vector<FitResult> out;
+    for (VectorFitResult& v : CompareVectorLevels(loaded.data, loaded.attitude, vo)) {
+      out.push_back(std::move(v.fit));
+    }
+    return out;
+  }
   return {CalibrateVector(loaded.data, loaded.attitude, vo).fit};
 }
 
@@ -238,9 +245,15 @@ void Run(const CalibrateFlags& f) {
   if (f.vector) {
     VectorFitOptions vo;
     vo.scalar = fit;
-    if (all) throw CLI::ValidationError("--vector", "fits one level: give --level, not all");
     if (!f.prior.empty() || !f.fix.empty()) {
-      throw CLI::ValidationError("--vector", "fits the plain model: no --prior or --fix");
+      throw CLI::ValidationError(
+          "--vector", "fits the plain model: no --prior or --fix (held parameters are not "
+                      "implemented in the vector refinement)");
+    }
+    if (!f.bins.empty() || !f.bin_column.empty()) {
+      throw CLI::ValidationError(
+          "--vector", "fits one model for all samples: drop --bins/--bin-column (a per-bin "
+                      "alignment is not implemented)");
     }
     if (!vo.IsValid(&why)) throw CLI::ValidationError("--vector", why);
   }
@@ -273,7 +286,6 @@ void Run(const CalibrateFlags& f) {
   std::vector<FitResult> levels;
   std::optional<workflow::CalibrationBins> bins;
   if (bin_spec) {
-    if (f.vector) throw CLI::ValidationError("--vector", "fits no bins: drop --bins");
     bins = FitBinned(f, *bin_spec, fit, &loaded, &levels);
   } else {
     levels = Fit(f, loaded, fit, all);

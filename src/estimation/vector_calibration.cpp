@@ -212,12 +212,17 @@ bool VectorFitOptions::IsValid(std::string* why) const {
   if (scalar.reference != ReferenceMode::kGiven) {
     return fail("the vector fit needs the reference field (no unknown-constant reference)");
   }
-  if (scalar.loss != LossFunction::kSquared) return fail("the vector fit uses the squared loss");
+  if (scalar.loss != LossFunction::kSquared) {
+    return fail(
+        "the vector fit uses the squared loss (a robust loss of the 3 vector residuals per "
+        "sample is not implemented; the scalar start still flags outliers)");
+  }
   if (scalar.prior || scalar.hold.Any() || !scalar.fixed.empty() || scalar.estimate_time_shift ||
       scalar.estimate_temperature_scale || scalar.estimate_bias_drift) {
     return fail(
-        "the vector fit supports the plain model only (no prior, held or fixed parameters, "
-        "time shift, temperature scale or bias drift)");
+        "the vector fit supports the plain model only: no prior, held or fixed parameters (its "
+        "refinement holds nothing but what the level leaves out), time shift, temperature scale "
+        "or bias drift (the vector residual has none of these terms yet)");
   }
   if (!(mismatch_ratio > 1) || !(noise_ratio > 1) || noise_ratio > mismatch_ratio) {
     return fail("need 1 < noise_ratio <= mismatch_ratio");
@@ -239,6 +244,19 @@ Eigen::Vector3d CorrectToBody(const SensorModel& model, const Alignment& alignme
                               const Eigen::Vector3d& raw_nT,
                               const Eigen::Ref<const Eigen::VectorXd>& u) {
   return alignment.SensorFromBody().transpose() * model.Correct(raw_nT, u);
+}
+
+std::vector<VectorFitResult> CompareVectorLevels(const Dataset& data,
+                                                 const AttitudeReference& attitude,
+                                                 const VectorFitOptions& options) {
+  std::vector<VectorFitResult> out;
+  for (ModelLevel level : kModelLevels) {
+    VectorFitOptions o = options;
+    o.scalar.level = level;
+    out.push_back(CalibrateVector(data, attitude, o));
+    if (level == options.scalar.level) break;
+  }
+  return out;
 }
 
 VectorFitResult CalibrateVector(const Dataset& data, const AttitudeReference& att,

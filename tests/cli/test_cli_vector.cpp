@@ -73,8 +73,41 @@ TEST(CliVector, UsageErrorsOfTheAttitudeFlags) {
   EXPECT_EQ(Magcal(dir, "calibrate sim.csv" + kAttitude + " --attitude-frame j2000").status, 2);
   EXPECT_EQ(
       Magcal(dir, "calibrate sim.csv" + kAttitude + " --attitude-convention wxyz,left").status, 2);
-  EXPECT_EQ(Magcal(dir, "calibrate sim.csv" + kAttitude + " --level all").status, 2);
-  EXPECT_EQ(Magcal(dir, "calibrate sim.csv" + kAttitude + " --loss huber").status, 2);
+  // The combinations the vector fit does not implement: usage errors naming the reason.
+  for (const char* extra : {" --loss huber", " --bins day", " --drift", " --fix bias",
+                            " --temperature-scale i_px"}) {
+    const testing::CliResult r = Magcal(dir, "calibrate sim.csv" + kAttitude + extra);
+    EXPECT_EQ(r.status, 2) << extra << ": " << r.err;
+    EXPECT_NE(r.err.find("--vector"), std::string::npos) << extra << ": " << r.err;
+  }
+  EXPECT_NE(Magcal(dir, "calibrate sim.csv" + kAttitude + " --loss huber").err.find(
+                "not implemented"),
+            std::string::npos);
+}
+
+TEST(CliVector, EveryLevelWithLevelAllTheFullOneSelected) {
+  testing::TempDir dir;
+  ASSERT_EQ(Magcal(dir, "simulate --duration 6000 --misalignment-deg 1,-0.8,0.7 -o sim.csv").status,
+            0);
+  const testing::CliResult r =
+      Magcal(dir, "calibrate sim.csv" + kAttitude + " --level all -o all.json");
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const workflow::CalibrationFile fit = workflow::ReadCalibrationJson(dir.File("all.json"));
+  const workflow::CalibrationFile truth = workflow::ReadCalibrationJson(dir.File("sim.truth.json"));
+  ASSERT_EQ(fit.levels.size(), 4u);
+  for (const FitResult& l : fit.levels) {
+    EXPECT_TRUE(l.alignment.estimated) << ToString(l.level);
+    EXPECT_GT(l.alignment.vector_rmse_nT, 0.0) << ToString(l.level);
+  }
+  // The vector residual falls with the level; BIC picks the full model, whose rotation is the
+  // truth's within 3σ.
+  EXPECT_GT(fit.levels[0].alignment.vector_rmse_nT, 2 * fit.levels[3].alignment.vector_rmse_nT);
+  EXPECT_EQ(fit.Selected().level, ModelLevel::kFull);
+  const Alignment& a = fit.Selected().alignment;
+  const Alignment& t = truth.Selected().alignment;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(std::abs(a.rotation_rad[k] - t.rotation_rad[k]), 3 * a.rotation_sigma_rad[k]) << k;
+  }
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 // calibration").
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "magcal/core/dataset.h"
 #include "magcal/estimation/calibrate.h"
@@ -80,6 +81,13 @@ struct VectorFitResult {
 /// throws InputError for invalid options or data.
 VectorFitResult CalibrateVector(const Dataset& data, const AttitudeReference& attitude,
                                 const VectorFitOptions& options = {});
+
+/// The vector fit at every model level up to `options.scalar.level` (bias, bias-scale, constant,
+/// full), in that order, each with its own scalar start: their BICs (from the 3N vector
+/// residuals) compare them (SelectBestLevel). The hold-out RMSE is not computed (0).
+std::vector<VectorFitResult> CompareVectorLevels(const Dataset& data,
+                                                 const AttitudeReference& attitude,
+                                                 const VectorFitOptions& options = {});
 
 /// The vector residuals r_i = T·R·B_body,i + bias + S·u_i − raw_i (3×N, nT, sensor frame).
 Eigen::Matrix3Xd VectorResiduals(const SensorModel& model, const Eigen::Matrix3d& sensor_from_body,
