@@ -634,13 +634,7 @@ void CheckReferenceUnit(const DatasetOptions& o, const Dataset& d, const std::st
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) {
-    if (!options.attitude_columns.empty()) {
-      throw InputError("attitude columns are read from CSV files only (not from a flight log)",
-                       path);
-    }
-    return LoadLogDataset(path, options);
-  }
+  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) return LoadLogDataset(path, options);
   io::CsvOptions csv;
   csv.compute_sha256 = options.compute_checksum && path != "-";
   Loader L(path, options, csv);

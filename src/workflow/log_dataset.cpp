@@ -7,10 +7,12 @@
 #include <optional>
 #include <sstream>
 
+#include "magcal/core/attitude.h"
 #include "magcal/core/error.h"
 #include "magcal/io/sha256.h"
 #include "magcal/io/telemetry.h"
 #include "magcal/io/units.h"
+#include "magcal/workflow/attitude_reference.h"
 #include "magcal/workflow/reference_model.h"
 
 namespace magcal::workflow {
@@ -424,6 +426,44 @@ Eigen::MatrixXd MergeChannels(const FlightLog& log, const DatasetOptions& option
   return aux;
 }
 
+/// The attitude quaternion (the four options.attitude_columns, "topic.field" as --aux names them,
+/// e.g. PX4 vehicle_attitude.q[0..3], FRD body to NED, Hamilton, scalar first) merged onto the
+/// magnetometer's boot times (4×N, file order). The series is made sign-continuous first (q and −q
+/// are one rotation; a flip between two samples would interpolate through zero), then each
+/// component is interpolated linearly; Attitude() normalises.
+Eigen::Matrix4Xd MergeAttitude(const FlightLog& log, const DatasetOptions& options,
+                               const Eigen::VectorXd& boot_s, std::vector<bool>& keep,
+                               LoadedDataset& out) {
+  const ChannelRef first = ParseChannel(log, options.attitude_columns[0]);
+  const LogSeries& t = Require(log, first.topic, first.instance, "attitude " + first.topic);
+  std::vector<int> cols;
+  for (const std::string& name : options.attitude_columns) {
+    const ChannelRef c = ParseChannel(log, name);
+    if (c.topic != first.topic || c.instance != first.instance) {
+      throw InputError("the four attitude columns must come from one topic (" +
+                           Label(first.topic, first.instance) + "), not " + name,
+                       "--attitude-columns", 0, name);
+    }
+    cols.push_back(RequireColumn(t, c.field, log.name));
+  }
+  io::TimeSeries ts =
+      ToTimeSeries(t, IncreasingRows(t), cols, options.attitude_columns, {1.0, 1.0, 1.0, 1.0});
+  for (Eigen::Index j = 0; j < ts.values.cols(); ++j) {
+    const double norm = ts.values.col(j).norm();
+    if (!(std::abs(norm - 1.0) < 1e-3)) {
+      throw InputError("the attitude quaternion of " + ts.source + " at " +
+                           Fixed(ts.time_s[static_cast<std::size_t>(j)], 3) + " s has norm " +
+                           std::to_string(norm) + " (a unit quaternion is expected: check "
+                           "--attitude-columns)",
+                       log.name);
+    }
+    if (j > 0 && ts.values.col(j).dot(ts.values.col(j - 1)) < 0) ts.values.col(j) *= -1.0;
+  }
+  const Eigen::MatrixXd q = MergeOnto(ts, boot_s, options.max_gap_s, keep, out.notes,
+                                      "attitude " + Label(t.name, t.instance));
+  return q;
+}
+
 /// UTC times (boot times when the log has no GNSS UTC) and, for a model, positions (3×N).
 Eigen::VectorXd TimesAndPositions(const FlightLog& log, const DatasetOptions& options,
                                   const Eigen::VectorXd& boot_s, std::vector<bool>& keep,
@@ -454,6 +494,25 @@ Eigen::VectorXd TimesAndPositions(const FlightLog& log, const DatasetOptions& op
   return time_s;
 }
 
+/// The attitude as q_ref_from_body (read with options.attitude_convention, normalised after the
+/// interpolation) and the model's field vectors in options.attitude_frame at the GNSS positions.
+void LogAttitude(const DatasetOptions& options, const Eigen::Matrix4Xd& columns,
+                 const Eigen::Matrix3Xd& deg_km, const Eigen::VectorXd& unix_s,
+                 const std::string& source, LoadedDataset* out) {
+  const AttitudeConvention conv = ParseAttitudeConvention(options.attitude_convention);
+  const AttitudeFrame frame = ParseAttitudeFrame(options.attitude_frame);
+  AttitudeReference& a = out->attitude;
+  a.convention = ToString(conv);
+  a.frame = std::string(ToString(frame));
+  a.q_ref_from_body.resize(4, columns.cols());
+  for (Eigen::Index i = 0; i < columns.cols(); ++i) {
+    const Eigen::Quaterniond q = ReferenceFromBody(columns.col(i).normalized(), conv);
+    a.q_ref_from_body.col(i) << q.w(), q.x(), q.y(), q.z();
+  }
+  a.b_ref_nT = ReferenceVectors(options.ref_model, TleOptions{}, PositionColumns::Kind::kGeodetic,
+                                deg_km, unix_s, frame, source, &out->warnings);
+}
+
 }  // namespace
 
 LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& options) {
@@ -466,6 +525,9 @@ LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& opti
   const auto n = static_cast<std::size_t>(m.boot_s.size());
   std::vector<bool> keep(n, true);
   const Eigen::MatrixXd aux = MergeChannels(log, options, m.boot_s, keep, out);
+  const bool attitude = !options.attitude_columns.empty();
+  const Eigen::Matrix4Xd att =
+      attitude ? MergeAttitude(log, options, m.boot_s, keep, out) : Eigen::Matrix4Xd(4, 0);
   Eigen::Matrix3Xd pos;
   const Eigen::VectorXd time_s = TimesAndPositions(log, options, m.boot_s, keep, &pos, out);
   std::vector<Eigen::Index> idx;  // the samples every merge covers
@@ -509,6 +571,7 @@ LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& opti
     d.ref_nT = ReferenceMagnitudes(options.ref_model, TleOptions{},
                                    PositionColumns::Kind::kGeodetic, p, d.time_s, log.name,
                                    &out.warnings);
+    if (attitude) LogAttitude(options, att(Eigen::all, idx), p, d.time_s, log.name, &out);
   }
   d.Validate();
   meta.channel_names = d.aux_names;

@@ -3,7 +3,7 @@ magcal_add_test(test_workflow
           test_realdata.cpp test_vector_workflow.cpp test_calibration_bins.cpp
   LIBS magcal_workflow magcal_sim Threads::Threads)
 magcal_add_test(test_log_dataset
-  SOURCES test_log_dataset.cpp
+  SOURCES test_log_dataset.cpp test_log_attitude.cpp
   LIBS magcal_workflow magcal_field)
 target_compile_definitions(test_log_dataset PRIVATE
   MAGCAL_LOG_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/io/data/logs")

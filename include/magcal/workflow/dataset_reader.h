@@ -92,9 +92,11 @@ struct DatasetOptions {
   bool log_as_logged = false;
 
   /// Attitude quaternion columns for the attitude-aided vector calibration: four names in the
-  /// file's order (w,x,y,z for scalar-first, x,y,z,w for scalar-last), read from the data file
-  /// (CSV only, never interpolated from a telemetry file). Empty: no attitude. Needs a field
-  /// model reference (kModel), whose vectors are computed in `attitude_frame`.
+  /// file's order (w,x,y,z for scalar-first, x,y,z,w for scalar-last), read from the data CSV
+  /// (never interpolated from a telemetry file); for a flight log "topic.field" names of one
+  /// topic (PX4: vehicle_attitude.q[0],...,q[3]), interpolated onto the magnetometer's times.
+  /// Empty: no attitude. Needs a field model reference (kModel), whose vectors are computed in
+  /// `attitude_frame`.
   std::vector<std::string> attitude_columns;
   /// How the quaternions are written (core/attitude.h): "" = "scalar-first,body-to-ref,hamilton"
   /// (PX4 vehicle_attitude.q: body FRD to NED).
