@@ -235,6 +235,7 @@ TEST(CsvParallel, Sha256OfTheBytesReadEqualsTheFilesAndDrainsTheRest) {
   for (std::size_t buffer : {64u, 8192u, 8u << 20}) {
     CsvOptions o;
     o.buffer_bytes = buffer;
+    o.compute_sha256 = true;
     CsvReader all(path, o);
     all.ReadColumns({{1, false, 1.0, false}});
     EXPECT_EQ(all.Sha256Hex(), Sha256HexOfFile(path));
@@ -261,6 +262,7 @@ TEST(CsvParallel, FifoInputIsReadOnceAndHashed) {
   CsvOptions o;
   o.buffer_bytes = 1 << 16;
   o.parallel_min_bytes = 0;
+  o.compute_sha256 = true;
   CsvReader r(fifo, o);
   const CsvColumns c = r.ReadColumns({{3, false, 1.0, false}});
   const std::string hash = r.Sha256Hex();

@@ -9,8 +9,8 @@
 // once (ReadColumns), which splits each block into chunks of whole lines parsed in parallel and
 // converts and stores only the requested columns.
 //
-// The SHA-256 of the bytes is computed on the same pass as they are read (Sha256Hex), so the
-// input is never opened twice.
+// The SHA-256 of the bytes is computed, when asked for, on the same pass as they are read
+// (CsvOptions::compute_sha256, Sha256Hex), so the input is never opened twice.
 //
 // Limits (CsvOptions): a line longer than max_line_bytes or a header with more than max_columns
 // columns is refused with the limit named, so an input with no end (/dev/zero) cannot exhaust
@@ -54,8 +54,10 @@ struct CsvOptions {
   int threads = 0;
   /// ReadColumns parses a block smaller than this on the calling thread only (1 MiB).
   std::size_t parallel_min_bytes = std::size_t{1} << 20;
-  /// Compute the SHA-256 of the bytes as they are read (Sha256Hex).
-  bool compute_sha256 = true;
+  /// Compute the SHA-256 of the bytes as they are read (Sha256Hex). Off by default: it costs
+  /// about as much CPU as parsing, and only a reader whose checksum is recorded (the data-set
+  /// reader, for a calibration file's provenance) needs it.
+  bool compute_sha256 = false;
 
   bool IsValid(std::string* why = nullptr) const;
 };
