@@ -119,6 +119,8 @@ def main():
         row(f"calibrate, 1 day at 1 Hz, K = 4 ({mb:.0f} MB)", *full, "<= 50 ms")
         bias = best(cal + ["--level", "bias"] + th, a.repeat)
         row("calibrate --level bias, same file", *bias)
+        app = best([magcal, "apply", os.path.join(work, "cal.json"), day, "-o", "-"], a.repeat)
+        row("apply, same file (to stdout)", *app, "", f"  ({mb / 1e3 / app[0]:.2f} GB/s)")
         py = a.python or sys.executable
         if subprocess.run([py, "-c", "import scipy"], stderr=subprocess.DEVNULL).returncode == 0:
             sp = best([py, os.path.join(HERE, "scipy_fit.py"), day, AUX4], 1)

@@ -422,19 +422,30 @@ void Loader::Read() {
   att.resize(4, cols.att.empty() ? 0 : N);
   out.lines.reserve(table.rows);
   AdviseHugePages(out.lines.data(), table.rows * sizeof(std::size_t));
-  PopulatePages(out.lines.data(), table.rows * sizeof(std::size_t));
   out.lines.resize(table.rows);
-  // The arrays are fresh and about to be written once, row by row: huge pages, mapped in at
-  // once, instead of one page fault per 4 KiB.
-  PrepareForWrite(raw);
-  PrepareForWrite(aux_read);
-  PrepareForWrite(ref);
-  PrepareForWrite(time);
-  PrepareForWrite(pos);
-  PrepareForWrite(att);
+  // The arrays are fresh and written once, block by block: on huge pages, and each block's
+  // range mapped in at once just before it is written (instead of a page fault per 4 KiB). Not
+  // all at once: the blocks are freed as they are copied, so the peak stays one copy.
+  AdviseHugePagesFor(raw);
+  AdviseHugePagesFor(aux_read);
+  AdviseHugePagesFor(ref);
+  AdviseHugePagesFor(time);
+  AdviseHugePagesFor(pos);
+  AdviseHugePagesFor(att);
+  const auto populate = [N](auto& array, Eigen::Index first, std::size_t rows) {
+    const Eigen::Index per_sample = N > 0 ? array.size() / N : 0;
+    PopulatePages(array.data() + first * per_sample,
+                  rows * static_cast<std::size_t>(per_sample) * sizeof(double));
+  };
   const std::size_t w = table.width;
   Eigen::Index i = 0;
   for (io::CsvBlock& b : table.blocks) {  // each block freed once copied
+    populate(raw, i, b.rows);
+    populate(aux_read, i, b.rows);
+    populate(ref, i, b.rows);
+    populate(time, i, b.rows);
+    populate(pos, i, b.rows);
+    populate(att, i, b.rows);
     for (std::size_t r = 0; r < b.rows; ++r, ++i) {
       const double* v = b.values.data() + r * w;
       for (int a = 0; a < 3; ++a) raw(a, i) = v[a];

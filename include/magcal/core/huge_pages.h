@@ -26,6 +26,12 @@ void AdviseHugePages(void* p, std::size_t bytes);
 /// in the resident size at once.
 void PopulatePages(void* p, std::size_t bytes);
 
+/// AdviseHugePages on an Eigen-like array's storage (anything with data() and size()).
+template <class Array>
+void AdviseHugePagesFor(Array& a) {
+  AdviseHugePages(a.data(), static_cast<std::size_t>(a.size()) * sizeof(*a.data()));
+}
+
 /// For a fresh Eigen-like array (anything with data() and size()) about to be written in full:
 /// AdviseHugePages, then PopulatePages, on its storage.
 template <class Array>
