@@ -27,9 +27,9 @@ namespace {
 constexpr std::size_t kMapBytes = std::size_t{64} << 10;
 constexpr std::size_t kHugePage = kHugePageBytes;
 
-std::size_t MappedBytes(std::size_t bytes) {
-  return bytes >= kHugePage ? (bytes + kHugePage - 1) / kHugePage * kHugePage : bytes;
-}
+// Whole 4 KiB pages: the part of a block past its last whole huge page stays on 4 KiB pages, so
+// a block costs at most 4 KiB more than it asks for (not up to 2 MiB).
+std::size_t MappedBytes(std::size_t bytes) { return (bytes + 4095) / 4096 * 4096; }
 }  // namespace
 
 // Why not malloc: on a virtual machine a page fault costs microseconds, and a 10^7-row read
