@@ -194,6 +194,7 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
     res->block.lines.push_back(line);
   }
   res->block.rows = res->block.lines.size();
+  res->block.text_bytes = static_cast<std::size_t>(job.end - job.begin);
   res->physical_lines = line;
 }
 
@@ -218,6 +219,15 @@ std::vector<const char*> Cut(const char* begin, const char* end, std::size_t n) 
 
 CsvColumns CsvReader::ReadColumns(const std::vector<CsvColumn>& columns,
                                   const ProgressCallback& progress) {
+  std::vector<CsvBlock> blocks;
+  CsvColumns out = ReadColumnBlocks(
+      columns, [&blocks](CsvBlock&& b) { blocks.push_back(std::move(b)); }, progress);
+  out.blocks = std::move(blocks);
+  return out;
+}
+
+CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
+                                       const CsvBlockSink& sink, const ProgressCallback& progress) {
   Progress report;
   report.phase = "reading " + source_;
   report.total = input_size_;
@@ -280,7 +290,7 @@ CsvColumns CsvReader::ReadColumns(const std::vector<CsvColumn>& columns,
         line_ = r.block.lines.back();
         rows_ += r.block.rows;
         out.rows += r.block.rows;
-        out.blocks.push_back(std::move(r.block));
+        sink(std::move(r.block));
       }
     }
     begin_ += static_cast<std::size_t>(stop - start);

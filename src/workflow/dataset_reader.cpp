@@ -208,6 +208,7 @@ struct Loader {
   void ResolvePositions();
   std::vector<io::CsvColumn> Wanted() const;
   io::CsvColumns ReadSkippingBadRows(const std::vector<io::CsvColumn>& want);
+  class SampleSink;
   void Read();
   void Reorder();
   void MergeTelemetry(Dataset& d, std::vector<bool>* keep);
@@ -388,79 +389,123 @@ io::CsvColumns Loader::ReadSkippingBadRows(const std::vector<io::CsvColumn>& wan
   return t;
 }
 
+// Moves each block of rows, as the reader parses it, into the per-sample arrays, which grow by
+// reallocation (glibc moves a large allocation's pages with mremap: no copy) to an estimate
+// from the bytes per row so far, and are cut to the rows read at the end. One block is held at
+// a time, so the peak is the arrays plus a block, not the blocks and the arrays at once.
+class Loader::SampleSink {
+ public:
+  explicit SampleSink(Loader& l) : L(l) {
+    time_at = 3 + L.cols.aux.size() + (L.cols.ref >= 0 ? 1 : 0);
+    pos_at = time_at + (L.cols.time >= 0 ? 1 : 0);
+    att_at = pos_at + (L.cols.has_pos ? 3 : 0);
+    k_here = L.cols.aux.size();
+  }
+
+  void Add(io::CsvBlock&& b) {
+    bytes += b.text_bytes;
+    if (n + static_cast<Eigen::Index>(b.rows) > capacity) Grow(b.rows);
+    // Fresh pages, written once: mapped in at once instead of a page fault per 4 KiB.
+    Populate(L.raw, b.rows);
+    Populate(L.aux_read, b.rows);
+    Populate(L.ref, b.rows);
+    Populate(L.time, b.rows);
+    Populate(L.pos, b.rows);
+    Populate(L.att, b.rows);
+    const std::size_t w = width(b);
+    for (std::size_t r = 0; r < b.rows; ++r, ++n) {
+      const double* v = b.values.data() + r * w;
+      for (int a = 0; a < 3; ++a) L.raw(a, n) = v[a];
+      for (std::size_t a = 0; a < k_here; ++a)
+        L.aux_read(static_cast<Eigen::Index>(a), n) = v[3 + a];
+      if (L.cols.ref >= 0) L.ref[n] = v[3 + k_here];
+      if (L.cols.time >= 0) L.time[n] = v[time_at] + L.time_base.offset_s;
+      if (L.cols.has_pos) {
+        for (int a = 0; a < 3; ++a) L.pos(a, n) = v[pos_at + static_cast<std::size_t>(a)];
+      }
+      if (!L.cols.att.empty()) {
+        for (int a = 0; a < 4; ++a) L.att(a, n) = v[att_at + static_cast<std::size_t>(a)];
+      }
+    }
+    L.out.lines.insert(L.out.lines.end(), b.lines.begin(), b.lines.end());
+    b = io::CsvBlock();  // freed before the next block is parsed
+  }
+
+  // Cuts the arrays to the rows read.
+  void Finish() { Resize(n); }
+
+ private:
+  std::size_t width(const io::CsvBlock& b) const { return b.rows ? b.values.size() / b.rows : 0; }
+
+  void Grow(std::size_t more) {
+    const Eigen::Index need = n + static_cast<Eigen::Index>(more);
+    Eigen::Index next = std::max<Eigen::Index>(need, capacity + capacity / 2);
+    const std::size_t total = L.reader.input_size();
+    if (total > bytes && bytes > 0) {
+      // The rest of the file at the bytes per row so far, with 2% to spare.
+      const double per_row = static_cast<double>(bytes) / static_cast<double>(need);
+      const double rest = static_cast<double>(total - bytes) / per_row;
+      next = std::max(need, need + static_cast<Eigen::Index>(rest * 1.02) + 64);
+    }
+    Resize(next);
+    L.out.lines.reserve(static_cast<std::size_t>(next));
+    AdviseHugePagesFor(L.raw);
+    AdviseHugePagesFor(L.aux_read);
+    AdviseHugePagesFor(L.ref);
+    AdviseHugePagesFor(L.time);
+    AdviseHugePagesFor(L.pos);
+    AdviseHugePagesFor(L.att);
+  }
+
+  void Resize(Eigen::Index c) {
+    capacity = c;
+    L.raw.conservativeResize(Eigen::NoChange, c);
+    L.aux_read.conservativeResize(static_cast<Eigen::Index>(k_here), c);
+    if (L.cols.ref >= 0) L.ref.conservativeResize(c);
+    if (L.cols.time >= 0) L.time.conservativeResize(c);
+    L.pos.conservativeResize(Eigen::NoChange, L.cols.has_pos ? c : 0);
+    L.att.conservativeResize(Eigen::NoChange, L.cols.att.empty() ? 0 : c);
+  }
+
+  template <class Array>
+  void Populate(Array& a, std::size_t rows) {
+    const Eigen::Index per_sample = capacity > 0 ? a.size() / capacity : 0;
+    PopulatePages(a.data() + n * per_sample,
+                  rows * static_cast<std::size_t>(per_sample) * sizeof(double));
+  }
+
+  Loader& L;
+  std::size_t time_at = 0, pos_at = 0, att_at = 0, k_here = 0;
+  Eigen::Index n = 0, capacity = 0;
+  std::size_t bytes = 0;  // of text in the blocks so far
+};
+
 // Reads the columns (in parallel unless bad rows are skipped) into the per-sample arrays.
 void Loader::Read() {
   const std::vector<io::CsvColumn> want = Wanted();
+  SampleSink sink(*this);
   io::CsvColumns table;
   if (o.skip_bad_rows) {
     table = ReadSkippingBadRows(want);
+    for (io::CsvBlock& b : table.blocks) sink.Add(std::move(b));
   } else {
     try {
-      table = reader.ReadColumns(want, o.progress);
+      table = reader.ReadColumnBlocks(
+          want, [&sink](io::CsvBlock&& b) { sink.Add(std::move(b)); }, o.progress);
     } catch (const InputError& e) {
       throw InputError(e.message() + " (--skip-bad-rows skips such rows, reporting them)",
                        e.file(), e.line(), e.column());
     }
   }
+  sink.Finish();
   if (o.compute_checksum && path != "-") out.meta.input_sha256 = reader.Sha256Hex();
   const std::size_t time_at = 3 + cols.aux.size() + (cols.ref >= 0 ? 1 : 0);
-  const std::size_t pos_at = time_at + (cols.time >= 0 ? 1 : 0);
   bool has_time = cols.time >= 0;
   if (has_time && !table.dropped[time_at].empty()) {
     out.warnings.push_back("times ignored (not needed): " + table.dropped[time_at]);
     has_time = false;
     out.meta.time_column.clear();
-  }
-  const Eigen::Index N = static_cast<Eigen::Index>(table.rows);
-  const std::size_t k_here = cols.aux.size();
-  raw.resize(3, N);
-  aux_read.resize(static_cast<Eigen::Index>(k_here), N);
-  if (cols.ref >= 0) ref.resize(N);
-  if (has_time) time.resize(N);
-  pos.resize(3, cols.has_pos ? N : 0);
-  const std::size_t att_at = pos_at + (cols.has_pos ? 3 : 0);
-  att.resize(4, cols.att.empty() ? 0 : N);
-  out.lines.reserve(table.rows);
-  AdviseHugePages(out.lines.data(), table.rows * sizeof(std::size_t));
-  out.lines.resize(table.rows);
-  // The arrays are fresh and written once, block by block: on huge pages, and each block's
-  // range mapped in at once just before it is written (instead of a page fault per 4 KiB). Not
-  // all at once: the blocks are freed as they are copied, so the peak stays one copy.
-  AdviseHugePagesFor(raw);
-  AdviseHugePagesFor(aux_read);
-  AdviseHugePagesFor(ref);
-  AdviseHugePagesFor(time);
-  AdviseHugePagesFor(pos);
-  AdviseHugePagesFor(att);
-  const auto populate = [N](auto& array, Eigen::Index first, std::size_t rows) {
-    const Eigen::Index per_sample = N > 0 ? array.size() / N : 0;
-    PopulatePages(array.data() + first * per_sample,
-                  rows * static_cast<std::size_t>(per_sample) * sizeof(double));
-  };
-  const std::size_t w = table.width;
-  Eigen::Index i = 0;
-  for (io::CsvBlock& b : table.blocks) {  // each block freed once copied
-    populate(raw, i, b.rows);
-    populate(aux_read, i, b.rows);
-    populate(ref, i, b.rows);
-    populate(time, i, b.rows);
-    populate(pos, i, b.rows);
-    populate(att, i, b.rows);
-    for (std::size_t r = 0; r < b.rows; ++r, ++i) {
-      const double* v = b.values.data() + r * w;
-      for (int a = 0; a < 3; ++a) raw(a, i) = v[a];
-      for (std::size_t a = 0; a < k_here; ++a) aux_read(static_cast<Eigen::Index>(a), i) = v[3 + a];
-      if (cols.ref >= 0) ref[i] = v[3 + k_here];
-      if (has_time) time[i] = v[time_at] + time_base.offset_s;
-      if (cols.has_pos) {
-        for (int a = 0; a < 3; ++a) pos(a, i) = v[pos_at + static_cast<std::size_t>(a)];
-      }
-      if (!cols.att.empty()) {
-        for (int a = 0; a < 4; ++a) att(a, i) = v[att_at + static_cast<std::size_t>(a)];
-      }
-      out.lines[static_cast<std::size_t>(i)] = b.lines[r];
-    }
-    b = io::CsvBlock();
+    time.resize(0);
   }
   if (!has_time) cols.time = -1;
   if (!skipped.empty()) {

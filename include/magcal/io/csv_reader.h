@@ -98,7 +98,12 @@ struct CsvBlock {
   std::vector<double, csv_detail::PageAllocator<double>> values;
   /// 1-based file line of each row
   std::vector<std::size_t, csv_detail::PageAllocator<std::size_t>> lines;
+  /// Bytes of input text the rows came from (with comment and blank lines among them).
+  std::size_t text_bytes = 0;
 };
+
+/// Takes each block of rows ReadColumnBlocks parses, in file order.
+using CsvBlockSink = std::function<void(CsvBlock&& block)>;
 
 /// What ReadColumns returns.
 struct CsvColumns {
@@ -148,6 +153,12 @@ class CsvReader {
   /// "reading SOURCE", total = input_size()), and once with `finished` at the end.
   CsvColumns ReadColumns(const std::vector<CsvColumn>& columns,
                          const ProgressCallback& progress = {});
+  /// As ReadColumns, but hands each block to `sink` as soon as it is parsed (in file order)
+  /// instead of keeping them all, so that a caller moving the values into arrays of its own
+  /// holds one block at a time. The CsvColumns returned has no blocks (rows, width, dropped as
+  /// ReadColumns). An exception from `sink` ends the read and propagates.
+  CsvColumns ReadColumnBlocks(const std::vector<CsvColumn>& columns, const CsvBlockSink& sink,
+                              const ProgressCallback& progress = {});
 
   /// Lowercase hex SHA-256 of every byte of the input (CsvOptions::compute_sha256 must be on).
   /// Reads (without parsing) what has not been read yet; afterwards Next() returns false.
