@@ -229,6 +229,39 @@ TEST(RealData, ScaleFarFromOneNamesTheUnit) {
   EXPECT_FALSE(IsUsableFit(levels[0]));
 }
 
+// The sample arrays grow as the reader's blocks arrive, to an estimate from the bytes per row
+// so far: rows that get shorter (the estimate is short, the arrays grow again) or longer (it is
+// long, the arrays are cut) both give every row, in order, with its line.
+TEST(RealData, ArraysGrownFromTheBlocksHoldEveryRowWhateverTheRowLengths) {
+  TempDir dir;
+  constexpr int kRows = 40000;  // about 5 MB: several blocks
+  for (const bool shorter_later : {true, false}) {
+    std::string text = "time_s,bx,by,bz,i_A,note\n";
+    for (int i = 0; i < kRows; ++i) {
+      const bool long_row = (i < kRows / 2) == shorter_later;
+      text += std::to_string(i) + "," + std::to_string(30000 + i) + ",1000.5," +
+              std::to_string(-i) + "," + std::to_string(i % 7) + "," +
+              std::string(long_row ? 220 : 1, 'x') + "\n";
+    }
+    const std::string p = dir.Write(shorter_later ? "s.csv" : "l.csv", text);
+    DatasetOptions o;
+    o.aux_columns = {"i_A"};
+    const LoadedDataset L = LoadDataset(p, o);
+    ASSERT_EQ(L.data.size(), kRows) << shorter_later;
+    ASSERT_EQ(L.lines.size(), static_cast<std::size_t>(kRows));
+    for (int i = 0; i < kRows; i += 997) {
+      const Eigen::Index j = i;
+      EXPECT_EQ(L.data.time_s[j], i);
+      EXPECT_EQ(L.data.raw_nT(0, j), 30000 + i);
+      EXPECT_EQ(L.data.raw_nT(1, j), 1000.5);
+      EXPECT_EQ(L.data.raw_nT(2, j), -i);
+      EXPECT_EQ(L.data.aux(0, j), i % 7);
+      EXPECT_EQ(L.lines[static_cast<std::size_t>(i)], static_cast<std::size_t>(i) + 2);
+    }
+    EXPECT_EQ(L.data.raw_nT(0, kRows - 1), 30000 + kRows - 1);
+  }
+}
+
 TEST(RealData, MessyRowsBlankCellsDuplicatesAndDisorder) {
   TempDir dir;
   // The header is line 1. Line 3 has a blank cell, line 5 duplicates line 4, line 7 is out of
@@ -277,7 +310,7 @@ TEST(RealData, MessyRowsBlankCellsDuplicatesAndDisorder) {
 
 TEST(RealData, GroundSoftwareColumnNames) {
   TempDir dir;
-  for (const std::string& header :
+  for (const std::string header :
        {"MAG_X [uT],MAG_Y [uT],MAG_Z [uT]", "mag_x (uT),mag_y (uT),mag_z (uT)",
         "MagX_uT,MagY_uT,MagZ_uT"}) {
     const std::string p = dir.Write("n.csv", header + "\n30,-20,10\n31,-19,11\n");
