@@ -9,8 +9,8 @@
 // once (ReadColumns), which splits each block into chunks of whole lines parsed in parallel and
 // converts and stores only the requested columns.
 //
-// The SHA-256 of the bytes is computed on the same pass as they are read (Sha256Hex), so the
-// input is never opened twice.
+// The SHA-256 of the bytes is computed, when asked for, on the same pass as they are read
+// (CsvOptions::compute_sha256, Sha256Hex), so the input is never opened twice.
 //
 // Limits (CsvOptions): a line longer than max_line_bytes or a header with more than max_columns
 // columns is refused with the limit named, so an input with no end (/dev/zero) cannot exhaust
@@ -54,8 +54,10 @@ struct CsvOptions {
   int threads = 0;
   /// ReadColumns parses a block smaller than this on the calling thread only (1 MiB).
   std::size_t parallel_min_bytes = std::size_t{1} << 20;
-  /// Compute the SHA-256 of the bytes as they are read (Sha256Hex).
-  bool compute_sha256 = true;
+  /// Compute the SHA-256 of the bytes as they are read (Sha256Hex). Off by default: it costs
+  /// about as much CPU as parsing, and only a reader whose checksum is recorded (the data-set
+  /// reader, for a calibration file's provenance) needs it.
+  bool compute_sha256 = false;
 
   bool IsValid(std::string* why = nullptr) const;
 };
@@ -96,7 +98,12 @@ struct CsvBlock {
   std::vector<double, csv_detail::PageAllocator<double>> values;
   /// 1-based file line of each row
   std::vector<std::size_t, csv_detail::PageAllocator<std::size_t>> lines;
+  /// Bytes of input text the rows came from (with comment and blank lines among them).
+  std::size_t text_bytes = 0;
 };
+
+/// Takes each block of rows ReadColumnBlocks parses, in file order.
+using CsvBlockSink = std::function<void(CsvBlock&& block)>;
 
 /// What ReadColumns returns.
 struct CsvColumns {
@@ -146,6 +153,12 @@ class CsvReader {
   /// "reading SOURCE", total = input_size()), and once with `finished` at the end.
   CsvColumns ReadColumns(const std::vector<CsvColumn>& columns,
                          const ProgressCallback& progress = {});
+  /// As ReadColumns, but hands each block to `sink` as soon as it is parsed (in file order)
+  /// instead of keeping them all, so that a caller moving the values into arrays of its own
+  /// holds one block at a time. The CsvColumns returned has no blocks (rows, width, dropped as
+  /// ReadColumns). An exception from `sink` ends the read and propagates.
+  CsvColumns ReadColumnBlocks(const std::vector<CsvColumn>& columns, const CsvBlockSink& sink,
+                              const ProgressCallback& progress = {});
 
   /// Lowercase hex SHA-256 of every byte of the input (CsvOptions::compute_sha256 must be on).
   /// Reads (without parsing) what has not been read yet; afterwards Next() returns false.
