@@ -310,7 +310,8 @@ def calibrate_vector(raw_nT=None, channels=None, *, attitude, b_ref_nT,
     attitude rotates the body into: "ned", "ecef", "teme"). The reference magnitude is |b_ref|
     unless reference_nT is given. Other inputs as make_dataset (raw, channels, times, data=...).
     Returns a VectorFitResult: fit (FitResult; fit.alignment.rotation_rad and its 1σ),
-    misalignment_deg / misalignment_sigma_deg, the starting scalar fit.
+    misalignment_deg / misalignment_sigma_deg, the starting scalar fit; level "all": a list, one
+    per level up to full (constant without channels), compared by fit.bic.
     """
     b_ref = _arrays.rows3(b_ref_nT, "b_ref_nT")
     if dataset_args.get("reference_nT") is None and "model" not in dataset_args:
@@ -319,8 +320,14 @@ def calibrate_vector(raw_nT=None, channels=None, *, attitude, b_ref_nT,
     ds = data if isinstance(data, Dataset) else make_dataset(raw_nT, channels, data=data,
                                                              **dataset_args)
     q = _np.ascontiguousarray(_np.asarray(attitude, dtype=_np.float64))
+    every = level == "all"
+    if every:
+        level = "full" if ds.num_channels > 0 else "constant"
     opts = _plain_options(level, ds.num_channels, True, "calibrate_vector", loss=loss,
                           max_iterations=max_iterations, threads=threads)
+    if every:
+        return _core._compare_vector_levels(ds, q, attitude_convention, b_ref, frame, opts,
+                                            mismatch_ratio, noise_ratio)
     return _core._calibrate_vector(ds, q, attitude_convention, b_ref, frame, opts,
                                    mismatch_ratio, noise_ratio)
 

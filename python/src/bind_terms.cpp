@@ -166,6 +166,24 @@ void BindTerms(py::module_& m) {
       py::arg("frame"), py::arg("options"), py::arg("mismatch_ratio"), py::arg("noise_ratio"),
       "CalibrateVector() (GIL released).");
   m.def(
+      "_compare_vector_levels",
+      [](const Dataset& data, const Array& attitude, const std::string& convention,
+         const Array& b_ref_nT, const std::string& frame, const FitOptions& options,
+         double mismatch_ratio, double noise_ratio) {
+        VectorFitOptions vo;
+        vo.scalar = options;
+        vo.mismatch_ratio = mismatch_ratio;
+        vo.noise_ratio = noise_ratio;
+        std::string why;
+        if (!vo.IsValid(&why)) throw InputError("vector fit options: " + why);
+        const AttitudeReference att = MakeAttitude(attitude, convention, b_ref_nT, frame);
+        py::gil_scoped_release release;
+        return CompareVectorLevels(data, att, vo);
+      },
+      py::arg("data"), py::arg("attitude"), py::arg("convention"), py::arg("b_ref_nT"),
+      py::arg("frame"), py::arg("options"), py::arg("mismatch_ratio"), py::arg("noise_ratio"),
+      "CompareVectorLevels() (GIL released).");
+  m.def(
       "_calibrate_binned",
       [](const Dataset& data, const std::string& bins, const std::optional<Array>& column,
          const std::string& per_bin, const FitOptions& options, double min_samples_per_parameter) {

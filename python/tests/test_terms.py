@@ -59,9 +59,19 @@ def test_vector_fit_refuses_bad_input(misaligned):
     with pytest.raises(ValueError, match=r"\(N, 4\)"):
         magcal.calibrate_vector(data=d, attitude=p.q_teme_from_body[:, :3],
                                 b_ref_nT=p.b_teme_nT)
-    with pytest.raises(ValueError, match="one level"):
+    with pytest.raises(ValueError, match="squared loss"):
         magcal.calibrate_vector(data=d, attitude=p.q_teme_from_body, b_ref_nT=p.b_teme_nT,
-                                level="all")
+                                loss="huber")
+
+
+def test_vector_fit_at_every_level(misaligned):
+    p = misaligned
+    fits = magcal.calibrate_vector(data=p.data, attitude=p.q_teme_from_body,
+                                   b_ref_nT=p.b_teme_nT, frame="teme", level="all")
+    assert [v.fit.level for v in fits] == list(magcal.LEVELS)
+    assert magcal.select_best_level([v.fit for v in fits]) == 3
+    rmse = [v.fit.alignment.vector_rmse_nT for v in fits]
+    assert rmse[0] > 2 * rmse[3]
 
 
 @pytest.fixture(scope="module")

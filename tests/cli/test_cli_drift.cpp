@@ -24,9 +24,9 @@ class CliDrift : public ::testing::Test {
   static void SetUpTestSuite() {
     std::string templ = (fs::temp_directory_path() / "magcal_drift_XXXXXX").string();
     dir_ = new fs::path(::mkdtemp(templ.data()));
-    const auto r = Run(
-        "simulate --duration 2592000 --rate 0.02 --field dipole --seed 21 "
-        "--bias-drift-nT-per-day 5,-5,5 -o sim.csv");
+    const auto r =
+        Run("simulate --duration 2592000 --rate 0.02 --field dipole --seed 21 "
+            "--bias-drift-nT-per-day 5,-5,5 -o sim.csv");
     ASSERT_EQ(r.status, 0) << r.err;
   }
   static void TearDownTestSuite() {
