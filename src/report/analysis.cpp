@@ -16,9 +16,21 @@ std::string SetName(const Dataset& d, std::size_t i) {
   return d.source.empty() ? "set " + std::to_string(i + 1) : d.source;
 }
 
-// The data set with its channels reordered to the level's, ready for MagnitudeResiduals.
+}  // namespace
+
 Dataset ForLevel(const Dataset& data, const FitResult& level) {
   Dataset d = data;
+  if (level.has_bias_drift) {
+    if (data.time_s.size() != data.size()) {
+      throw InputError("the calibration's bias drifts with time (--drift): the data set needs a "
+                       "time column",
+                       data.source);
+    }
+    for (Eigen::Index i = 0; i < d.size(); ++i) {
+      d.raw_nT.col(i) -= level.bias_drift_nT_per_day *
+                         ((data.time_s[i] - level.bias_drift_reference_time_s) / 86400.0);
+    }
+  }
   const int k = level.model.num_channels();
   std::vector<std::string> names = level.channel_names;
   if (static_cast<int>(names.size()) != k) {
@@ -30,8 +42,6 @@ Dataset ForLevel(const Dataset& data, const FitResult& level) {
   d.aux_names = names;
   return d;
 }
-
-}  // namespace
 
 bool ReportInput::IsValid(std::string* why) const {
   auto fail = [why](const std::string& reason) {

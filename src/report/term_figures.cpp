@@ -109,8 +109,8 @@ Eigen::VectorXd TemperatureCorrectedResiduals(const ReportInput& input,
   const DatasetEvaluation& ev = analysis.sets.front();
   const Eigen::VectorXd& plain = ev.residual_nT[static_cast<std::size_t>(input.selected)];
   if (!HasTemperatureScale(level)) return plain;
-  const Dataset& data = input.datasets.front();
-  const Eigen::MatrixXd u = ChannelsInOrder(data, level.channel_names);
+  const Dataset data = ForLevel(input.datasets.front(), level);  // drift taken out
+  const Eigen::MatrixXd& u = data.aux;
   const Eigen::VectorXd theta = ChannelsInOrder(data, {level.temperature_channel}).row(0);
   const Eigen::Matrix3d a = level.model.Correction();
   const Eigen::Vector3d& k = level.temperature_scale_per_degC;

@@ -156,6 +156,13 @@ TEST(TermFigures, PerBinBiasOverTimeWithErrorBars) {
         << labels[2 * a + 1];
   }
   ExpectDrawn(*f, "bins");
+  // A drifting bias instead of bins: the report's residuals are the fit's (the drift applied).
+  FitOptions drift;
+  drift.estimate_bias_drift = true;
+  const FitResult d = Calibrate(pass.data, drift);
+  ASSERT_TRUE(d.has_bias_drift);
+  const ReportAnalysis da = Analyze(InputOf(d, pass.data));
+  EXPECT_NEAR(da.sets[0].rmse_nT[0] / d.rmse_all_nT, 1.0, 1e-9);
   const fs::path dir = TempDir("term_bins");
   ReportOptions options;
   options.output_dir = (dir / "out").string();

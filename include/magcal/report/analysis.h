@@ -89,6 +89,11 @@ struct ReportAnalysis {
 /// (naming the set and the channel).
 ReportAnalysis Analyze(const ReportInput& input);
 
+/// `data` as `level`'s model takes it: channels reordered to the level's, and a bias drift
+/// (FitResult::has_bias_drift) taken out of the raw readings, raw − ḃ·(t − t₀)/86400. Throws
+/// InputError naming the set for a missing channel, or for a drift without times.
+Dataset ForLevel(const Dataset& data, const FitResult& level);
+
 /// The channels of `data` reordered to `channel_names` (a K×N matrix). Throws InputError naming
 /// the data set's source and the missing channel.
 Eigen::MatrixXd ChannelsInOrder(const Dataset& data, const std::vector<std::string>& channel_names);
