@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -173,6 +174,46 @@ TEST(CsvParallel, RandomRowsReadAsTheRowAtATimeReaderReadsThem) {
       EXPECT_EQ(e.line(), seq_line) << "trial " << trial;
     }
   }
+}
+
+// ReadColumnBlocks hands over the blocks ReadColumns would keep, in the same order; an
+// exception from the sink ends the read.
+TEST(CsvParallel, BlockSinkGetsTheBlocksInFileOrderAndMayStopTheRead) {
+  TempDir dir;
+  const std::string path = dir.Write("m.csv", MessyCsv(3000));
+  CsvOptions o;
+  o.buffer_bytes = 4096;
+  o.threads = 3;
+  o.parallel_min_bytes = 0;
+  const std::vector<CsvColumn> want{{0, true, 1.0, false}, {3, false, 1.0, false}};
+  CsvReader all(path, o);
+  const CsvColumns kept = all.ReadColumns(want);
+  std::vector<double> values;
+  std::vector<std::size_t> lines;
+  CsvReader streamed(path, o);
+  const CsvColumns summary = streamed.ReadColumnBlocks(want, [&](CsvBlock&& b) {
+    values.insert(values.end(), b.values.begin(), b.values.end());
+    lines.insert(lines.end(), b.lines.begin(), b.lines.end());
+  });
+  EXPECT_TRUE(summary.blocks.empty());
+  EXPECT_EQ(summary.rows, kept.rows);
+  std::vector<double> kept_values;
+  std::vector<std::size_t> kept_lines;
+  for (const CsvBlock& b : kept.blocks) {
+    kept_values.insert(kept_values.end(), b.values.begin(), b.values.end());
+    kept_lines.insert(kept_lines.end(), b.lines.begin(), b.lines.end());
+  }
+  EXPECT_EQ(values, kept_values);
+  EXPECT_EQ(lines, kept_lines);
+  ASSERT_GT(kept.blocks.size(), 2u);
+  CsvReader stopped(path, o);
+  int calls = 0;
+  EXPECT_THROW(stopped.ReadColumnBlocks(want,
+                                        [&](CsvBlock&&) {
+                                          if (++calls == 2) throw std::runtime_error("full");
+                                        }),
+               std::runtime_error);
+  EXPECT_EQ(calls, 2);
 }
 
 // The error of the first bad row, in file order, with its line, whatever the chunk it is in.
