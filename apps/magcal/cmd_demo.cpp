@@ -46,7 +46,7 @@ void Run(const DemoFlags& f) {
   meta.channel_names = pass.data.aux_names;
   meta.channel_units.assign(meta.channel_names.size(), "A");
   meta.field_columns = {"bx_nT", "by_nT", "bz_nT"};
-  meta.reference_source = "column";
+  meta.reference_source = workflow::ReferenceSource::kColumn;
   meta.reference_detail = "bref_nT";
   const workflow::CalibrationFile file = workflow::MakeCalibrationFile(meta, std::move(levels));
   std::cout << workflow::FormatAccuracyTable(file) << "\n";

@@ -22,9 +22,23 @@ void BindFiles(py::module_& m) {
       .def_readwrite("channel_names", &wf::CalibrationMetadata::channel_names)
       .def_readwrite("channel_units", &wf::CalibrationMetadata::channel_units)
       .def_readwrite("field_columns", &wf::CalibrationMetadata::field_columns)
-      .def_readwrite("field_unit", &wf::CalibrationMetadata::field_unit)
+      .def_property(
+          "field_unit",
+          [](const wf::CalibrationMetadata& m) { return std::string(io::ToString(m.field_unit)); },
+          [](wf::CalibrationMetadata& m, const std::string& s) {
+            m.field_unit = io::ParseFieldUnit(s, "field_unit");
+          },
+          "unit of the field columns as read: nT, uT, mG, G or counts")
       .def_readwrite("field_scale_to_nT", &wf::CalibrationMetadata::field_scale_to_nT)
-      .def_readwrite("reference_source", &wf::CalibrationMetadata::reference_source)
+      .def_property(
+          "reference_source",
+          [](const wf::CalibrationMetadata& m) {
+            return std::string(wf::ToString(m.reference_source));
+          },
+          [](wf::CalibrationMetadata& m, const std::string& s) {
+            m.reference_source = wf::ParseReferenceSource(s, "reference_source");
+          },
+          "none, column, constant, unknown-constant, model or simulated")
       .def_readwrite("reference_detail", &wf::CalibrationMetadata::reference_detail)
       .def_readwrite("reference_constant_nT", &wf::CalibrationMetadata::reference_constant_nT);
 

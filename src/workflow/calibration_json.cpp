@@ -244,8 +244,9 @@ json LevelToJson(const FitResult& r, bool selected) {
   return j;
 }
 
-// field.scale_to_nT must be what field.unit means (any positive finite scale for counts).
-void CheckFieldScale(const Reader& rd, const std::string& unit, double scale) {
+// field.scale_to_nT must be what field.unit means (any positive finite scale for counts); returns
+// the unit.
+io::FieldUnit CheckFieldScale(const Reader& rd, const std::string& unit, double scale) {
   if (!(std::isfinite(scale) && scale > 0)) {
     rd.Fail("$.field.scale_to_nT", "expected a positive finite number of nT per unit");
   }
@@ -255,12 +256,13 @@ void CheckFieldScale(const Reader& rd, const std::string& unit, double scale) {
   } catch (const InputError& e) {
     rd.Fail("$.field.unit", e.message());
   }
-  if (u == io::FieldUnit::kCounts) return;
+  if (u == io::FieldUnit::kCounts) return u;
   const double want = io::NanoteslaPerUnit(u);
   if (std::abs(scale - want) > 1e-9 * want) {
     rd.Fail("$.field.scale_to_nT", "is " + Num(scale).dump() + " but 1 " + unit + " is " +
                                        Num(want).dump() + " nT");
   }
+  return u;
 }
 
 FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path,
@@ -480,6 +482,42 @@ std::string NowIso() {
 
 }  // namespace
 
+std::string_view ToString(CalibrationKind kind) {
+  switch (kind) {
+    case CalibrationKind::kCalibration:
+      return "calibration";
+    case CalibrationKind::kTruth:
+      return "truth";
+  }
+  throw std::logic_error("unknown CalibrationKind");
+}
+
+CalibrationKind ParseCalibrationKind(std::string_view text, const std::string& context) {
+  return ParseEnum<CalibrationKind>(std::string(text), kCalibrationKinds, context, "");
+}
+
+std::string_view ToString(ReferenceSource source) {
+  switch (source) {
+    case ReferenceSource::kNone:
+      return "none";
+    case ReferenceSource::kColumn:
+      return "column";
+    case ReferenceSource::kConstant:
+      return "constant";
+    case ReferenceSource::kUnknownConstant:
+      return "unknown-constant";
+    case ReferenceSource::kModel:
+      return "model";
+    case ReferenceSource::kSimulated:
+      return "simulated";
+  }
+  throw std::logic_error("unknown ReferenceSource");
+}
+
+ReferenceSource ParseReferenceSource(std::string_view text, const std::string& context) {
+  return ParseEnum<ReferenceSource>(std::string(text), kReferenceSources, context, "");
+}
+
 const FitResult& CalibrationFile::Selected() const {
   if (levels.empty()) throw InputError("the calibration file holds no model level");
   if (selected < 0 || static_cast<std::size_t>(selected) >= levels.size()) {
@@ -498,10 +536,10 @@ const FitResult* CalibrationFile::Find(ModelLevel level) const {
 CalibrationFile MakeTruthFile(const SensorModel& model, const std::vector<std::string>& channels,
                               const std::vector<std::string>& channel_units) {
   CalibrationFile f;
-  f.meta.kind = "truth";
+  f.meta.kind = CalibrationKind::kTruth;
   f.meta.channel_names = channels;
   f.meta.channel_units = channel_units;
-  f.meta.reference_source = "simulated";
+  f.meta.reference_source = ReferenceSource::kSimulated;
   FitResult r;
   r.level = ModelLevel::kFull;
   r.model = model;
@@ -523,7 +561,7 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
   const CalibrationMetadata& m = file.meta;
   json j;
   j["schema"] = std::string(kCalibrationSchema);
-  j["kind"] = m.kind;
+  j["kind"] = EnumName(m.kind);
   j["magcal_version"] =
       m.magcal_version.empty() ? std::string(MAGCAL_VERSION_STRING) : m.magcal_version;
   j["created_utc"] = m.created_utc.empty() ? NowIso() : m.created_utc;
@@ -535,9 +573,9 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
   }
   j["channels"] = ch;
   j["field"] = {{"columns", m.field_columns},
-                {"unit", m.field_unit},
+                {"unit", EnumName(m.field_unit)},
                 {"scale_to_nT", Num(m.field_scale_to_nT)}};
-  j["reference"] = {{"source", m.reference_source},
+  j["reference"] = {{"source", EnumName(m.reference_source)},
                     {"detail", m.reference_detail},
                     {"constant_nT", Num(m.reference_constant_nT)},
                     {"model", m.reference_model},
@@ -583,7 +621,8 @@ CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string
   }
   CalibrationFile f;
   CalibrationMetadata& m = f.meta;
-  m.kind = rd.String(j, "kind", "$");
+  m.kind =
+      ParseEnum<CalibrationKind>(rd.String(j, "kind", "$"), kCalibrationKinds, "$.kind", rd.source);
   m.magcal_version = rd.String(j, "magcal_version", "$");
   m.created_utc = rd.String(j, "created_utc", "$");
   const json& in = rd.At(j, "input", "$");
@@ -603,11 +642,12 @@ CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string
   }
   const json& fld = rd.At(j, "field", "$");
   m.field_columns = rd.Strings(rd.At(fld, "columns", "$.field"), "$.field.columns");
-  m.field_unit = rd.String(fld, "unit", "$.field");
+  const std::string unit = rd.String(fld, "unit", "$.field");
   m.field_scale_to_nT = rd.Double(fld, "scale_to_nT", "$.field");
-  CheckFieldScale(rd, m.field_unit, m.field_scale_to_nT);
+  m.field_unit = CheckFieldScale(rd, unit, m.field_scale_to_nT);
   const json& ref = rd.At(j, "reference", "$");
-  m.reference_source = rd.String(ref, "source", "$.reference");
+  m.reference_source = ParseEnum<ReferenceSource>(
+      rd.String(ref, "source", "$.reference"), kReferenceSources, "$.reference.source", rd.source);
   m.reference_detail = rd.String(ref, "detail", "$.reference");
   m.reference_constant_nT = rd.Double(ref, "constant_nT", "$.reference");
   m.reference_model = rd.OptString(ref, "model");

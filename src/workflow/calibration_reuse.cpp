@@ -11,7 +11,7 @@ bool CompleteFromCalibration(const CalibrationMetadata& meta, DatasetOptions* op
   *options = OptionsFromCalibration(meta, *options);
   if (options->reference == ReferenceSource::kNone) {
     if (why) {
-      *why = "the calibration's reference (" + meta.reference_source +
+      *why = "the calibration's reference (" + std::string(ToString(meta.reference_source)) +
              ") cannot be reused: give --ref-column, --ref-constant, --ref-unknown or "
              "--ref-model";
     }

@@ -148,7 +148,7 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
        (m.field_columns.size() == 3
             ? m.field_columns[0] + "," + m.field_columns[1] + "," + m.field_columns[2]
             : std::string("?")) +
-       " in " + m.field_unit + "\n";
+       " in " + std::string(io::ToString(m.field_unit)) + "\n";
   if (!m.skipped_lines.empty() || m.duplicate_rows_dropped > 0 || m.rows_sorted) {
     s += "Rows: ";
     if (!m.skipped_lines.empty()) {
@@ -174,9 +174,10 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
     }
   }
   s += "Channels: " + (ch.empty() ? std::string("none") : ch) + "\n";
-  s += "Reference: " + m.reference_source;
+  s += "Reference: " + std::string(ToString(m.reference_source));
   if (!m.reference_detail.empty()) s += " " + m.reference_detail;
-  if (m.reference_source == "constant") s += " " + FormatFixed(m.reference_constant_nT, 1) + " nT";
+  if (m.reference_source == ReferenceSource::kConstant)
+    s += " " + FormatFixed(m.reference_constant_nT, 1) + " nT";
   if (!m.position_columns.empty()) {
     s += " at positions " + m.position_columns[0];
     for (std::size_t i = 1; i < m.position_columns.size(); ++i) s += "," + m.position_columns[i];

@@ -15,7 +15,7 @@ FieldColumns ResolveFieldColumns(const std::vector<std::string>& header,
     suffix = suffix || io::UnitFromColumnName(out.names.back()).has_value();
   }
   if (recorded != nullptr && options.units.empty() && !suffix) {
-    out.unit = io::ParseFieldUnit(recorded->field_unit, source);
+    out.unit = recorded->field_unit;
     out.unit_name = std::string(ToString(out.unit));
     out.scale_to_nT = recorded->field_scale_to_nT;
     return out;

@@ -112,6 +112,8 @@ bool DatasetOptions::IsValid(std::string* why) const {
         return fail("--position-columns needs exactly three names");
       }
       break;
+    case ReferenceSource::kSimulated:
+      return fail("a simulated reference is a simulation's own field, not a way to read data");
     default:
       break;
   }
@@ -235,7 +237,7 @@ void Loader::ResolveColumns() {
   const detail::FieldColumns field = detail::ResolveFieldColumns(header, o, src());
   cols.field = field.index;
   meta.field_columns = field.names;
-  meta.field_unit = field.unit_name;
+  meta.field_unit = field.unit;
   scale = field.scale_to_nT;
   meta.field_scale_to_nT = scale;
 
@@ -539,19 +541,19 @@ void Loader::Reference(Dataset& d) {
   const std::size_t n = out.lines.size();
   switch (o.reference) {
     case ReferenceSource::kColumn:
-      meta.reference_source = "column";
+      meta.reference_source = ReferenceSource::kColumn;
       meta.reference_detail = o.ref_column;
       break;
     case ReferenceSource::kConstant:
-      meta.reference_source = "constant";
+      meta.reference_source = ReferenceSource::kConstant;
       meta.reference_constant_nT = o.ref_constant_nT;
       d.ref_nT = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), o.ref_constant_nT);
       break;
     case ReferenceSource::kUnknownConstant:
-      meta.reference_source = "unknown-constant";
+      meta.reference_source = ReferenceSource::kUnknownConstant;
       break;
     case ReferenceSource::kModel: {
-      meta.reference_source = "model";
+      meta.reference_source = ReferenceSource::kModel;
       meta.reference_detail = o.ref_model;
       meta.reference_model = o.ref_model;
       meta.tle_file = o.tle_file;
@@ -573,8 +575,10 @@ void Loader::Reference(Dataset& d) {
       break;
     }
     case ReferenceSource::kNone:
-      meta.reference_source = "none";
+      meta.reference_source = ReferenceSource::kNone;
       break;
+    case ReferenceSource::kSimulated:  // refused by DatasetOptions::IsValid
+      throw std::logic_error("LoadDataset with a simulated reference");
   }
 }
 
@@ -636,8 +640,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
     for (std::size_t j = 0; j < n; ++j) {
       mag[j] = L.raw.col(static_cast<Eigen::Index>(j)).norm() / L.scale;
     }
-    io::CheckFieldMagnitude(Median(std::move(mag)), io::ParseFieldUnit(meta.field_unit),
-                            options.counts_scale_nT, src);
+    io::CheckFieldMagnitude(Median(std::move(mag)), meta.field_unit, options.counts_scale_nT, src);
   }
 
   Dataset& d = out.data;
@@ -702,10 +705,9 @@ DatasetOptions OptionsFromCalibration(const CalibrationMetadata& m, const Datase
   DatasetOptions o = flags;
   // The field columns are detected again (a flight log records topic.field labels, not column
   // names); their unit is reused when neither the columns nor the unit are given.
-  if (o.field_columns.empty() && o.units.empty() && !m.field_unit.empty() &&
-      m.field_unit != "nT") {
-    o.units = m.field_unit;
-    if (m.field_unit == "counts" && !(o.counts_scale_nT > 0)) {
+  if (o.field_columns.empty() && o.units.empty() && m.field_unit != io::FieldUnit::kNanotesla) {
+    o.units = std::string(io::ToString(m.field_unit));
+    if (m.field_unit == io::FieldUnit::kCounts && !(o.counts_scale_nT > 0)) {
       o.counts_scale_nT = m.field_scale_to_nT;
     }
   }
@@ -719,15 +721,15 @@ DatasetOptions OptionsFromCalibration(const CalibrationMetadata& m, const Datase
   if (o.telemetry_time_column.empty()) o.telemetry_time_column = m.telemetry_time_column;
   if (o.max_gap_s == 0.0) o.max_gap_s = m.max_gap_s;
   if (o.reference == ReferenceSource::kNone) {
-    if (m.reference_source == "column" && !m.reference_detail.empty()) {
+    if (m.reference_source == ReferenceSource::kColumn && !m.reference_detail.empty()) {
       o.reference = ReferenceSource::kColumn;
       o.ref_column = m.reference_detail;
-    } else if (m.reference_source == "constant") {
+    } else if (m.reference_source == ReferenceSource::kConstant) {
       o.reference = ReferenceSource::kConstant;
       o.ref_constant_nT = m.reference_constant_nT;
-    } else if (m.reference_source == "unknown-constant") {
+    } else if (m.reference_source == ReferenceSource::kUnknownConstant) {
       o.reference = ReferenceSource::kUnknownConstant;
-    } else if (m.reference_source == "model" && !m.reference_model.empty()) {
+    } else if (m.reference_source == ReferenceSource::kModel && !m.reference_model.empty()) {
       o.reference = ReferenceSource::kModel;
       o.ref_model = m.reference_model;
       if (o.tle_file.empty()) o.tle_file = m.tle_file;

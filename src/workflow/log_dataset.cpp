@@ -493,17 +493,17 @@ LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& opti
   for (int i = 0; i < 3; ++i) {
     meta.field_columns.push_back(Label(s.name, s.instance) + "." + Column(s, m, i));
   }
-  meta.field_unit = std::string(io::ToString(m.unit));
+  meta.field_unit = m.unit;
   meta.field_scale_to_nT = m.scale_to_nT;
-  meta.reference_source = "none";
+  meta.reference_source = ReferenceSource::kNone;
   if (options.reference == ReferenceSource::kConstant) {
-    meta.reference_source = "constant";
+    meta.reference_source = ReferenceSource::kConstant;
     meta.reference_constant_nT = options.ref_constant_nT;
     d.ref_nT = Eigen::VectorXd::Constant(d.size(), options.ref_constant_nT);
   } else if (options.reference == ReferenceSource::kUnknownConstant) {
-    meta.reference_source = "unknown-constant";
+    meta.reference_source = ReferenceSource::kUnknownConstant;
   } else if (options.reference == ReferenceSource::kModel) {
-    meta.reference_source = "model";
+    meta.reference_source = ReferenceSource::kModel;
     meta.reference_detail = options.ref_model + " at the log's GNSS positions";
     const Eigen::Matrix3Xd p = pos(Eigen::all, idx);  // lat, lon (deg), height (km)
     d.ref_nT = ReferenceMagnitudes(options.ref_model, TleOptions{},

@@ -42,15 +42,18 @@ std::string ScaleCause(double scale, const CalibrationMetadata& meta) {
   for (const Ratio& r : ratios) {
     if (std::abs(std::log(scale / r.value)) < std::log(1.5)) {
       return "the field unit looks wrong by a factor of " + std::string(r.words) +
-             " (the data were read as " + meta.field_unit + "; check --units)";
+             " (the data were read as " + std::string(io::ToString(meta.field_unit)) +
+             "; check --units)";
     }
   }
-  if (meta.reference_source == "model") {
+  if (meta.reference_source == ReferenceSource::kModel) {
     return "the reference |B| is probably wrong: check the positions' units (a height in "
            "metres read as km puts the sensor hundreds of km up, where |B| is 10-20 % weaker), "
-           "the time base, and the field unit (" + meta.field_unit + ")";
+           "the time base, and the field unit (" +
+           std::string(io::ToString(meta.field_unit)) + ")";
   }
-  return "check the field unit (" + meta.field_unit + ") and the reference magnitude";
+  return "check the field unit (" + std::string(io::ToString(meta.field_unit)) +
+         ") and the reference magnitude";
 }
 
 void CheckScales(const FitResult& r, const CalibrationMetadata& meta,

@@ -195,7 +195,7 @@ TEST_F(Cli, SimulateWritesCsvAndTruthAndHonoursConfig) {
   ASSERT_EQ(r.code, 0) << r.err;
   const magcal::workflow::CalibrationFile t =
       magcal::workflow::ReadCalibrationJson(P("pass.truth.json"));
-  EXPECT_EQ(t.meta.kind, "truth");
+  EXPECT_EQ(t.meta.kind, magcal::workflow::CalibrationKind::kTruth);
   EXPECT_EQ(t.Selected().model.bias_nT, Eigen::Vector3d(1, 2, 3));
   magcal::io::CsvReader csv(P("pass.csv"));
   for (const char* c : {"time_utc", "unix_s", "bx_nT", "i_px_A", "i_ny_A", "bref_nT", "ecef_x_km",
@@ -412,7 +412,7 @@ TEST_F(Cli, ReferenceFromIgrfAlongTleOrPositionColumns) {
     r = Run("calibrate iss.csv --aux i_px,i_nx,i_py,i_ny --ref-model igrf " + how + " -o c.json");
     ASSERT_EQ(r.code, 0) << how << ": " << r.err;
     const magcal::workflow::CalibrationFile f = magcal::workflow::ReadCalibrationJson(P("c.json"));
-    EXPECT_EQ(f.meta.reference_source, "model");
+    EXPECT_EQ(f.meta.reference_source, magcal::workflow::ReferenceSource::kModel);
     EXPECT_LT(f.Selected().rmse_after_nT, 1.15 * floor_nT) << how;
     EXPECT_GT(f.Selected().rmse_before_nT, 1000.0) << how;
     fs::remove(P("c.json"));

@@ -90,9 +90,9 @@ TEST(CalibrationJson, RoundTripIsBitExact) {
   f.meta.duplicate_rows_dropped = 3;
   f.meta.rows_sorted = true;
   f.meta.field_columns = {"bx", "by", "bz"};
-  f.meta.field_unit = "uT";
+  f.meta.field_unit = io::FieldUnit::kMicrotesla;
   f.meta.field_scale_to_nT = 1000;
-  f.meta.reference_source = "constant";
+  f.meta.reference_source = ReferenceSource::kConstant;
   f.meta.reference_constant_nT = 48500.25;
   for (ModelLevel l :
        {ModelLevel::kBias, ModelLevel::kBiasScale, ModelLevel::kConstant, ModelLevel::kFull}) {
@@ -104,7 +104,7 @@ TEST(CalibrationJson, RoundTripIsBitExact) {
   WriteCalibrationJson(f, path);
   const CalibrationFile g = ReadCalibrationJson(path);
   EXPECT_EQ(g.selected, 2);
-  EXPECT_EQ(g.meta.kind, "calibration");
+  EXPECT_EQ(g.meta.kind, CalibrationKind::kCalibration);
   EXPECT_FALSE(g.meta.magcal_version.empty());
   EXPECT_FALSE(g.meta.created_utc.empty());
   EXPECT_EQ(g.meta.channel_names, ch);
@@ -118,7 +118,7 @@ TEST(CalibrationJson, RoundTripIsBitExact) {
   EXPECT_EQ(g.meta.skipped_lines, f.meta.skipped_lines);
   EXPECT_EQ(g.meta.duplicate_rows_dropped, 3u);
   EXPECT_TRUE(g.meta.rows_sorted);
-  EXPECT_EQ(g.meta.field_unit, "uT");
+  EXPECT_EQ(g.meta.field_unit, io::FieldUnit::kMicrotesla);
   EXPECT_EQ(g.meta.reference_constant_nT, 48500.25);
   EXPECT_EQ(g.meta.input_sha256, f.meta.input_sha256);
   ASSERT_EQ(g.levels.size(), 4u);
@@ -251,13 +251,58 @@ TEST(CalibrationJson, RefusesMalformedFiles) {
   EXPECT_THROW(ReadCalibrationJson(dir.File("missing.json")), InputError);
 }
 
+// The metadata enums are written under the names files have always carried, each name read back
+// to its value; an unknown name is refused naming the JSON path and the valid names.
+TEST(CalibrationJson, MetadataEnumsKeepTheirJsonNames) {
+  std::mt19937_64 rng(3);
+  CalibrationFile f;
+  f.levels.push_back(RandomFit(ModelLevel::kConstant, {}, rng));
+  const std::pair<ReferenceSource, const char*> sources[] = {
+      {ReferenceSource::kNone, "none"},
+      {ReferenceSource::kColumn, "column"},
+      {ReferenceSource::kConstant, "constant"},
+      {ReferenceSource::kUnknownConstant, "unknown-constant"},
+      {ReferenceSource::kModel, "model"},
+      {ReferenceSource::kSimulated, "simulated"}};
+  for (const auto& [source, name] : sources) {
+    f.meta.reference_source = source;
+    const std::string text = CalibrationToJsonText(f);
+    EXPECT_NE(text.find(std::string("\"source\": \"") + name + "\""), std::string::npos) << name;
+    EXPECT_EQ(CalibrationFromJsonText(text, "t").meta.reference_source, source) << name;
+    EXPECT_EQ(ParseReferenceSource(name), source);
+  }
+  const std::pair<io::FieldUnit, const char*> units[] = {{io::FieldUnit::kNanotesla, "nT"},
+                                                         {io::FieldUnit::kMicrotesla, "uT"},
+                                                         {io::FieldUnit::kMilligauss, "mG"},
+                                                         {io::FieldUnit::kGauss, "G"}};
+  for (const auto& [unit, name] : units) {
+    f.meta.field_unit = unit;
+    f.meta.field_scale_to_nT = io::NanoteslaPerUnit(unit);
+    const std::string text = CalibrationToJsonText(f);
+    EXPECT_NE(text.find(std::string("\"unit\": \"") + name + "\""), std::string::npos) << name;
+    EXPECT_EQ(CalibrationFromJsonText(text, "t").meta.field_unit, unit) << name;
+  }
+  f.meta.kind = CalibrationKind::kTruth;
+  std::string text = CalibrationToJsonText(f);
+  EXPECT_NE(text.find("\"kind\": \"truth\""), std::string::npos);
+  text.replace(text.find("\"kind\": \"truth\""), 15, "\"kind\": \"guess\"");
+  try {
+    CalibrationFromJsonText(text, "t");
+    ADD_FAILURE() << "an unknown kind was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.kind"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("calibration, truth"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ParseReferenceSource("field-model"), InputError);
+}
+
 TEST(CalibrationJson, TruthFile) {
   const SensorModel m = SensorModel::Identity(2);
   const CalibrationFile f = MakeTruthFile(m, {"a", "b"}, {"A", "A"});
-  EXPECT_EQ(f.meta.kind, "truth");
+  EXPECT_EQ(f.meta.kind, CalibrationKind::kTruth);
   const CalibrationFile g = CalibrationFromJsonText(CalibrationToJsonText(f), "t");
   EXPECT_EQ(g.Selected().model.Pack(), m.Pack());
-  EXPECT_EQ(g.meta.kind, "truth");
+  EXPECT_EQ(g.meta.kind, CalibrationKind::kTruth);
 }
 
 TEST(CalibrationSummary, SelectsLowestBicAmongUsableFits) {

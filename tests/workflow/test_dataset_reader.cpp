@@ -38,9 +38,9 @@ TEST(LoadDataset, MicroteslaFromSuffixAuxAndReferenceColumn) {
   EXPECT_EQ(d.data.aux(0, 1), 0.5);
   EXPECT_EQ(d.data.ref_nT[1], 40100.0);  // the reference's own suffix (nT) wins
   EXPECT_EQ(d.data.time_s[1], 101.0);
-  EXPECT_EQ(d.meta.field_unit, "uT");
+  EXPECT_EQ(d.meta.field_unit, io::FieldUnit::kMicrotesla);
   EXPECT_EQ(d.meta.field_scale_to_nT, 1000.0);
-  EXPECT_EQ(d.meta.reference_source, "column");
+  EXPECT_EQ(d.meta.reference_source, ReferenceSource::kColumn);
   EXPECT_EQ(d.meta.input_sha256.size(), 64u);
   EXPECT_EQ(d.lines, (std::vector<std::size_t>{2, 3}));
 }

@@ -68,9 +68,9 @@ TEST(LogDataset, Px4SensorMagBatteryAndGnssFromTheLogAlone) {
   const std::string path = WriteTemp("sim_px4.ulg", testing::SimulatedPx4Log(truth, f));
   const LoadedDataset d = LoadDataset(path, ModelOptions());
   ExpectTruth(d, truth, f, 0.05);  // float gauss
-  EXPECT_EQ(d.meta.field_unit, "G");
+  EXPECT_EQ(d.meta.field_unit, io::FieldUnit::kGauss);
   EXPECT_EQ(d.meta.field_columns[0], "sensor_mag[0].x");
-  EXPECT_EQ(d.meta.reference_source, "model");
+  EXPECT_EQ(d.meta.reference_source, ReferenceSource::kModel);
   EXPECT_NE(d.notes[0].find("sensor_mag[0]"), std::string::npos) << d.notes[0];
 }
 
@@ -80,7 +80,7 @@ TEST(LogDataset, ArduPilotMagWithOffsetsUndoneByDefault) {
   const std::string path = WriteTemp("sim_ap.bin", testing::SimulatedArduPilotLog(truth, f));
   const LoadedDataset d = LoadDataset(path, ModelOptions());
   ExpectTruth(d, truth, f, 50.1);  // integer milligauss: +/- 0.5 mG
-  EXPECT_EQ(d.meta.field_unit, "mG");
+  EXPECT_EQ(d.meta.field_unit, io::FieldUnit::kMilligauss);
   // As logged: the offsets in use (-bias) and the motor offset are still in.
   DatasetOptions o = ModelOptions();
   o.log_as_logged = true;

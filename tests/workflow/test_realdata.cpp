@@ -68,7 +68,7 @@ TEST(RealData, DroneLogWithUnitsInTheNamesGivesTheTruth) {
   TempDir dir;
   const std::string p = dir.Write("drone.csv", DroneCsv(c, d));
   const LoadedDataset L = LoadDataset(p, DroneOptions(c));
-  EXPECT_EQ(L.meta.field_unit, "uT");
+  EXPECT_EQ(L.meta.field_unit, io::FieldUnit::kMicrotesla);
   EXPECT_EQ(L.meta.time_unit, "us");
   EXPECT_EQ(L.meta.position_units, "deg,m");
   ASSERT_EQ(L.meta.channel_units, (std::vector<std::string>{"mA"}));
@@ -277,7 +277,7 @@ TEST(RealData, GroundSoftwareColumnNames) {
         "MagX_uT,MagY_uT,MagZ_uT"}) {
     const std::string p = dir.Write("n.csv", header + "\n30,-20,10\n31,-19,11\n");
     const LoadedDataset L = LoadDataset(p, {});
-    EXPECT_EQ(L.meta.field_unit, "uT") << header;
+    EXPECT_EQ(L.meta.field_unit, io::FieldUnit::kMicrotesla) << header;
     EXPECT_EQ(L.data.raw_nT(0, 0), 30000.0) << header;
   }
   // MagX without a unit is nT (the documented default).

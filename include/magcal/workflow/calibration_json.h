@@ -14,12 +14,46 @@
 
 #include "magcal/core/sensor_model.h"
 #include "magcal/estimation/calibrate.h"
+#include "magcal/io/units.h"
 #include "magcal/workflow/calibration_bins.h"
 
 namespace magcal::workflow {
 
 /// Schema identifier written to and required in every file.
 inline constexpr std::string_view kCalibrationSchema = "magcal-calibration/1";
+
+/// What a calibration file holds (JSON "kind").
+enum class CalibrationKind {
+  kCalibration,  ///< "calibration": a fit
+  kTruth,        ///< "truth": the model a simulation used
+};
+inline constexpr CalibrationKind kCalibrationKinds[] = {CalibrationKind::kCalibration,
+                                                        CalibrationKind::kTruth};
+/// The JSON name of a kind ("calibration", "truth").
+std::string_view ToString(CalibrationKind kind);
+/// The kind of a JSON name; throws InputError naming `context` and the valid names otherwise.
+CalibrationKind ParseCalibrationKind(std::string_view text, const std::string& context = "kind");
+
+/// Where the reference magnitude R comes from: what DatasetOptions asks for and what a
+/// calibration file records (JSON "reference.source").
+enum class ReferenceSource {
+  kNone,             ///< "none": no reference (apply, or data read only for its field)
+  kColumn,           ///< "column": a column of the data (DatasetOptions::ref_column)
+  kConstant,         ///< "constant": a constant (DatasetOptions::ref_constant_nT)
+  kUnknownConstant,  ///< "unknown-constant": constant but unknown; the fit estimates it
+  kModel,            ///< "model": a geomagnetic model at each sample's position and time
+  kSimulated,        ///< "simulated": a simulation's own field (truth files; never read)
+};
+inline constexpr ReferenceSource kReferenceSources[] = {
+    ReferenceSource::kNone,     ReferenceSource::kColumn,
+    ReferenceSource::kConstant, ReferenceSource::kUnknownConstant,
+    ReferenceSource::kModel,    ReferenceSource::kSimulated};
+/// The JSON name of a reference source ("none", "column", "constant", "unknown-constant",
+/// "model", "simulated").
+std::string_view ToString(ReferenceSource source);
+/// The reference source of a JSON name; throws InputError naming `context` and the valid names.
+ReferenceSource ParseReferenceSource(std::string_view text,
+                                     const std::string& context = "reference.source");
 
 /// What a staged fit held (`magcal calibrate --prior/--fix`): the prior calibration it started
 /// from and the groups and single parameters held. Empty when the fit held nothing.
@@ -38,8 +72,7 @@ struct StagedFitRecord {
 
 /// Where the fitted data came from and how it was read.
 struct CalibrationMetadata {
-  /// "calibration" (a fit) or "truth" (the model a simulation used).
-  std::string kind = "calibration";
+  CalibrationKind kind = CalibrationKind::kCalibration;
   std::string magcal_version;  ///< set by the writer if empty
   std::string created_utc;     ///< ISO 8601 UTC; set by the writer if empty
   std::string input_file;      ///< the data file as the user named it (may be empty)
@@ -47,16 +80,17 @@ struct CalibrationMetadata {
   /// The telemetry channels, in the order of the S columns, and their units ("" if unknown).
   std::vector<std::string> channel_names;
   std::vector<std::string> channel_units;
-  /// The field columns the data came from (x, y, z), their unit as read ("nT", "uT", "mG", "G",
-  /// "counts") and the factor that converted them to nT. Parameters are always in nT.
+  /// The field columns the data came from (x, y, z), their unit as read (JSON "nT", "uT", "mG",
+  /// "G", "counts": io::ToString) and the factor that converted them to nT. Parameters are always
+  /// in nT.
   std::vector<std::string> field_columns;
-  std::string field_unit = "nT";
+  io::FieldUnit field_unit = io::FieldUnit::kNanotesla;
   double field_scale_to_nT = 1.0;
-  /// How the reference magnitude was obtained: "column", "constant", "unknown-constant",
-  /// "model", "simulated"; `reference_detail` names the column, model or TLE file.
-  std::string reference_source = "column";
+  /// How the reference magnitude was obtained; `reference_detail` names the column, model or
+  /// TLE file.
+  ReferenceSource reference_source = ReferenceSource::kColumn;
   std::string reference_detail;
-  double reference_constant_nT = 0.0;  ///< the constant, for reference_source "constant"
+  double reference_constant_nT = 0.0;  ///< the constant, for ReferenceSource::kConstant
   /// How the data were read, so that another data set with the same columns is read the same
   /// way (OptionsFromCalibration). Empty / 0 when not used.
   std::string time_column;  ///< the time column as written

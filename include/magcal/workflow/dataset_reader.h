@@ -17,15 +17,6 @@
 
 namespace magcal::workflow {
 
-/// Where the reference magnitude R comes from.
-enum class ReferenceSource {
-  kNone,             ///< no reference (apply, or data read only for its field)
-  kColumn,           ///< a column of the data (DatasetOptions::ref_column)
-  kConstant,         ///< a constant (DatasetOptions::ref_constant_nT)
-  kUnknownConstant,  ///< constant but unknown: the fit estimates it
-  kModel,            ///< a geomagnetic model at each sample's position and time
-};
-
 /// What to read and how. Plain struct with documented defaults.
 struct DatasetOptions {
   /// Field columns x,y,z; empty detects bx,by,bz / mag_x,... (see columns.h).
