@@ -12,58 +12,21 @@
 #include <string>
 #include <vector>
 
-#include "magcal/io/csv_reader.h"
+#include "common/cli_fixture.h"
 #include "common/run_cli.h"
+#include "magcal/io/csv_reader.h"
 #include "magcal/workflow/calibration_json.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using magcal::testing::ReadAll;
+using magcal::testing::Result;
 
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class Cli : public ::testing::Test {
+class Cli : public magcal::testing::CliFixture {
  protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "magcal_cli_XXXXXX").string();
-    dir_ = ::mkdtemp(templ.data());
-    work_ = dir_ / "work";
-    fs::create_directory(work_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  /// Runs `magcal ARGS` in the work directory; stdout and stderr are captured outside it.
-  Result Run(const std::string& args, const std::string& stdin_file = "") {
-    magcal::testing::CliOptions o;
-    o.workdir = work_.string();
-    o.stdin_file = stdin_file;
-    const magcal::testing::CliResult c = magcal::testing::RunCli(args, o);
-    return {c.status, c.out, c.err};
-  }
-  std::string Write(const std::string& name, const std::string& text) {
-    std::ofstream(work_ / name, std::ios::binary) << text;
-    return (work_ / name).string();
-  }
-  std::string P(const std::string& name) const { return (work_ / name).string(); }
-  std::vector<std::string> Entries() const {
-    std::vector<std::string> v;
-    for (const auto& e : fs::directory_iterator(work_)) v.push_back(e.path().filename().string());
-    std::sort(v.begin(), v.end());
-    return v;
-  }
+  Cli() : CliFixture(magcal::testing::WorkDir::kSubdirectory) {}
   /// A small valid data file: a bias-only sensor over a few directions at |B| = 48500 nT.
   std::string GroundCsv(const std::string& name) {
     std::string s = "time,bx,by,bz\n";
@@ -76,8 +39,6 @@ class Cli : public ::testing::Test {
     }
     return Write(name, s);
   }
-
-  fs::path dir_, work_;
 };
 
 bool Has(const std::string& text, const std::string& part) {

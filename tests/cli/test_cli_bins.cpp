@@ -7,12 +7,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
+#include "common/cli_fixture.h"
 #include "common/run_cli.h"
 #include "magcal/workflow/calibration_json.h"
 
@@ -20,22 +21,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class CliBins : public ::testing::Test {
+class CliBins : public magcal::testing::CliFixture {
  protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "magcal_bins_XXXXXX").string();
-    dir_ = ::mkdtemp(templ.data());
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
   magcal::testing::CliResult Run(const std::string& args) {
     magcal::testing::CliOptions o;
-    o.workdir = dir_.string();
+    o.workdir = work_.string();
     return magcal::testing::RunCli(args, o);
   }
-  std::string P(const std::string& name) const { return (dir_ / name).string(); }
   /// Three days at 0.02 Hz whose bias drifts by 20, -20, 10 nT/day.
   void SimulateThreeDays() {
     const auto r = Run(
@@ -43,7 +35,6 @@ class CliBins : public ::testing::Test {
         "20,-20,10 -o sim.csv");
     ASSERT_EQ(r.status, 0) << r.err;
   }
-  fs::path dir_;
 };
 
 /// RMS of b_cal_nT − bref_nT over an applied CSV (nT).

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/cli_fixture.h"
 #include "common/realdata_gen.h"
 #include "common/run_cli.h"
 #include "magcal/workflow/calibration_json.h"
@@ -18,37 +19,11 @@ namespace fs = std::filesystem;
 using magcal::testing::Csv;
 using magcal::testing::Num;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using magcal::testing::Has;
+using magcal::testing::Result;
 
-bool Has(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
-}
-
-class CliRealData : public ::testing::Test {
+class CliRealData : public magcal::testing::CliFixture {
  protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "magcal_real_XXXXXX").string();
-    dir_ = ::mkdtemp(templ.data());
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  Result Run(const std::string& args) {
-    magcal::testing::CliOptions o;
-    o.workdir = dir_.string();
-    const magcal::testing::CliResult c = magcal::testing::RunCli(args, o);
-    return {c.status, c.out, c.err};
-  }
-  std::string Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name, std::ios::binary) << text;
-    return (dir_ / name).string();
-  }
-  std::string P(const std::string& name) const { return (dir_ / name).string(); }
-
   // A drone log converted to CSV: boot microseconds, the field in µT, the current in mA, GPS
   // height in metres. Time zero (boot) is 123.456789 s before the first sample.
   void DroneCsv(const std::string& name, std::uint64_t seed) {
@@ -66,8 +41,6 @@ class CliRealData : public ::testing::Test {
   }
   // The UTC of boot for DroneCsv: its first sample is at 2025-01-01T00:00:00Z.
   static std::string Boot() { return Num(1735689600.0 - 123.456789); }
-
-  fs::path dir_;
 };
 
 TEST_F(CliRealData, DroneLogCalibratesAndTheCalibrationIsReused) {

@@ -11,6 +11,7 @@
 #include <random>
 #include <string>
 
+#include "common/cli_fixture.h"
 #include "common/realdata_gen.h"
 #include "common/run_cli.h"
 #include "magcal/core/angles.h"
@@ -27,37 +28,11 @@ using magcal::testing::Csv;
 using magcal::testing::Num;
 namespace param = magcal::param;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using magcal::testing::Has;
+using magcal::testing::Result;
 
-bool Has(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
-}
-
-class CliStaged : public ::testing::Test {
+class CliStaged : public magcal::testing::CliFixture {
  protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "magcal_staged_XXXXXX").string();
-    dir_ = ::mkdtemp(templ.data());
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  Result Run(const std::string& args) {
-    magcal::testing::CliOptions o;
-    o.workdir = dir_.string();
-    const magcal::testing::CliResult c = magcal::testing::RunCli(args, o);
-    return {c.status, c.out, c.err};
-  }
-  std::string Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name, std::ios::binary) << text;
-    return (dir_ / name).string();
-  }
-  std::string P(const std::string& name) const { return (dir_ / name).string(); }
-
   /// A recording of the drone truth with `channels` (columns "<name>_A"); no channels: a ground
   /// recording with the motors off. Returns |B| at the place (nT).
   double RigCsv(const std::string& name, const std::vector<std::string>& channels, int samples,
@@ -79,8 +54,6 @@ class CliStaged : public ::testing::Test {
           }));
     return d.field_nT;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(CliStaged, GroundThenFlightRecoversSWithShapeAndBiasHeld) {

@@ -13,55 +13,19 @@
 #include <string>
 #include <vector>
 
+#include "common/cli_fixture.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using magcal::testing::Has;
+using magcal::testing::ReadAll;
+using magcal::testing::Result;
 
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-bool Has(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
-class Robust : public ::testing::Test {
+class Robust : public magcal::testing::CliFixture {
  protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "magcal_robust_XXXXXX").string();
-    dir_ = ::mkdtemp(templ.data());
-    work_ = dir_ / "work";
-    fs::create_directory(work_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  /// Runs `magcal ARGS` (a shell command line) in the work directory.
-  Result Run(const std::string& args) {
-    const std::string cmd = "cd '" + work_.string() + "' && '" MAGCAL_CLI_PATH "' " + args +
-                            " > '" + (dir_ / "stdout").string() + "' 2> '" +
-                            (dir_ / "stderr").string() + "'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadAll(dir_ / "stdout");
-    r.err = ReadAll(dir_ / "stderr");
-    return r;
-  }
-  std::string Write(const std::string& name, const std::string& text) {
-    std::ofstream(work_ / name, std::ios::binary) << text;
-    return (work_ / name).string();
-  }
-  std::string P(const std::string& name) const { return (work_ / name).string(); }
+  Robust() : CliFixture(magcal::testing::WorkDir::kSubdirectory) {}
   /// A short simulated pass and its calibration (cal.json), made once per test that needs it.
   void MakeCalibration() {
     ASSERT_EQ(Run("simulate --duration 1200 -o pass.csv").code, 0);
@@ -69,8 +33,6 @@ class Robust : public ::testing::Test {
         Run("calibrate pass.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT -o cal.json");
     ASSERT_EQ(r.code, 0) << r.err;
   }
-
-  fs::path dir_, work_;
 };
 
 // A calibration JSON nested 10^4..2x10^5 levels deep overflowed the stack of every command that
@@ -94,16 +56,16 @@ TEST_F(Robust, DeeplyNestedCalibrationJsonIsRefusedByEveryReader) {
 TEST_F(Robust, EndlessInputIsRefusedAtTheReadersLimit) {
   Write("d.csv", "bx,by,bz\n1,2,3\n");
   const struct {
-    std::string args, limit;
+    std::string args, limit, stdin_file;
   } cases[] = {
-      {"apply /dev/zero d.csv", "limit of 16 MiB"},
-      {"export - < /dev/zero", "limit of 16 MiB"},
-      {"simulate --config /dev/zero -o p.csv", "limit of 16 MiB"},
-      {"orbit --tle /dev/zero", "limit of 64 MiB"},
-      {"field --model /dev/zero --lat 10 --lon 20 --date 2025-01-01", "limit of 16 MiB"},
+      {"apply /dev/zero d.csv", "limit of 16 MiB", ""},
+      {"export -", "limit of 16 MiB", "/dev/zero"},
+      {"simulate --config /dev/zero -o p.csv", "limit of 16 MiB", ""},
+      {"orbit --tle /dev/zero", "limit of 64 MiB", ""},
+      {"field --model /dev/zero --lat 10 --lon 20 --date 2025-01-01", "limit of 16 MiB", ""},
   };
   for (const auto& c : cases) {
-    const Result r = Run(c.args);
+    const Result r = Run(c.args, c.stdin_file);
     EXPECT_EQ(r.code, 1) << c.args << ": " << r.err;
     EXPECT_TRUE(Has(r.err, c.limit)) << c.args << ": " << r.err;
     EXPECT_LT(r.err.size(), 1000u) << c.args;
