@@ -1,13 +1,16 @@
 // magcal calibrate: CSV -> fitted calibration (JSON) + a summary a person reads.
-#include <iostream>
 #include <algorithm>
+#include <iostream>
 #include <limits>
-#include <optional>
 #include <memory>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <variant>
+#include <vector>
 
 #include "cli_common.h"
 #include "commands.h"
-#include "progress_display.h"
 #include "magcal/core/error.h"
 #include "magcal/estimation/binned_fit.h"
 #include "magcal/estimation/calibrate.h"
@@ -18,6 +21,7 @@
 #include "magcal/workflow/dataset_reader.h"
 #include "magcal/workflow/plausibility.h"
 #include "magcal/workflow/staged_fit.h"
+#include "progress_display.h"
 
 namespace magcal::cli {
 namespace {
@@ -286,6 +290,32 @@ void Run(const CalibrateFlags& f) {
   }
 }
 
+/// One flag of a group: its name(s), the variable it sets and its help. A bool is a switch; a
+/// list takes one value per occurrence (repeatable); the others take one value.
+struct Flag {
+  const char* name;
+  std::variant<std::string*, double*, int*, bool*, std::vector<std::string>*> target;
+  const char* help;
+};
+
+/// Adds `flags` to `cmd`, in order (the order of --help).
+void AddFlagGroup(CLI::App* cmd, std::initializer_list<Flag> flags) {
+  for (const Flag& flag : flags) {
+    std::visit(
+        [&](auto* target) {
+          using T = std::remove_pointer_t<decltype(target)>;
+          if constexpr (std::is_same_v<T, bool>) {
+            cmd->add_flag(flag.name, *target, flag.help);
+          } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+            cmd->add_option(flag.name, *target, flag.help)->expected(1);
+          } else {
+            cmd->add_option(flag.name, *target, flag.help);
+          }
+        },
+        flag.target);
+  }
+}
+
 }  // namespace
 
 void AddCalibrateCommand(CLI::App& app) {
@@ -295,54 +325,58 @@ void AddCalibrateCommand(CLI::App& app) {
       "Fit a calibration from field magnitudes (no attitude needed) and write its JSON");
   cmd->add_option("input", f->input, "data CSV ('-' for stdin)")->required();
   cmd->add_option("-o,--output", f->output, "calibration JSON to write ('-' for stdout)");
-  cmd->add_option("--level", f->level,
-                  "bias, bias-scale, constant, full, or all (compare them; the best by BIC is "
-                  "selected). Default: full with --aux, else constant");
-  cmd->add_option("--loss", f->loss, "squared (default), huber or cauchy");
-  cmd->add_option("--loss-scale", f->loss_scale_nT,
-                  "robust loss scale, nT (default 0: 2.5 x robust sigma of the start)");
-  cmd->add_option("--max-iterations", f->max_iterations, "Levenberg-Marquardt iterations (50)");
-  cmd->add_option("--threads", f->threads, "threads for the normal equations (1)");
-  cmd->add_flag("--time-shift", f->time_shift,
-                "estimate the time shift tau (s) of the telemetry channels against the "
-                "magnetometer (needs a time column and the full level)");
-  cmd->add_option("--time-shift-max", f->time_shift_max_s,
-                  "bound of |tau| and of the start's profile over tau, s (2)");
-  cmd->add_option("--temperature-scale", f->temperature_scale,
-                  "estimate scale factors linear in this temperature channel (degC; one of "
-                  "--aux)");
-  cmd->add_option("--temperature-ref", f->temperature_ref_degC,
-                  "theta0 of --temperature-scale, degC (default: the channel's mean)");
-  cmd->add_flag("--vector", f->vector,
-                "attitude-aided vector calibration: fit T, bias, S and the alignment rotation "
-                "to the model's field vectors rotated by the attitude (needs --attitude-columns "
-                "and --ref-model)");
-  cmd->add_option("--attitude-columns", f->attitude_columns,
-                  "the four attitude quaternion columns in the file's order, e.g. "
-                  "qw,qx,qy,qz (scalar-first) or qx,qy,qz,qw (with --attitude-convention "
-                  "scalar-last)");
-  cmd->add_option("--attitude-convention", f->attitude_convention,
-                  "comma list: scalar-first|scalar-last, body-to-ref|ref-to-body, hamilton|jpl "
-                  "(default scalar-first,body-to-ref,hamilton: PX4 vehicle_attitude.q)");
-  cmd->add_option("--attitude-frame", f->attitude_frame,
-                  "frame the attitude rotates the body into: ned (default), ecef or teme");
-  cmd->add_option("--prior", f->prior,
-                  "calibration JSON (e.g. a ground calibration) whose values the parameters "
-                  "held by --fix (and those the level does not fit) take; channels map by name");
-  cmd->add_option("--fix", f->fix,
-                  "hold parameters: groups scale, angles, shape (= scale,angles), bias, channels "
-                  "at the --prior values, or NAME[=VALUE] (e.g. bias_x_nT=120, rho_rad); comma "
-                  "lists, repeatable. Example: --prior ground.json --fix shape,bias fits only S")
-      ->expected(1);
-  cmd->add_option("--bins", f->bins,
-                  "parameters that change with time: bins of day, week (ISO), month (UTC) or a "
-                  "number of days; the --per-bin groups are fitted per bin, the rest shared "
-                  "(needs a time column)");
-  cmd->add_option("--bin-column", f->bin_column,
-                  "bins by the values of this column (a pass or data-set id) instead of time");
-  cmd->add_option("--per-bin", f->per_bin,
-                  "parameter groups fitted per bin with --bins/--bin-column: comma list of "
-                  "scale, angles, shape, bias, channels (default bias)");
+  AddFlagGroup(  // the fit
+      cmd,
+      {{"--level", &f->level,
+        "bias, bias-scale, constant, full, or all (compare them; the best by BIC is selected). "
+        "Default: full with --aux, else constant"},
+       {"--loss", &f->loss, "squared (default), huber or cauchy"},
+       {"--loss-scale", &f->loss_scale_nT,
+        "robust loss scale, nT (default 0: 2.5 x robust sigma of the start)"},
+       {"--max-iterations", &f->max_iterations, "Levenberg-Marquardt iterations (50)"},
+       {"--threads", &f->threads, "threads for the normal equations (1)"}});
+  AddFlagGroup(  // model terms
+      cmd, {{"--time-shift", &f->time_shift,
+             "estimate the time shift tau (s) of the telemetry channels against the magnetometer "
+             "(needs a time column and the full level)"},
+            {"--time-shift-max", &f->time_shift_max_s,
+             "bound of |tau| and of the start's profile over tau, s (2)"},
+            {"--temperature-scale", &f->temperature_scale,
+             "estimate scale factors linear in this temperature channel (degC; one of --aux)"},
+            {"--temperature-ref", &f->temperature_ref_degC,
+             "theta0 of --temperature-scale, degC (default: the channel's mean)"}});
+  AddFlagGroup(  // attitude-aided vector calibration
+      cmd, {{"--vector", &f->vector,
+             "attitude-aided vector calibration: fit T, bias, S and the alignment rotation to the "
+             "model's field vectors rotated by the attitude (needs --attitude-columns and "
+             "--ref-model)"},
+            {"--attitude-columns", &f->attitude_columns,
+             "the four attitude quaternion columns in the file's order, e.g. qw,qx,qy,qz "
+             "(scalar-first) or qx,qy,qz,qw (with --attitude-convention scalar-last)"},
+            {"--attitude-convention", &f->attitude_convention,
+             "comma list: scalar-first|scalar-last, body-to-ref|ref-to-body, hamilton|jpl (default "
+             "scalar-first,body-to-ref,hamilton: PX4 vehicle_attitude.q)"},
+            {"--attitude-frame", &f->attitude_frame,
+             "frame the attitude rotates the body into: ned (default), ecef or teme"}});
+  AddFlagGroup(  // staged calibration
+      cmd,
+      {{"--prior", &f->prior,
+        "calibration JSON (e.g. a ground calibration) whose values the parameters held by --fix "
+        "(and those the level does not fit) take; channels map by name"},
+       {"--fix", &f->fix,
+        "hold parameters: groups scale, angles, shape (= scale,angles), bias, channels at the "
+        "--prior values, or NAME[=VALUE] (e.g. bias_x_nT=120, rho_rad); comma lists, "
+        "repeatable. Example: --prior ground.json --fix shape,bias fits only S"}});
+  AddFlagGroup(  // parameters that change with time
+      cmd,
+      {{"--bins", &f->bins,
+        "parameters that change with time: bins of day, week (ISO), month (UTC) or a number of "
+        "days; the --per-bin groups are fitted per bin, the rest shared (needs a time column)"},
+       {"--bin-column", &f->bin_column,
+        "bins by the values of this column (a pass or data-set id) instead of time"},
+       {"--per-bin", &f->per_bin,
+        "parameter groups fitted per bin with --bins/--bin-column: comma list of scale, angles, "
+        "shape, bias, channels (default bias)"}});
   f->data.Register(cmd, /*reference=*/true);
   f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });
