@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <stdexcept>
 #include <thread>
 
 #include "closed_form_detail.h"
@@ -417,9 +418,9 @@ LmResult MinimizeLevenbergMarquardt(
   if (!options.IsValid(&why)) throw InputError("fit options: " + why);
   // Entries after R (e.g. the alignment rotation of the vector fit) are passed through.
   if (x0.size() < NumParameters(num_channels) + 1) {
-    throw InputError("the start vector has " + std::to_string(x0.size()) +
-                     " values, expected at least " +
-                     std::to_string(NumParameters(num_channels) + 1) + " (9 + 3K + 1)");
+    throw std::invalid_argument("the start vector has " + std::to_string(x0.size()) +
+                                " values, expected at least " +
+                                std::to_string(NumParameters(num_channels) + 1) + " (9 + 3K + 1)");
   }
   estimation_detail::DenseLmProblem<PartialSums> problem;
   problem.evaluate = normal;

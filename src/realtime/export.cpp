@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include "magcal/core/angles.h"
@@ -494,7 +495,7 @@ std::string ExportCalibration(const SensorModel& model,
     case ExportFormat::kArduPilot:
       return ExportArduPilotParams(model, channel_names, options);
   }
-  throw InputError("unknown export format");
+  throw std::logic_error("ExportCalibration: an ExportFormat value outside the enum");
 }
 
 }  // namespace magcal

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "magcal/core/error.h"
 #include "magcal/core/sphere_grid.h"
@@ -10,7 +11,8 @@
 namespace magcal::report {
 
 SphereCoverage::SphereCoverage(int num_lon, int num_lat) : num_lon_(num_lon), num_lat_(num_lat) {
-  if (num_lon < 1 || num_lat < 1) throw InputError("coverage grid needs at least one cell");
+  if (num_lon < 1 || num_lat < 1)
+    throw std::invalid_argument("coverage grid needs at least one cell");
   counts_.assign(static_cast<std::size_t>(num_lon) * num_lat, 0);
 }
 

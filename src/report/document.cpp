@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "magcal/core/error.h"
 
@@ -60,8 +61,8 @@ Document& Document::List(std::vector<std::string> items) {
 Document& Document::AddTable(Table table) {
   for (const auto& row : table.rows) {
     if (row.size() != table.header.size()) {
-      throw InputError("document: a table row has " + std::to_string(row.size()) + " cells for " +
-                       std::to_string(table.header.size()) + " columns");
+      throw std::invalid_argument("document: a table row has " + std::to_string(row.size()) +
+                                  " cells for " + std::to_string(table.header.size()) + " columns");
     }
   }
   Block b;

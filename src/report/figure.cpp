@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <stdexcept>
 #include <tuple>
 
 #include "magcal/core/angles.h"
@@ -128,7 +129,7 @@ Figure& Figure::SetYTicks(std::vector<Tick> ticks) {
 
 Figure& Figure::AddLine(const std::vector<double>& x, const std::vector<double>& y,
                         std::string label, Color color, double width_px, bool dashed) {
-  if (x.size() != y.size()) throw InputError("figure: line x and y sizes differ");
+  if (x.size() != y.size()) throw std::invalid_argument("figure: line x and y sizes differ");
   Series s;
   s.kind = Kind::kLine;
   s.x = x;
@@ -144,7 +145,7 @@ Figure& Figure::AddLine(const std::vector<double>& x, const std::vector<double>&
 
 Figure& Figure::AddPoints(const std::vector<double>& x, const std::vector<double>& y,
                           std::string label, Color color, double radius_px) {
-  if (x.size() != y.size()) throw InputError("figure: point x and y sizes differ");
+  if (x.size() != y.size()) throw std::invalid_argument("figure: point x and y sizes differ");
   Series s;
   s.kind = Kind::kPoints;
   s.x = x;
@@ -160,7 +161,8 @@ Figure& Figure::AddPoints(const std::vector<double>& x, const std::vector<double
 Figure& Figure::AddHistogram(const std::vector<double>& edges, const std::vector<double>& counts,
                              std::string label, Color fill) {
   if (edges.size() != counts.size() + 1 || counts.empty()) {
-    throw InputError("figure: a histogram needs counts.size() + 1 edges and at least one bin");
+    throw std::invalid_argument(
+        "figure: a histogram needs counts.size() + 1 edges and at least one bin");
   }
   for (std::size_t i = 0; i + 1 < edges.size(); ++i) {
     if (!(edges[i + 1] > edges[i])) throw InputError("figure: histogram edges must increase");
@@ -188,7 +190,7 @@ Figure& Figure::SetCategories(std::vector<std::string> categories) {
 Figure& Figure::AddBars(const std::vector<double>& values, std::string label, Color fill,
                         int value_decimals) {
   if (categories_.empty() || values.size() != categories_.size()) {
-    throw InputError("figure: bars need one value per category (SetCategories first)");
+    throw std::invalid_argument("figure: bars need one value per category (SetCategories first)");
   }
   Series s;
   s.kind = Kind::kBars;

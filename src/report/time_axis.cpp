@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
@@ -9,7 +10,7 @@
 namespace magcal::report {
 
 GappedLine BreakAtGaps(const std::vector<double>& x, const std::vector<double>& y, double max_gap) {
-  if (x.size() != y.size()) throw InputError("a line needs as many x as y values");
+  if (x.size() != y.size()) throw std::invalid_argument("a line needs as many x as y values");
   GappedLine out;
   if (!(max_gap > 0) && x.size() > 2) {
     std::vector<double> steps;

@@ -8,6 +8,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "alignment_json.h"
 #include "magcal/core/bounded_input.h"
@@ -600,8 +601,8 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
   json levels = json::array();
   for (std::size_t i = 0; i < file.levels.size(); ++i) {
     if (file.levels[i].channel_names != m.channel_names) {
-      throw InputError("internal: level " + std::to_string(i) +
-                       " has other channel names than the file's metadata");
+      throw std::logic_error("internal: level " + std::to_string(i) +
+                             " has other channel names than the file's metadata");
     }
     levels.push_back(LevelToJson(file.levels[i], static_cast<int>(i) == file.selected));
   }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "magcal/core/error.h"
 #include "magcal/report/coverage.h"
@@ -43,12 +44,14 @@ TEST(Document, MarkdownTableRoundTripsThroughTheParser) {
   EXPECT_EQ(parsed[2][1], "-2");
 }
 
-TEST(Document, BadTableAndMissingImageAreInputErrors) {
+// A table whose rows disagree with its header is the caller's bug (std::invalid_argument); a
+// missing image is the user's (InputError).
+TEST(Document, BadTableIsABugAndAMissingImageAnInputError) {
   Document doc;
   Table t;
   t.header = {"a", "b"};
   t.rows = {{"only one"}};
-  EXPECT_THROW(doc.AddTable(t), InputError);
+  EXPECT_THROW(doc.AddTable(t), std::invalid_argument);
   Document with_image;
   with_image.Image("missing.png", "caption");
   EXPECT_THROW(with_image.ToHtml("t", "/nonexistent-dir"), InputError);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "magcal/core/error.h"
@@ -145,10 +146,11 @@ TEST(Figure, HistogramBarsAndPointsRender) {
 
 TEST(Figure, BadInputIsAnInputError) {
   Figure f;
-  EXPECT_THROW(f.AddLine({1, 2}, {1}, "x", okabe_ito::kBlue), InputError);
-  EXPECT_THROW(f.AddHistogram({0, 1}, {1, 2}, "h", okabe_ito::kBlue), InputError);
+  // A caller's bug (sizes that disagree): std::invalid_argument; bad values: InputError.
+  EXPECT_THROW(f.AddLine({1, 2}, {1}, "x", okabe_ito::kBlue), std::invalid_argument);
+  EXPECT_THROW(f.AddHistogram({0, 1}, {1, 2}, "h", okabe_ito::kBlue), std::invalid_argument);
   EXPECT_THROW(f.AddHistogram({1, 0}, {1}, "h", okabe_ito::kBlue), InputError);
-  EXPECT_THROW(f.AddBars({1, 2}, "b", okabe_ito::kBlue), InputError);  // no categories
+  EXPECT_THROW(f.AddBars({1, 2}, "b", okabe_ito::kBlue), std::invalid_argument);  // no categories
   EXPECT_THROW(f.SetXRange(1, 1), InputError);
   EXPECT_THROW(Figure(10, 10), InputError);
   EXPECT_THROW(SineFigure().SavePng("/nonexistent-dir/x.png"), InputError);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
@@ -36,7 +37,7 @@ TEST(BreakAtGaps, InsertsOneBreakPerGapAndKeepsEveryPoint) {
   x.resize(10);
   y.resize(10);
   EXPECT_EQ(BreakAtGaps(x, y).gaps, 0);
-  EXPECT_THROW(BreakAtGaps(x, {1.0}), InputError);
+  EXPECT_THROW(BreakAtGaps(x, {1.0}), std::invalid_argument);
 }
 
 TEST(UtcTimeAxis, LabelsReadBackAsTheTicksUtcTime) {

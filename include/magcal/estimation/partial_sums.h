@@ -135,6 +135,8 @@ std::vector<FitResult> CompareModelLevelsFromSums(const SumFunction& sums,
 /// parameters `free` of the extended vector x (a kNormal pass). The driver Calibrate() uses.
 /// x0 holds at least 9 + 3K + 1 values; further entries (e.g. the alignment rotation of the
 /// vector fit, vector_calibration.h) are free or held like the others and never checked.
+/// Throws InputError for invalid options and std::invalid_argument (a bug of the caller) for an
+/// x0 shorter than 9 + 3K + 1.
 struct LmResult {
   Eigen::VectorXd x;   ///< extended vector at the solution
   PartialSums normal;  ///< kNormal sums at the solution
