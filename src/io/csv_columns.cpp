@@ -5,16 +5,18 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
-#include <deque>
-#include <new>
 #include <cstring>
+#include <deque>
 #include <limits>
+#include <new>
 #include <stdexcept>
 #include <thread>
 
 #include "csv_cells.h"
 #include "magcal/core/error.h"
+#include "magcal/core/huge_pages.h"
 #include "magcal/io/csv_reader.h"
 
 namespace magcal::io {
@@ -23,15 +25,42 @@ namespace csv_detail {
 
 namespace {
 constexpr std::size_t kMapBytes = std::size_t{64} << 10;
-}
+constexpr std::size_t kHugePage = kHugePageBytes;
 
+std::size_t MappedBytes(std::size_t bytes) {
+  return bytes >= kHugePage ? (bytes + kHugePage - 1) / kHugePage * kHugePage : bytes;
+}
+}  // namespace
+
+// Why not malloc: on a virtual machine a page fault costs microseconds, and a 10^7-row read
+// touches gigabytes of fresh pages. A block of 2 MiB or more is mapped 2 MiB-aligned and
+// advised for transparent huge pages (one fault per 2 MiB where the kernel allows it, i.e. THP
+// "madvise" or "always"); a smaller mapped block is populated at once (MAP_POPULATE: its pages
+// are zero-filled by the kernel in one call instead of one trap each). Both come back to the
+// system at once when freed.
 void* AllocatePages(std::size_t bytes) {
   if (bytes < kMapBytes) {
     if (void* p = std::malloc(bytes > 0 ? bytes : 1)) return p;
     throw std::bad_alloc();
   }
-  void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (p == MAP_FAILED) throw std::bad_alloc();
+  const std::size_t size = MappedBytes(bytes);
+  if (size < kHugePage) {
+    void* p = ::mmap(nullptr, size, PROT_READ | PROT_WRITE,
+                     MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    return p;
+  }
+  // Over-map by one huge page and trim both ends to an aligned range.
+  void* raw =
+      ::mmap(nullptr, size + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (raw == MAP_FAILED) throw std::bad_alloc();
+  const auto base = reinterpret_cast<std::uintptr_t>(raw);
+  const std::uintptr_t aligned = (base + kHugePage - 1) & ~(std::uintptr_t{kHugePage} - 1);
+  if (aligned > base) ::munmap(raw, aligned - base);
+  const std::size_t tail = (base + size + kHugePage) - (aligned + size);
+  if (tail > 0) ::munmap(reinterpret_cast<void*>(aligned + size), tail);
+  void* p = reinterpret_cast<void*>(aligned);
+  AdviseHugePages(p, size);  // advice only: without THP the pages are 4 KiB
   return p;
 }
 
@@ -39,7 +68,7 @@ void FreePages(void* p, std::size_t bytes) {
   if (bytes < kMapBytes) {
     std::free(p);
   } else {
-    ::munmap(p, bytes);
+    ::munmap(p, MappedBytes(bytes));
   }
 }
 
@@ -95,6 +124,8 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
   std::vector<std::string_view> fields;
   std::deque<std::string> unescaped;
   std::vector<bool> alive(width, true);
+  std::vector<char> wanted(job.num_fields, 0);  // the fields a request reads
+  for (const CsvColumn& c : cols) wanted[static_cast<std::size_t>(c.column)] = 1;
   std::string error;
   const char* p = job.begin;
   std::size_t line = 0;
@@ -114,14 +145,19 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
     std::size_t i = 0;
     while (i < text.size() && IsBlank(text[i])) ++i;
     if (i == text.size() || text[i] == job.options->comment) continue;
-    if (!csv_detail::SplitFields(text, job.options->delimiter, job.options->max_columns, &fields,
-                                 &unescaped, &error)) {
-      res->error = {line, -1, error};
-      break;
+    std::size_t num_fields = 0;
+    if (!csv_detail::SplitUnquotedFields(text, job.options->delimiter, wanted, &fields,
+                                         &num_fields)) {
+      if (!csv_detail::SplitFields(text, job.options->delimiter, job.options->max_columns, &fields,
+                                   &unescaped, &error)) {
+        res->error = {line, -1, error};
+        break;
+      }
+      num_fields = fields.size();
     }
-    if (fields.size() != job.num_fields) {
+    if (num_fields != job.num_fields) {
       res->error = {line, -1,
-                    "row has " + std::to_string(fields.size()) + " fields, the header has " +
+                    "row has " + std::to_string(num_fields) + " fields, the header has " +
                         std::to_string(job.num_fields) + " (unequal row length)"};
       break;
     }

@@ -8,6 +8,7 @@
 #include "column_resolution.h"
 #include "magcal/core/attitude.h"
 #include "magcal/core/error.h"
+#include "magcal/core/huge_pages.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
@@ -29,6 +30,17 @@ double Median(std::vector<double> v) {
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   return *mid;
+}
+
+// The median of value(j) over at most 2^17 evenly spaced j in [0, n): what the unit checks use.
+// A unit is off by a factor of 1000 or more, which such a median tells as well as all samples.
+template <class Value>
+double MedianOfSpaced(std::size_t n, const Value& value) {
+  const std::size_t step = std::max<std::size_t>(1, n >> 17);
+  std::vector<double> v;
+  v.reserve(n / step + 1);
+  for (std::size_t j = 0; j < n; j += step) v.push_back(value(j));
+  return Median(std::move(v));
 }
 
 /// Makes a series of angles continuous (steps of more than half a turn are taken as wraps), so
@@ -187,8 +199,7 @@ struct Loader {
   Eigen::MatrixXd aux_read;  // k_here x N
   Eigen::VectorXd ref, time;
   Eigen::Matrix3Xd raw, pos;
-  Eigen::Matrix4Xd att;  // attitude columns as read (file order)
-  std::vector<std::uint64_t> hashes;  // of each row's values, to find exact duplicates
+  Eigen::Matrix4Xd att;               // attitude columns as read (file order)
   std::vector<std::size_t> skipped;   // lines of skipped rows
 
   Loader(const std::string& p, const DatasetOptions& options, const io::CsvOptions& csv)
@@ -411,8 +422,18 @@ void Loader::Read() {
   pos.resize(3, cols.has_pos ? N : 0);
   const std::size_t att_at = pos_at + (cols.has_pos ? 3 : 0);
   att.resize(4, cols.att.empty() ? 0 : N);
+  out.lines.reserve(table.rows);
+  AdviseHugePages(out.lines.data(), table.rows * sizeof(std::size_t));
+  PopulatePages(out.lines.data(), table.rows * sizeof(std::size_t));
   out.lines.resize(table.rows);
-  hashes.resize(table.rows);
+  // The arrays are fresh and about to be written once, row by row: huge pages, mapped in at
+  // once, instead of one page fault per 4 KiB.
+  PrepareForWrite(raw);
+  PrepareForWrite(aux_read);
+  PrepareForWrite(ref);
+  PrepareForWrite(time);
+  PrepareForWrite(pos);
+  PrepareForWrite(att);
   const std::size_t w = table.width;
   Eigen::Index i = 0;
   for (io::CsvBlock& b : table.blocks) {  // each block freed once copied
@@ -429,8 +450,6 @@ void Loader::Read() {
         for (int a = 0; a < 4; ++a) att(a, i) = v[att_at + static_cast<std::size_t>(a)];
       }
       out.lines[static_cast<std::size_t>(i)] = b.lines[r];
-      hashes[static_cast<std::size_t>(i)] = io::RowHash(std::string_view(
-          reinterpret_cast<const char*>(v), w * sizeof(double)));
     }
     b = io::CsvBlock();
   }
@@ -452,12 +471,21 @@ void Loader::Read() {
 void Loader::Reorder() {
   const std::size_t n = out.lines.size();
   if (cols.time < 0 || n < 2) return;
-  const std::vector<double> t(time.data(), time.data() + time.size());
-  const io::RowOrder order = io::OrderRows(t, hashes, out.lines, src());
+  // Rows at the same time are exact duplicates when every value read is equal.
+  const auto same_row = [&](std::size_t a, std::size_t b) {
+    const auto ia = static_cast<Eigen::Index>(a), ib = static_cast<Eigen::Index>(b);
+    return raw.col(ia) == raw.col(ib) && aux_read.col(ia) == aux_read.col(ib) &&
+           (ref.size() == 0 || ref[ia] == ref[ib]) &&
+           (pos.cols() == 0 || pos.col(ia) == pos.col(ib)) &&
+           (att.cols() == 0 || att.col(ia) == att.col(ib));
+  };
+  const io::RowOrder order =
+      io::OrderRows(std::span<const double>(time.data(), static_cast<std::size_t>(time.size())),
+                    same_row, out.lines, src());
   for (auto& w : order.Warnings(src())) out.warnings.push_back(w);
   out.meta.duplicate_rows_dropped = order.duplicates;
   out.meta.rows_sorted = order.sorted();
-  if (order.keep.size() == n && !order.sorted()) return;
+  if (order.unchanged || (order.keep.size() == n && !order.sorted())) return;
   std::vector<Eigen::Index> idx(order.keep.begin(), order.keep.end());
   raw = Eigen::Matrix3Xd(raw(Eigen::all, idx));
   aux_read = Eigen::MatrixXd(aux_read(Eigen::all, idx));
@@ -590,14 +618,17 @@ void CheckReferenceUnit(const DatasetOptions& o, const Dataset& d, const std::st
     io::CheckReferenceMagnitude(o.ref_constant_nT, "--ref-constant",
                                 "give --ref-constant in nT (48 uT is 48000)", src);
   } else if (o.reference == ReferenceSource::kColumn && d.ref_nT.size() > 0) {
-    std::vector<double> r(d.ref_nT.data(), d.ref_nT.data() + d.ref_nT.size());
+    const double median =
+        MedianOfSpaced(static_cast<std::size_t>(d.ref_nT.size()),
+                       [&](std::size_t j) { return d.ref_nT[static_cast<Eigen::Index>(j)]; });
     const std::string base = io::StripUnitSuffix(o.ref_column);
     io::CheckReferenceMagnitude(
-        Median(std::move(r)), "the reference column '" + o.ref_column + "'",
+        median, "the reference column '" + o.ref_column + "'",
         io::UnitFromColumnName(o.ref_column)
             ? "check the column's unit suffix, or pass --no-unit-check for a weak field"
             : "the column has no unit, so it was read in the field's unit: name it with its "
-              "unit (" + base + "_nT, " + base + "_uT)",
+              "unit (" +
+                  base + "_nT, " + base + "_uT)",
         src);
   }
 }
@@ -636,11 +667,9 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
 
   // Plausibility of the unit, on the median magnitude as written in the file.
   if (options.check_units) {
-    std::vector<double> mag(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      mag[j] = L.raw.col(static_cast<Eigen::Index>(j)).norm() / L.scale;
-    }
-    io::CheckFieldMagnitude(Median(std::move(mag)), meta.field_unit, options.counts_scale_nT, src);
+    const double median = MedianOfSpaced(
+        n, [&](std::size_t j) { return L.raw.col(static_cast<Eigen::Index>(j)).norm() / L.scale; });
+    io::CheckFieldMagnitude(median, meta.field_unit, options.counts_scale_nT, src);
   }
 
   Dataset& d = out.data;
@@ -649,7 +678,14 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   if (L.cols.time >= 0) d.time_s = std::move(L.time);
   const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
   const Eigen::Index N = static_cast<Eigen::Index>(n);
-  d.aux.setZero(K, N);
+  // Every channel read from this file: its rows are already in the order asked for.
+  const bool all_here =
+      std::all_of(L.aux_here.begin(), L.aux_here.end(), [](int c) { return c >= 0; });
+  if (all_here) {
+    d.aux = std::move(L.aux_read);
+  } else {
+    d.aux.setZero(K, N);
+  }
   for (Eigen::Index k = 0, here = 0; k < K; ++k) {
     const int c = L.aux_here[static_cast<std::size_t>(k)];
     // The column's name as written, unless --aux named it without its unit ("i_px" for
@@ -658,7 +694,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
     d.aux_names.push_back(c >= 0 && io::FindName({header[static_cast<std::size_t>(c)]}, given) == 0
                               ? header[static_cast<std::size_t>(c)]
                               : given);
-    if (c >= 0) d.aux.row(k) = L.aux_read.row(here++);
+    if (c >= 0 && !all_here) d.aux.row(k) = L.aux_read.row(here++);
   }
   L.aux_read.resize(0, 0);
   if (L.cols.ref >= 0) d.ref_nT = std::move(L.ref);

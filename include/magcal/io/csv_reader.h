@@ -44,7 +44,7 @@ struct CsvOptions {
   char comment = '#';    ///< a line whose first non-blank character is this is skipped
   /// Read-block size, bytes: the input is read this much at a time (it grows up to
   /// max_line_bytes only if one line is longer).
-  std::size_t buffer_bytes = std::size_t{8} << 20;
+  std::size_t buffer_bytes = std::size_t{32} << 20;
   /// Longest line accepted, bytes (header or row, without its line end): 16 MiB. A longer line
   /// is refused naming this limit.
   std::size_t max_line_bytes = std::size_t{16} << 20;
@@ -191,16 +191,24 @@ class CsvReader {
   std::FILE* file_ = nullptr;
   bool owns_file_ = false;
   bool eof_ = false;
-  // The read buffer, not zero-filled: its pages are touched only as input is read into them.
+  // The read buffer, not zero-filled: its pages are touched only as input is read into them;
+  // from csv_detail::AllocatePages (huge pages when large).
   struct Buffer {
-    std::unique_ptr<char[]> bytes;
+    char* bytes = nullptr;
     std::size_t capacity = 0;
-    char* data() const { return bytes.get(); }
+    Buffer() = default;
+    Buffer(const Buffer&) = delete;
+    Buffer& operator=(const Buffer&) = delete;
+    ~Buffer() {
+      if (bytes) csv_detail::FreePages(bytes, capacity);
+    }
+    char* data() const { return bytes; }
     std::size_t size() const { return capacity; }
     void Grow(std::size_t n, std::size_t keep) {
-      std::unique_ptr<char[]> b(new char[n]);
-      if (keep > 0) std::copy(bytes.get(), bytes.get() + keep, b.get());
-      bytes = std::move(b);
+      char* b = static_cast<char*>(csv_detail::AllocatePages(n));
+      if (keep > 0) std::copy(bytes, bytes + keep, b);
+      if (bytes) csv_detail::FreePages(bytes, capacity);
+      bytes = b;
       capacity = n;
     }
   };
