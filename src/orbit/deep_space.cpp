@@ -29,6 +29,8 @@ constexpr double kRptim = 4.37526908801129966e-3;  // Earth rotation rate (rad/m
 
 }  // namespace
 
+// Longer than the usual limit on purpose: a step-by-step transcription of the published dscom
+// (same variable names and order), so that it can be checked line by line against the paper.
 DeepSpaceCommon ComputeDeepSpaceCommon(double epoch_days_1950, Sgp4::Coefficients& c) {
   DeepSpaceCommon d{};
   const double ep = c.ecco, argpp = c.argpo, inclp = c.inclo, nodep = c.nodeo;
@@ -265,6 +267,8 @@ void ApplyDeepSpacePeriodics(const Sgp4::Coefficients& c, double t, Sgp4Mode mod
   }
 }
 
+// Longer than the usual limit on purpose: a step-by-step transcription of the published dsinit
+// (same variable names and order), so that it can be checked line by line against the paper.
 void InitDeepSpace(const DeepSpaceCommon& d, double eccsq, double xpidot, Sgp4::Coefficients& c) {
   constexpr double q22 = 1.7891679e-6, q31 = 2.1460748e-6, q33 = 2.2123015e-7;
   constexpr double root22 = 1.7891679e-6, root44 = 7.3636953e-9, root54 = 2.1765803e-9;

@@ -98,6 +98,9 @@ bool Sgp4Options::IsValid(std::string* why) const {
   return gravity_ok && mode_ok;
 }
 
+// Longer than the usual limit on purpose: a step-by-step transcription of the published initl and
+// sgp4init (same variable names and order), so that it can be checked line by line against the
+// paper.
 Sgp4::Sgp4(const Tle& tle, const Sgp4Options& options) : tle_(tle), options_(options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("SGP4 options: " + why);
@@ -248,6 +251,9 @@ Sgp4Result Sgp4::PropagateUnix(double unix_s) const {
   return Propagate((unix_s - tle_.epoch_unix_s) / 60.0);
 }
 
+// Longer than the usual limit on purpose: a step-by-step transcription of the published sgp4
+// routine (same variable names and order), so that it can be checked line by line against the
+// paper.
 Sgp4Result Sgp4::Propagate(double t) const {
   const Coefficients& c = c_;
   Sgp4Result out;
