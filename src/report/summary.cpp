@@ -137,10 +137,12 @@ std::vector<std::string> ReportWarnings(const ReportInput& input, const ReportAn
   return out;
 }
 
-Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
-                      const std::vector<FigureRef>& figures) {
-  const FitResult& chosen = Chosen(input);
-  Document doc;
+namespace {
+
+/// Title and the facts of the calibration and the data sets.
+void AddFacts(const ReportInput& input, const ReportAnalysis& analysis, const FitResult& chosen,
+              Document* out) {
+  Document& doc = *out;
   doc.Heading(1, input.title);
   std::vector<std::string> facts;
   if (!input.calibration_source.empty())
@@ -161,8 +163,11 @@ Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
   facts.push_back("Data sets in this report: " + sets);
   for (const std::string& note : input.notes) facts.push_back(note);
   doc.List(facts);
+}
 
-  // Parameters.
+/// The chosen level's parameters ± 1σ.
+void AddParameters(const FitResult& chosen, Document* out) {
+  Document& doc = *out;
   doc.Heading(2, "Parameters ± 1σ");
   doc.Paragraph("The " + std::string(ToString(chosen.level)) +
                 " level's parameters of raw = T·B + bias + S·u (Foster–Elkaim T; S per telemetry "
@@ -179,8 +184,11 @@ Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
         {r.name, value, r.estimated ? Fixed(r.sigma, decimals) : "fixed", r.unit});
   }
   doc.AddTable(std::move(params));
+}
 
-  // Accuracy per model level (the calibration's own numbers).
+/// Accuracy per model level (the calibration's own numbers).
+void AddAccuracy(const ReportInput& input, const FitResult& chosen, Document* out) {
+  Document& doc = *out;
   doc.Heading(2, "Accuracy per model level");
   doc.Paragraph(
       "RMSE of |B_cal| − reference over the fitted samples (outliers excluded), and the "
@@ -206,8 +214,13 @@ Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
                         static_cast<int>(i) == input.selected ? "yes" : ""});
   }
   doc.AddTable(std::move(acc));
+}
 
-  // Diagnostics and warnings.
+/// Diagnostics and warnings: the report's, every finding of the selected level, warnings and
+/// errors of the others, the solver's message and the outliers.
+void AddDiagnostics(const ReportInput& input, const ReportAnalysis& analysis,
+                    const FitResult& chosen, Document* out) {
+  Document& doc = *out;
   doc.Heading(2, "Diagnostics and warnings");
   std::vector<std::string> items;
   for (const std::string& w : ReportWarnings(input, analysis))
@@ -232,8 +245,11 @@ Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
   }
   if (items.empty()) items.push_back("No diagnostics.");
   doc.List(items);
+}
 
-  // Cross-validation.
+/// Cross-validation: every level on every data set.
+void AddCrossValidation(const ReportInput& input, const ReportAnalysis& analysis, Document* out) {
+  Document& doc = *out;
   doc.Heading(2, "Cross-validation");
   doc.Paragraph(
       "Every level's parameters applied to every data set: RMSE (nT) of |B_cal| − "
@@ -255,7 +271,19 @@ Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
     cv.rows.push_back(std::move(row));
   }
   doc.AddTable(std::move(cv));
+}
 
+}  // namespace
+
+Document BuildSummary(const ReportInput& input, const ReportAnalysis& analysis,
+                      const std::vector<FigureRef>& figures) {
+  const FitResult& chosen = Chosen(input);
+  Document doc;
+  AddFacts(input, analysis, chosen, &doc);
+  AddParameters(chosen, &doc);
+  AddAccuracy(input, chosen, &doc);
+  AddDiagnostics(input, analysis, chosen, &doc);
+  AddCrossValidation(input, analysis, &doc);
   if (!figures.empty()) {
     doc.Heading(2, "Figures");
     for (const FigureRef& f : figures) doc.Image(f.png_path, f.caption);
