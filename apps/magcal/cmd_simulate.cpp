@@ -132,33 +132,8 @@ void Run(const SimulateFlags& f) {
             << (truth_path.empty() ? "" : "; truth in " + truth_path) << "\n";
 }
 
-}  // namespace
-
-void AddSimulateCommand(CLI::App& app) {
-  auto f = std::make_shared<SimulateFlags>();
-  CLI::App* cmd = app.add_subcommand(
-      "simulate",
-      "Simulate a RAX-like pass (orbit, field, tumbling, panel currents, sensor errors)");
-  cmd->add_option("-o,--output", f->output, "CSV output file (default: stdout)");
-  cmd->add_option("--truth", f->truth_output,
-                  "truth JSON (calibration schema; default: OUTPUT with .truth.json)");
-  cmd->add_option("--config", f->config_file, "JSON of simulation settings (flags override it)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--field", f->field,
-                  "Earth's field: igrf (IGRF-14, default), wmm (WMM2025), dipole (a tilted "
-                  "dipole close to IGRF 2010) or a coefficient file");
-  cmd->add_option("--tle", f->tle,
-                  "TLE file: SGP4 on its set instead of the built-in RAX-like one (--start "
-                  "defaults to its epoch)");
-  cmd->add_option("--sat", f->sat, "with --tle: satellite name or catalogue number");
-  f->circular_options.push_back(cmd->add_flag(
-      "--circular-orbit", f->circular,
-      "a circular orbit (the four flags below) instead of SGP4 on a TLE; any of them selects it"));
-  cmd->add_flag("--print-config", f->print_config,
-                "print the effective settings as JSON (for --config) and exit");
-  // The setters live inside *f, so they hold a plain pointer: a shared_ptr copy would be a cycle
-  // (f -> setters -> f) that is never freed. The subcommand's callback below keeps f alive.
-  SimulateFlags* const fp = f.get();
+/// The pass: seed, start, duration, rate and the circular orbit's elements.
+void AddPassOptions(CLI::App* cmd, SimulateFlags* fp) {
   auto& s = fp->setters;
   auto& c = fp->c;
   s.emplace_back(cmd->add_option("--seed", c.seed, "random seed (default 1)"),
@@ -180,7 +155,7 @@ void AddSimulateCommand(CLI::App& app) {
                  [fp](sim::PassConfig& p) { p.duration_s = fp->c.duration_s; });
   s.emplace_back(cmd->add_option("--rate", c.rate_hz, "sample rate, Hz (default 1)"),
                  [fp](sim::PassConfig& p) { p.rate_hz = fp->c.rate_hz; });
-  auto circular = [&](CLI::Option* o, std::function<void(sim::PassConfig&)> set) {
+  auto circular = [fp, &s](CLI::Option* o, std::function<void(sim::PassConfig&)> set) {
     fp->circular_options.push_back(o);
     s.emplace_back(o, std::move(set));
   };
@@ -196,6 +171,12 @@ void AddSimulateCommand(CLI::App& app) {
   circular(cmd->add_option("--arg-latitude0-deg", c.arg_latitude0_deg,
                            "circular orbit: argument of latitude at the start, deg (0)"),
            [fp](sim::PassConfig& p) { p.arg_latitude0_deg = fp->c.arg_latitude0_deg; });
+}
+
+/// The attitude dynamics, the panel currents, the noise and the channels.
+void AddAttitudeAndCurrentOptions(CLI::App* cmd, SimulateFlags* fp) {
+  auto& s = fp->setters;
+  auto& c = fp->c;
   s.emplace_back(cmd->add_option("--inertia", fp->inertia, "principal inertia Ixx,Iyy,Izz, kg m^2")
                      ->delimiter(',')
                      ->expected(3),
@@ -231,6 +212,12 @@ void AddSimulateCommand(CLI::App& app) {
                                                     std::to_string(p.truth.num_channels()) + ")");
                    }
                  });
+}
+
+/// The sensor's truth: bias, drift, scale, angles, the model terms and the misalignment.
+void AddTruthOptions(CLI::App* cmd, SimulateFlags* fp) {
+  auto& s = fp->setters;
+  auto& c = fp->c;
   s.emplace_back(cmd->add_option("--bias-nT", fp->bias, "truth hard-iron bias x,y,z, nT")
                      ->delimiter(',')
                      ->expected(3),
@@ -286,6 +273,38 @@ void AddSimulateCommand(CLI::App& app) {
           ->delimiter(',')
           ->expected(3),
       [fp](sim::PassConfig& p) { p.misalignment_deg = V3(fp->misalignment_deg); });
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app) {
+  auto f = std::make_shared<SimulateFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Simulate a RAX-like pass (orbit, field, tumbling, panel currents, sensor errors)");
+  cmd->add_option("-o,--output", f->output, "CSV output file (default: stdout)");
+  cmd->add_option("--truth", f->truth_output,
+                  "truth JSON (calibration schema; default: OUTPUT with .truth.json)");
+  cmd->add_option("--config", f->config_file, "JSON of simulation settings (flags override it)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--field", f->field,
+                  "Earth's field: igrf (IGRF-14, default), wmm (WMM2025), dipole (a tilted "
+                  "dipole close to IGRF 2010) or a coefficient file");
+  cmd->add_option("--tle", f->tle,
+                  "TLE file: SGP4 on its set instead of the built-in RAX-like one (--start "
+                  "defaults to its epoch)");
+  cmd->add_option("--sat", f->sat, "with --tle: satellite name or catalogue number");
+  f->circular_options.push_back(cmd->add_flag(
+      "--circular-orbit", f->circular,
+      "a circular orbit (the four flags below) instead of SGP4 on a TLE; any of them selects it"));
+  cmd->add_flag("--print-config", f->print_config,
+                "print the effective settings as JSON (for --config) and exit");
+  // The setters live inside *f, so they hold a plain pointer: a shared_ptr copy would be a cycle
+  // (f -> setters -> f) that is never freed. The subcommand's callback below keeps f alive.
+  SimulateFlags* const fp = f.get();
+  AddPassOptions(cmd, fp);
+  AddAttitudeAndCurrentOptions(cmd, fp);
+  AddTruthOptions(cmd, fp);
   cmd->callback([f] { Run(*f); });
 }
 
