@@ -208,17 +208,12 @@ OrbitFunction MakeTleOrbit(const std::string& line1, const std::string& line2) {
   };
 }
 
-SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
-                           const OrbitFunction& orbit) {
-  std::string why;
-  if (!config.IsValid(&why)) throw InputError("simulation config: " + why);
+namespace {
 
-  const Eigen::Index n = static_cast<Eigen::Index>(std::floor(config.duration_s * config.rate_hz));
-  const double dt = 1.0 / config.rate_hz;
+/// The pass's result before the samples: the truth (with the temperature channel's offset as its
+/// last S column), the terms, and every per-sample array sized for `n` samples of `k` channels.
+SimulatedPass AllocatePass(const PassConfig& config, Eigen::Index n, int k, bool with_temp) {
   const int k_panels = config.truth.num_channels();
-  const bool with_temp = config.temperature_swing_degC > 0;
-  const int k = k_panels + (with_temp ? 1 : 0);
-
   SimulatedPass out;
   out.truth = config.truth;
   if (with_temp) {
@@ -241,15 +236,59 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
   out.b_teme_nT.resize(3, n);
   out.q_teme_from_body.resize(4, n);
   out.misalignment_rad = config.misalignment_deg * kRadPerDeg;
+  out.r_ecef_km.resize(3, n);
+  out.in_eclipse.assign(static_cast<std::size_t>(n), false);
+  out.noise_floor_nT = std::sqrt(config.noise_nT * config.noise_nT +
+                                 config.quantization_nT * config.quantization_nT / 12.0);
+  return out;
+}
+
+/// The magnetometer's reading of the field b_sensor (nT, sensor axes) with the channels `u_mag`
+/// it sees at time t: the truth model (with the temperature scale), the bias drift, white noise
+/// (three draws of `noise`) and the quantization.
+Eigen::Vector3d SensorReading(const PassConfig& config, const SensorModel& truth,
+                              const Eigen::Vector3d& b_sensor, const Eigen::VectorXd& u_mag,
+                              double t, bool with_temp, std::mt19937_64* rng,
+                              std::normal_distribution<double>* noise) {
+  const int k_panels = config.truth.num_channels();
+  Eigen::Vector3d y;
+  if (with_temp) {
+    const Eigen::Vector3d scale =
+        Eigen::Vector3d::Ones() +
+        config.temperature_scale_per_degC * (u_mag[k_panels] - config.temperature_mean_degC);
+    y = scale.asDiagonal() * (config.truth.ScaleSkew() * b_sensor) + truth.Offset(u_mag);
+  } else {
+    y = config.truth.Distort(b_sensor, u_mag);
+  }
+  y += config.bias_drift_nT_per_day * ((t - config.start_unix_s) / 86400.0);
+  for (int r = 0; r < 3; ++r) {
+    y[r] += config.noise_nT * (*noise)(*rng);
+    if (config.quantization_nT > 0) {
+      y[r] = config.quantization_nT * std::round(y[r] / config.quantization_nT);
+    }
+  }
+  return y;
+}
+
+}  // namespace
+
+SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
+                           const OrbitFunction& orbit) {
+  std::string why;
+  if (!config.IsValid(&why)) throw InputError("simulation config: " + why);
+
+  const Eigen::Index n = static_cast<Eigen::Index>(std::floor(config.duration_s * config.rate_hz));
+  const double dt = 1.0 / config.rate_hz;
+  const int k_panels = config.truth.num_channels();
+  const bool with_temp = config.temperature_swing_degC > 0;
+  const int k = k_panels + (with_temp ? 1 : 0);
+
+  SimulatedPass out = AllocatePass(config, n, k, with_temp);
   const double mis_angle = out.misalignment_rad.norm();
   const Eigen::Matrix3d sensor_from_body =
       mis_angle > 0
           ? Eigen::AngleAxisd(mis_angle, out.misalignment_rad / mis_angle).toRotationMatrix()
           : Eigen::Matrix3d::Identity();
-  out.r_ecef_km.resize(3, n);
-  out.in_eclipse.assign(static_cast<std::size_t>(n), false);
-  out.noise_floor_nT = std::sqrt(config.noise_nT * config.noise_nT +
-                                 config.quantization_nT * config.quantization_nT / 12.0);
 
   const FieldFunction field_fn = field ? field : MakeFieldFunction(config.field_model);
   const bool use_tle = config.UsesTle();
@@ -335,22 +374,8 @@ SimulatedPass SimulatePass(const PassConfig& config, const FieldFunction& field,
       clean_currents(back, t - config.time_shift_s, u_mag.data());
       if (with_temp) u_mag[k_panels] = temperature(t - config.time_shift_s);
     }
-    Eigen::Vector3d y;
-    if (with_temp) {
-      const Eigen::Vector3d scale =
-          Eigen::Vector3d::Ones() +
-          config.temperature_scale_per_degC * (u_mag[k_panels] - config.temperature_mean_degC);
-      y = scale.asDiagonal() * (config.truth.ScaleSkew() * b_sensor) + out.truth.Offset(u_mag);
-    } else {
-      y = config.truth.Distort(b_sensor, u_mag);
-    }
-    y += config.bias_drift_nT_per_day * ((t - config.start_unix_s) / 86400.0);
-    for (int r = 0; r < 3; ++r) {
-      y[r] += config.noise_nT * noise(rng);
-      if (config.quantization_nT > 0) {
-        y[r] = config.quantization_nT * std::round(y[r] / config.quantization_nT);
-      }
-    }
+    const Eigen::Vector3d y =
+        SensorReading(config, out.truth, b_sensor, u_mag, t, with_temp, &rng, &noise);
     out.data.time_s[i] = t;
     out.data.raw_nT.col(i) = y;
     out.data.aux.col(i) = u;
