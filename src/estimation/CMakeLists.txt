@@ -13,6 +13,7 @@ add_library(magcal_estimation
   fit_common.cpp
   fit_extended.cpp
   calibrate.cpp
+  bias_drift.cpp
   model_selection.cpp
   partial_sums.cpp
   vector_residual.cpp
