@@ -211,6 +211,35 @@ void PrintTerms(const FitResult& r, std::ostream& os) {
   }
 }
 
+/// The combinations --vector cannot fit: usage errors (exit 2) naming why.
+void CheckVectorFlags(const CalibrateFlags& f, const FitOptions& fit) {
+  if (!f.vector) return;
+  if (!f.prior.empty() || !f.fix.empty()) {
+    throw CLI::ValidationError(
+        "--vector", "fits the plain model: no --prior or --fix (held parameters are not "
+                    "implemented in the vector refinement)");
+  }
+  if (!f.bins.empty() || !f.bin_column.empty()) {
+    throw CLI::ValidationError(
+        "--vector", "fits one model for all samples: drop --bins/--bin-column (a per-bin "
+                    "alignment is not implemented)");
+  }
+  VectorFitOptions vo;
+  vo.scalar = fit;
+  std::string why;
+  if (!vo.IsValid(&why)) throw CLI::ValidationError("--vector", why);
+}
+
+/// --drift is an alternative to bins; --drift-t0 belongs to it (usage errors, exit 2).
+void CheckDriftFlags(const CalibrateFlags& f, bool binned) {
+  if (f.drift && binned) {
+    throw CLI::ValidationError("--drift", "is an alternative to --bins/--bin-column: give one");
+  }
+  if (!f.drift && !std::isnan(f.drift_t0_s)) {
+    throw CLI::ValidationError("--drift-t0", "is used by --drift only");
+  }
+}
+
 void Run(const CalibrateFlags& f) {
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
   opts.progress = f.progress.Callback();
@@ -246,28 +275,9 @@ void Run(const CalibrateFlags& f) {
   std::string why;
   if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
   ApplyAttitudeFlags(f, &opts);
-  if (f.vector) {
-    VectorFitOptions vo;
-    vo.scalar = fit;
-    if (!f.prior.empty() || !f.fix.empty()) {
-      throw CLI::ValidationError(
-          "--vector", "fits the plain model: no --prior or --fix (held parameters are not "
-                      "implemented in the vector refinement)");
-    }
-    if (!f.bins.empty() || !f.bin_column.empty()) {
-      throw CLI::ValidationError(
-          "--vector", "fits one model for all samples: drop --bins/--bin-column (a per-bin "
-                      "alignment is not implemented)");
-    }
-    if (!vo.IsValid(&why)) throw CLI::ValidationError("--vector", why);
-  }
+  CheckVectorFlags(f, fit);
   const std::optional<BinSpec> bin_spec = BinSpecOf(f, opts, all);
-  if (f.drift && bin_spec) {
-    throw CLI::ValidationError("--drift", "is an alternative to --bins/--bin-column: give one");
-  }
-  if (!f.drift && !std::isnan(f.drift_t0_s)) {
-    throw CLI::ValidationError("--drift-t0", "is used by --drift only");
-  }
+  CheckDriftFlags(f, bin_spec.has_value());
   if (bin_spec && bin_spec->kind == BinKind::kColumn) {
     opts.aux_columns.push_back(f.bin_column);
     if (!opts.aux_units.empty()) opts.aux_units.push_back("");

@@ -271,6 +271,24 @@ io::FieldUnit CheckFieldScale(const Reader& rd, const std::string& unit, double 
   return u;
 }
 
+/// A level's `bias_drift` object (json-schema.md) into `r`.
+void BiasDriftFromJson(const Reader& rd, const json& t, const std::string& path, FitResult* r) {
+  const std::string tp = path + ".bias_drift";
+  for (const char* key : {"nT_per_day", "sigma_nT_per_day"}) {
+    const json& v = rd.At(t, key, tp);
+    if (!v.is_array() || v.size() != 3) rd.Fail(tp + "." + key, "expected 3 numbers");
+    Eigen::Vector3d x;
+    for (int a = 0; a < 3; ++a) {
+      if (!v[static_cast<std::size_t>(a)].is_number()) rd.Fail(tp + "." + key, "expected numbers");
+      x[a] = v[static_cast<std::size_t>(a)].get<double>();
+    }
+    (std::string(key) == "nT_per_day" ? r->bias_drift_nT_per_day
+                                       : r->bias_drift_sigma_nT_per_day) = x;
+  }
+  r->bias_drift_reference_time_s = rd.Double(t, "reference_time_s", tp);
+  r->has_bias_drift = true;
+}
+
 FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path,
                         const std::vector<std::string>& channels) {
   FitResult r;
@@ -328,23 +346,7 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
                                                         : r.temperature_scale_sigma_per_degC) = k;
     }
   }
-  if (j.contains("bias_drift")) {
-    const json& t = rd.At(j, "bias_drift", path);
-    const std::string tp = path + ".bias_drift";
-    for (const char* key : {"nT_per_day", "sigma_nT_per_day"}) {
-      const json& v = rd.At(t, key, tp);
-      if (!v.is_array() || v.size() != 3) rd.Fail(tp + "." + key, "expected 3 numbers");
-      Eigen::Vector3d x;
-      for (int a = 0; a < 3; ++a) {
-        if (!v[static_cast<std::size_t>(a)].is_number()) rd.Fail(tp + "." + key, "expected numbers");
-        x[a] = v[static_cast<std::size_t>(a)].get<double>();
-      }
-      (std::string(key) == "nT_per_day" ? r.bias_drift_nT_per_day
-                                         : r.bias_drift_sigma_nT_per_day) = x;
-    }
-    r.bias_drift_reference_time_s = rd.Double(t, "reference_time_s", tp);
-    r.has_bias_drift = true;
-  }
+  if (j.contains("bias_drift")) BiasDriftFromJson(rd, rd.At(j, "bias_drift", path), path, &r);
   if (j.contains("alignment")) {
     r.alignment = detail::AlignmentFromJson(j.at("alignment"), path + ".alignment", rd.source);
   }
