@@ -143,6 +143,18 @@ parameters estimated per bin.)doc")
       });
 }
 
+// The vector fit's options from the Python arguments; InputError if they are not usable.
+VectorFitOptions VectorOptions(const FitOptions& options, double mismatch_ratio,
+                               double noise_ratio) {
+  VectorFitOptions vo;
+  vo.scalar = options;
+  vo.mismatch_ratio = mismatch_ratio;
+  vo.noise_ratio = noise_ratio;
+  std::string why;
+  if (!vo.IsValid(&why)) throw InputError("vector fit options: " + why);
+  return vo;
+}
+
 }  // namespace
 
 void BindTerms(py::module_& m) {
@@ -152,12 +164,7 @@ void BindTerms(py::module_& m) {
       [](const Dataset& data, const Array& attitude, const std::string& convention,
          const Array& b_ref_nT, const std::string& frame, const FitOptions& options,
          double mismatch_ratio, double noise_ratio) {
-        VectorFitOptions vo;
-        vo.scalar = options;
-        vo.mismatch_ratio = mismatch_ratio;
-        vo.noise_ratio = noise_ratio;
-        std::string why;
-        if (!vo.IsValid(&why)) throw InputError("vector fit options: " + why);
+        const VectorFitOptions vo = VectorOptions(options, mismatch_ratio, noise_ratio);
         const AttitudeReference att = MakeAttitude(attitude, convention, b_ref_nT, frame);
         py::gil_scoped_release release;
         return CalibrateVector(data, att, vo);
@@ -170,12 +177,7 @@ void BindTerms(py::module_& m) {
       [](const Dataset& data, const Array& attitude, const std::string& convention,
          const Array& b_ref_nT, const std::string& frame, const FitOptions& options,
          double mismatch_ratio, double noise_ratio) {
-        VectorFitOptions vo;
-        vo.scalar = options;
-        vo.mismatch_ratio = mismatch_ratio;
-        vo.noise_ratio = noise_ratio;
-        std::string why;
-        if (!vo.IsValid(&why)) throw InputError("vector fit options: " + why);
+        const VectorFitOptions vo = VectorOptions(options, mismatch_ratio, noise_ratio);
         const AttitudeReference att = MakeAttitude(attitude, convention, b_ref_nT, frame);
         py::gil_scoped_release release;
         return CompareVectorLevels(data, att, vo);

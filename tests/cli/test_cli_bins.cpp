@@ -20,6 +20,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using magcal::testing::AppliedRmse;
 
 class CliBins : public magcal::testing::CliFixture {
  protected:
@@ -36,31 +37,6 @@ class CliBins : public magcal::testing::CliFixture {
     ASSERT_EQ(r.status, 0) << r.err;
   }
 };
-
-/// RMS of b_cal_nT − bref_nT over an applied CSV (nT).
-double AppliedRmse(const std::string& path) {
-  std::ifstream in(path);
-  std::string line, cell;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  while (std::getline(hs, cell, ',')) header.push_back(cell);
-  const auto col = [&](const std::string& n) {
-    return std::find(header.begin(), header.end(), n) - header.begin();
-  };
-  const auto cal = col("b_cal_nT"), ref = col("bref_nT");
-  double ss = 0.0;
-  long n = 0;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ls(line);
-    while (std::getline(ls, cell, ',')) f.push_back(cell);
-    const double r = std::stod(f[static_cast<std::size_t>(cal)]) - std::stod(f[static_cast<std::size_t>(ref)]);
-    ss += r * r;
-    ++n;
-  }
-  return n > 0 ? std::sqrt(ss / static_cast<double>(n)) : 1e300;
-}
 
 constexpr const char* kFit = " --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT";
 

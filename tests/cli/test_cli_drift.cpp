@@ -12,12 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "common/cli_fixture.h"
 #include "common/run_cli.h"
 #include "magcal/workflow/calibration_json.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using magcal::testing::AppliedRmse;
 
 class CliDrift : public ::testing::Test {
  protected:
@@ -43,31 +45,6 @@ class CliDrift : public ::testing::Test {
   static fs::path* dir_;
 };
 fs::path* CliDrift::dir_ = nullptr;
-
-/// RMS of b_cal_nT − bref_nT over an applied CSV (nT).
-double AppliedRmse(const std::string& path) {
-  std::ifstream in(path);
-  std::string line, cell;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  while (std::getline(hs, cell, ',')) header.push_back(cell);
-  const auto col = [&](const std::string& n) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), n) - header.begin());
-  };
-  const std::size_t cal = col("b_cal_nT"), ref = col("bref_nT");
-  double ss = 0.0;
-  long n = 0;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ls(line);
-    while (std::getline(ls, cell, ',')) f.push_back(cell);
-    const double r = std::stod(f[cal]) - std::stod(f[ref]);
-    ss += r * r;
-    ++n;
-  }
-  return n > 0 ? std::sqrt(ss / static_cast<double>(n)) : 1e300;
-}
 
 constexpr const char* kFit = " --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT --time-column unix_s";
 

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -31,6 +32,33 @@ inline std::string ReadAll(const std::filesystem::path& p) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// RMS of b_cal_nT - bref_nT over the rows of a CSV written by `magcal apply` (nT); 1e300 for
+/// a file without rows.
+inline double AppliedRmse(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  while (std::getline(hs, cell, ',')) header.push_back(cell);
+  const auto col = [&](const std::string& n) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), n) - header.begin());
+  };
+  const std::size_t cal = col("b_cal_nT"), ref = col("bref_nT");
+  double ss = 0.0;
+  long n = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    while (std::getline(ls, cell, ',')) f.push_back(cell);
+    if (f.size() <= std::max(cal, ref)) continue;
+    const double r = std::stod(f[cal]) - std::stod(f[ref]);
+    ss += r * r;
+    ++n;
+  }
+  return n > 0 ? std::sqrt(ss / static_cast<double>(n)) : 1e300;
 }
 
 /// Where magcal runs and the files go: the temporary directory itself, or its subdirectory
