@@ -14,7 +14,8 @@ void AddReportCommand(CLI::App& app, std::vector<std::string> args) {
   auto f = std::make_shared<ReportFlags>();
   CLI::App* cmd = app.add_subcommand(kReportCommand, kReportDescription);
   RegisterReportFlags(cmd, *f);
-  cmd->callback([args = std::move(args)] { ExecHelper(kReportHelperFile, args); });
+  // `f` lives as long as the command: its flags are parsed into it (the helper parses them again).
+  cmd->callback([f, args = std::move(args)] { ExecHelper(kReportHelperFile, args); });
 }
 
 }  // namespace magcal::cli
