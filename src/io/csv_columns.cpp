@@ -118,6 +118,8 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
   const std::vector<CsvColumn>& cols = *job.columns;
   const std::size_t width = cols.size();
   res->dropped.assign(width, ChunkError{});
+  res->block.values.clear();  // a block handed back by the sink: its memory is reused
+  res->block.lines.clear();
   const std::size_t upper = CountLines(job.begin, job.end);
   res->block.values.reserve(upper * width);
   res->block.lines.reserve(upper);
@@ -242,6 +244,9 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
   const std::size_t threads = options_.threads > 0
                                   ? static_cast<std::size_t>(options_.threads)
                                   : std::max(1u, std::thread::hardware_concurrency());
+  // Blocks the sink left (did not move from), reused for the next chunks: their pages are
+  // already mapped, so they cost no new zeroed memory and no page faults.
+  std::vector<CsvBlock> spare;
   for (;;) {
     // The complete lines in the buffer (at the end of the input, all that is left).
     const char* start = buffer_.data() + begin_;
@@ -263,6 +268,9 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
           Cut(start, stop, bytes < options_.parallel_min_bytes ? 1 : threads);
       const std::size_t n = cuts.size() - 1;
       std::vector<ChunkResult> results(n);
+      for (std::size_t i = 0; i < n && i < spare.size(); ++i)
+        results[i].block = std::move(spare[i]);
+      spare.resize(n);
       std::vector<std::thread> pool;
       auto job = [&](std::size_t i) {
         return ChunkJob{cuts[i], cuts[i + 1], &columns, header_.size(), &options_, &source_};
@@ -272,7 +280,8 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
       }
       ParseChunk(job(0), &results[0]);
       for (auto& t : pool) t.join();
-      for (ChunkResult& r : results) {
+      for (std::size_t i = 0; i < n; ++i) {
+        ChunkResult& r = results[i];
         const std::size_t base = physical_line_;
         for (std::size_t k = 0; k < columns.size(); ++k) {
           const ChunkError& d = r.dropped[k];
@@ -291,6 +300,7 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
         rows_ += r.block.rows;
         out.rows += r.block.rows;
         sink(std::move(r.block));
+        spare[i] = std::move(r.block);  // empty if the sink took it
       }
     }
     begin_ += static_cast<std::size_t>(stop - start);

@@ -429,9 +429,9 @@ class Loader::SampleSink {
         for (int a = 0; a < 4; ++a) L.att(a, n) = v[att_at + static_cast<std::size_t>(a)];
       }
     }
+    PopulatePages(L.out.lines.data() + L.out.lines.size(), b.rows * sizeof(std::size_t));
     L.out.lines.insert(L.out.lines.end(), b.lines.begin(), b.lines.end());
-    b = io::CsvBlock();  // freed before the next block is parsed
-  }
+  }  // `b` is left to the reader, which reuses its memory for the next rows
 
   // Cuts the arrays to the rows read.
   void Finish() { Resize(n); }
@@ -451,6 +451,7 @@ class Loader::SampleSink {
     }
     Resize(next);
     L.out.lines.reserve(static_cast<std::size_t>(next));
+    AdviseHugePages(L.out.lines.data(), L.out.lines.capacity() * sizeof(std::size_t));
     AdviseHugePagesFor(L.raw);
     AdviseHugePagesFor(L.aux_read);
     AdviseHugePagesFor(L.ref);

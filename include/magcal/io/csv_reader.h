@@ -155,8 +155,10 @@ class CsvReader {
                          const ProgressCallback& progress = {});
   /// As ReadColumns, but hands each block to `sink` as soon as it is parsed (in file order)
   /// instead of keeping them all, so that a caller moving the values into arrays of its own
-  /// holds one block at a time. The CsvColumns returned has no blocks (rows, width, dropped as
-  /// ReadColumns). An exception from `sink` ends the read and propagates.
+  /// holds one block at a time. The sink may move from the block it is given; a block it leaves
+  /// (copied from) is reused for later rows, so that its memory is not mapped afresh. The
+  /// CsvColumns returned has no blocks (rows, width, dropped as ReadColumns). An exception from
+  /// `sink` ends the read and propagates.
   CsvColumns ReadColumnBlocks(const std::vector<CsvColumn>& columns, const CsvBlockSink& sink,
                               const ProgressCallback& progress = {});
 
