@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <exception>
 #include <limits>
 #include <new>
 #include <stdexcept>
@@ -262,6 +263,8 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
       }
       stop = static_cast<const char*>(last) + 1;
     }
+    bool consumed = false;  // begin_ moved past [start, stop)
+    bool refilled = false;  // the next read is done
     if (stop > start) {
       const std::size_t bytes = static_cast<std::size_t>(stop - start);
       const std::vector<const char*> cuts =
@@ -280,9 +283,27 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
       }
       ParseChunk(job(0), &results[0]);
       for (auto& t : pool) t.join();
+      // The parse is done with these bytes: the next read fills the buffer (on its own thread)
+      // while the blocks go to the sink. The sink's side touches no reader state the read
+      // uses (its line count is kept apart until both are done).
+      begin_ += bytes;
+      consumed = true;
+      std::exception_ptr read_error;
+      JoiningThread reader;
+      if (!eof_) {
+        reader.thread = std::thread([this, &read_error] {
+          try {
+            Refill();
+          } catch (...) {
+            read_error = std::current_exception();
+          }
+        });
+        refilled = true;
+      }
+      std::size_t physical = physical_line_;
       for (std::size_t i = 0; i < n; ++i) {
         ChunkResult& r = results[i];
-        const std::size_t base = physical_line_;
+        const std::size_t base = physical;
         for (std::size_t k = 0; k < columns.size(); ++k) {
           const ChunkError& d = r.dropped[k];
           if (d.line != kNoLine && out.dropped[k].empty()) {
@@ -293,7 +314,7 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
           line_ = base + r.error.line;
           throw InputError(r.error.message, source_, line_, ColumnLabel(r.error.column));
         }
-        physical_line_ += r.physical_lines;
+        physical += r.physical_lines;
         if (r.block.rows == 0) continue;
         for (std::size_t& l : r.block.lines) l += base;
         line_ = r.block.lines.back();
@@ -302,13 +323,16 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
         sink(std::move(r.block));
         spare[i] = std::move(r.block);  // empty if the sink took it
       }
+      if (reader.thread.joinable()) reader.thread.join();
+      physical_line_ = physical;
+      if (read_error) std::rethrow_exception(read_error);
     }
-    begin_ += static_cast<std::size_t>(stop - start);
+    if (!consumed) begin_ += static_cast<std::size_t>(stop - start);
     report.done = bytes_read_;
     report.finished = eof_ && begin_ == end_;
     if (progress) progress(report);
     if (report.finished) break;
-    Refill();
+    if (!refilled) Refill();
   }
   fields_.clear();
   row_text_ = {};
