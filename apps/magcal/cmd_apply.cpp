@@ -4,6 +4,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "progress_display.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/output_paths.h"
@@ -20,17 +21,25 @@ struct ApplyFlags {
   workflow::ApplyOptions opts;
   std::string field_columns, aux;
   bool no_unit_check = false;
+  ProgressFlags progress;
 };
+
+// Read block of apply: two are held (one read while the other is corrected) with about one
+// block of output, so memory stays at a few blocks whatever the input's length.
+constexpr std::size_t kApplyBlockBytes = std::size_t{8} << 20;
 
 void Run(ApplyFlags& f) {
   f.opts.field_columns = SplitList(f.field_columns);
   f.opts.aux_columns = SplitList(f.aux);
   f.opts.check_units = !f.no_unit_check;
+  f.opts.progress = f.progress.Callback();
   std::string why;
   if (!f.opts.IsValid(&why)) throw CLI::ValidationError("options", why);
   io::CheckOutputPaths({f.output}, {f.calibration, f.input, f.opts.telemetry_file});
   const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
-  io::CsvReader in(f.input);
+  io::CsvOptions csv;
+  csv.buffer_bytes = kApplyBlockBytes;
+  io::CsvReader in(f.input, csv);
   io::AtomicOutputFile out(f.output);
   const workflow::ApplySummary s = workflow::ApplyCalibration(cal, in, out, f.opts);
   out.Commit();
@@ -72,6 +81,10 @@ void AddApplyCommand(CLI::App& app) {
   cmd->add_flag("--no-unit-check", f->no_unit_check,
                 "accept a median |B| (first 1000 rows) outside 1000..500000 nT");
   cmd->add_option("--decimals", f->opts.decimals, "digits after the point of the output, nT (3)");
+  cmd->add_option("--threads", f->opts.threads,
+                  "threads correcting the rows (0: every hardware thread, the default; 1: row by "
+                  "row); the output is the same");
+  f->progress.Register(cmd);
   cmd->callback([f] { Run(*f); });
 }
 

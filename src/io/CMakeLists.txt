@@ -4,7 +4,10 @@ add_library(magcal_io
   csv_reader.cpp
   csv_cells.cpp
   csv_columns.cpp
+  csv_line_blocks.cpp
+  csv_row_cursor.cpp
   csv_writer.cpp
+  fixed_number.cpp
   units.cpp
   columns.cpp
   telemetry.cpp

@@ -6,13 +6,20 @@
 
 namespace magcal::io {
 
-double TimeBase::Read(const CsvReader& reader, int column) {
+bool TimeBase::NumericSeconds(std::string_view cell, double* t_s) const {
   double v = 0.0;
-  if (ParseFiniteDouble(reader.field(column), &v)) {
+  if (!ParseFiniteDouble(cell, &v)) return false;
+  *t_s = v * seconds_per_unit + offset_s;
+  return true;
+}
+
+double TimeBase::Read(const CsvReader& reader, int column) {
+  double t = 0.0;
+  if (NumericSeconds(reader.field(column), &t)) {
     saw_number = true;
-    return v * seconds_per_unit + offset_s;
+    return t;
   }
-  const double t = reader.TimeSeconds(column);  // ISO 8601 UTC, or a message naming the cell
+  t = reader.TimeSeconds(column);  // ISO 8601 UTC, or a message naming the cell
   saw_iso = true;
   return t;
 }

@@ -12,6 +12,8 @@ add_library(magcal_workflow
   calibration_summary.cpp
   cross_validation.cpp
   apply.cpp
+  apply_chunks.cpp
+  apply_row.cpp
   level_terms.cpp
   simulated_csv.cpp
   pass_config_json.cpp

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <thread>
 
+#include "apply_chunks.h"
+#include "apply_row.h"
 #include "column_resolution.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
@@ -24,107 +27,6 @@ std::string ShortSeconds(double s) {
   std::snprintf(b, sizeof b, "%.3g s", s);
   return b;
 }
-
-/// The correction of each row: one model, or the bin's model of a binned calibration chosen by
-/// the row's time or bin column. Rows outside every bin are refused (never extrapolated).
-class RowCorrection {
- public:
-  RowCorrection(const CalibrationFile& cal, const FitResult& level, const SensorModel& model,
-                const io::CsvReader& in, const ApplyOptions& options) {
-    models_.push_back(model);
-    if (cal.bins) InitBins(cal, model.num_channels(), in, options);
-    if (level.has_bias_drift) InitDrift(cal, level, in, options);
-    // The same arithmetic as flight code: the allocation-free Corrector (and so the C API and
-    // the exported C header), bit for bit, up to its compile-time maximum of channels
-    // (MAGCAL_C_MAX_CHANNELS); more channels are corrected with SensorModel::Correct (the same
-    // formula, not necessarily the same last bit).
-    if (model.num_channels() <= Corrector::kMaxChannels) {
-      for (const SensorModel& m : models_) correctors_.push_back(std::make_unique<Corrector>(m));
-    }
-  }
-  /// The bias drift at the row's time, ḃ·(t − t₀)/86400 (nT; zero without a drift): raw minus
-  /// it is corrected with the bias b₀ of t₀.
-  Eigen::Vector3d Drift(const io::CsvReader& in) {
-    if (drift_column_ < 0) return Eigen::Vector3d::Zero();
-    const double t = drift_time_base_.Read(in, drift_column_);
-    return drift_nT_per_day_ * ((t - drift_t0_s_) / 86400.0);
-  }
-  void Correct(const io::CsvReader& in, const Eigen::Vector3d& raw, const Eigen::VectorXd& u,
-               Eigen::Vector3d* b) {
-    std::size_t j = 0;
-    if (bins_) {
-      const double key = by_column_ ? in.Number(column_) : time_base_.Read(in, column_);
-      const int found = bins_->Find(key);
-      if (found < 0) {
-        in.Fail(column_, (by_column_ ? "value " + std::to_string(key) : "time " + FormatIso8601Utc(key)) +
-                             " is in no bin of the binned calibration (" + bins_->Describe() +
-                             "): it is not applied outside its bins");
-      }
-      j = static_cast<std::size_t>(found);
-    }
-    if (!correctors_.empty()) {
-      correctors_[j]->Correct(raw.data(), u.data(), b->data());
-    } else {
-      *b = models_[j].Correct(raw, u);
-    }
-  }
-
- private:
-  void InitBins(const CalibrationFile& cal, int k, const io::CsvReader& in,
-                const ApplyOptions& options) {
-    bins_ = &*cal.bins;
-    models_.clear();
-    for (const BinFit& f : bins_->bins) {
-      SensorModel m = f.model;
-      if (k == 0) m.s_nT_per_unit.resize(3, 0);
-      models_.push_back(m);
-    }
-    by_column_ = bins_->spec.kind == BinKind::kColumn;
-    if (by_column_) {
-      column_ = in.RequireColumn(bins_->spec.column, "bin column of the binned calibration");
-      return;
-    }
-    const std::string requested =
-        options.time_column.empty() ? cal.meta.time_column : options.time_column;
-    column_ = io::FindTimeColumn(in.header(), requested, in.source());
-    if (column_ < 0) {
-      throw InputError("the calibration's parameters change with time (" + bins_->Describe() +
-                           "): the data need a time column (--time-col)",
-                       in.source());
-    }
-    const std::string units = options.time_units.empty() ? cal.meta.time_unit : options.time_units;
-    time_base_ = io::ResolveTimeBase(in.header()[static_cast<std::size_t>(column_)], units,
-                                     options.time_offset, in.source());
-  }
-
-  void InitDrift(const CalibrationFile& cal, const FitResult& level, const io::CsvReader& in,
-                 const ApplyOptions& options) {
-    const std::string requested =
-        options.time_column.empty() ? cal.meta.time_column : options.time_column;
-    drift_column_ = io::FindTimeColumn(in.header(), requested, in.source());
-    if (drift_column_ < 0) {
-      throw InputError("the calibration's bias drifts with time (--drift): the data need a time "
-                       "column (--time-col)",
-                       in.source());
-    }
-    const std::string units = options.time_units.empty() ? cal.meta.time_unit : options.time_units;
-    drift_time_base_ = io::ResolveTimeBase(in.header()[static_cast<std::size_t>(drift_column_)],
-                                           units, options.time_offset, in.source());
-    drift_nT_per_day_ = level.bias_drift_nT_per_day;
-    drift_t0_s_ = level.bias_drift_reference_time_s;
-  }
-
-  std::vector<SensorModel> models_;
-  std::vector<std::unique_ptr<Corrector>> correctors_;
-  const CalibrationBins* bins_ = nullptr;
-  bool by_column_ = false;
-  int column_ = -1;
-  io::TimeBase time_base_;
-  int drift_column_ = -1;
-  io::TimeBase drift_time_base_;
-  Eigen::Vector3d drift_nT_per_day_ = Eigen::Vector3d::Zero();
-  double drift_t0_s_ = 0.0;
-};
 
 /// The level `options.level` names (default: the selected one), refused if it is not a valid
 /// sensor model.
@@ -168,19 +70,6 @@ SensorModel ModelToApply(const CalibrationFile& cal, const FitResult& level, boo
   return model;
 }
 
-/// Appends a row of the output: the input row's text and the calibrated field x, y, z, |B|.
-void AppendCalibratedRow(std::string_view row_text, const Eigen::Vector3d& b, int decimals,
-                         std::string* buf) {
-  buf->append(row_text);
-  for (int i = 0; i < 3; ++i) {
-    buf->push_back(',');
-    io::AppendNumber(buf, b[i], decimals);
-  }
-  buf->push_back(',');
-  io::AppendNumber(buf, b.norm(), decimals);
-  buf->push_back('\n');
-}
-
 /// Refuses an input without rows or without a row that had telemetry; warns about rows dropped
 /// for want of telemetry (`outside` its span, in a `gap` longer than `max_gap_s`).
 void FinishSummary(std::size_t outside, std::size_t gap, double max_gap_s,
@@ -201,22 +90,13 @@ void FinishSummary(std::size_t outside, std::size_t gap, double max_gap_s,
   }
 }
 
-/// The telemetry file's channels merged by time, row by row (streaming interpolation).
-struct StreamedTelemetry {
-  std::unique_ptr<io::TimeSeries> ts;  ///< null: every channel is in the data file
-  int time_column = -1;                ///< the data file's time column
-  double max_gap_s = 0.0;
-  io::TimeBase time_base;
-};
-
-/// Opens the telemetry file for the channels `far` (none: nothing to open). The data file's time
-/// column and unit and the telemetry's time column and max gap are those the calibration file
-/// recorded, unless the options say otherwise.
-StreamedTelemetry OpenTelemetry(const CalibrationFile& cal, const io::CsvReader& in,
-                                const std::vector<std::string>& far, const DatasetOptions& read,
-                                const ApplyOptions& options) {
-  StreamedTelemetry t;
-  if (far.empty()) return t;
+/// Opens the telemetry file for the channels `far` (none: nothing to open) into `plan`. The data
+/// file's time column and unit and the telemetry's time column and max gap are those the
+/// calibration file recorded, unless the options say otherwise.
+void OpenTelemetry(const CalibrationFile& cal, const io::CsvReader& in,
+                   const std::vector<std::string>& far, const DatasetOptions& read,
+                   const ApplyOptions& options, detail::ApplyPlan* plan) {
+  if (far.empty()) return;
   const bool reuse_time = options.time_column.empty() && !cal.meta.time_column.empty() &&
                           in.FindColumn(cal.meta.time_column) >= 0;
   const std::string time_column = reuse_time ? cal.meta.time_column : options.time_column;
@@ -225,16 +105,17 @@ StreamedTelemetry OpenTelemetry(const CalibrationFile& cal, const io::CsvReader&
   const io::TimeSeriesOptions to = detail::TelemetryReadOptions(
       read, options.telemetry_time_column.empty() ? cal.meta.telemetry_time_column
                                                   : options.telemetry_time_column);
-  t.ts = std::make_unique<io::TimeSeries>(io::ReadTimeSeries(options.telemetry_file, far, to));
-  t.time_column = io::FindTimeColumn(in.header(), time_column, in.source());
-  if (t.time_column < 0) {
+  plan->telemetry =
+      std::make_unique<io::TimeSeries>(io::ReadTimeSeries(options.telemetry_file, far, to));
+  plan->telemetry_time_column = io::FindTimeColumn(in.header(), time_column, in.source());
+  if (plan->telemetry_time_column < 0) {
     throw InputError("no time column to merge the telemetry on", in.source());
   }
-  t.time_base = io::ResolveTimeBase(in.header()[static_cast<std::size_t>(t.time_column)],
-                                    time_units, options.time_offset, in.source());
-  t.max_gap_s =
-      io::EffectiveMaxGap(*t.ts, options.max_gap_s > 0 ? options.max_gap_s : cal.meta.max_gap_s);
-  return t;
+  plan->telemetry_time_base =
+      io::ResolveTimeBase(in.header()[static_cast<std::size_t>(plan->telemetry_time_column)],
+                          time_units, options.time_offset, in.source());
+  plan->max_gap_s = io::EffectiveMaxGap(
+      *plan->telemetry, options.max_gap_s > 0 ? options.max_gap_s : cal.meta.max_gap_s);
 }
 
 /// The output's header line: the input's columns and the calibrated field's, named for its
@@ -270,6 +151,84 @@ std::string OutputHeader(const io::CsvReader& in, const FitResult& level,
   return line;
 }
 
+/// Everything the rows need, from the calibration, the options and `in`'s header.
+detail::ApplyPlan MakePlan(const CalibrationFile& cal, const io::CsvReader& in,
+                           const ApplyOptions& options) {
+  detail::ApplyPlan plan;
+  plan.level = &ChooseLevel(cal, options);
+  const FitResult& level = *plan.level;
+  // τ cannot be applied row by row (refused); k and the alignment rotation are applied.
+  RefuseUnsupportedTerms(level, "apply", /*temperature_supported=*/true,
+                         /*drift_supported=*/true);
+  plan.temperature = HasTemperatureScale(level);
+  plan.aligned = level.alignment.estimated;
+  const SensorModel model = ModelToApply(cal, level, plan.temperature);
+  plan.num_channels = model.num_channels();
+  const std::vector<std::string>& cal_channels =
+      level.channel_names.empty() ? cal.meta.channel_names : level.channel_names;
+  plan.temperature_index =
+      plan.temperature ? TemperatureChannelIndex(level, cal_channels) : -1;
+  plan.a_matrix = model.Correction();
+  plan.body_from_sensor = level.alignment.SensorFromBody().transpose();
+  plan.decimals = options.decimals;
+  plan.check_units = options.check_units;
+
+  DatasetOptions read;  // the reading options ApplyOptions shares with LoadDataset
+  read.field_columns = options.field_columns;
+  read.units = options.units;
+  read.counts_scale_nT = options.counts_scale_nT;
+  read.time_units = options.time_units;
+  read.time_offset = options.time_offset;
+  const detail::FieldColumns field =
+      detail::ResolveFieldColumns(in.header(), read, in.source(), &cal.meta);
+  plan.field = field.index;
+  plan.scale_to_nT = field.scale_to_nT;
+  plan.unit = field.unit;
+
+  // Channels: from this file, else from the telemetry file.
+  std::vector<std::string> names =
+      options.aux_columns.empty() ? cal.meta.channel_names : options.aux_columns;
+  if (plan.num_channels == 0) names.clear();
+  if (static_cast<int>(names.size()) != plan.num_channels) {
+    throw InputError("the calibration has " + std::to_string(plan.num_channels) +
+                         " channels but " + std::to_string(names.size()) + " were named",
+                     "--aux");
+  }
+  const detail::ChannelColumns channels = detail::ResolveChannelColumns(
+      in, names, !options.telemetry_file.empty(), "telemetry channel of the calibration");
+  plan.here = channels.here;
+  OpenTelemetry(cal, in, channels.far, read, options, &plan);
+  plan.correction = std::make_unique<detail::RowCorrection>(cal, level, model, in, options);
+  return plan;
+}
+
+/// The row-by-row path: every remaining row of `in` read, corrected and written on this thread.
+detail::RowState ApplyRowByRow(const detail::ApplyPlan& plan, io::CsvReader& in,
+                               io::AtomicOutputFile& out, const ProgressCallback& progress) {
+  detail::RowState s(plan);
+  Progress report;
+  report.phase = "applying to " + in.source();
+  report.total = in.input_size();
+  std::string buf;
+  buf.reserve(1 << 16);
+  while (in.Next()) {
+    const Eigen::Vector3d raw = detail::ReadRaw(plan, in, &s);
+    if (s.rows_in == detail::kCheckRows) detail::CheckUnits(plan, in.source(), &s.first_mags);
+    detail::CorrectRow(plan, in, raw, &s, &buf);
+    if (buf.size() > (1 << 16) - 512) {
+      out.Write(buf);
+      buf.clear();
+      report.done = in.bytes_read();
+      if (progress) progress(report);
+    }
+  }
+  out.Write(buf);
+  report.done = in.bytes_read();
+  report.finished = true;
+  if (progress) progress(report);
+  return s;
+}
+
 }  // namespace
 
 bool ApplyOptions::IsValid(std::string* why) const {
@@ -281,121 +240,39 @@ bool ApplyOptions::IsValid(std::string* why) const {
     if (why) *why = "--max-gap must be >= 0";
     return false;
   }
+  if (threads < 0) {
+    if (why) *why = "--threads must be >= 0 (0: every hardware thread)";
+    return false;
+  }
+  if (chunk_bytes < 1) {
+    if (why) *why = "chunk_bytes must be >= 1";
+    return false;
+  }
   return true;
 }
+
 
 ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
                               io::AtomicOutputFile& out, const ApplyOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  const FitResult* level = &ChooseLevel(cal, options);
-  // τ cannot be applied row by row (refused); k and the alignment rotation are applied.
-  RefuseUnsupportedTerms(*level, "apply", /*temperature_supported=*/true,
-                         /*drift_supported=*/true);
-  const bool temperature = HasTemperatureScale(*level);
-  const bool aligned = level->alignment.estimated;
-  const SensorModel model = ModelToApply(cal, *level, temperature);
-  const int K = model.num_channels();
-  const std::vector<std::string>& cal_channels =
-      level->channel_names.empty() ? cal.meta.channel_names : level->channel_names;
-  const int temperature_index = temperature ? TemperatureChannelIndex(*level, cal_channels) : -1;
-  const Eigen::Matrix3d a_matrix = model.Correction();
-  const Eigen::Matrix3d body_from_sensor = level->alignment.SensorFromBody().transpose();
-
-  const auto& header = in.header();
-  DatasetOptions read;  // the reading options ApplyOptions shares with LoadDataset
-  read.field_columns = options.field_columns;
-  read.units = options.units;
-  read.counts_scale_nT = options.counts_scale_nT;
-  read.time_units = options.time_units;
-  read.time_offset = options.time_offset;
-  const detail::FieldColumns field =
-      detail::ResolveFieldColumns(header, read, in.source(), &cal.meta);
-  const std::array<int, 3>& fc = field.index;
-  const double scale = field.scale_to_nT;
-  const io::FieldUnit unit = field.unit;
-  // The unit check on the first rows' median |B| (in the file's unit).
-  constexpr std::size_t kCheckRows = 1000;
-  std::vector<double> first_mags;
-  auto check_units = [&] {
-    if (!options.check_units || first_mags.empty()) return;
-    auto mid = first_mags.begin() + static_cast<std::ptrdiff_t>(first_mags.size() / 2);
-    std::nth_element(first_mags.begin(), mid, first_mags.end());
-    io::CheckFieldMagnitude(*mid / scale, unit, scale, in.source());
-    first_mags.clear();
-  };
-
-  // Channels: from this file, else from the telemetry file.
-  std::vector<std::string> names =
-      options.aux_columns.empty() ? cal.meta.channel_names : options.aux_columns;
-  if (K == 0) names.clear();
-  if (static_cast<int>(names.size()) != K) {
-    throw InputError("the calibration has " + std::to_string(K) + " channels but " +
-                         std::to_string(names.size()) + " were named",
-                     "--aux");
-  }
-  const detail::ChannelColumns channels = detail::ResolveChannelColumns(
-      in, names, !options.telemetry_file.empty(), "telemetry channel of the calibration");
-  const std::vector<int>& here = channels.here;
-  const std::vector<std::string>& far = channels.far;
-  StreamedTelemetry tel = OpenTelemetry(cal, in, far, read, options);
-  const io::TimeSeries* ts = tel.ts.get();
-  const double max_gap = tel.max_gap_s;
-
-  RowCorrection correction(cal, *level, model, in, options);
+  const detail::ApplyPlan plan = MakePlan(cal, in, options);
   ApplySummary sum;
-  out.Write(OutputHeader(in, *level, &sum.warnings));
-
-  Eigen::VectorXd u(K), uf(static_cast<Eigen::Index>(far.size()));
-  std::size_t hint = 0;
-  std::size_t outside = 0, gap = 0;
-  std::string buf;
-  buf.reserve(1 << 16);
-  while (in.Next()) {
-    ++sum.rows_in;
-    Eigen::Vector3d raw(in.Number(fc[0]) * scale, in.Number(fc[1]) * scale,
-                        in.Number(fc[2]) * scale);
-    if (sum.rows_in <= kCheckRows && options.check_units) {
-      first_mags.push_back(raw.norm());
-      if (sum.rows_in == kCheckRows) check_units();
-    }
-    if (ts) {
-      const double t = tel.time_base.Read(in, tel.time_column);
-      if (!io::InterpolateAt(*ts, t, max_gap, &hint, uf)) {
-        ++sum.rows_dropped;
-        if (t < ts->time_s.front() || t > ts->time_s.back())
-          ++outside;
-        else
-          ++gap;
-        continue;
-      }
-    }
-    for (int k = 0, f = 0; k < K; ++k) {
-      const int c = here[static_cast<std::size_t>(k)];
-      u[k] = c >= 0 ? in.Number(c) : uf[f++];
-    }
-    raw -= correction.Drift(in);
-    Eigen::Vector3d b;
-    if (temperature) {
-      b = CorrectWithTemperature(*level, a_matrix, raw, u, temperature_index);
-    } else {
-      correction.Correct(in, raw, u, &b);
-    }
-    if (aligned) b = body_from_sensor * b;
-    if (!b.allFinite() || !std::isfinite(b.norm())) {
-      in.Fail(-1, "the calibrated field overflows (not a finite number): the values of this row "
-                  "or the calibration's parameters are too extreme");
-    }
-    AppendCalibratedRow(in.row_text(), b, options.decimals, &buf);
-    ++sum.rows_out;
-    if (buf.size() > (1 << 16) - 512) {
-      out.Write(buf);
-      buf.clear();
-    }
+  out.Write(OutputHeader(in, *plan.level, &sum.warnings));
+  const int threads = options.threads > 0
+                          ? options.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  detail::RowState s;
+  if (threads == 1) {
+    s = ApplyRowByRow(plan, in, out, options.progress);
+  } else {
+    s = detail::ApplyInChunks(plan, in, out, {threads, options.chunk_bytes, options.progress});
   }
-  check_units();  // fewer than kCheckRows rows
-  out.Write(buf);
-  FinishSummary(outside, gap, max_gap, in.source(), &sum);
+  detail::CheckUnits(plan, in.source(), &s.first_mags);  // fewer than kCheckRows rows
+  sum.rows_in = s.rows_in;
+  sum.rows_out = s.rows_out;
+  sum.rows_dropped = s.outside + s.gap;
+  FinishSummary(s.outside, s.gap, plan.max_gap_s, in.source(), &sum);
   return sum;
 }
 

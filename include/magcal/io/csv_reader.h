@@ -105,6 +105,21 @@ struct CsvBlock {
 /// Takes each block of rows ReadColumnBlocks parses, in file order.
 using CsvBlockSink = std::function<void(CsvBlock&& block)>;
 
+/// A run of whole lines of the input, unparsed (CsvReader::ReadLineBlocks), for a caller that
+/// parses the rows itself, e.g. in parts on several threads (CsvRowCursor).
+struct CsvLineBlock {
+  /// Whole lines with their line ends (only the input's last line may lack one).
+  std::string_view text;
+  /// Physical lines of the input before `text` (header, comments, earlier rows): the first line
+  /// of `text` is line lines_before + 1.
+  std::size_t lines_before = 0;
+  /// Bytes of the input up to the end of `text` (for progress).
+  std::size_t end_offset = 0;
+};
+
+/// Takes each block of lines ReadLineBlocks reads, in file order.
+using CsvLineSink = std::function<void(const CsvLineBlock& block)>;
+
 /// What ReadColumns returns.
 struct CsvColumns {
   std::size_t width = 0;  ///< number of requested columns
@@ -161,6 +176,20 @@ class CsvReader {
   /// `sink` ends the read and propagates.
   CsvColumns ReadColumnBlocks(const std::vector<CsvColumn>& columns, const CsvBlockSink& sink,
                               const ProgressCallback& progress = {});
+
+  /// Hands the remaining input to `sink` in blocks of whole lines (about buffer_bytes each),
+  /// unparsed and in file order, for a caller that parses the rows itself (CsvRowCursor). While
+  /// the sink works on one block the next is read, on another thread into a second buffer, so
+  /// two buffers are held. A block's bytes are valid until the sink returns. Meanwhile the sink
+  /// may use only the reader's constant parts (header, source, options, FindColumn,
+  /// ColumnLabel, input_size), not Next, bytes_read or line. Afterwards Next() returns false;
+  /// rows_read() and line() are not advanced (the caller's cursors count the rows). A line
+  /// longer than max_line_bytes without a line end in sight is refused as by Next; an exception
+  /// from `sink` ends the read and propagates.
+  void ReadLineBlocks(const CsvLineSink& sink);
+
+  /// The options the reader was opened with.
+  const CsvOptions& options() const { return options_; }
 
   /// Lowercase hex SHA-256 of every byte of the input (CsvOptions::compute_sha256 must be on).
   /// Reads (without parsing) what has not been read yet; afterwards Next() returns false.

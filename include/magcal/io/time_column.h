@@ -23,6 +23,10 @@ struct TimeBase {
   /// One cell of `reader`'s current row as seconds (Unix seconds if the base is UTC). Throws
   /// InputError naming the place for a cell that is neither a number nor an ISO 8601 instant.
   double Read(const CsvReader& reader, int column);
+  /// A numeric cell as seconds (value × seconds_per_unit + offset_s) into `*t_s`; false for a
+  /// cell that is not a number (an ISO 8601 instant, or bad: the reader's TimeSeconds says
+  /// which). Records nothing (const), so threads may share one base.
+  bool NumericSeconds(std::string_view cell, double* t_s) const;
 };
 
 /// The time base of column `column_name`: the unit from `units` ("" = from the name; a name

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "magcal/core/progress.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/workflow/calibration_json.h"
@@ -39,6 +40,18 @@ struct ApplyOptions {
   /// Refuse a median raw |B| of the first 1000 rows outside the plausible range (units.h), as
   /// the data-set loader does; the output is then abandoned.
   bool check_units = true;
+  /// Threads correcting the rows: 0 = every hardware thread; 1 = row by row on the calling
+  /// thread. With more, the input is read in blocks of whole lines (CsvReader::ReadLineBlocks,
+  /// the reader's buffer_bytes each; the next block is read while one is corrected), each cut
+  /// into chunks of about chunk_bytes corrected in parallel and written in input order: the
+  /// same bytes, and the same first error, as row by row. Memory: two read blocks and about one
+  /// block of output.
+  int threads = 0;
+  /// Bytes of input per chunk of the parallel path (1 MiB).
+  std::size_t chunk_bytes = std::size_t{1} << 20;
+  /// Progress, if set: bytes of the input done (phase "applying to SOURCE", total =
+  /// CsvReader::input_size), after each block (each 64 KiB of output row by row).
+  ProgressCallback progress;
 
   bool IsValid(std::string* why = nullptr) const;
 };

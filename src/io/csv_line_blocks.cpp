@@ -1,0 +1,96 @@
+// CsvReader::ReadLineBlocks: the remaining input in blocks of whole lines, unparsed, with the
+// next block read into a second buffer while the caller works on the current one.
+#include <cstring>
+#include <exception>
+#include <thread>
+#include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include "magcal/io/csv_reader.h"
+
+namespace magcal::io {
+namespace {
+
+// Number of physical lines in [p, end): its line ends, and one more for a last line without one.
+std::size_t CountLines(const char* p, const char* end) {
+  if (p == end) return 0;
+  std::size_t n = end[-1] == '\n' ? 0 : 1;
+  const char* q = p;
+#if defined(__SSE2__)
+  // Each match subtracts -1 from its byte of `acc`: at most 255 rounds before the bytes are
+  // summed (no popcount instruction in the baseline x86-64 ISA).
+  const __m128i nl = _mm_set1_epi8('\n');
+  const __m128i zero = _mm_setzero_si128();
+  while (q + 16 <= end) {
+    __m128i acc = zero;
+    for (int k = 0; k < 255 && q + 16 <= end; ++k, q += 16) {
+      acc = _mm_sub_epi8(
+          acc, _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q)), nl));
+    }
+    const __m128i sums = _mm_sad_epu8(acc, zero);  // two 64-bit lanes
+    n += static_cast<std::size_t>(_mm_cvtsi128_si32(sums)) +
+         static_cast<std::size_t>(_mm_extract_epi16(sums, 4));
+  }
+#endif
+  for (; q < end; ++q) n += *q == '\n';
+  return n;
+}
+
+}  // namespace
+
+void CsvReader::ReadLineBlocks(const CsvLineSink& sink) {
+  Buffer other;  // holds the block the sink reads while the next is read into buffer_
+  for (;;) {
+    const char* start = buffer_.data() + begin_;
+    const char* stop = buffer_.data() + end_;
+    if (!eof_) {
+      const void* last = memrchr(start, '\n', end_ - begin_);
+      if (!last) {
+        if (end_ - begin_ > options_.max_line_bytes + 1) ThrowLineTooLong();
+        Refill();  // grows the buffer if one line fills it
+        continue;
+      }
+      stop = static_cast<const char*>(last) + 1;
+    }
+    if (stop == start) break;  // the end of the input
+    const std::size_t bytes = static_cast<std::size_t>(stop - start);
+    const std::size_t tail = static_cast<std::size_t>(buffer_.data() + end_ - stop);
+    const CsvLineBlock block{std::string_view(start, bytes), physical_line_,
+                             bytes_read_ - tail};
+    if (eof_) {  // the last block: nothing more to read
+      begin_ = end_;
+      sink(block);
+      physical_line_ += CountLines(start, stop);
+      break;
+    }
+    // The partial last line goes to the front of the other buffer, which becomes the read
+    // buffer; the block stays where it is, in `other`, for the sink.
+    if (other.size() < buffer_.size()) other.Grow(buffer_.size(), 0);
+    std::memcpy(other.data(), stop, tail);
+    std::swap(buffer_.bytes, other.bytes);
+    std::swap(buffer_.capacity, other.capacity);
+    begin_ = 0;
+    end_ = tail;
+    std::exception_ptr read_error;
+    {
+      JoiningThread reader;  // joined before the locals it writes go (also if the sink throws)
+      reader.thread = std::thread([this, &read_error, start, stop] {
+        physical_line_ += CountLines(start, stop);  // the sink does not read it
+        try {
+          Refill();
+        } catch (...) {
+          read_error = std::current_exception();
+        }
+      });
+      sink(block);
+    }
+    if (read_error) std::rethrow_exception(read_error);
+  }
+  fields_.clear();
+  row_text_ = {};
+}
+
+}  // namespace magcal::io
