@@ -1,8 +1,10 @@
 #include "magcal/io/fixed_number.h"
 
+#include <array>
 #include <charconv>
 #include <cstdint>
 #include <cstring>
+#include <utility>
 
 #include "magcal/io/csv_writer.h"
 
@@ -33,6 +35,29 @@ bool ScaledRounded(std::uint64_t m, int e, std::uint64_t pow10, std::uint64_t* q
   return true;
 }
 
+// `whole`, then D decimals of `frac` (< 10^D) at `p`: "123.045" for (123, 45) and D = 3. One
+// function per D, so that the divisions are by constants.
+template <std::size_t D>
+char* PrintScaled(char* p, std::uint64_t whole, std::uint64_t frac) {
+  p = std::to_chars(p, p + 24, whole).ptr;
+  if constexpr (D > 0) {
+    *p++ = '.';
+    for (std::size_t i = D; i-- > 0;) {
+      p[i] = static_cast<char>('0' + frac % 10);
+      frac /= 10;
+    }
+    p += D;
+  }
+  return p;
+}
+
+using Printer = char* (*)(char*, std::uint64_t, std::uint64_t);
+template <std::size_t... D>
+constexpr std::array<Printer, sizeof...(D)> MakePrinters(std::index_sequence<D...>) {
+  return {&PrintScaled<D>...};
+}
+constexpr std::array<Printer, 13> kPrinters = MakePrinters(std::make_index_sequence<13>{});
+
 }  // namespace
 
 void AppendFixed(std::string* out, double v, int decimals) {
@@ -48,22 +73,38 @@ void AppendFixed(std::string* out, double v, int decimals) {
     m |= std::uint64_t{1} << 52;
     e = exponent_field - 1075;
   }
-  const std::uint64_t pow10 = kPow10[decimals];
-  std::uint64_t q = 0;
-  if (e >= 0 || !ScaledRounded(m, e, pow10, &q)) return AppendNumber(out, v, decimals);
+  if (e >= 0) return AppendNumber(out, v, decimals);  // |v| >= 2^52
+  const auto d = static_cast<std::size_t>(decimals);
+  const std::uint64_t pow10 = kPow10[d];
+  const int s = -e;
+  std::uint64_t whole = 0, frac = 0;
+  std::uint64_t n = 0;
+  if (s < 64 && !__builtin_mul_overflow(m & ((std::uint64_t{1} << s) - 1), pow10, &n)) {
+    // The common case in 64 bits: |v| = whole + f, f × 10^d = n × 2^-s, rounded half to even
+    // (the parity of the last digit printed: of frac, or of whole without decimals).
+    whole = m >> s;
+    frac = n >> s;
+    const std::uint64_t rest = n & ((std::uint64_t{1} << s) - 1);
+    const std::uint64_t half = std::uint64_t{1} << (s - 1);
+    const std::uint64_t last = d == 0 ? whole : frac;
+    if (rest > half || (rest == half && (last & 1) != 0)) {
+      if (d == 0) {
+        ++whole;
+      } else if (++frac == pow10) {
+        ++whole;
+        frac = 0;
+      }
+    }
+  } else {
+    std::uint64_t q = 0;
+    if (!ScaledRounded(m, e, pow10, &q)) return AppendNumber(out, v, decimals);
+    whole = q / pow10;
+    frac = q % pow10;
+  }
   char buf[48];
   char* p = buf;
   if (negative) *p++ = '-';  // also for -0 and what rounds to 0, as to_chars writes
-  p = std::to_chars(p, buf + sizeof buf, q / pow10).ptr;
-  if (decimals > 0) {
-    *p++ = '.';
-    std::uint64_t frac = q % pow10;
-    for (int i = decimals - 1; i >= 0; --i) {
-      p[i] = static_cast<char>('0' + frac % 10);
-      frac /= 10;
-    }
-    p += decimals;
-  }
+  p = kPrinters[d](p, whole, frac);
   out->append(buf, p);
 }
 

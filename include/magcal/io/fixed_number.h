@@ -2,15 +2,15 @@
 // Fixed-point text of a double with a given number of decimals, byte for byte what AppendNumber
 // (std::to_chars, chars_format::fixed) writes, several times faster for the magnitudes a
 // calibrated CSV holds: the exact binary value rounded half to even at the last decimal, in
-// 128-bit integer arithmetic.
+// 64-bit (else 128-bit) integer arithmetic.
 
 #include <string>
 
 namespace magcal::io {
 
 /// Appends `v` with `decimals` digits after the point, exactly as AppendNumber(out, v,
-/// decimals) does (which it falls back to for decimals outside 0..12, non-finite values and
-/// |v| × 10^decimals ≥ 2^64 or |v| ≥ 2^52).
+/// decimals) does (which it hands over to for decimals outside 0..12, non-finite values,
+/// |v| ≥ 2^52, and some with |v| × 10^decimals ≥ 2^64).
 void AppendFixed(std::string* out, double v, int decimals);
 
 }  // namespace magcal::io
