@@ -139,6 +139,9 @@ def main():
             arrays = 10_000_000 * 8 * 8  # raw 3 + aux 4 + reference 1 doubles per sample
             row(f"calibrate, 10^7 rows ({gb:.1f} GB)", w, rss, cpu, "<= 5 s, <= 1.2x arrays",
                 f"  ({rss / arrays:.2f}x the fit's arrays; {gb / w:.2f} GB/s whole)")
+            w, rss, cpu = run([magcal, "apply", os.path.join(work, "cal.json"), big, "-o", "-"])
+            row("apply, 10^7 rows (to stdout)", w, rss, cpu, "constant memory",
+                f"  ({gb / w:.2f} GB/s; peak RSS as for the one-day file)")
         if a.many:
             many = os.path.join(work, "many.csv")
             many_channels(many)

@@ -4,12 +4,12 @@
 
 #include "cli_common.h"
 #include "commands.h"
-#include "progress_display.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/workflow/apply.h"
 #include "magcal/workflow/calibration_json.h"
+#include "progress_display.h"
 
 namespace magcal::cli {
 namespace {

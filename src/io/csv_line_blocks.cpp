@@ -27,8 +27,8 @@ std::size_t CountLines(const char* p, const char* end) {
   while (q + 16 <= end) {
     __m128i acc = zero;
     for (int k = 0; k < 255 && q + 16 <= end; ++k, q += 16) {
-      acc = _mm_sub_epi8(
-          acc, _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q)), nl));
+      acc = _mm_sub_epi8(acc,
+                         _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q)), nl));
     }
     const __m128i sums = _mm_sad_epu8(acc, zero);  // two 64-bit lanes
     n += static_cast<std::size_t>(_mm_cvtsi128_si32(sums)) +
@@ -58,8 +58,7 @@ void CsvReader::ReadLineBlocks(const CsvLineSink& sink) {
     if (stop == start) break;  // the end of the input
     const std::size_t bytes = static_cast<std::size_t>(stop - start);
     const std::size_t tail = static_cast<std::size_t>(buffer_.data() + end_ - stop);
-    const CsvLineBlock block{std::string_view(start, bytes), physical_line_,
-                             bytes_read_ - tail};
+    const CsvLineBlock block{std::string_view(start, bytes), physical_line_, bytes_read_ - tail};
     if (eof_) {  // the last block: nothing more to read
       begin_ = end_;
       sink(block);

@@ -8,8 +8,8 @@
 
 namespace magcal::io {
 
-CsvRowCursor::CsvRowCursor(const CsvReader& reader, std::string_view text,
-                           std::size_t lines_before, const std::vector<int>& wanted)
+CsvRowCursor::CsvRowCursor(const CsvReader& reader, std::string_view text, std::size_t lines_before,
+                           const std::vector<int>& wanted)
     : reader_(&reader),
       next_(text.data()),
       end_(text.data() + text.size()),

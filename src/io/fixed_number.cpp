@@ -11,10 +11,9 @@
 namespace magcal::io {
 namespace {
 
-constexpr std::uint64_t kPow10[13] = {1,           10,           100,           1000,
-                                      10000,       100000,       1000000,       10000000,
-                                      100000000,   1000000000,   10000000000,   100000000000,
-                                      1000000000000};
+constexpr std::uint64_t kPow10[13] = {
+    1,        10,        100,        1000,        10000,        100000,       1000000,
+    10000000, 100000000, 1000000000, 10000000000, 100000000000, 1000000000000};
 
 // Round half to even of |v| × 10^decimals, where |v| = m × 2^e with e < 0; false if it does not
 // fit 64 bits.

@@ -10,13 +10,9 @@
 #include "apply_row.h"
 #include "column_resolution.h"
 #include "magcal/core/error.h"
-#include "magcal/core/time.h"
 #include "magcal/io/columns.h"
-#include "magcal/io/csv_writer.h"
 #include "magcal/io/telemetry.h"
 #include "magcal/io/time_column.h"
-#include "magcal/io/units.h"
-#include "magcal/realtime/corrector.h"
 #include "magcal/workflow/dataset_reader.h"
 #include "magcal/workflow/level_terms.h"
 
@@ -55,7 +51,8 @@ const FitResult& ChooseLevel(const CalibrationFile& cal, const ApplyOptions& opt
 SensorModel ModelToApply(const CalibrationFile& cal, const FitResult& level, bool temperature) {
   // A level without time-varying terms (S = 0: bias, bias-scale, constant) needs no channels.
   SensorModel model = level.model;
-  bool s_zero = !temperature && model.num_channels() > 0 && model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0;
+  bool s_zero =
+      !temperature && model.num_channels() > 0 && model.s_nT_per_unit.cwiseAbs().maxCoeff() == 0.0;
   if (cal.bins) {
     if (&level != &cal.Selected()) {
       throw InputError("the calibration's parameters change with time: only its binned level '" +
@@ -166,8 +163,7 @@ detail::ApplyPlan MakePlan(const CalibrationFile& cal, const io::CsvReader& in,
   plan.num_channels = model.num_channels();
   const std::vector<std::string>& cal_channels =
       level.channel_names.empty() ? cal.meta.channel_names : level.channel_names;
-  plan.temperature_index =
-      plan.temperature ? TemperatureChannelIndex(level, cal_channels) : -1;
+  plan.temperature_index = plan.temperature ? TemperatureChannelIndex(level, cal_channels) : -1;
   plan.a_matrix = model.Correction();
   plan.body_from_sensor = level.alignment.SensorFromBody().transpose();
   plan.decimals = options.decimals;
@@ -190,8 +186,8 @@ detail::ApplyPlan MakePlan(const CalibrationFile& cal, const io::CsvReader& in,
       options.aux_columns.empty() ? cal.meta.channel_names : options.aux_columns;
   if (plan.num_channels == 0) names.clear();
   if (static_cast<int>(names.size()) != plan.num_channels) {
-    throw InputError("the calibration has " + std::to_string(plan.num_channels) +
-                         " channels but " + std::to_string(names.size()) + " were named",
+    throw InputError("the calibration has " + std::to_string(plan.num_channels) + " channels but " +
+                         std::to_string(names.size()) + " were named",
                      "--aux");
   }
   const detail::ChannelColumns channels = detail::ResolveChannelColumns(
@@ -250,7 +246,6 @@ bool ApplyOptions::IsValid(std::string* why) const {
   }
   return true;
 }
-
 
 ApplySummary ApplyCalibration(const CalibrationFile& cal, io::CsvReader& in,
                               io::AtomicOutputFile& out, const ApplyOptions& options) {

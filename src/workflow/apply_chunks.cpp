@@ -66,7 +66,11 @@ class Pipeline {
  public:
   Pipeline(const ApplyPlan& plan, const io::CsvReader& in, io::AtomicOutputFile& out,
            const ChunkSettings& settings)
-      : plan_(plan), in_(in), out_(out), settings_(settings), columns_(plan.Columns()),
+      : plan_(plan),
+        in_(in),
+        out_(out),
+        settings_(settings),
+        columns_(plan.Columns()),
         total_(plan) {}
 
   void Block(const io::CsvLineBlock& block);

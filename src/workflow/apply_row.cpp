@@ -59,9 +59,10 @@ void RowCorrection::InitDrift(const CalibrationFile& cal, const FitResult& level
       options.time_column.empty() ? cal.meta.time_column : options.time_column;
   drift_column_ = io::FindTimeColumn(in.header(), requested, in.source());
   if (drift_column_ < 0) {
-    throw InputError("the calibration's bias drifts with time (--drift): the data need a time "
-                     "column (--time-col)",
-                     in.source());
+    throw InputError(
+        "the calibration's bias drifts with time (--drift): the data need a time "
+        "column (--time-col)",
+        in.source());
   }
   const std::string units = options.time_units.empty() ? cal.meta.time_unit : options.time_units;
   drift_time_base_ = io::ResolveTimeBase(in.header()[static_cast<std::size_t>(drift_column_)],

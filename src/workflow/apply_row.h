@@ -76,10 +76,10 @@ class RowCorrection {
     const double key = by_column_ ? row.Number(column_) : ReadTime(time_base_, row, column_);
     const int found = bins_->Find(key);
     if (found < 0) {
-      row.Fail(column_, (by_column_ ? "value " + std::to_string(key)
-                                    : "time " + FormatIso8601Utc(key)) +
-                            " is in no bin of the binned calibration (" + bins_->Describe() +
-                            "): it is not applied outside its bins");
+      row.Fail(column_,
+               (by_column_ ? "value " + std::to_string(key) : "time " + FormatIso8601Utc(key)) +
+                   " is in no bin of the binned calibration (" + bins_->Describe() +
+                   "): it is not applied outside its bins");
     }
     return static_cast<std::size_t>(found);
   }
@@ -130,7 +130,8 @@ struct ApplyPlan {
 struct RowState {
   RowState() = default;
   explicit RowState(const ApplyPlan& plan)
-      : u(plan.num_channels), uf(static_cast<Eigen::Index>(plan.telemetry ? plan.telemetry->names.size() : 0)) {}
+      : u(plan.num_channels),
+        uf(static_cast<Eigen::Index>(plan.telemetry ? plan.telemetry->names.size() : 0)) {}
   Eigen::VectorXd u, uf;
   std::size_t hint = 0;  ///< telemetry interpolation hint
   std::size_t rows_in = 0, rows_out = 0;
@@ -144,8 +145,8 @@ struct RowState {
 void CheckUnits(const ApplyPlan& plan, const std::string& source, std::vector<double>* mags);
 
 /// Appends a row of the output: the input row's text and the calibrated field x, y, z, |B|.
-inline void AppendCalibratedRow(std::string_view row_text, const Eigen::Vector3d& b,
-                                int decimals, std::string* out) {
+inline void AppendCalibratedRow(std::string_view row_text, const Eigen::Vector3d& b, int decimals,
+                                std::string* out) {
   out->append(row_text);
   for (int i = 0; i < 3; ++i) {
     out->push_back(',');
@@ -194,8 +195,9 @@ void CorrectRow(const ApplyPlan& p, const Row& row, Eigen::Vector3d raw, RowStat
   }
   if (p.aligned) b = p.body_from_sensor * b;
   if (!b.allFinite() || !std::isfinite(b.norm())) {
-    row.Fail(-1, "the calibrated field overflows (not a finite number): the values of this row "
-                 "or the calibration's parameters are too extreme");
+    row.Fail(-1,
+             "the calibrated field overflows (not a finite number): the values of this row "
+             "or the calibration's parameters are too extreme");
   }
   AppendCalibratedRow(row.row_text(), b, p.decimals, out);
   ++s->rows_out;

@@ -93,8 +93,8 @@ TEST(CsvLineBlocks, GiveTheRowsFieldsAndLinesOfNext) {
   const std::string path = dir.Write("m.csv", MessyCsv(400));
   const std::vector<Row> want = RowsByNext(path);
   ASSERT_EQ(want.size(), 400u);
-  for (const std::size_t buffer : {std::size_t{64}, std::size_t{100}, std::size_t{4096},
-                                   std::size_t{1} << 20}) {
+  for (const std::size_t buffer :
+       {std::size_t{64}, std::size_t{100}, std::size_t{4096}, std::size_t{1} << 20}) {
     std::size_t blocks = 0;
     EXPECT_EQ(RowsByBlocks(path, buffer, &blocks), want) << buffer;
     if (buffer <= 4096) {
@@ -149,9 +149,9 @@ TEST(CsvLineBlocks, ErrorsNameTheSameLineAndColumnAsNext) {
     std::string insert;
     const char* expect;
   };
-  for (const Case& c : {Case{"\n1,2,3", "row has 3 fields"},
-                        Case{"\n1,\"2,x,4", "unterminated quoted field"},
-                        Case{"\n1,2x,a,4", "malformed number"}}) {
+  for (const Case& c :
+       {Case{"\n1,2,3", "row has 3 fields"}, Case{"\n1,\"2,x,4", "unterminated quoted field"},
+        Case{"\n1,2x,a,4", "malformed number"}}) {
     const std::string path = dir.Write("bad.csv", good.substr(0, at) + c.insert + good.substr(at));
     const std::string want = ErrorByNext(path, 1);
     EXPECT_NE(want.find(c.expect), std::string::npos) << want;

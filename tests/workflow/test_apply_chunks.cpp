@@ -24,7 +24,7 @@ namespace {
 using magcal::testing::ReadAll;
 using magcal::testing::TempDir;
 
-constexpr double kStart = 1291247400.0;  // 2010-12-01T23:50:00Z: the pass crosses midnight
+constexpr double kStart = 1291247400.0;     // 2010-12-01T23:50:00Z: the pass crosses midnight
 const Eigen::Vector3d kDrift(20, -20, 10);  // nT/day
 
 sim::SimulatedPass Pass() {
@@ -51,7 +51,8 @@ std::string MessyCsv(const sim::SimulatedPass& pass, const TempDir& dir) {
   for (int i = 0; std::getline(in, line); ++i) {
     if (i % 97 == 13) text += "# a comment, \"quoted\"\n";
     if (i % 131 == 7) text += "  \r\n";
-    if (i % 3 == 1) line = "\"" + line.substr(0, line.find(',')) + "\"" + line.substr(line.find(','));
+    if (i % 3 == 1)
+      line = "\"" + line.substr(0, line.find(',')) + "\"" + line.substr(line.find(','));
     if (i % 29 == 5) line = "\"x\"\"y\"" + line.substr(line.find(','));  // the ISO time column
     text += line + (i % 5 == 0 ? "\r\n" : "\n");
   }
@@ -184,9 +185,8 @@ TEST_F(ApplyChunks, AnErrorInALaterBlockNamesItsLineAndLeavesNoOutput) {
   for (; line < 1201 || text[at] == '#' || text[at] == ' '; ++line) at = text.find('\n', at) + 1;
   const std::string where = ":" + std::to_string(line) + ": ";
   const std::size_t comma = text.find(',', text.find(',', at) + 1);  // before bx_nT
-  const std::string bad_cell =
-      dir_.Write("bad_cell.csv", text.substr(0, comma + 1) + "12x4" +
-                                     text.substr(text.find(',', comma + 1)));
+  const std::string bad_cell = dir_.Write(
+      "bad_cell.csv", text.substr(0, comma + 1) + "12x4" + text.substr(text.find(',', comma + 1)));
   const std::string short_row =
       dir_.Write("short.csv", text.substr(0, at) + "1,2,3\n" + text.substr(at));
   const int entries = dir_.Count();
