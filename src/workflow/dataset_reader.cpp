@@ -268,9 +268,7 @@ void Loader::ResolveColumns() {
     // ISO 8601 cells are absolute UTC: no unit, no offset. The first data row tells (a peek
     // with a second reader; stdin is taken as numeric).
     if (path != "-") {
-      io::CsvOptions peek_options;
-      peek_options.compute_sha256 = false;
-      io::CsvReader peek(path, peek_options);
+      io::CsvReader peek(path, io::CsvOptions::Peek());
       double v = 0.0;
       if (peek.Next() && !io::ParseFiniteDouble(peek.field(cols.time), &v)) {
         time_base.saw_iso = true;
@@ -334,9 +332,7 @@ void Loader::ResolvePositions() {
     cols.has_pos = true;
   } catch (const InputError& here) {
     if (o.telemetry_file.empty()) throw;
-    io::CsvOptions peek_options;
-    peek_options.compute_sha256 = false;
-    io::CsvReader tel(o.telemetry_file, peek_options);
+    io::CsvReader tel(o.telemetry_file, io::CsvOptions::Peek());
     try {
       positions = std::make_unique<PositionColumns>(
           FindPositionColumns(tel.header(), o.position_columns, o.position_units, tel.source()));

@@ -37,6 +37,9 @@
 namespace magcal::io {
 
 class Sha256;
+namespace csv_detail {
+class FileWindow;
+}
 
 /// Options of a CsvReader. Plain struct with documented defaults.
 struct CsvOptions {
@@ -58,8 +61,16 @@ struct CsvOptions {
   /// about as much CPU as parsing, and only a reader whose checksum is recorded (the data-set
   /// reader, for a calibration file's provenance) needs it.
   bool compute_sha256 = false;
+  /// A regular file at least this large (bytes) is read through a sliding read-only mapping of
+  /// the page cache instead of read() into the buffer: no copy and no freshly zeroed pages
+  /// (1 MiB). A pipe, a terminal or a smaller file is read with read(). SIZE_MAX: never map.
+  std::size_t map_min_bytes = std::size_t{1} << 20;
 
   bool IsValid(std::string* why = nullptr) const;
+
+  /// Options for a reader that looks at the header and the first rows only: a 64 KiB buffer,
+  /// no mapping and no checksum, so that a peek costs no more than the bytes it reads.
+  static CsvOptions Peek();
 };
 
 /// A column ReadColumns converts.
@@ -199,6 +210,11 @@ class CsvReader {
   void Split(std::string_view line, std::vector<std::string_view>* out);
   void CheckHeader();
   void JoinHash();
+  void Hash(const char* fresh, std::size_t bytes);
+  bool RefillMapped();
+  bool LeaveWindow();
+  /// The bytes [begin_, end_) are at Data() + begin_: in the mapped window or in the buffer.
+  const char* Data() const;
   [[noreturn]] void ThrowLineTooLong() const;
 
   CsvOptions options_;
@@ -228,6 +244,9 @@ class CsvReader {
     }
   };
   Buffer buffer_;
+  // The mapped window of a regular file (CsvOptions::map_min_bytes); null when reading into
+  // buffer_. begin_ and end_ index into whichever holds the bytes.
+  std::unique_ptr<csv_detail::FileWindow> window_;
   std::size_t begin_ = 0;  // first unread byte in buffer_
   std::size_t end_ = 0;    // one past the last valid byte
   std::size_t bytes_read_ = 0;
