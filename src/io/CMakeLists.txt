@@ -2,7 +2,7 @@
 # output files, SHA-256, PX4 ULog and ArduPilot DataFlash flight logs. Depends on core only.
 add_library(magcal_io
   csv_reader.cpp
-  file_window.cpp
+  line_numbers.cpp
   csv_cells.cpp
   csv_columns.cpp
   csv_writer.cpp

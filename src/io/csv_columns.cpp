@@ -250,10 +250,10 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
   std::vector<CsvBlock> spare;
   for (;;) {
     // The complete lines in the buffer (at the end of the input, all that is left).
-    const char* start = Data() + begin_;
+    const char* start = buffer_.data() + begin_;
     const char* stop = start;
     if (eof_) {
-      stop = Data() + end_;
+      stop = buffer_.data() + end_;
     } else {
       const void* last = memrchr(start, '\n', end_ - begin_);
       if (!last) {

@@ -6,10 +6,8 @@
 #include <cstring>
 #include <span>
 #include <stdexcept>
-#include <system_error>
 
 #include "csv_cells.h"
-#include "file_window.h"
 #include "magcal/core/error.h"
 #include "magcal/io/flight_log.h"
 #include "magcal/io/sha256.h"
@@ -58,7 +56,6 @@ bool CsvOptions::IsValid(std::string* why) const {
 CsvOptions CsvOptions::Peek() {
   CsvOptions o;
   o.buffer_bytes = std::size_t{64} << 10;
-  o.map_min_bytes = SIZE_MAX;
   o.compute_sha256 = false;
   return o;
 }
@@ -103,18 +100,11 @@ void CsvReader::Init() {
   struct stat st;
   if (::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode)) {
     input_size_ = static_cast<std::size_t>(st.st_size);
-    // Mapped only from its start (a stream handed over part-read is read with read()).
-    if (input_size_ > 0 && input_size_ >= options_.map_min_bytes && ::ftello(file_) == 0) {
-      window_ = std::make_unique<csv_detail::FileWindow>(::fileno(file_), input_size_);
-    }
   }
   // A small file needs no large buffer (it grows if a line is longer).
-  if (!window_) {
-    buffer_.Grow(input_size_ > 0
-                     ? std::clamp<std::size_t>(input_size_ + 1, 64, options_.buffer_bytes)
-                     : options_.buffer_bytes,
-                 0);
-  }
+  buffer_.Grow(input_size_ > 0 ? std::clamp<std::size_t>(input_size_ + 1, 64, options_.buffer_bytes)
+                               : options_.buffer_bytes,
+               0);
   std::string_view text;
   bool any_byte = false;
   while (ReadLine(&text)) {
@@ -165,7 +155,6 @@ void CsvReader::JoinHash() {
 bool CsvReader::Refill() {
   JoinHash();
   if (eof_) return false;
-  if (window_) return RefillMapped();
   // Move the unread bytes to the front, grow if they fill the buffer, and read more.
   const std::size_t partial = end_ - begin_;
   if (begin_ > 0) {
@@ -186,70 +175,20 @@ bool CsvReader::Refill() {
   const char* fresh = buffer_.data() + end_;
   end_ += got;
   bytes_read_ += got;
-  Hash(fresh, got);
-  return true;
-}
-
-void CsvReader::Hash(const char* fresh, std::size_t got) {
-  if (!sha_) return;
-  if (got < kAsyncHashBytes) {
-    sha_->Update({fresh, got});
-    return;
-  }
-  hash_thread_.thread = std::thread([this, fresh, got] {
-    try {
+  if (sha_) {
+    if (got < kAsyncHashBytes) {
       sha_->Update({fresh, got});
-    } catch (...) {
-      hash_failed_ = true;
+    } else {
+      hash_thread_.thread = std::thread([this, fresh, got] {
+        try {
+          sha_->Update({fresh, got});
+        } catch (...) {
+          hash_failed_ = true;
+        }
+      });
     }
-  });
-}
-
-const char* CsvReader::Data() const { return window_ ? window_->data() : buffer_.data(); }
-
-// The window slides on to the unread bytes and at least a buffer's worth more (twice the unread
-// part, if a line is longer than that).
-bool CsvReader::RefillMapped() {
-  const std::uint64_t keep = window_->offset() + begin_;  // file offset of the first unread byte
-  const std::uint64_t mapped_end = window_->offset() + end_;
-  if (mapped_end >= window_->file_bytes()) return LeaveWindow();
-  const std::size_t partial = end_ - begin_;
-  try {
-    window_->Slide(keep, std::max(options_.buffer_bytes, 2 * partial + 1));
-  } catch (const std::system_error& e) {
-    throw InputError(std::string("cannot map the file for reading: ") + e.code().message(), source_,
-                     physical_line_ + 1);
   }
-  begin_ = static_cast<std::size_t>(keep - window_->offset());
-  end_ = window_->size();
-  const std::size_t got = static_cast<std::size_t>(window_->offset() + end_ - mapped_end);
-  bytes_read_ += got;
-  Hash(window_->data() + (mapped_end - window_->offset()), got);
   return true;
-}
-
-// Every byte the file had when it was opened is mapped. If it has not grown, that is the end
-// (the window keeps the unread bytes valid); if it has, the rest is read with read() like a
-// stream, after the unread bytes are copied into the buffer.
-bool CsvReader::LeaveWindow() {
-  struct stat st;
-  if (::fstat(::fileno(file_), &st) == 0 &&
-      static_cast<std::uint64_t>(st.st_size) <= window_->file_bytes()) {
-    eof_ = true;
-    return false;
-  }
-  const std::uint64_t mapped_end = window_->offset() + end_;
-  const std::size_t partial = end_ - begin_;
-  buffer_.Grow(std::max(options_.buffer_bytes, 2 * partial + 1), 0);
-  std::memcpy(buffer_.data(), window_->data() + begin_, partial);
-  window_.reset();
-  begin_ = 0;
-  end_ = partial;
-  if (::fseeko(file_, static_cast<off_t>(mapped_end), SEEK_SET) != 0) {
-    throw InputError(std::string("cannot seek: ") + std::strerror(errno), source_,
-                     physical_line_ + 1);
-  }
-  return Refill();
 }
 
 void CsvReader::ThrowLineTooLong() const {
@@ -261,10 +200,10 @@ void CsvReader::ThrowLineTooLong() const {
 
 bool CsvReader::ReadLine(std::string_view* line) {
   for (;;) {
-    const char* start = Data() + begin_;
+    const char* start = buffer_.data() + begin_;
     const void* nl = std::memchr(start, '\n', end_ - begin_);
     if (nl || (eof_ && begin_ < end_)) {
-      const char* stop = nl ? static_cast<const char*>(nl) : Data() + end_;
+      const char* stop = nl ? static_cast<const char*>(nl) : buffer_.data() + end_;
       std::size_t len = static_cast<std::size_t>(stop - start);
       begin_ += nl ? len + 1 : len;
       if (len > 0 && start[len - 1] == '\r') --len;

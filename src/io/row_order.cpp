@@ -26,7 +26,7 @@ std::vector<std::string> RowOrder::Warnings(const std::string& source) const {
 
 RowOrder OrderRows(std::span<const double> t,
                    const std::function<bool(std::size_t, std::size_t)>& same_row,
-                   const std::vector<std::size_t>& lines, const std::string& source) {
+                   const LineNumbers& lines, const std::string& source) {
   RowOrder r;
   const std::size_t n = t.size();
   bool ties = false;

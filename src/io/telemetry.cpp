@@ -51,7 +51,8 @@ TimeSeries ReadTimeSeries(const std::string& path, const std::vector<std::string
     ts.columns.push_back(written);
   }
   std::vector<double> values, times, row(cols.size());
-  std::vector<std::size_t> lines, skipped;
+  LineNumbers lines;
+  std::vector<std::size_t> skipped;
   while (reader.Next()) {
     double t = 0.0;
     try {

@@ -425,8 +425,7 @@ class Loader::SampleSink {
         for (int a = 0; a < 4; ++a) L.att(a, n) = v[att_at + static_cast<std::size_t>(a)];
       }
     }
-    PopulatePages(L.out.lines.data() + L.out.lines.size(), b.rows * sizeof(std::size_t));
-    L.out.lines.insert(L.out.lines.end(), b.lines.begin(), b.lines.end());
+    L.out.lines.Append(b.lines.begin(), b.lines.end());
   }  // `b` is left to the reader, which reuses its memory for the next rows
 
   // Cuts the arrays to the rows read.
@@ -446,8 +445,6 @@ class Loader::SampleSink {
       next = std::max(need, need + static_cast<Eigen::Index>(rest * 1.02) + 64);
     }
     Resize(next);
-    L.out.lines.reserve(static_cast<std::size_t>(next));
-    AdviseHugePages(L.out.lines.data(), L.out.lines.capacity() * sizeof(std::size_t));
     AdviseHugePagesFor(L.raw);
     AdviseHugePagesFor(L.aux_read);
     AdviseHugePagesFor(L.ref);
@@ -546,9 +543,7 @@ void Loader::Reorder() {
   time = Eigen::VectorXd(time(idx));
   if (pos.cols()) pos = Eigen::Matrix3Xd(pos(Eigen::all, idx));
   if (att.cols()) att = Eigen::Matrix4Xd(att(Eigen::all, idx));
-  std::vector<std::size_t> lines;
-  for (std::size_t i : order.keep) lines.push_back(out.lines[i]);
-  out.lines = std::move(lines);
+  out.lines = out.lines.Select(order.keep);
 }
 
 void Loader::MergeTelemetry(Dataset& d, std::vector<bool>* keep) {
@@ -772,9 +767,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
       out.attitude.q_ref_from_body = Eigen::Matrix4Xd(out.attitude.q_ref_from_body(Eigen::all, idx));
       out.attitude.b_ref_nT = Eigen::Matrix3Xd(out.attitude.b_ref_nT(Eigen::all, idx));
     }
-    std::vector<std::size_t> lines;
-    for (auto i : idx) lines.push_back(out.lines[static_cast<std::size_t>(i)]);
-    out.lines = std::move(lines);
+    out.lines = out.lines.Select(idx);
     d = std::move(s);
   }
 

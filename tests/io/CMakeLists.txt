@@ -1,6 +1,6 @@
 magcal_add_test(test_io
   SOURCES test_csv_reader.cpp test_units_columns.cpp test_telemetry.cpp test_files.cpp test_csv_parallel.cpp
-          test_bounded_json.cpp test_output_paths.cpp
+          test_bounded_json.cpp test_output_paths.cpp test_line_numbers.cpp
   LIBS magcal_io Threads::Threads)
 magcal_add_test(test_logs
   SOURCES test_ulog.cpp test_dataflash.cpp

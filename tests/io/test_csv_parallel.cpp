@@ -57,19 +57,13 @@ std::string MessyCsv(int rows) {
   return s;
 }
 
-std::string HashOf(const std::string& bytes) {
-  Sha256 h;
-  h.Update(bytes);
-  return h.FinalHex();
-}
-
 struct Rows {
   std::vector<double> t, x, y;
   std::vector<std::size_t> lines;
 };
 
-Rows ReadSequentially(const std::string& path, const CsvOptions& o = CsvOptions()) {
-  CsvReader r(path, o);
+Rows ReadSequentially(const std::string& path) {
+  CsvReader r(path);
   Rows out;
   while (r.Next()) {
     out.t.push_back(r.TimeSeconds(0));
@@ -104,68 +98,19 @@ TEST(CsvParallel, ChunksSplitAnywhereGiveTheRowsOfTheSequentialReader) {
   const Rows want = ReadSequentially(path);
   ASSERT_EQ(want.t.size(), 1500u);
   // Small blocks cut into many chunks: boundaries land in quoted fields, comments and CRLFs.
-  // Read into the buffer, and through a mapped window of the file (a window is whole pages, so
-  // the small sizes slide it a page or two at a time).
-  for (std::size_t map_min : {SIZE_MAX, std::size_t{0}}) {
-    for (std::size_t buffer : {97u, 1000u, 4096u, 1u << 20}) {
-      for (int threads : {1, 2, 7}) {
-        CsvOptions o;
-        o.buffer_bytes = buffer;
-        o.threads = threads;
-        o.parallel_min_bytes = 0;
-        o.map_min_bytes = map_min;
-        const Rows got = ReadInParallel(path, o);
-        ASSERT_EQ(got.t.size(), want.t.size()) << buffer << " " << threads << " " << map_min;
-        EXPECT_EQ(got.t, want.t);
-        EXPECT_EQ(got.x, want.x);
-        EXPECT_EQ(got.y, want.y);
-        EXPECT_EQ(got.lines, want.lines);
-        if (threads == 1) {
-          const Rows one = ReadSequentially(path, o);  // the row cursor, in either mode
-          EXPECT_EQ(one.t, want.t) << buffer << " " << map_min;
-          EXPECT_EQ(one.lines, want.lines) << buffer << " " << map_min;
-        }
-      }
+  for (std::size_t buffer : {97u, 1000u, 4096u, 1u << 20}) {
+    for (int threads : {1, 2, 7}) {
+      CsvOptions o;
+      o.buffer_bytes = buffer;
+      o.threads = threads;
+      o.parallel_min_bytes = 0;
+      const Rows got = ReadInParallel(path, o);
+      ASSERT_EQ(got.t.size(), want.t.size()) << buffer << " " << threads;
+      EXPECT_EQ(got.t, want.t);
+      EXPECT_EQ(got.x, want.x);
+      EXPECT_EQ(got.y, want.y);
+      EXPECT_EQ(got.lines, want.lines);
     }
-  }
-}
-
-// A mapped file that grows after it was opened (a log still being written): the rows written
-// after the open are read too, as read() would read them, and the line that straddles the old
-// end of the file is whole. A file without a final line end ends its last row there.
-TEST(CsvMapped, FileThatGrowsAfterItIsOpenedIsReadToItsNewEnd) {
-  TempDir dir;
-  const std::string text = MessyCsv(400);
-  const std::size_t cut = text.size() - 37;  // inside the last rows
-  const std::string path = dir.Write("g.csv", text.substr(0, cut));
-  for (bool parallel : {false, true}) {
-    dir.Write("g.csv", text.substr(0, cut));
-    CsvOptions o;
-    o.map_min_bytes = 0;
-    o.buffer_bytes = 4096;
-    o.parallel_min_bytes = 0;
-    o.threads = 2;
-    o.compute_sha256 = true;
-    CsvReader r(path, o);  // maps the first window and reads the header
-    {
-      std::FILE* f = std::fopen(path.c_str(), "ab");
-      ASSERT_NE(f, nullptr);
-      ASSERT_EQ(std::fwrite(text.data() + cut, 1, text.size() - cut, f), text.size() - cut);
-      std::fclose(f);
-    }
-    const std::string whole = dir.Write("w.csv", text);
-    const Rows want = ReadSequentially(whole);
-    Rows got;
-    if (parallel) {
-      const CsvColumns c = r.ReadColumns({{0, true, 1.0, false}});
-      for (const CsvBlock& b : c.blocks)
-        got.t.insert(got.t.end(), b.values.begin(), b.values.end());
-    } else {
-      while (r.Next()) got.t.push_back(r.TimeSeconds(0));
-    }
-    EXPECT_EQ(got.t, want.t) << parallel;
-    EXPECT_EQ(r.bytes_read(), text.size());
-    EXPECT_EQ(r.Sha256Hex(), HashOf(text));
   }
 }
 
@@ -318,25 +263,28 @@ TEST(CsvParallel, OptionalColumnIsDroppedAtItsFirstBadCell) {
   EXPECT_EQ(c.blocks[0].values[7], 4.0);
 }
 
+std::string HashOf(const std::string& bytes) {
+  Sha256 h;
+  h.Update(bytes);
+  return h.FinalHex();
+}
+
 TEST(CsvParallel, Sha256OfTheBytesReadEqualsTheFilesAndDrainsTheRest) {
   TempDir dir;
   const std::string text = MessyCsv(500);
   const std::string path = dir.Write("h.csv", text);
   for (std::size_t buffer : {64u, 8192u, 8u << 20}) {
-    for (std::size_t map_min : {SIZE_MAX, std::size_t{0}}) {
-      CsvOptions o;
-      o.buffer_bytes = buffer;
-      o.compute_sha256 = true;
-      o.map_min_bytes = map_min;
-      CsvReader all(path, o);
-      all.ReadColumns({{1, false, 1.0, false}});
-      EXPECT_EQ(all.Sha256Hex(), Sha256HexOfFile(path));
-      CsvReader part(path, o);  // stops after one row: the rest is hashed, not parsed
-      ASSERT_TRUE(part.Next());
-      EXPECT_EQ(part.Sha256Hex(), HashOf(text));
-      EXPECT_FALSE(part.Next());
-      EXPECT_EQ(part.bytes_read(), text.size());
-    }
+    CsvOptions o;
+    o.buffer_bytes = buffer;
+    o.compute_sha256 = true;
+    CsvReader all(path, o);
+    all.ReadColumns({{1, false, 1.0, false}});
+    EXPECT_EQ(all.Sha256Hex(), Sha256HexOfFile(path));
+    CsvReader part(path, o);  // stops after one row: the rest is hashed, not parsed
+    ASSERT_TRUE(part.Next());
+    EXPECT_EQ(part.Sha256Hex(), HashOf(text));
+    EXPECT_FALSE(part.Next());
+    EXPECT_EQ(part.bytes_read(), text.size());
   }
 }
 

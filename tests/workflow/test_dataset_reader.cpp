@@ -42,7 +42,7 @@ TEST(LoadDataset, MicroteslaFromSuffixAuxAndReferenceColumn) {
   EXPECT_EQ(d.meta.field_scale_to_nT, 1000.0);
   EXPECT_EQ(d.meta.reference_source, ReferenceSource::kColumn);
   EXPECT_EQ(d.meta.input_sha256.size(), 64u);
-  EXPECT_EQ(d.lines, (std::vector<std::size_t>{2, 3}));
+  EXPECT_EQ(d.lines.ToVector(), (std::vector<std::size_t>{2, 3}));
 }
 
 TEST(LoadDataset, ContradictoryAndImplausibleUnits) {

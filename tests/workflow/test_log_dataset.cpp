@@ -58,7 +58,7 @@ void ExpectTruth(const LoadedDataset& d, const LogTruth& truth, double field_nT,
     EXPECT_NEAR(d.data.time_s[i], truth.utc0_unix_s + LogTruth::BootS(i), 1e-3);
     EXPECT_NEAR(d.data.ref_nT[i], field_nT, 1.0);
   }
-  EXPECT_EQ(d.lines.front(), 1u);
+  EXPECT_EQ(d.lines[0], 1u);
   ASSERT_FALSE(d.notes.empty());
 }
 

@@ -286,7 +286,7 @@ TEST(RealData, MessyRowsBlankCellsDuplicatesAndDisorder) {
   EXPECT_EQ(L.data.time_s[0], 10.0);
   EXPECT_EQ(L.data.time_s[2], 13.0);  // sorted
   EXPECT_EQ(L.data.time_s[3], 14.0);
-  EXPECT_EQ(L.lines, (std::vector<std::size_t>{2, 4, 7, 6}));
+  EXPECT_EQ(L.lines.ToVector(), (std::vector<std::size_t>{2, 4, 7, 6}));
   EXPECT_EQ(L.meta.skipped_lines, (std::vector<std::size_t>{3}));
   EXPECT_EQ(L.meta.duplicate_rows_dropped, 1u);
   EXPECT_TRUE(L.meta.rows_sorted);

@@ -37,17 +37,17 @@
 namespace magcal::io {
 
 class Sha256;
-namespace csv_detail {
-class FileWindow;
-}
 
 /// Options of a CsvReader. Plain struct with documented defaults.
 struct CsvOptions {
   char delimiter = ',';  ///< field separator
   char comment = '#';    ///< a line whose first non-blank character is this is skipped
   /// Read-block size, bytes: the input is read this much at a time (it grows up to
-  /// max_line_bytes only if one line is longer).
-  std::size_t buffer_bytes = std::size_t{32} << 20;
+  /// max_line_bytes only if one line is longer). 8 MiB: the block read() copies is still in the
+  /// last-level cache when the parse threads read it (32 MiB blocks cost 10% more CPU and 47 MB
+  /// more memory on a one-day file). A read-only mapping of the page cache was measured too and
+  /// is slower still: its 4 KiB pages cost the parse 0.5 s more CPU per 0.76 GB than the copy.
+  std::size_t buffer_bytes = std::size_t{8} << 20;
   /// Longest line accepted, bytes (header or row, without its line end): 16 MiB. A longer line
   /// is refused naming this limit.
   std::size_t max_line_bytes = std::size_t{16} << 20;
@@ -61,15 +61,11 @@ struct CsvOptions {
   /// about as much CPU as parsing, and only a reader whose checksum is recorded (the data-set
   /// reader, for a calibration file's provenance) needs it.
   bool compute_sha256 = false;
-  /// A regular file at least this large (bytes) is read through a sliding read-only mapping of
-  /// the page cache instead of read() into the buffer: no copy and no freshly zeroed pages
-  /// (1 MiB). A pipe, a terminal or a smaller file is read with read(). SIZE_MAX: never map.
-  std::size_t map_min_bytes = std::size_t{1} << 20;
 
   bool IsValid(std::string* why = nullptr) const;
 
-  /// Options for a reader that looks at the header and the first rows only: a 64 KiB buffer,
-  /// no mapping and no checksum, so that a peek costs no more than the bytes it reads.
+  /// Options for a reader that looks at the header and the first rows only: a 64 KiB buffer and
+  /// no checksum, so that a peek costs no more than the bytes it reads.
   static CsvOptions Peek();
 };
 
@@ -210,11 +206,6 @@ class CsvReader {
   void Split(std::string_view line, std::vector<std::string_view>* out);
   void CheckHeader();
   void JoinHash();
-  void Hash(const char* fresh, std::size_t bytes);
-  bool RefillMapped();
-  bool LeaveWindow();
-  /// The bytes [begin_, end_) are at Data() + begin_: in the mapped window or in the buffer.
-  const char* Data() const;
   [[noreturn]] void ThrowLineTooLong() const;
 
   CsvOptions options_;
@@ -244,9 +235,6 @@ class CsvReader {
     }
   };
   Buffer buffer_;
-  // The mapped window of a regular file (CsvOptions::map_min_bytes); null when reading into
-  // buffer_. begin_ and end_ index into whichever holds the bytes.
-  std::unique_ptr<csv_detail::FileWindow> window_;
   std::size_t begin_ = 0;  // first unread byte in buffer_
   std::size_t end_ = 0;    // one past the last valid byte
   std::size_t bytes_read_ = 0;

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "magcal/io/line_numbers.h"
+
 namespace magcal::io {
 
 /// What OrderRows did.
@@ -38,6 +40,6 @@ struct RowOrder {
 /// for rows with equal times, so a series with distinct times costs O(n) (O(n log n) unsorted).
 RowOrder OrderRows(std::span<const double> time_s,
                    const std::function<bool(std::size_t, std::size_t)>& same_row,
-                   const std::vector<std::size_t>& lines, const std::string& source);
+                   const LineNumbers& lines, const std::string& source);
 
 }  // namespace magcal::io

@@ -13,6 +13,7 @@
 #include "magcal/core/dataset.h"
 #include "magcal/core/progress.h"
 #include "magcal/estimation/vector_calibration.h"
+#include "magcal/io/line_numbers.h"
 #include "magcal/workflow/calibration_json.h"
 
 namespace magcal::workflow {
@@ -110,7 +111,7 @@ struct LoadedDataset {
   std::vector<std::string> warnings;  ///< e.g. samples dropped outside the telemetry span
   /// 1-based file line of each sample (for messages about a sample); for a flight log, the
   /// 1-based message number within the magnetometer topic.
-  std::vector<std::size_t> lines;
+  io::LineNumbers lines;
   /// What was read, for the data summary (a flight log: topic, instance, samples, time span,
   /// where the telemetry and the position came from). Empty for CSV.
   std::vector<std::string> notes;
