@@ -2,6 +2,7 @@
 # output files, SHA-256, PX4 ULog and ArduPilot DataFlash flight logs. Depends on core only.
 add_library(magcal_io
   csv_reader.cpp
+  line_numbers.cpp
   csv_cells.cpp
   csv_columns.cpp
   csv_line_blocks.cpp

@@ -53,6 +53,13 @@ bool CsvOptions::IsValid(std::string* why) const {
   return true;
 }
 
+CsvOptions CsvOptions::Peek() {
+  CsvOptions o;
+  o.buffer_bytes = std::size_t{64} << 10;
+  o.compute_sha256 = false;
+  return o;
+}
+
 std::string NormalizeName(std::string_view s) {
   s = Trim(s);
   std::string out(s);
