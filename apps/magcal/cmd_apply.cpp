@@ -24,9 +24,9 @@ struct ApplyFlags {
   ProgressFlags progress;
 };
 
-// Read block of apply: two are held (one read while the other is corrected) with about one
+// Read block of apply (4 MiB): two are held (one read while the other is corrected) with about one
 // block of output, so memory stays at a few blocks whatever the input's length.
-constexpr std::size_t kApplyBlockBytes = std::size_t{8} << 20;
+constexpr std::size_t kApplyBlockBytes = std::size_t{4} << 20;
 
 void Run(ApplyFlags& f) {
   f.opts.field_columns = SplitList(f.field_columns);

@@ -1,12 +1,12 @@
 #include "magcal/io/fixed_number.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <utility>
-
-#include "magcal/io/csv_writer.h"
 
 namespace magcal::io {
 namespace {
@@ -57,10 +57,27 @@ constexpr std::array<Printer, sizeof...(D)> MakePrinters(std::index_sequence<D..
 }
 constexpr std::array<Printer, 13> kPrinters = MakePrinters(std::make_index_sequence<13>{});
 
+// AppendNumber's text at `p`: to_chars fixed in 64 bytes, else its shortest form; "nan" for a
+// value that is not finite.
+char* WriteToChars(char* p, double v, int decimals) {
+  if (!std::isfinite(v)) return std::copy_n("nan", 3, p);
+  char* const end = p + kFixedNumberMaxChars;
+  std::to_chars_result r = decimals < 0
+                               ? std::to_chars(p, end, v)
+                               : std::to_chars(p, end, v, std::chars_format::fixed, decimals);
+  if (r.ec != std::errc()) r = std::to_chars(p, end, v);
+  return r.ptr;
+}
+
 }  // namespace
 
 void AppendFixed(std::string* out, double v, int decimals) {
-  if (decimals < 0 || decimals > 12) return AppendNumber(out, v, decimals);
+  char buf[kFixedNumberMaxChars];
+  out->append(buf, WriteFixed(buf, v, decimals));
+}
+
+char* WriteFixed(char* p, double v, int decimals) {
+  if (decimals < 0 || decimals > 12) return WriteToChars(p, v, decimals);
   std::uint64_t bits = 0;
   std::memcpy(&bits, &v, sizeof bits);
   const bool negative = (bits >> 63) != 0;
@@ -68,11 +85,11 @@ void AppendFixed(std::string* out, double v, int decimals) {
   std::uint64_t m = bits & ((std::uint64_t{1} << 52) - 1);
   int e = -1074;  // subnormal (or zero)
   if (exponent_field != 0) {
-    if (exponent_field == 0x7ff) return AppendNumber(out, v, decimals);  // inf, NaN
+    if (exponent_field == 0x7ff) return WriteToChars(p, v, decimals);  // inf, NaN
     m |= std::uint64_t{1} << 52;
     e = exponent_field - 1075;
   }
-  if (e >= 0) return AppendNumber(out, v, decimals);  // |v| >= 2^52
+  if (e >= 0) return WriteToChars(p, v, decimals);  // |v| >= 2^52
   const auto d = static_cast<std::size_t>(decimals);
   const std::uint64_t pow10 = kPow10[d];
   const int s = -e;
@@ -96,15 +113,12 @@ void AppendFixed(std::string* out, double v, int decimals) {
     }
   } else {
     std::uint64_t q = 0;
-    if (!ScaledRounded(m, e, pow10, &q)) return AppendNumber(out, v, decimals);
+    if (!ScaledRounded(m, e, pow10, &q)) return WriteToChars(p, v, decimals);
     whole = q / pow10;
     frac = q % pow10;
   }
-  char buf[48];
-  char* p = buf;
   if (negative) *p++ = '-';  // also for -0 and what rounds to 0, as to_chars writes
-  p = kPrinters[d](p, whole, frac);
-  out->append(buf, p);
+  return kPrinters[d](p, whole, frac);
 }
 
 }  // namespace magcal::io

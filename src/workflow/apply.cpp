@@ -205,20 +205,20 @@ detail::RowState ApplyRowByRow(const detail::ApplyPlan& plan, io::CsvReader& in,
   Progress report;
   report.phase = "applying to " + in.source();
   report.total = in.input_size();
-  std::string buf;
+  detail::OutputBuffer buf;
   buf.reserve(1 << 16);
   while (in.Next()) {
     const Eigen::Vector3d raw = detail::ReadRaw(plan, in, &s);
     if (s.rows_in == detail::kCheckRows) detail::CheckUnits(plan, in.source(), &s.first_mags);
     detail::CorrectRow(plan, in, raw, &s, &buf);
     if (buf.size() > (1 << 16) - 512) {
-      out.Write(buf);
+      out.Write(buf.view());
       buf.clear();
       report.done = in.bytes_read();
       if (progress) progress(report);
     }
   }
-  out.Write(buf);
+  out.Write(buf.view());
   report.done = in.bytes_read();
   report.finished = true;
   if (progress) progress(report);

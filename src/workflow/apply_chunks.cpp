@@ -16,7 +16,7 @@ namespace {
 
 // What one chunk of lines gave.
 struct ChunkResult {
-  std::string text;  // its output lines
+  OutputBuffer text;  // its output lines
   RowState state;
   std::size_t lines = 0;            // physical lines of the chunk read
   std::optional<InputError> error;  // the first bad row, its line counted within the chunk
@@ -43,8 +43,8 @@ std::vector<std::string_view> Cut(std::string_view text, std::size_t chunk_bytes
 
 void ProcessChunk(const ApplyPlan& plan, const io::CsvReader& in, const std::vector<int>& columns,
                   std::string_view text, ChunkResult* r) {
-  r->text.clear();  // its capacity is kept from the last block
-  r->text.reserve(text.size() + text.size() / 4);
+  r->text.clear();  // its memory is kept from the last block
+  r->text.reserve(text.size() + text.size() / 4 + 4096);
   r->state = RowState(plan);
   r->error.reset();
   r->failure = nullptr;
@@ -103,7 +103,7 @@ void Pipeline::Merge(ChunkResult& r, std::size_t* lines_before) {
     throw InputError(e.message(), e.file(), e.line() > 0 ? *lines_before + e.line() : 0,
                      e.column());
   }
-  out_.Write(r.text);
+  out_.Write(r.text.view());
   t.rows_in += r.state.rows_in;
   t.rows_out += r.state.rows_out;
   t.outside += r.state.outside;

@@ -16,9 +16,9 @@ namespace magcal::workflow::detail {
 
 /// How the chunked path splits the work.
 struct ChunkSettings {
-  int threads = 2;                                 ///< threads correcting chunks (>= 1)
-  std::size_t chunk_bytes = std::size_t{1} << 20;  ///< a block is cut into chunks of about this
-  ProgressCallback progress;                       ///< called after each block, if set
+  int threads = 2;                                   ///< threads correcting chunks (>= 1)
+  std::size_t chunk_bytes = std::size_t{512} << 10;  ///< a block is cut into chunks of about this
+  ProgressCallback progress;                         ///< called after each block, if set
 };
 
 /// Corrects every remaining row of `in` under `plan` and writes the lines to `out` in input

@@ -6,11 +6,14 @@
 // Internal to magcal_workflow.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "magcal/core/error.h"
@@ -144,17 +147,64 @@ struct RowState {
 /// `mags` (nothing to check if empty or check_units is off).
 void CheckUnits(const ApplyPlan& plan, const std::string& source, std::vector<double>* mags);
 
+/// Output text of a run of rows, reused from chunk to chunk. Why not std::string: its memory
+/// is touched a 4 KiB page at a time, and on a virtual machine each first touch is a trap of
+/// microseconds; this buffer's memory comes from io::csv_detail::AllocatePages (populated at
+/// once, or huge pages from 2 MiB), and it is never zero-filled.
+class OutputBuffer {
+ public:
+  OutputBuffer() = default;
+  OutputBuffer(const OutputBuffer&) = delete;
+  OutputBuffer& operator=(const OutputBuffer&) = delete;
+  OutputBuffer(OutputBuffer&& o) noexcept { Swap(o); }
+  OutputBuffer& operator=(OutputBuffer&& o) noexcept {
+    Swap(o);
+    return *this;
+  }
+  ~OutputBuffer() {
+    if (data_) io::csv_detail::FreePages(data_, capacity_);
+  }
+  std::string_view view() const { return {data_, size_}; }
+  std::size_t size() const { return size_; }
+  void clear() { size_ = 0; }
+  /// Room for `bytes` in all without moving.
+  void reserve(std::size_t bytes) {
+    if (bytes <= capacity_) return;
+    char* d = static_cast<char*>(io::csv_detail::AllocatePages(bytes));
+    if (size_ > 0) std::memcpy(d, data_, size_);
+    if (data_) io::csv_detail::FreePages(data_, capacity_);
+    data_ = d;
+    capacity_ = bytes;
+  }
+  void append(const char* p, std::size_t n) {
+    if (size_ + n > capacity_) reserve(std::max(2 * capacity_, size_ + n));
+    std::memcpy(data_ + size_, p, n);
+    size_ += n;
+  }
+
+ private:
+  void Swap(OutputBuffer& o) noexcept {
+    std::swap(data_, o.data_);
+    std::swap(size_, o.size_);
+    std::swap(capacity_, o.capacity_);
+  }
+  char* data_ = nullptr;
+  std::size_t size_ = 0;
+  std::size_t capacity_ = 0;
+};
+
 /// Appends a row of the output: the input row's text and the calibrated field x, y, z, |B|.
 inline void AppendCalibratedRow(std::string_view row_text, const Eigen::Vector3d& b, int decimals,
-                                std::string* out) {
-  out->append(row_text);
-  for (int i = 0; i < 3; ++i) {
-    out->push_back(',');
-    io::AppendFixed(out, b[i], decimals);
+                                OutputBuffer* out) {
+  char tail[4 * (io::kFixedNumberMaxChars + 1) + 1];
+  char* p = tail;
+  for (int i = 0; i < 4; ++i) {
+    *p++ = ',';
+    p = io::WriteFixed(p, i < 3 ? b[i] : b.norm(), decimals);
   }
-  out->push_back(',');
-  io::AppendFixed(out, b.norm(), decimals);
-  out->push_back('\n');
+  *p++ = '\n';
+  out->append(row_text.data(), row_text.size());
+  out->append(tail, static_cast<std::size_t>(p - tail));
 }
 
 /// The first part of a row: counts it and reads its raw field (nT), kept for the unit check
@@ -173,7 +223,7 @@ Eigen::Vector3d ReadRaw(const ApplyPlan& p, const Row& row, RowState* s) {
 /// correction, and the output line appended to `out`. Throws InputError at the row.
 template <class Row>
 void CorrectRow(const ApplyPlan& p, const Row& row, Eigen::Vector3d raw, RowState* s,
-                std::string* out) {
+                OutputBuffer* out) {
   if (p.telemetry) {
     const io::TimeSeries& ts = *p.telemetry;
     const double t = ReadTime(p.telemetry_time_base, row, p.telemetry_time_column);

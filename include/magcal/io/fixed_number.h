@@ -13,4 +13,9 @@ namespace magcal::io {
 /// |v| ≥ 2^52, and some with |v| × 10^decimals ≥ 2^64).
 void AppendFixed(std::string* out, double v, int decimals);
 
+/// Room WriteFixed needs at `p`, bytes.
+inline constexpr int kFixedNumberMaxChars = 64;
+/// As AppendFixed, written at `p` (kFixedNumberMaxChars bytes of room); returns the end.
+char* WriteFixed(char* p, double v, int decimals);
+
 }  // namespace magcal::io

@@ -47,8 +47,8 @@ struct ApplyOptions {
   /// same bytes, and the same first error, as row by row. Memory: two read blocks and about one
   /// block of output.
   int threads = 0;
-  /// Bytes of input per chunk of the parallel path (1 MiB).
-  std::size_t chunk_bytes = std::size_t{1} << 20;
+  /// Bytes of input per chunk of the parallel path (512 KiB).
+  std::size_t chunk_bytes = std::size_t{512} << 10;
   /// Progress, if set: bytes of the input done (phase "applying to SOURCE", total =
   /// CsvReader::input_size), after each block (each 64 KiB of output row by row).
   ProgressCallback progress;
