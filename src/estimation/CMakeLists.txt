@@ -3,6 +3,7 @@ add_library(magcal_estimation
   closed_form.cpp
   magnitude_residual.cpp
   normal_equations.cpp
+  normal_equations_avx2.cpp
   diagnostics.cpp
   terms.cpp
   parameters.cpp

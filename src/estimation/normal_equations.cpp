@@ -4,10 +4,14 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <thread>
 
 #include "magcal/estimation/magnitude_residual.h"
+#include "normal_equations_avx2.h"
 
 namespace magcal::estimation_detail {
 
@@ -221,23 +225,124 @@ void AccumulateRange(const Problem& pb, const SensorModel& model, double referen
   }
 }
 
+// The AVX2 kernel reads the free indices in SensorModel::Pack order.
+static_assert(param::kA == 0 && param::kB == 1 && param::kC == 2 && param::kRho == 3 &&
+              param::kPhi == 4 && param::kLambda == 5 && param::kBiasX == 6 &&
+              param::kBiasY == 7 && param::kBiasZ == 8 && param::kFirstS == 9);
+
+struct LossContext {
+  LossFunction loss;
+  double scale_nT;
+};
+
+void EvaluateLossFor(const void* context, double r2, double* rho, double* drho) {
+  const auto* c = static_cast<const LossContext*>(context);
+  EvaluateLoss(c->loss, c->scale_nT, r2, rho, drho);
+}
+
+// The same sums as AccumulateRange by the AVX2 kernel (normal_equations_avx2.h): the data, the
+// model and the problem as plain arrays. Problems without model terms only (UseAvx2): the term
+// values are not read.
+void AccumulateRangeAvx2(const Problem& pb, const SensorModel& model, double reference_nT,
+                         const TermValues& /*terms*/, bool with_jacobian, Eigen::Index begin,
+                         Eigen::Index end, NormalEquations* out) {
+  const DatasetView& d = *pb.data;
+  const int p = static_cast<int>(pb.free.size());
+  RawAccumulation in;
+  in.n = end - begin;
+  in.raw_nT = d.raw_nT.data() + begin * d.raw_nT.outerStride();
+  in.raw_axis_stride = d.raw_nT.innerStride();
+  in.raw_sample_stride = d.raw_nT.outerStride();
+  in.num_channels = d.num_channels();
+  if (in.num_channels > 0) {
+    in.aux = d.aux.data() + begin * d.aux.outerStride();
+    in.aux_channel_stride = d.aux.innerStride();
+    in.aux_sample_stride = d.aux.outerStride();
+  }
+  if (d.has_reference() && !pb.unknown_reference) {
+    in.ref_nT = d.ref_nT.data() + begin * d.ref_nT.innerStride();
+    in.ref_stride = d.ref_nT.innerStride();
+  }
+  in.reference_nT = reference_nT;
+  const Eigen::Matrix3d a_mat = model.Correction();
+  std::memcpy(in.correction, a_mat.data(), sizeof in.correction);
+  for (int a = 0; a < 3; ++a) in.bias_nT[a] = model.bias_nT[a];
+  in.s_nT_per_unit = model.s_nT_per_unit.data();
+  in.b = model.b;
+  in.c = model.c;
+  in.sin_rho = std::sin(model.rho);
+  in.cos_rho = std::cos(model.rho);
+  in.sin_phi = std::sin(model.phi);
+  in.cos_phi = std::cos(model.phi);
+  in.sin_lambda = std::sin(model.lambda);
+  in.cos_lambda = std::cos(model.lambda);
+  in.free = pb.free.data();
+  in.num_free = p;
+  in.selection_block_length = pb.selection.block_length;
+  in.selection_offset = pb.selection.offset + begin;
+  in.selection_parity = pb.selection.parity;
+  const LossContext loss{pb.loss, pb.loss_scale_nT};
+  in.squared_loss = pb.loss == LossFunction::kSquared;
+  in.evaluate_loss = EvaluateLossFor;
+  in.loss_context = &loss;
+  in.with_jacobian = with_jacobian;
+
+  out->jtj.setZero(p, p);
+  out->jtr.setZero(p);
+  RawNormalEquations raw;
+  raw.jtj = out->jtj.data();
+  raw.jtr = out->jtr.data();
+  AccumulateAvx2(in, &raw);
+  out->cost = raw.cost;
+  out->sum_weight = raw.sum_weight;
+  out->sum_weighted_r2 = raw.sum_weighted_r2;
+  out->count = raw.count;
+  out->finite = raw.finite;
+}
+
+bool Avx2DisabledByEnvironment() {
+  const char* v = std::getenv("MAGCAL_DISABLE_AVX2");
+  return v != nullptr && v[0] != '\0' && std::strcmp(v, "0") != 0;
+}
+
+bool UseAvx2(const Problem& pb) {
+  const bool terms = pb.terms.any();
+  switch (pb.kernel) {
+    case KernelChoice::kPortable:
+      return false;
+    case KernelChoice::kAvx2:
+      if (terms || !Avx2KernelSupported()) {
+        throw std::logic_error(terms ? "the AVX2 kernel has no model terms"
+                                     : "this CPU does not run the AVX2 kernel");
+      }
+      return true;
+    case KernelChoice::kAuto:
+      break;
+  }
+  return !terms && Avx2KernelSelected();
+}
+
 }  // namespace
+
+bool Avx2KernelSelected() { return Avx2KernelSupported() && !Avx2DisabledByEnvironment(); }
 
 NormalEquations Accumulate(const Problem& problem, const SensorModel& model, double reference_nT,
                            bool with_jacobian, const TermValues& terms) {
   const Eigen::Index n = problem.data->size();
+  // Decided once per call, before any thread starts (the environment is read here only).
+  const auto range = UseAvx2(problem) ? AccumulateRangeAvx2 : AccumulateRange;
   const int threads = static_cast<int>(
       std::max<Eigen::Index>(1, std::min<Eigen::Index>(problem.num_threads, n / 4096 + 1)));
   std::vector<NormalEquations> parts(static_cast<std::size_t>(threads));
   if (threads == 1) {
-    AccumulateRange(problem, model, reference_nT, terms, with_jacobian, 0, n, &parts[0]);
+    range(problem, model, reference_nT, terms, with_jacobian, 0, n, &parts[0]);
   } else {
     std::vector<std::thread> pool;
     pool.reserve(static_cast<std::size_t>(threads));
     for (int t = 0; t < threads; ++t) {
       const Eigen::Index begin = n * t / threads;
       const Eigen::Index end = n * (t + 1) / threads;
-      pool.emplace_back(AccumulateRange, std::cref(problem), std::cref(model), reference_nT,
+      pool.emplace_back(range, std::cref(problem), std::cref(model), reference_nT,
                         std::cref(terms), with_jacobian, begin, end,
                         &parts[static_cast<std::size_t>(t)]);
     }

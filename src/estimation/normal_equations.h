@@ -30,6 +30,17 @@ struct SampleSelection {
   }
 };
 
+/// Which code accumulates the normal equations (normal_equations.cpp).
+enum class KernelChoice {
+  kAuto,      ///< the AVX2 + FMA kernel when the CPU has it, the problem has no model terms and
+              ///< the environment variable MAGCAL_DISABLE_AVX2 is unset (or "0"); else portable
+  kPortable,  ///< the portable (Eigen, baseline instruction set) kernel
+  kAvx2,      ///< the AVX2 + FMA kernel; std::logic_error if unavailable or with model terms
+};
+
+/// True when KernelChoice::kAuto selects the AVX2 kernel for problems without model terms.
+bool Avx2KernelSelected();
+
 /// The problem the normal equations are accumulated for.
 struct Problem {
   const DatasetView* data = nullptr;
@@ -43,6 +54,7 @@ struct Problem {
   SampleSelection selection;
   int num_threads = 1;
   TermSetup terms;  ///< the model terms switched on (none by default)
+  KernelChoice kernel = KernelChoice::kAuto;  ///< for tests comparing the two kernels
 };
 
 /// ½Σρ(r²), JᵀWJ and JᵀWr over the selected samples, W = ρ'(r²) (IRLS weights).
