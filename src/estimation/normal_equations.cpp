@@ -227,8 +227,8 @@ void AccumulateRange(const Problem& pb, const SensorModel& model, double referen
 
 // The AVX2 kernel reads the free indices in SensorModel::Pack order.
 static_assert(param::kA == 0 && param::kB == 1 && param::kC == 2 && param::kRho == 3 &&
-              param::kPhi == 4 && param::kLambda == 5 && param::kBiasX == 6 &&
-              param::kBiasY == 7 && param::kBiasZ == 8 && param::kFirstS == 9);
+              param::kPhi == 4 && param::kLambda == 5 && param::kBiasX == 6 && param::kBiasY == 7 &&
+              param::kBiasZ == 8 && param::kFirstS == 9);
 
 struct LossContext {
   LossFunction loss;
@@ -342,9 +342,8 @@ NormalEquations Accumulate(const Problem& problem, const SensorModel& model, dou
     for (int t = 0; t < threads; ++t) {
       const Eigen::Index begin = n * t / threads;
       const Eigen::Index end = n * (t + 1) / threads;
-      pool.emplace_back(range, std::cref(problem), std::cref(model), reference_nT,
-                        std::cref(terms), with_jacobian, begin, end,
-                        &parts[static_cast<std::size_t>(t)]);
+      pool.emplace_back(range, std::cref(problem), std::cref(model), reference_nT, std::cref(terms),
+                        with_jacobian, begin, end, &parts[static_cast<std::size_t>(t)]);
     }
     for (auto& th : pool) th.join();
   }

@@ -53,7 +53,7 @@ struct Problem {
   double loss_scale_nT = 1.0;  ///< s of the robust loss (unused for kSquared)
   SampleSelection selection;
   int num_threads = 1;
-  TermSetup terms;  ///< the model terms switched on (none by default)
+  TermSetup terms;                            ///< the model terms switched on (none by default)
   KernelChoice kernel = KernelChoice::kAuto;  ///< for tests comparing the two kernels
 };
 

@@ -2,7 +2,6 @@
 
 // No Eigen and no magcal header with Eigen types in this file (see the header for why).
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -261,8 +260,7 @@ MAGCAL_AVX2 void Tile(Scratch* s, int a0, int b0, int cnt4) {
   }
 }
 
-MAGCAL_AVX2 void AccumulateBlocks(const RawAccumulation& in, Scratch* s,
-                                  RawNormalEquations* out) {
+MAGCAL_AVX2 void AccumulateBlocks(const RawAccumulation& in, Scratch* s, RawNormalEquations* out) {
   for (std::ptrdiff_t b0 = 0; b0 < in.n; b0 += kRows) {
     const int cnt = static_cast<int>(in.n - b0 < kRows ? in.n - b0 : kRows);
     const int cnt4 = (cnt + 3) & ~3;

@@ -20,34 +20,34 @@ namespace magcal::estimation_detail {
 /// One range of samples to accumulate, as strided plain arrays (the caller's DatasetView, model
 /// and Problem taken apart). Sample j of the range is element j·*_sample_stride.
 struct RawAccumulation {
-  std::ptrdiff_t n = 0;                     ///< samples in the range
-  const double* raw_nT = nullptr;           ///< raw readings (nT), sensor frame
-  std::ptrdiff_t raw_axis_stride = 0;       ///< between the x, y, z of one sample
-  std::ptrdiff_t raw_sample_stride = 0;     ///< between samples
-  int num_channels = 0;                     ///< K
-  const double* aux = nullptr;              ///< channels u (own units); unused when K = 0
-  std::ptrdiff_t aux_channel_stride = 0;    ///< between the channels of one sample
-  std::ptrdiff_t aux_sample_stride = 0;     ///< between samples
-  const double* ref_nT = nullptr;           ///< reference |B| per sample (nT); null: constant
-  std::ptrdiff_t ref_stride = 0;            ///< between samples
-  double reference_nT = 0.0;                ///< the constant reference when ref_nT is null (nT)
-  double correction[9] = {};                ///< A = SensorModel::Correction(), column-major
-  double bias_nT[3] = {};                   ///< b (nT)
-  const double* s_nT_per_unit = nullptr;    ///< S, 3×K column-major (nT per channel unit)
-  double b = 1.0, c = 1.0;                  ///< the y and z scale factors (dimensionless)
-  double sin_rho = 0.0, cos_rho = 1.0;      ///< of the non-orthogonality angles (rad)
+  std::ptrdiff_t n = 0;                   ///< samples in the range
+  const double* raw_nT = nullptr;         ///< raw readings (nT), sensor frame
+  std::ptrdiff_t raw_axis_stride = 0;     ///< between the x, y, z of one sample
+  std::ptrdiff_t raw_sample_stride = 0;   ///< between samples
+  int num_channels = 0;                   ///< K
+  const double* aux = nullptr;            ///< channels u (own units); unused when K = 0
+  std::ptrdiff_t aux_channel_stride = 0;  ///< between the channels of one sample
+  std::ptrdiff_t aux_sample_stride = 0;   ///< between samples
+  const double* ref_nT = nullptr;         ///< reference |B| per sample (nT); null: constant
+  std::ptrdiff_t ref_stride = 0;          ///< between samples
+  double reference_nT = 0.0;              ///< the constant reference when ref_nT is null (nT)
+  double correction[9] = {};              ///< A = SensorModel::Correction(), column-major
+  double bias_nT[3] = {};                 ///< b (nT)
+  const double* s_nT_per_unit = nullptr;  ///< S, 3×K column-major (nT per channel unit)
+  double b = 1.0, c = 1.0;                ///< the y and z scale factors (dimensionless)
+  double sin_rho = 0.0, cos_rho = 1.0;    ///< of the non-orthogonality angles (rad)
   double sin_phi = 0.0, cos_phi = 1.0;
   double sin_lambda = 0.0, cos_lambda = 1.0;
-  const int* free = nullptr;                ///< p free parameter indices (Problem::free)
-  int num_free = 0;                         ///< p
+  const int* free = nullptr;                  ///< p free parameter indices (Problem::free)
+  int num_free = 0;                           ///< p
   std::ptrdiff_t selection_block_length = 0;  ///< SampleSelection of the range's sample 0
-  std::ptrdiff_t selection_offset = 0;      ///< global index of the range's sample 0
+  std::ptrdiff_t selection_offset = 0;        ///< global index of the range's sample 0
   int selection_parity = 0;
-  bool squared_loss = true;                 ///< else `evaluate_loss` gives ρ and ρ'
+  bool squared_loss = true;  ///< else `evaluate_loss` gives ρ and ρ'
   /// The robust loss (EvaluateLoss bound to the problem's loss and scale): ρ(r²), ρ'(r²).
   void (*evaluate_loss)(const void* context, double r2, double* rho, double* drho) = nullptr;
   const void* loss_context = nullptr;
-  bool with_jacobian = true;                ///< false: only the cost and the counts
+  bool with_jacobian = true;  ///< false: only the cost and the counts
 };
 
 /// What the kernel adds up (the fields of NormalEquations, on plain arrays).

@@ -134,11 +134,11 @@ TEST(Avx2Kernel, StridedViewOfRowMajorArrays) {
   table.middleCols(3, 3) = d.aux.transpose();
   table.col(6) = d.ref_nT;
   using Strides = DatasetView::Strides;
-  const DatasetView view(DatasetView::FieldMap(table.data(), 3, d.size(), Strides(7, 1)),
-                         DatasetView::ChannelMap(table.data() + 3, 3, d.size(), Strides(7, 1)),
-                         d.aux_names,
-                         DatasetView::SeriesMap(table.data() + 6, d.size(), Eigen::InnerStride<>(7)),
-                         DatasetView::SeriesMap(nullptr, 0, Eigen::InnerStride<>(1)), "table");
+  const DatasetView view(
+      DatasetView::FieldMap(table.data(), 3, d.size(), Strides(7, 1)),
+      DatasetView::ChannelMap(table.data() + 3, 3, d.size(), Strides(7, 1)), d.aux_names,
+      DatasetView::SeriesMap(table.data() + 6, d.size(), Eigen::InnerStride<>(7)),
+      DatasetView::SeriesMap(nullptr, 0, Eigen::InnerStride<>(1)), "table");
   Problem pb;
   pb.data = &view;
   for (int j = 0; j < NumParameters(3); ++j) pb.free.push_back(j);
