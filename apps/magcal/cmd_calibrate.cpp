@@ -252,6 +252,7 @@ void Run(const CalibrateFlags& f) {
   fit.loss_scale_nT = f.loss_scale_nT;
   fit.max_iterations = f.max_iterations;
   fit.num_threads = f.threads;
+  fit.progress = opts.progress;
   ApplyTermFlags(f, &fit);
   fit.reference = opts.reference == workflow::ReferenceSource::kUnknownConstant
                       ? ReferenceMode::kUnknownConstant

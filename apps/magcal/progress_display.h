@@ -42,20 +42,60 @@ inline std::string Amount(double v, const char* unit) {
   return buf;
 }
 
+// One phase at a time (reading, then each fit): a new phase starts its own line and clock.
 struct ProgressState {
+  bool force = false;  // --progress: show quick phases too
+  bool tty = true;     // stderr is a terminal: rewrite one line; else a line per report
+  std::string phase;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point last{};
-  bool shown = false;
+  bool shown = false;     // a line of this phase is on the screen
+  bool finished = false;  // the phase has ended (its line, if shown, with a line end)
 };
+
+// "fitting, level full: 4 iterations, 1.3 s each" (or "..., 25 ms each").
+inline std::string IterationsText(const Progress& p, double elapsed) {
+  char buf[96];
+  const double each = p.done > 0 ? elapsed / static_cast<double>(p.done) : 0.0;
+  const bool seconds = each >= 1.0;
+  std::snprintf(buf, sizeof buf, ": %zu iteration%s, %.2g %s each", p.done, p.done == 1 ? "" : "s",
+                seconds ? each : each * 1e3, seconds ? "s" : "ms");
+  return p.phase + buf;
+}
+
+// On a terminal the line is rewritten in place (carriage return, erase to the end of the line)
+// and ended when the phase ends; elsewhere each report is a line of its own.
+inline void Emit(const ProgressState& s, const std::string& line) {
+  if (s.tty) {
+    std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), s.finished ? "\n" : "");
+  } else {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+  std::fflush(stderr);
+}
 
 inline void ShowProgress(ProgressState& s, const Progress& p) {
   using Clock = std::chrono::steady_clock;
   const auto now = Clock::now();
-  if (!p.finished && s.shown && now - s.last < std::chrono::milliseconds(200)) return;
+  // A new phase, or the same one again after it finished (a refit): a new line and clock.
+  if (p.phase != s.phase || s.finished) {
+    if (s.tty && s.shown && !s.finished) std::fputc('\n', stderr);
+    s = ProgressState{s.force, s.tty, p.phase, now};
+  }
+  // A terminal line is rewritten 5 times a second; a log gets a line every 2 s (the first one
+  // 2 s into the phase) and one at its end.
+  const auto every = std::chrono::milliseconds(s.tty ? 200 : 2000);
+  const auto since = s.shown || s.tty ? s.last : s.start;
+  if (!p.finished && now - since < every) return;
   const double elapsed = std::chrono::duration<double>(now - s.start).count();
-  if (!s.shown && p.finished && elapsed < 0.5) return;  // quick work: nothing to show
+  if (!s.shown && !s.force && elapsed < 0.5) {  // quick work: nothing to show
+    s.finished = p.finished;
+    return;
+  }
   s.last = now;
   s.shown = true;
+  s.finished = p.finished;
+  if (std::string(p.unit) == "iterations") return Emit(s, IterationsText(p, elapsed));
   const double rate = elapsed > 0 ? static_cast<double>(p.done) / elapsed : 0.0;
   std::string line = p.phase + ": " + Amount(static_cast<double>(p.done), p.unit);
   if (p.total > 0) {
@@ -70,9 +110,12 @@ inline void ShowProgress(ProgressState& s, const Progress& p) {
     std::snprintf(left, sizeof left, ", %.0f s left", static_cast<double>(p.total - p.done) / rate);
     line += left;
   }
-  if (p.finished) line += ", done in " + std::to_string(static_cast<int>(elapsed + 0.5)) + " s";
-  std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), p.finished ? "\n" : "");
-  std::fflush(stderr);
+  if (p.finished) {
+    char took[40];
+    std::snprintf(took, sizeof took, ", done in %.1f s", elapsed);
+    line += took;
+  }
+  Emit(s, line);
 }
 
 }  // namespace detail
@@ -80,6 +123,8 @@ inline void ShowProgress(ProgressState& s, const Progress& p) {
 inline ProgressCallback ProgressFlags::Callback() const {
   if (quiet || (!force && !::isatty(STDERR_FILENO))) return {};
   auto state = std::make_shared<detail::ProgressState>();
+  state->force = force;
+  state->tty = ::isatty(STDERR_FILENO) != 0;
   return [state](const Progress& p) { detail::ShowProgress(*state, p); };
 }
 

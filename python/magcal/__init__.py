@@ -32,6 +32,7 @@ from ._magcal import (  # noqa: F401  (re-exported)
     MagneticModel,
     PartialSums,
     PassConfig,
+    Progress,
     SensorModel,
     Sgp4,
     SimulatedPass,
@@ -145,10 +146,14 @@ def load_dataset(path: str, *, field_columns: Sequence[str] = (), units: str = "
                  telemetry_time_column: str = "", max_gap_s: float = 0.0,
                  ref_column: str | None = None, ref_constant_nT: float | None = None,
                  ref_unknown: bool = False, ref_model: str | None = None, tle_file: str = "",
-                 position_columns: Sequence[str] = (), compute_checksum: bool = True):
+                 position_columns: Sequence[str] = (), compute_checksum: bool = True,
+                 progress=None):
     """Reads a CSV with the CLI's reader (the flags of `magcal calibrate`, same names):
     returns (Dataset, CalibrationMetadata, warnings). Field columns in any supported unit are
-    converted to nT; channels by name (aux), from the file or a telemetry CSV merged by time."""
+    converted to nT; channels by name (aux), from the file or a telemetry CSV merged by time.
+    progress: None or a function called with a magcal.Progress (phase, done, total, unit
+    "bytes", finished) after each block read, as `magcal calibrate` shows it on a terminal; an
+    exception it raises is raised again when the read ends."""
     if ref_column:
         reference = "column"
     elif ref_constant_nT is not None:
@@ -163,7 +168,7 @@ def load_dataset(path: str, *, field_columns: Sequence[str] = (), units: str = "
                               check_units, time_column, list(aux), telemetry_file,
                               telemetry_time_column, max_gap_s, reference, ref_column or "",
                               ref_constant_nT or 0.0, ref_model or "", tle_file,
-                              list(position_columns), compute_checksum)
+                              list(position_columns), compute_checksum, progress)
 
 
 def _fixed_list(fixed):
@@ -242,7 +247,7 @@ def calibrate(raw_nT=None, channels=None, *, data=None, level: str | None = None
               outlier_threshold_sigma: float = 5.0, max_iterations: int = 50,
               function_tolerance: float = 1e-12, parameter_tolerance: float = 1e-10,
               threads: int = 1, start_from_identity: bool = False, prior=None,
-              **dataset_args):
+              progress=None, **dataset_args):
     """Fits the sensor model to raw readings from |B| alone (Calibrate() of the C++ library).
 
     Inputs as make_dataset (raw_nT (N, 3) nT sensor frame, channels (N, K), reference_nT array /
@@ -256,6 +261,9 @@ def calibrate(raw_nT=None, channels=None, *, data=None, level: str | None = None
     CalibrationFile: its S columns are matched to the data's channels by name; hold, fixed,
     estimate_time_shift, temperature_channel, ...). A fit reads the arrays in place (float64)
     while the GIL is released: do not modify them from another thread meanwhile.
+    progress: None or a function called with a magcal.Progress (phase "fitting, level ...",
+    done = Levenberg-Marquardt steps so far, unit "iterations", finished at the end of each
+    refinement); an exception it raises is raised again when the fit ends.
     """
     staging = {key: dataset_args.pop(key) for key in _STAGING if key in dataset_args}
     if isinstance(data, Dataset):
@@ -278,9 +286,9 @@ def calibrate(raw_nT=None, channels=None, *, data=None, level: str | None = None
                        start_from_identity=start_from_identity,
                        prior=_prior_for(prior, data_names), **staging)
     if isinstance(data, Dataset):
-        return _core.calibrate_dataset(data, level, opts)
+        return _core.calibrate_dataset(data, level, opts, progress)
     # The arrays are read in place (no copy for float64; see calibrate_arrays).
-    return _core.calibrate_arrays(raw, aux, names, ref, t, source, level, opts)
+    return _core.calibrate_arrays(raw, aux, names, ref, t, source, level, opts, progress)
 
 
 def _plain_options(level, k, has_ref, what, **kwargs):

@@ -38,6 +38,17 @@ class SensorModel:
         """B (N, 3) nT sensor frame, any K."""
 
 
+class Progress:
+    """One progress report of long work, given to a `progress` callback: phase ("reading
+    data.csv", "fitting, level full"), done and total (0: not known ahead) in unit ("bytes",
+    "samples" or "iterations"), finished (the last report of the phase)."""
+    phase: str
+    done: int
+    total: int
+    unit: str
+    finished: bool
+
+
 class Dataset:
     """Samples in the library's layout: raw_nT (N, 3) nT sensor frame, channels (N, K),
     reference_nT (N,) nT or None, time_s (N,) Unix UTC s or None."""
@@ -167,10 +178,12 @@ def compare_levels_from_sums(sums: Callable[[SumRequest], PartialSums],
                              options: FitOptions) -> list[FitResult]:
     """CompareModelLevels() driven by `sums`: every level up to options' level (bias ... ),
     each with its hold-out RMSE (nT); what calibrate(level="all") returns, from sums."""
-def calibrate_dataset(data: Dataset, level: str, options: FitOptions) -> FitResult | list[FitResult]: ...
+def calibrate_dataset(data: Dataset, level: str, options: FitOptions,
+                      progress: Callable[[Progress], None] | None = None) -> FitResult | list[FitResult]: ...
 def calibrate_arrays(raw_nT: ArrayLike, channels: ArrayLike | None, channel_names: Sequence[str],
                      reference_nT: ArrayLike | None, time_s: ArrayLike | None, source: str,
-                     level: str, options: FitOptions) -> FitResult | list[FitResult]:
+                     level: str, options: FitOptions,
+                     progress: Callable[[Progress], None] | None = None) -> FitResult | list[FitResult]:
     """Calibrate() (CompareModelLevels() for level "all") on arrays read in place (the
     library's DatasetView): raw_nT (N, 3) or (3, N) nT sensor frame, channels (N,), (N, K) or
     (K, N) in their own units, reference_nT (N,) nT or None (unknown constant), time_s (N,)
@@ -347,7 +360,8 @@ def load_dataset(path: str, field_columns: Sequence[str], units: str, counts_sca
                  telemetry_file: str, telemetry_time_column: str, max_gap_s: float,
                  reference: str, ref_column: str, ref_constant_nT: float, ref_model: str,
                  tle_file: str, position_columns: Sequence[str],
-                 compute_checksum: bool) -> tuple[Dataset, CalibrationMetadata, list[str]]: ...
+                 compute_checksum: bool,
+                 progress: Callable[[Progress], None] | None = None) -> tuple[Dataset, CalibrationMetadata, list[str]]: ...
 
 
 class Alignment:

@@ -1,6 +1,7 @@
 // Bindings of the core module: SensorModel, Dataset, UTC time conversions.
 #include "bindings.h"
 #include "magcal/core/dataset.h"
+#include "magcal/core/progress.h"
 #include "magcal/core/sensor_model.h"
 #include "magcal/core/time.h"
 
@@ -116,6 +117,21 @@ hard-iron bias (nT); s_nT_per_unit (3, K) is the bias per unit of each telemetry
            })
       .def(py::pickle([](const SensorModel& s) { return s.Pack(); },
                       [](const Eigen::VectorXd& p) { return SensorModel::Unpack(p); }));
+
+  py::class_<Progress>(m, "Progress", R"doc(
+One progress report of long work, given to a `progress` callback (load_dataset, calibrate):
+phase ("reading data.csv", "fitting, level full"), done and total (0: not known ahead) in
+unit ("bytes", "samples" or "iterations"), finished (the last report of the phase).)doc")
+      .def_readonly("phase", &Progress::phase)
+      .def_readonly("done", &Progress::done)
+      .def_readonly("total", &Progress::total)
+      .def_property_readonly("unit", [](const Progress& p) { return std::string(p.unit); })
+      .def_readonly("finished", &Progress::finished)
+      .def("__repr__", [](const Progress& p) {
+        return "Progress(phase='" + p.phase + "', done=" + std::to_string(p.done) +
+               ", total=" + std::to_string(p.total) + ", unit='" + p.unit +
+               "', finished=" + (p.finished ? "True" : "False") + ")";
+      });
 
   py::class_<Dataset>(m, "Dataset", R"doc(
 Calibration samples (copied into the library's layout): raw_nT (N, 3) in the sensor frame (nT),

@@ -5,6 +5,7 @@
 #include "magcal/workflow/calibration_summary.h"
 #include "magcal/workflow/dataset_reader.h"
 #include "magcal/workflow/reference_model.h"
+#include "progress.h"
 
 namespace magcal::python {
 
@@ -70,7 +71,8 @@ void BindFiles(py::module_& m) {
          const std::string& telemetry_file, const std::string& telemetry_time_column,
          double max_gap_s, const std::string& reference, const std::string& ref_column,
          double ref_constant_nT, const std::string& ref_model, const std::string& tle_file,
-         const std::vector<std::string>& position_columns, bool compute_checksum) {
+         const std::vector<std::string>& position_columns, bool compute_checksum,
+         const py::object& progress) {
         wf::DatasetOptions o;
         o.field_columns = field_columns;
         o.units = units;
@@ -103,11 +105,14 @@ void BindFiles(py::module_& m) {
         o.compute_checksum = compute_checksum;
         std::string why;
         if (!o.IsValid(&why)) throw InputError("dataset options: " + why);
+        PythonProgress report(progress);
+        o.progress = report.Callback();
         wf::LoadedDataset loaded;
         {
           py::gil_scoped_release release;
           loaded = wf::LoadDataset(path, o);
         }
+        report.Rethrow();
         return py::make_tuple(std::move(loaded.data), std::move(loaded.meta),
                               std::move(loaded.warnings));
       },
@@ -116,6 +121,7 @@ void BindFiles(py::module_& m) {
       py::arg("telemetry_file"), py::arg("telemetry_time_column"), py::arg("max_gap_s"),
       py::arg("reference"), py::arg("ref_column"), py::arg("ref_constant_nT"), py::arg("ref_model"),
       py::arg("tle_file"), py::arg("position_columns"), py::arg("compute_checksum"),
+      py::arg("progress") = py::none(),
       "The CLI's data reader (LoadDataset): (Dataset, CalibrationMetadata, warnings).");
 
   m.def(

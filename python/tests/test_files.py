@@ -84,3 +84,53 @@ def test_load_dataset_is_the_cli_reader(sim_csv, cli_fit, tmp_path):
     assert mine == theirs  # the CLI's file, apart from the creation time and the fit's wall time
     with pytest.raises(ValueError, match="missing.csv"):
         magcal.load_dataset(tmp_path / "missing.csv", ref_unknown=True)
+
+
+def test_progress_callback_sees_the_read_and_the_fit(sim_csv, cli_fit):
+    """The read reports bytes up to the file's size and ends once; the fit reports its steps
+    from 0, a refinement ending with the fit's count; the answers are those of a call without a
+    callback."""
+    size = sim_csv["csv"].stat().st_size
+    seen = []
+    ds, meta, _ = magcal.load_dataset(sim_csv["csv"], aux=CHANNELS, ref_column="bref_nT",
+                                      progress=seen.append)
+    assert seen, "no progress report"
+    assert all(isinstance(p, magcal.Progress) for p in seen)
+    assert all(p.unit == "bytes" and p.total == size for p in seen)
+    assert [p.done for p in seen] == sorted(p.done for p in seen)
+    assert seen[-1].finished and seen[-1].done == size
+    assert sum(p.finished for p in seen) == 1
+    assert "reading" in seen[-1].phase and "Progress(" in repr(seen[-1])
+    assert meta.input_sha256 == cli_fit["json"]["input"]["sha256"]
+
+    steps = []
+    fit = magcal.calibrate(data=ds, progress=steps.append)
+    assert steps[-1].finished and steps[-1].unit == "iterations"
+    assert steps[-1].phase == "fitting, level full"
+    assert fit.iterations in [p.done for p in steps if p.finished]
+    assert steps[0].done == 0 and not steps[0].finished
+    np.testing.assert_array_equal(fit.parameters, magcal.calibrate(data=ds).parameters)
+    raw, ch, ref = arrays(sim_csv["frame"])
+    arrays_steps = []
+    magcal.calibrate(raw, ch, channel_names=CHANNELS, reference_nT=ref,
+                     progress=arrays_steps.append)
+    assert arrays_steps and arrays_steps[-1].finished
+
+
+def test_progress_callback_that_raises_ends_the_call_with_its_error(sim_csv):
+    """The library must not be unwound by a Python exception: the work ends, then the call
+    raises what the callback raised, and the callback is not called again after raising."""
+    calls = []
+
+    def stop(p):
+        calls.append(p)
+        raise KeyboardInterrupt("stop")
+
+    with pytest.raises(KeyboardInterrupt, match="stop"):
+        magcal.load_dataset(sim_csv["csv"], aux=CHANNELS, ref_column="bref_nT", progress=stop)
+    assert len(calls) == 1
+    ds, _, _ = magcal.load_dataset(sim_csv["csv"], aux=CHANNELS, ref_column="bref_nT")
+    calls.clear()
+    with pytest.raises(KeyboardInterrupt, match="stop"):
+        magcal.calibrate(data=ds, progress=stop)
+    assert len(calls) == 1

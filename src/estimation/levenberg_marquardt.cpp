@@ -9,6 +9,8 @@ LmOptions LmOptions::Of(const FitOptions& fit) {
   o.max_iterations = fit.max_iterations;
   o.function_tolerance = fit.function_tolerance;
   o.parameter_tolerance = fit.parameter_tolerance;
+  o.progress = fit.progress;
+  o.phase = "fitting, level " + std::string(ToString(fit.level));
   return o;
 }
 

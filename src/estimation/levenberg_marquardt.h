@@ -51,6 +51,10 @@ struct LmOptions {
   /// μ beyond which no step that decreases the cost is looked for (status kConverged at the
   /// current point). Default 1e20.
   double stall_damping = 1e20;
+  /// Called at the start (done 0), after each trial step but the last, and once at the end
+  /// (`finished`), with `phase` as the phase (see FitOptions::progress). Empty: none.
+  ProgressCallback progress;
+  std::string phase = "fitting";
 
   /// The driver's options of a fit (its iteration limit and tolerances).
   static LmOptions Of(const FitOptions& fit);
@@ -78,6 +82,10 @@ LmRun<typename Problem::State, typename Problem::Normal> MinimizeLm(const Proble
   if (std::string why; !options.IsValid(&why)) {
     throw std::logic_error("Levenberg-Marquardt options: " + why);
   }
+  Progress report;  // done = 0 at the start, the trial steps so far after each
+  report.phase = options.phase;
+  report.unit = "iterations";
+  if (options.progress) options.progress(report);
   LmRun<typename Problem::State, typename Problem::Normal> out;
   FitSummary& sum = out.summary;
   out.x = std::move(start);
@@ -104,6 +112,10 @@ LmRun<typename Problem::State, typename Problem::Normal> MinimizeLm(const Proble
   };
   for (int iter = 1; iter <= options.max_iterations; ++iter) {
     sum.iterations = iter;
+    if (options.progress && iter > 1) {
+      report.done = static_cast<std::size_t>(iter - 1);
+      options.progress(report);
+    }
     typename Problem::Step step;
     if (!problem.Solve(out.normal, mu, &step)) {
       if (damp_more(options.singular_damping, FitStatus::kFailed, "the normal matrix is singular"))
@@ -150,6 +162,11 @@ LmRun<typename Problem::State, typename Problem::Normal> MinimizeLm(const Proble
     }
   }
   sum.final_cost = out.normal.cost;
+  if (options.progress) {
+    report.done = static_cast<std::size_t>(sum.iterations);
+    report.finished = true;
+    options.progress(report);
+  }
   return out;
 }
 

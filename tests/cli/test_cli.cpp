@@ -405,3 +405,31 @@ TEST_F(Cli, ReferenceFromIgrfAlongTleOrPositionColumns) {
 }
 
 }  // namespace
+
+// Progress goes to stderr only, and only when asked (stderr is not a terminal here): with
+// --progress a line per phase (the read with its bytes, each level's fit with its steps), none
+// with --quiet or by default; the standard output is the same in all three runs.
+TEST_F(Cli, ProgressIsShownOnStderrOnlyWhenAsked) {
+  ASSERT_EQ(Run("simulate --seed 4 --duration 600 -o p.csv").code, 0);
+  const std::string fit = "calibrate p.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT ";
+  const Result plain = Run(fit + "-o cal.json");
+  const Result shown = Run(fit + "--progress -o cal.json");
+  const Result quiet = Run(fit + "--quiet -o cal.json");
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  ASSERT_EQ(shown.code, 0) << shown.err;
+  ASSERT_EQ(quiet.code, 0) << quiet.err;
+  const std::string size = std::to_string(fs::file_size(P("p.csv")) / 1e6).substr(0, 3);
+  EXPECT_TRUE(Has(shown.err, "reading p.csv: " + size)) << shown.err;
+  EXPECT_TRUE(Has(shown.err, "(100%)")) << shown.err;
+  EXPECT_TRUE(Has(shown.err, "done in")) << shown.err;
+  EXPECT_TRUE(Has(shown.err, "fitting, level full: ")) << shown.err;
+  EXPECT_TRUE(Has(shown.err, " iterations, ")) << shown.err;
+  EXPECT_FALSE(Has(shown.err, "\r")) << "not a terminal: whole lines, no carriage returns";
+  EXPECT_FALSE(Has(plain.err, "reading p.csv")) << plain.err;
+  EXPECT_FALSE(Has(quiet.err, "reading p.csv")) << quiet.err;
+  EXPECT_FALSE(Has(plain.err, "fitting")) << plain.err;
+  EXPECT_EQ(shown.out, plain.out);
+  EXPECT_EQ(quiet.out, plain.out);
+  EXPECT_FALSE(Has(shown.out, "fitting, level"));
+  EXPECT_NE(Run(fit + "--progress --quiet -o both.json").code, 0);  // they exclude each other
+}

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "../../src/estimation/levenberg_marquardt.h"
 
@@ -71,6 +72,36 @@ TEST(LevenbergMarquardt, RecoversTheDecayFromItsExactSamples) {
   EXPECT_GT(run.summary.initial_cost, 1.0);
   EXPECT_GT(run.summary.iterations, 1);
   EXPECT_EQ(run.reflected_steps, 0);
+}
+
+// Progress: a report at the start (0 steps), one per trial step but the last, counting the
+// steps, then one finished report with the summary's iteration count; the options' phase.
+TEST(LevenbergMarquardt, ProgressCountsTheTrialStepsAndEndsOnce) {
+  std::vector<Progress> seen;
+  LmOptions o;
+  o.phase = "fitting the decay";
+  o.progress = [&seen](const Progress& p) { seen.push_back(p); };
+  const auto run = MinimizeLm(DecayProblem{}, Eigen::Vector2d(1.0, 0.1), o);
+  ASSERT_GT(run.summary.iterations, 2);
+  ASSERT_EQ(seen.size(), static_cast<std::size_t>(run.summary.iterations) + 1);
+  for (std::size_t i = 0; i + 1 < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].done, i);
+    EXPECT_FALSE(seen[i].finished);
+  }
+  EXPECT_TRUE(seen.back().finished);
+  EXPECT_EQ(seen.back().done, static_cast<std::size_t>(run.summary.iterations));
+  for (const Progress& p : seen) {
+    EXPECT_EQ(p.phase, "fitting the decay");
+    EXPECT_STREQ(p.unit, "iterations");
+    EXPECT_EQ(p.total, 0u);
+  }
+  // The fit's options carry the callback and name the level.
+  FitOptions fit;
+  fit.level = ModelLevel::kBiasScale;
+  fit.progress = o.progress;
+  const LmOptions of = LmOptions::Of(fit);
+  EXPECT_EQ(of.phase, "fitting, level bias-scale");
+  EXPECT_TRUE(static_cast<bool>(of.progress));
 }
 
 TEST(LevenbergMarquardt, InadmissibleStepsAreRejectedAndCounted) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "magcal/core/dataset.h"
+#include "magcal/core/progress.h"
 #include "magcal/core/sensor_model.h"
 
 namespace magcal {
@@ -96,6 +97,11 @@ struct FitOptions {
   int num_threads = 1;
   /// Refine from the identity model instead of the closed-form start (for comparison only).
   bool start_from_identity = false;
+  /// Called at the start of each Levenberg–Marquardt refinement and after each of its trial
+  /// steps (phase "fitting, level <level>", `done` the steps so far, unit "iterations", `total`
+  /// 0: the number needed is not known ahead), the last time with `finished`. A fit may refine
+  /// more than once (a robust refit, the hold-out fits). Empty (default): none.
+  ProgressCallback progress;
 
   // --- Staged calibration: prior values, held groups, fixed parameters ------------------------
   /// A prior calibration (e.g. from the ground): every parameter the fit does not estimate takes
