@@ -104,7 +104,9 @@ inline void ShowProgress(ProgressState& s, const Progress& p) {
                                                     static_cast<double>(p.total));
     line += " of " + Amount(static_cast<double>(p.total), p.unit) + pct;
   }
-  if (rate > 0) line += ", " + Amount(rate, p.unit) + "/s";
+  const std::string unit = p.unit;
+  if (rate > 0 && (unit == "bytes" || unit == "samples"))
+    line += ", " + Amount(rate, p.unit) + "/s";
   if (p.total > p.done && rate > 0) {
     char left[32];
     std::snprintf(left, sizeof left, ", %.0f s left", static_cast<double>(p.total - p.done) / rate);

@@ -70,6 +70,7 @@ void Run(const ReportFlags& f) {
   options.write_svg = !f.no_svg;
   options.figure_size = {f.width_px, f.height_px};
   options.overwrite = f.force;
+  options.progress = opts.progress;
   std::string why;
   if (!options.IsValid(&why)) throw CLI::ValidationError("options", why);
 

@@ -154,19 +154,26 @@ ReportSummary WriteReport(const ReportInput& input, const ReportOptions& options
   const fs::path& dir = stage.path();
 
   std::vector<FigureRef> refs;
+  const std::vector<std::string> bin_groups = BinFigureGroups(input);
+  Progress report;
+  report.phase = "drawing the report";
+  report.unit = "figures";
+  report.total = 8 + bin_groups.size();
   auto save = [&](const std::optional<Figure>& figure, const std::string& stem,
                   const std::string& caption) {
-    if (!figure) return;
     const bool png = options.write_png || options.write_markdown || options.write_html;
-    if (png) {
+    if (figure && png) {
       figure->SavePng((dir / (stem + ".png")).string());
       out.files.push_back((dir / (stem + ".png")).string());
       refs.push_back({stem + ".png", caption});
     }
-    if (options.write_svg) {
+    if (figure && options.write_svg) {
       figure->SaveSvg((dir / (stem + ".svg")).string());
       out.files.push_back((dir / (stem + ".svg")).string());
     }
+    ++report.done;
+    report.finished = report.done == report.total;
+    if (options.progress) options.progress(report);
   };
   const FigureSize size = options.figure_size;
   save(MagnitudeFigure(input, a, size), "fig1_magnitude",
@@ -187,7 +194,7 @@ ReportSummary WriteReport(const ReportInput& input, const ReportOptions& options
   save(TimeShiftProfileFigure(input, size), "fig8_time_shift",
        "Figure 8: RMS residual of the closed-form start over the time shift τ, the refined "
        "estimate and its ±1σ.");
-  for (const std::string& group : BinFigureGroups(input)) {
+  for (const std::string& group : bin_groups) {
     save(BinParametersFigure(input, group, size), "fig9_bins_" + group,
          "Figure 9 (" + group + "): the per-bin " + group + " parameters over the bins with "
          "their ±1σ.");

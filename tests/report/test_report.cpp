@@ -116,7 +116,17 @@ TEST_F(ReportTest, OnePassWritesEveryFigureAndBothSummaries) {
   const fs::path dir = TempDir("one");
   ReportOptions options;
   options.output_dir = (dir / "out").string();  // created by the report
+  // Progress: one report per figure slot, counting up to the total, the last one finished.
+  std::vector<Progress> seen;
+  options.progress = [&seen](const Progress& p) { seen.push_back(p); };
   const ReportSummary summary = WriteReport(Input(1), options);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.size(), seen.back().total);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].done, i + 1);
+    EXPECT_EQ(seen[i].finished, i + 1 == seen.size());
+    EXPECT_STREQ(seen[i].unit, "figures");
+  }
   for (const char* stem :
        {"fig1_magnitude", "fig2_error", "fig3_histogram", "fig4_current_bias", "fig5_coverage"}) {
     ExpectPngNotBlank(dir / "out" / (std::string(stem) + ".png"));

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "magcal/core/progress.h"
 #include "magcal/report/analysis.h"
 #include "magcal/report/figures.h"
 
@@ -36,6 +37,10 @@ struct ReportOptions {
   FigureSize figure_size;  ///< 1000 × 560 px
   /// Histogram bins; 0 chooses ~2·N^(1/3), clamped to [10, 80].
   int histogram_bins = 0;
+  /// Called after each figure is drawn (phase "drawing the report", unit "figures", `total`
+  /// the figures the report may draw; a figure without data counts as drawn), the last time
+  /// with `finished`. Empty (default): none.
+  ProgressCallback progress;
 
   bool IsValid(std::string* why = nullptr) const;
 };
