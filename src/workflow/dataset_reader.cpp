@@ -21,27 +21,12 @@
 #include "magcal/workflow/attitude_reference.h"
 #include "magcal/workflow/log_dataset.h"
 #include "magcal/workflow/reference_model.h"
+#include "spaced_median.h"
 
 namespace magcal::workflow {
 namespace {
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
-// The median of value(j) over at most 2^17 evenly spaced j in [0, n): what the unit checks use.
-// A unit is off by a factor of 1000 or more, which such a median tells as well as all samples.
-template <class Value>
-double MedianOfSpaced(std::size_t n, const Value& value) {
-  const std::size_t step = std::max<std::size_t>(1, n >> 17);
-  std::vector<double> v;
-  v.reserve(n / step + 1);
-  for (std::size_t j = 0; j < n; j += step) v.push_back(value(j));
-  return Median(std::move(v));
-}
+using detail::MedianOfSpaced;
 
 /// Makes a series of angles continuous (steps of more than half a turn are taken as wraps), so
 /// that interpolation does not cross the whole circle at ±180°.

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "magcal/core/format.h"
+#include "spaced_median.h"
 
 namespace magcal::workflow {
 namespace {
@@ -20,13 +21,6 @@ Diagnostic Make(DiagnosticSeverity s, const char* code, std::string msg, double 
   d.value = value;
   d.threshold = threshold;
   return d;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 // The likely cause of a scale factor far from 1, in words.
@@ -177,7 +171,9 @@ void AddPlausibilityDiagnostics(const Dataset& data, const CalibrationMetadata& 
                                 std::vector<FitResult>* levels) {
   double field_nT = 0.0;
   if (data.has_reference()) {
-    field_nT = Median(std::vector<double>(data.ref_nT.data(), data.ref_nT.data() + data.ref_nT.size()));
+    field_nT = detail::MedianOfSpaced(
+        static_cast<std::size_t>(data.ref_nT.size()),
+        [&](std::size_t j) { return data.ref_nT[static_cast<Eigen::Index>(j)]; });
   }
   for (FitResult& r : *levels) {
     if (!r.summary.IsUsable()) continue;
