@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "../../src/estimation/normal_equations.h"
+#include "test_helpers.h"
 #include "magcal/estimation/magnitude_residual.h"
 
 namespace magcal {
@@ -14,28 +15,8 @@ using estimation_detail::Accumulate;
 using estimation_detail::EvaluateLoss;
 using estimation_detail::Problem;
 
-Dataset RandomData(Eigen::Index n, int k) {
-  Dataset d;
-  d.raw_nT = Eigen::Matrix3Xd::Random(3, n) * 40000.0;
-  d.aux = (Eigen::MatrixXd::Random(k, n).array() + 1.0) * 0.25;
-  for (int c = 0; c < k; ++c) d.aux_names.push_back("u" + std::to_string(c));
-  d.ref_nT = (Eigen::VectorXd::Random(n).array() + 2.0) * 15000.0;
-  return d;
-}
-
-SensorModel SomeModel(int k) {
-  SensorModel m = SensorModel::Identity(k);
-  m.a = 1.05;
-  m.b = 0.93;
-  m.c = 1.11;
-  m.rho = 0.05;
-  m.phi = -0.08;
-  m.lambda = 0.11;
-  m.bias_nT = Eigen::Vector3d(3000.0, -2000.0, 1000.0);
-  for (int c = 0; c < k; ++c)
-    m.s_nT_per_unit.col(c) = Eigen::Vector3d(1000.0 * (c + 1), -700.0, 300.0 * c);
-  return m;
-}
+using testing_support::RandomData;
+using testing_support::SomeModel;
 
 void ExpectMatchesBruteForce(const Problem& pb, const SensorModel& m, double ref_nT) {
   const DatasetView& d = *pb.data;
