@@ -2,8 +2,10 @@
 
 #include <fast_float/fast_float.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #if defined(__SSE2__)
@@ -127,13 +129,55 @@ inline ByteMasks Masks16(const char* p, char delimiter) {
   return m;
 }
 
+// The delimiters in [p, p + n); false if a double quote is among the bytes. SSE2: each 16-byte
+// compare is subtracted from byte counters (a match is -1), summed every 255 steps before one
+// could wrap: no branch per 16 bytes but the loop's.
+bool CountDelimiters(const char* p, std::size_t n, char delimiter, std::size_t* count) {
+  std::size_t total = 0;
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  const __m128i delim = _mm_set1_epi8(delimiter);
+  const __m128i quote = _mm_set1_epi8('"');
+  const __m128i zero = _mm_setzero_si128();
+  __m128i any_quote = zero;
+  while (i + 16 <= n) {
+    __m128i counts = zero;
+    const std::size_t steps = std::min<std::size_t>((n - i) / 16, 255);
+    for (std::size_t s = 0; s < steps; ++s, i += 16) {
+      const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + i));
+      counts = _mm_sub_epi8(counts, _mm_cmpeq_epi8(v, delim));
+      any_quote = _mm_or_si128(any_quote, _mm_cmpeq_epi8(v, quote));
+    }
+    std::uint64_t sums[2];  // the byte counters summed in two 64-bit lanes
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(sums), _mm_sad_epu8(counts, zero));
+    total += static_cast<std::size_t>(sums[0] + sums[1]);
+  }
+  if (_mm_movemask_epi8(any_quote) != 0) return false;
+#endif
+  for (; i < n; ++i) {
+    if (p[i] == '"') return false;
+    total += p[i] == delimiter ? 1 : 0;
+  }
+  *count = total;
+  return true;
+}
+
 }  // namespace
+
+std::size_t SplitCount(const std::vector<char>& wanted) {
+  std::size_t split = wanted.size();
+  while (split > 0 && !wanted[split - 1]) --split;
+  return split;
+}
 
 // Why not SplitFields for every line: it finds each field with its own memchr call, and a
 // telemetry row has tens of short fields of which a fit reads a few. One pass of 16-byte
-// compares finds every boundary and the absence of quotes at once.
+// compares finds every boundary and the absence of quotes at once; past the last wanted field
+// a count of the delimiters is all the row length check needs (a simulated pass
+// row has 24 fields of which a fit reads the first 10: the rest is two thirds of its bytes).
 bool SplitUnquotedFields(std::string_view text, char delimiter, const std::vector<char>& wanted,
-                         std::vector<std::string_view>* out, std::size_t* fields) {
+                         std::size_t split, std::vector<std::string_view>* out,
+                         std::size_t* fields) {
   const std::size_t num_fields = wanted.size();
   out->resize(num_fields);
   const char* data = text.data();
@@ -141,25 +185,32 @@ bool SplitUnquotedFields(std::string_view text, char delimiter, const std::vecto
   std::size_t field = 0;  // index of the field that starts at `start`
   std::size_t start = 0;
   auto close = [&](std::size_t end) {
-    if (field >= num_fields) return false;  // more fields than the header: the slow path says so
     if (wanted[field]) (*out)[field] = std::string_view(data + start, end - start);
     ++field;
     start = end + 1;
-    return true;
   };
   std::size_t i = 0;
-  for (; i + 16 <= n; i += 16) {
+  for (; i + 16 <= n && field < split; i += 16) {
     const ByteMasks m = Masks16(data + i, delimiter);
     if (m.quote != 0) return false;
-    for (unsigned bits = m.delimiter; bits != 0; bits &= bits - 1) {
-      if (!close(i + static_cast<std::size_t>(__builtin_ctz(bits)))) return false;
+    unsigned bits = m.delimiter;
+    for (; bits != 0 && field < split; bits &= bits - 1) {
+      close(i + static_cast<std::size_t>(__builtin_ctz(bits)));
     }
+    for (; bits != 0; bits &= bits - 1) ++field;  // past `split` in these 16 bytes
   }
-  for (; i < n; ++i) {
+  for (; i < n && field < split; ++i) {
     if (data[i] == '"') return false;
-    if (data[i] == delimiter && !close(i)) return false;
+    if (data[i] == delimiter) close(i);
   }
-  if (!close(n)) return false;
+  if (field < split) {
+    close(n);  // the line ends within the wanted fields
+  } else {
+    std::size_t rest = 0;  // past `split`: the delimiters only counted
+    if (!CountDelimiters(data + i, n - i, delimiter, &rest)) return false;
+    field += rest + 1;
+  }
+  if (field > num_fields) return false;  // more fields than the header: the slow path says so
   *fields = field;
   return true;
 }

@@ -26,15 +26,21 @@ bool SplitFields(std::string_view text, char delimiter, std::size_t max_fields,
                  std::vector<std::string_view>* out, std::deque<std::string>* unescaped,
                  std::string* error);
 
+/// One past the last field `wanted` marks (0 if none): SplitUnquotedFields only counts the
+/// fields after it.
+std::size_t SplitCount(const std::vector<char>& wanted);
+
 /// The fast path of SplitFields for the common line without a double quote: finds the field
 /// boundaries 16 bytes at a time (SSE2 where available) and fills `out` (resized to
-/// `num_fields`) only at the fields where `wanted` is true, the others left as they were.
-/// Returns false, touching nothing the caller relies on, when the line holds a quote or has
-/// more than `num_fields` fields: then SplitFields gives the exact answer or error. Otherwise
-/// returns true and sets `*fields` to the line's field count (which the caller compares with
-/// the header's).
+/// `num_fields` = wanted.size()) only at the fields where `wanted` is true, the others left as
+/// they were. Past field `split` (SplitCount(wanted)) it only counts delimiters and looks for
+/// quotes. Returns false, touching nothing the caller relies on, when the line holds a quote or
+/// has more than `num_fields` fields: then SplitFields gives the exact answer or error.
+/// Otherwise returns true and sets `*fields` to the line's field count (which the caller
+/// compares with the header's).
 bool SplitUnquotedFields(std::string_view text, char delimiter, const std::vector<char>& wanted,
-                         std::vector<std::string_view>* out, std::size_t* fields);
+                         std::size_t split, std::vector<std::string_view>* out,
+                         std::size_t* fields);
 
 /// Why a cell that is not a finite number was refused ("empty cell: ...", "malformed number
 /// ...", "value ... is not finite ...", "... out of the range of a double").

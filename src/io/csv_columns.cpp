@@ -129,6 +129,7 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
   std::vector<bool> alive(width, true);
   std::vector<char> wanted(job.num_fields, 0);  // the fields a request reads
   for (const CsvColumn& c : cols) wanted[static_cast<std::size_t>(c.column)] = 1;
+  const std::size_t split = csv_detail::SplitCount(wanted);
   std::string error;
   const char* p = job.begin;
   std::size_t line = 0;
@@ -149,7 +150,7 @@ void ParseChunk(const ChunkJob& job, ChunkResult* res) {
     while (i < text.size() && IsBlank(text[i])) ++i;
     if (i == text.size() || text[i] == job.options->comment) continue;
     std::size_t num_fields = 0;
-    if (!csv_detail::SplitUnquotedFields(text, job.options->delimiter, wanted, &fields,
+    if (!csv_detail::SplitUnquotedFields(text, job.options->delimiter, wanted, split, &fields,
                                          &num_fields)) {
       if (!csv_detail::SplitFields(text, job.options->delimiter, job.options->max_columns, &fields,
                                    &unescaped, &error)) {
@@ -229,6 +230,10 @@ CsvColumns CsvReader::ReadColumns(const std::vector<CsvColumn>& columns,
   return out;
 }
 
+// The input comes in blocks of whole lines from ReadLineBlocks, which reads (and hashes) the
+// next block on other threads while this one is parsed: reading, hashing and parsing overlap,
+// so that a 2-core machine is busy on both cores (a parse that waited for each read left
+// about a third of the second core idle).
 CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
                                        const CsvBlockSink& sink, const ProgressCallback& progress) {
   Progress report;
@@ -248,94 +253,58 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
   // Blocks the sink left (did not move from), reused for the next chunks: their pages are
   // already mapped, so they cost no new zeroed memory and no page faults.
   std::vector<CsvBlock> spare;
-  for (;;) {
-    // The complete lines in the buffer (at the end of the input, all that is left).
-    const char* start = buffer_.data() + begin_;
-    const char* stop = start;
-    if (eof_) {
-      stop = buffer_.data() + end_;
-    } else {
-      const void* last = memrchr(start, '\n', end_ - begin_);
-      if (!last) {
-        if (end_ - begin_ > options_.max_line_bytes + 1) ThrowLineTooLong();
-        Refill();
-        continue;
-      }
-      stop = static_cast<const char*>(last) + 1;
-    }
-    bool consumed = false;  // begin_ moved past [start, stop)
-    bool refilled = false;  // the next read is done
-    if (stop > start) {
-      const std::size_t bytes = static_cast<std::size_t>(stop - start);
-      const std::vector<const char*> cuts =
-          Cut(start, stop, bytes < options_.parallel_min_bytes ? 1 : threads);
-      const std::size_t n = cuts.size() - 1;
-      std::vector<ChunkResult> results(n);
-      for (std::size_t i = 0; i < n && i < spare.size(); ++i)
-        results[i].block = std::move(spare[i]);
-      spare.resize(n);
-      std::vector<std::thread> pool;
-      auto job = [&](std::size_t i) {
-        return ChunkJob{cuts[i], cuts[i + 1], &columns, header_.size(), &options_, &source_};
-      };
+  std::size_t rows = 0, last_row_line = line_;
+  ReadLineBlocks([&](const CsvLineBlock& lines) {
+    const char* start = lines.text.data();
+    const char* stop = start + lines.text.size();
+    const std::vector<const char*> cuts =
+        Cut(start, stop, lines.text.size() < options_.parallel_min_bytes ? 1 : threads);
+    const std::size_t n = cuts.size() - 1;
+    std::vector<ChunkResult> results(n);
+    for (std::size_t i = 0; i < n && i < spare.size(); ++i) results[i].block = std::move(spare[i]);
+    spare.resize(n);
+    auto job = [&](std::size_t i) {
+      return ChunkJob{cuts[i], cuts[i + 1], &columns, header_.size(), &options_, &source_};
+    };
+    {
+      std::vector<JoiningThread> pool(n > 0 ? n - 1 : 0);
       for (std::size_t i = 1; i < n; ++i) {
-        pool.emplace_back([&, i] { ParseChunk(job(i), &results[i]); });
+        pool[i - 1].thread = std::thread([&, i] { ParseChunk(job(i), &results[i]); });
       }
       ParseChunk(job(0), &results[0]);
-      for (auto& t : pool) t.join();
-      // The parse is done with these bytes: the next read fills the buffer (on its own thread)
-      // while the blocks go to the sink. The sink's side touches no reader state the read
-      // uses (its line count is kept apart until both are done).
-      begin_ += bytes;
-      consumed = true;
-      std::exception_ptr read_error;
-      JoiningThread reader;
-      if (!eof_) {
-        reader.thread = std::thread([this, &read_error] {
-          try {
-            Refill();
-          } catch (...) {
-            read_error = std::current_exception();
-          }
-        });
-        refilled = true;
-      }
-      std::size_t physical = physical_line_;
-      for (std::size_t i = 0; i < n; ++i) {
-        ChunkResult& r = results[i];
-        const std::size_t base = physical;
-        for (std::size_t k = 0; k < columns.size(); ++k) {
-          const ChunkError& d = r.dropped[k];
-          if (d.line != kNoLine && out.dropped[k].empty()) {
-            out.dropped[k] = InputError(d.message, source_, base + d.line, ColumnLabel(d.column)).what();
-          }
-        }
-        if (r.error.line != kNoLine) {
-          line_ = base + r.error.line;
-          throw InputError(r.error.message, source_, line_, ColumnLabel(r.error.column));
-        }
-        physical += r.physical_lines;
-        if (r.block.rows == 0) continue;
-        for (std::size_t& l : r.block.lines) l += base;
-        line_ = r.block.lines.back();
-        rows_ += r.block.rows;
-        out.rows += r.block.rows;
-        sink(std::move(r.block));
-        spare[i] = std::move(r.block);  // empty if the sink took it
-      }
-      if (reader.thread.joinable()) reader.thread.join();
-      physical_line_ = physical;
-      if (read_error) std::rethrow_exception(read_error);
     }
-    if (!consumed) begin_ += static_cast<std::size_t>(stop - start);
-    report.done = bytes_read_;
-    report.finished = eof_ && begin_ == end_;
+    std::size_t physical = lines.lines_before;
+    for (std::size_t i = 0; i < n; ++i) {
+      ChunkResult& r = results[i];
+      const std::size_t base = physical;
+      for (std::size_t k = 0; k < columns.size(); ++k) {
+        const ChunkError& d = r.dropped[k];
+        if (d.line != kNoLine && out.dropped[k].empty()) {
+          out.dropped[k] =
+              InputError(d.message, source_, base + d.line, ColumnLabel(d.column)).what();
+        }
+      }
+      if (r.error.line != kNoLine) {
+        line_ = base + r.error.line;
+        throw InputError(r.error.message, source_, line_, ColumnLabel(r.error.column));
+      }
+      physical += r.physical_lines;
+      if (r.block.rows == 0) continue;
+      for (std::size_t& l : r.block.lines) l += base;
+      last_row_line = r.block.lines.back();
+      rows += r.block.rows;
+      sink(std::move(r.block));
+      spare[i] = std::move(r.block);  // empty if the sink took it
+    }
+    report.done = lines.end_offset;
     if (progress) progress(report);
-    if (report.finished) break;
-    if (!refilled) Refill();
-  }
-  fields_.clear();
-  row_text_ = {};
+  });
+  line_ = last_row_line;
+  rows_ += rows;
+  out.rows = rows;
+  report.done = bytes_read_;
+  report.finished = true;
+  if (progress) progress(report);
   return out;
 }
 

@@ -21,6 +21,7 @@ CsvRowCursor::CsvRowCursor(const CsvReader& reader, std::string_view text, std::
     }
     wanted_[static_cast<std::size_t>(c)] = 1;
   }
+  split_ = csv_detail::SplitCount(wanted_);
 }
 
 bool CsvRowCursor::Next() {
@@ -44,7 +45,8 @@ bool CsvRowCursor::Next() {
     row_line_ = lines_;
     row_text_ = text;
     std::size_t num_fields = 0;
-    if (!csv_detail::SplitUnquotedFields(text, o.delimiter, wanted_, &fields_, &num_fields)) {
+    if (!csv_detail::SplitUnquotedFields(text, o.delimiter, wanted_, split_, &fields_,
+                                         &num_fields)) {
       std::string error;
       if (!csv_detail::SplitFields(text, o.delimiter, o.max_columns, &fields_, &unescaped_,
                                    &error)) {

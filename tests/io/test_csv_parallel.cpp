@@ -116,8 +116,8 @@ TEST(CsvParallel, ChunksSplitAnywhereGiveTheRowsOfTheSequentialReader) {
 
 // Random rows (fields of 0..40 characters so that boundaries fall everywhere in and across the
 // 16-byte steps of the unquoted fast path, blanks, empty fields, the odd quoted field, rows with
-// a field too many or too few): ReadColumns gives the row-at-a-time reader's values, or its
-// error at the same line with the same message.
+// a field too many or too few, wanted columns ending anywhere): ReadColumns gives the row-at-a-time
+// reader's values, or its error at the same line with the same message.
 TEST(CsvParallel, RandomRowsReadAsTheRowAtATimeReaderReadsThem) {
   TempDir dir;
   std::mt19937 rng(7);
@@ -142,9 +142,12 @@ TEST(CsvParallel, RandomRowsReadAsTheRowAtATimeReaderReadsThem) {
       text += pick(5) == 0 ? "\r\n" : "\n";
     }
     const std::string path = dir.Write("r" + std::to_string(trial) + ".csv", text);
+    // At least one column; the last wanted one anywhere, so that the fast path's counting of
+    // the fields after it (quotes and ragged rows among them) is read too.
     std::vector<CsvColumn> want;
+    const int must = pick(columns);
     for (int c = 0; c < columns; ++c) {
-      if (pick(3) == 0 || c == columns - 1) want.push_back({c, false, 1.0, false});
+      if ((pick(3) == 0 && c < must + pick(3)) || c == must) want.push_back({c, false, 1.0, false});
     }
     std::vector<double> seq;
     std::string seq_error;
@@ -222,8 +225,8 @@ TEST(CsvParallel, FirstBadRowInFileOrderNamesItsLineAndColumn) {
   std::string s = MessyCsv(2000);
   s += "1,2,\"unterminated,3\n";  // later than the bad number below: never reported
   const std::string good = MessyCsv(2000);
-  const std::size_t bad_line = static_cast<std::size_t>(
-      std::count(good.begin(), good.end(), '\n') + 1);
+  const std::size_t bad_line =
+      static_cast<std::size_t>(std::count(good.begin(), good.end(), '\n') + 1);
   const std::string path = dir.Write("b.csv", good + "7,2,z,1x\n" + "8,oops,z,1\n");
   const std::string path2 = dir.Write("q.csv", s);
   for (int threads : {1, 2, 5}) {

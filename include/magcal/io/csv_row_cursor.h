@@ -55,6 +55,7 @@ class CsvRowCursor {
   std::size_t lines_;
   std::size_t row_line_ = 0;
   std::vector<char> wanted_;  // per header column: split out by the fast path
+  std::size_t split_ = 0;     // one past the last wanted column (the rest is only counted)
   std::vector<std::string_view> fields_;
   std::deque<std::string> unescaped_;  // quoted fields with "" escapes
   std::string_view row_text_;
