@@ -55,6 +55,14 @@ void DatasetView::Validate() const {
                          " samples, field has " + std::to_string(n),
                      src);
   }
+  // The common case first, whole arrays at once: x·0 is 0 for every finite x and NaN
+  // otherwise, so a sum of them is 0 exactly when all are finite (a vectorised pass instead of
+  // a branch per value). Only if one is bad does the loop below find and name the first.
+  auto all_finite = [](const auto& a) { return a.size() == 0 || (a.array() * 0.0).sum() == 0.0; };
+  if (all_finite(raw_nT) && all_finite(aux) && all_finite(time_s) && all_finite(ref_nT) &&
+      (ref_nT.size() == 0 || ref_nT.minCoeff() > 0)) {
+    return;
+  }
   // Report "sample i" as a 1-based sample number (not a file line: the reader knows lines).
   auto where = [&](Eigen::Index i) { return "sample " + std::to_string(i + 1); };
   static const char* kAxis[] = {"field x", "field y", "field z"};

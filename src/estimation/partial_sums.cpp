@@ -127,12 +127,21 @@ void DataPass(const DatasetView& d, const estimation_detail::SampleSelection& se
   }
   if (s->count == 0 || k == 0) return;
   s->channel_mean /= static_cast<double>(s->count);
-  Eigen::VectorXd dev(k);
+  // The deviations 256 samples at a time, each block one rank-256 update (a matrix product)
+  // instead of a rank-1 update per sample (10x the time at K = 4).
+  constexpr Eigen::Index kBlock = 256;
+  Eigen::MatrixXd dev(k, kBlock);
+  Eigen::Index filled = 0;
+  auto flush = [&] {
+    s->channel_comoment.selfadjointView<Eigen::Lower>().rankUpdate(dev.leftCols(filled));
+    filled = 0;
+  };
   for (Eigen::Index i = 0; i < d.size(); ++i) {
     if (!sel.Uses(i)) continue;
-    dev = d.aux.col(i) - s->channel_mean;
-    s->channel_comoment.selfadjointView<Eigen::Lower>().rankUpdate(dev);
+    dev.col(filled++) = d.aux.col(i) - s->channel_mean;
+    if (filled == kBlock) flush();
   }
+  if (filled > 0) flush();
   s->channel_comoment = s->channel_comoment.selfadjointView<Eigen::Lower>();
 }
 

@@ -5,6 +5,8 @@
 #include <cctype>
 #include <cmath>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "diagnostics.h"
 #include "magcal/core/format.h"
@@ -41,6 +43,94 @@ bool Parts(const DatasetView& data, const FitResult& fit, const TermSetup& terms
   out->r = norm - (unknown_ref ? fit.reference_nT : data.ref_nT[i]);
   out->w = a.transpose() * (v / norm);
   return std::isfinite(out->r);
+}
+
+/// The scores' sums over a range of samples; ranges add up.
+struct ScoreSums {
+  double ss = 0.0, lag_rg = 0.0, lag_gg = 0.0;
+  std::vector<Eigen::Vector3d> t_rg;
+  std::vector<Eigen::Matrix3d> t_gg;
+  Eigen::Index used = 0;
+
+  explicit ScoreSums(std::size_t temp_channels)
+      : t_rg(temp_channels, Eigen::Vector3d::Zero()),
+        t_gg(temp_channels, Eigen::Matrix3d::Zero()) {}
+  ScoreSums& operator+=(const ScoreSums& o) {
+    ss += o.ss;
+    lag_rg += o.lag_rg;
+    lag_gg += o.lag_gg;
+    for (std::size_t c = 0; c < t_rg.size(); ++c) {
+      t_rg[c] += o.t_rg[c];
+      t_gg[c] += o.t_gg[c];
+    }
+    used += o.used;
+    return *this;
+  }
+};
+
+/// What every range of DiagnoseTerms reads (constant while the threads run).
+struct ScoreInputs {
+  const DatasetView& data;
+  const SampleSelection& sel;
+  const FitResult& res;
+  const ParameterPlan& plan;
+  const TermValues& values;
+  const TermResidual& channels;
+  const Eigen::Matrix3d& a;
+  const Eigen::VectorXd& mean_theta;
+  const std::vector<int>& temp_channels;
+  bool lag, unknown_ref;
+};
+
+/// The sums of the lag score (residual against S·u̇) and of each candidate temperature channel
+/// (residual against the field times θ - θ̄) over samples [begin, end).
+void ScoreRange(const ScoreInputs& in, Eigen::Index begin, Eigen::Index end, ScoreSums* out) {
+  const int k = in.data.num_channels();
+  Eigen::VectorXd u(k), u_dot(k);
+  SampleParts sp;
+  for (Eigen::Index i = begin; i < end; ++i) {
+    if (!in.sel.Uses(i)) continue;
+    in.channels.Channels(i, u.data(), u_dot.data());
+    if (in.lag && !in.plan.terms.time_shift()) {  // the derivative of the channels themselves
+      InterpolateChannels(in.data, i, in.data.time_s[i], nullptr, u_dot.data());
+    }
+    if (!Parts(in.data, in.res, in.plan.terms, in.values, in.a, i, u.data(), in.unknown_ref, &sp))
+      continue;
+    out->ss += sp.r * sp.r;
+    ++out->used;
+    if (in.lag) {
+      const double g = sp.w.cwiseProduct(sp.dinv).dot(in.res.model.s_nT_per_unit * u_dot);
+      out->lag_rg += sp.r * g;
+      out->lag_gg += g * g;
+    }
+    for (std::size_t c = 0; c < in.temp_channels.size(); ++c) {
+      const int ch = in.temp_channels[c];
+      const Eigen::Vector3d g = -sp.w.cwiseProduct(sp.zp) * (u[ch] - in.mean_theta[ch]);
+      out->t_rg[c] += sp.r * g;
+      out->t_gg[c] += g * g.transpose();
+    }
+  }
+}
+
+/// ScoreRange over every sample, on up to `num_threads` threads (contiguous ranges, added in
+/// order; as the normal equations, a range per thread of at least 4096 samples).
+ScoreSums Scores(const ScoreInputs& in, int num_threads) {
+  const Eigen::Index n = in.data.size();
+  const int threads = static_cast<int>(
+      std::max<Eigen::Index>(1, std::min<Eigen::Index>(num_threads, n / 4096 + 1)));
+  std::vector<ScoreSums> parts(static_cast<std::size_t>(threads),
+                               ScoreSums(in.temp_channels.size()));
+  {
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) {
+      pool.emplace_back(ScoreRange, std::cref(in), n * t / threads, n * (t + 1) / threads,
+                        &parts[static_cast<std::size_t>(t)]);
+    }
+    ScoreRange(in, 0, n / threads, &parts[0]);
+    for (auto& th : pool) th.join();
+  }
+  for (std::size_t t = 1; t < parts.size(); ++t) parts[0] += parts[t];
+  return parts[0];
 }
 
 }  // namespace
@@ -84,7 +174,7 @@ void DiagnoseTerms(const DatasetView& data, const SampleSelection& sel, const Fi
   const TermValues values = TermValuesOf(*res);
   const TermResidual channels(res->model, plan.terms, values, data);
   const Eigen::Matrix3d a = res->model.Correction();
-  Eigen::VectorXd u(k), u_dot(k), mean_theta = Eigen::VectorXd::Zero(k);
+  Eigen::VectorXd mean_theta = Eigen::VectorXd::Zero(k);
   // θ̄ per candidate channel (the score is taken about the mean).
   Eigen::Index n = 0;
   for (Eigen::Index i = 0; i < data.size(); ++i) {
@@ -94,32 +184,13 @@ void DiagnoseTerms(const DatasetView& data, const SampleSelection& sel, const Fi
   }
   if (n == 0) return;
   mean_theta /= static_cast<double>(n);
-  double ss = 0.0, lag_rg = 0.0, lag_gg = 0.0;
-  std::vector<Eigen::Vector3d> t_rg(temp_channels.size(), Eigen::Vector3d::Zero());
-  std::vector<Eigen::Matrix3d> t_gg(temp_channels.size(), Eigen::Matrix3d::Zero());
-  Eigen::Index used = 0;
-  SampleParts sp;
-  for (Eigen::Index i = 0; i < data.size(); ++i) {
-    if (!sel.Uses(i)) continue;
-    channels.Channels(i, u.data(), u_dot.data());
-    if (lag && !plan.terms.time_shift()) {  // the derivative of the channels themselves
-      InterpolateChannels(data, i, data.time_s[i], nullptr, u_dot.data());
-    }
-    if (!Parts(data, *res, plan.terms, values, a, i, u.data(), unknown_ref, &sp)) continue;
-    ss += sp.r * sp.r;
-    ++used;
-    if (lag) {
-      const double g = sp.w.cwiseProduct(sp.dinv).dot(res->model.s_nT_per_unit * u_dot);
-      lag_rg += sp.r * g;
-      lag_gg += g * g;
-    }
-    for (std::size_t c = 0; c < temp_channels.size(); ++c) {
-      const double dtheta = u[temp_channels[c]] - mean_theta[temp_channels[c]];
-      const Eigen::Vector3d g = -sp.w.cwiseProduct(sp.zp) * dtheta;
-      t_rg[c] += sp.r * g;
-      t_gg[c] += g * g.transpose();
-    }
-  }
+  const ScoreInputs in{data, sel,        *res,          plan, values,     channels,
+                       a,    mean_theta, temp_channels, lag,  unknown_ref};
+  const ScoreSums sums = Scores(in, opt.num_threads);
+  const double ss = sums.ss, lag_rg = sums.lag_rg, lag_gg = sums.lag_gg;
+  const std::vector<Eigen::Vector3d>& t_rg = sums.t_rg;
+  const std::vector<Eigen::Matrix3d>& t_gg = sums.t_gg;
+  const Eigen::Index used = sums.used;
   if (used < 10) return;
   const double sigma = std::sqrt(ss / static_cast<double>(used));
   if (lag && lag_gg > 0 && sigma > 0) {

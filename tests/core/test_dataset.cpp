@@ -40,6 +40,38 @@ TEST(Dataset, NonFiniteNamesSampleAndColumn) {
   }
 }
 
+// Every kind of bad value, in every array, anywhere in a data set long enough for the
+// whole-array check to run in vector steps, is found and named with its sample.
+TEST(Dataset, EveryNonFiniteValueIsFoundWhereverItIs) {
+  const double bad[] = {std::nan(""), INFINITY, -INFINITY};
+  for (const Eigen::Index at : {Eigen::Index{0}, Eigen::Index{517}, Eigen::Index{999}}) {
+    for (const double v : bad) {
+      for (int array = 0; array < 4; ++array) {
+        Dataset d;
+        d.source = "long.csv";
+        d.raw_nT = Eigen::Matrix3Xd::Random(3, 1000) * 1e30;  // large, still finite
+        d.aux = Eigen::MatrixXd::Random(2, 1000);
+        d.aux_names = {"i_a", "i_b"};
+        d.time_s = Eigen::VectorXd::LinSpaced(1000, 0.0, 999.0);
+        d.ref_nT = Eigen::VectorXd::Constant(1000, 45000);
+        ASSERT_NO_THROW(d.Validate());
+        if (array == 0) d.raw_nT(2, at) = v;
+        if (array == 1) d.aux(1, at) = v;
+        if (array == 2) d.time_s[at] = v;
+        if (array == 3) d.ref_nT[at] = v;
+        try {
+          d.Validate();
+          ADD_FAILURE() << "array " << array << " sample " << at << " value " << v;
+        } catch (const InputError& e) {
+          EXPECT_NE(std::string(e.what()).find("sample " + std::to_string(at + 1) + ":"),
+                    std::string::npos)
+              << e.what();
+        }
+      }
+    }
+  }
+}
+
 TEST(Dataset, MismatchedSizesAndBadReference) {
   Dataset d = Small();
   d.ref_nT.resize(4);

@@ -281,6 +281,48 @@ TEST_F(PartialSumsFit, ThreadsInsideAChunkGiveTheSameSums) {
   EXPECT_NEAR(one.cost, two.cost, 1e-12 * one.cost);
 }
 
+// The data pass's channel moments, with and without a hold-out selection and over a number of
+// samples that is no multiple of any block size, equal the two-pass mean and comoment
+// computed directly from the selected samples.
+TEST(PartialSums, DataPassChannelMomentsEqualTheDirectOnes) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::Index n = 1001;
+  Dataset d;
+  d.raw_nT = Eigen::Matrix3Xd::Random(3, n) * 30000.0;
+  d.aux.resize(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    d.aux(0, i) = 2.0 + g(rng);
+    d.aux(1, i) = 0.5 * d.aux(0, i) + 0.1 * g(rng);  // correlated with the first
+    d.aux(2, i) = -1.0 + 3.0 * g(rng);
+  }
+  d.aux_names = {"a", "b", "c"};
+  d.ref_nT = Eigen::VectorXd::Constant(n, 45000.0);
+  for (Eigen::Index block : {Eigen::Index{0}, Eigen::Index{37}}) {
+    SumRequest req;
+    req.pass = SumPass::kData;
+    req.num_channels = 3;
+    req.block_length = block;
+    req.parity = 1;
+    const PartialSums s = AccumulateChunk(d, 0, req);
+    std::vector<Eigen::Index> used;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (block == 0 || (i / block) % 2 == 1) used.push_back(i);
+    }
+    ASSERT_EQ(s.count, static_cast<Eigen::Index>(used.size()));
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (Eigen::Index i : used) mean += d.aux.col(i);
+    mean /= static_cast<double>(used.size());
+    Eigen::Matrix3d comoment = Eigen::Matrix3d::Zero();
+    for (Eigen::Index i : used) {
+      comoment += (d.aux.col(i) - mean) * (d.aux.col(i) - mean).transpose();
+    }
+    EXPECT_TRUE(s.channel_mean.isApprox(mean, 1e-12)) << "block " << block;
+    EXPECT_TRUE(s.channel_comoment.isApprox(comoment, 1e-12)) << "block " << block;
+    EXPECT_EQ(s.channel_comoment, s.channel_comoment.transpose());
+  }
+}
+
 TEST(PartialSums, SerialisationRoundTripsAndRefusesDamage) {
   SumRequest req;
   req.pass = SumPass::kFinal;

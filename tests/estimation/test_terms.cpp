@@ -217,6 +217,38 @@ TEST(TimeShift, NoLagIsNotFlaggedAndNeedsTimes) {
   EXPECT_THROW(Calibrate(pass.data, opt), InputError);
 }
 
+const Diagnostic* Find(const FitResult& fit, const std::string& code) {
+  for (const Diagnostic& d : fit.diagnostics) {
+    if (d.code == code) return &d;
+  }
+  return nullptr;
+}
+
+// The left-out-term scores are sums over the samples taken in one range per thread: on 2 or 3
+// threads they flag the same terms with the same scores (to rounding) as on one.
+TEST(TermDiagnostics, ScoresOnSeveralThreadsEqualOneThreads) {
+  sim::PassConfig cfg = TumblingPass();
+  cfg.time_shift_s = 0.35;
+  cfg.temperature_swing_degC = 40.0;
+  cfg.temperature_scale_per_degC = Eigen::Vector3d(200e-6, -200e-6, 150e-6);
+  const sim::SimulatedPass pass = sim::SimulatePass(cfg);
+  ASSERT_GT(pass.data.size(), 2 * 4096);  // long enough for three ranges
+  const FitResult one = Calibrate(pass.data);
+  ASSERT_TRUE(one.summary.IsUsable());
+  for (int threads : {2, 3}) {
+    FitOptions opt;
+    opt.num_threads = threads;
+    const FitResult many = Calibrate(pass.data, opt);
+    for (const char* code : {"time_shift_suspected", "temperature_scale_suspected"}) {
+      const Diagnostic* a = Find(one, code);
+      const Diagnostic* b = Find(many, code);
+      ASSERT_NE(a, nullptr) << code;
+      ASSERT_NE(b, nullptr) << code << " on " << threads << " threads";
+      EXPECT_NEAR(b->value, a->value, 1e-9 * a->value) << code << " on " << threads << " threads";
+    }
+  }
+}
+
 TEST(TemperatureScale, RecoveredWithin3SigmaAndFlaggedWhenLeftOut) {
   sim::PassConfig cfg;
   cfg.temperature_swing_degC = 40.0;
