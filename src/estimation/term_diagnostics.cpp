@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "diagnostics.h"
@@ -84,9 +85,13 @@ struct ScoreInputs {
 
 /// The sums of the lag score (residual against S·u̇) and of each candidate temperature channel
 /// (residual against the field times θ - θ̄) over samples [begin, end).
-void ScoreRange(const ScoreInputs& in, Eigen::Index begin, Eigen::Index end, ScoreSums* out) {
+void ScoreRange(const ScoreInputs& in, Eigen::Index begin, Eigen::Index end, ScoreSums* result) {
+  // Summed in a local and stored once: the threads' results share cache lines.
+  ScoreSums local(in.temp_channels.size());
+  ScoreSums* out = &local;
   const int k = in.data.num_channels();
   Eigen::VectorXd u(k), u_dot(k);
+  Eigen::Vector3d su;
   SampleParts sp;
   for (Eigen::Index i = begin; i < end; ++i) {
     if (!in.sel.Uses(i)) continue;
@@ -99,7 +104,8 @@ void ScoreRange(const ScoreInputs& in, Eigen::Index begin, Eigen::Index end, Sco
     out->ss += sp.r * sp.r;
     ++out->used;
     if (in.lag) {
-      const double g = sp.w.cwiseProduct(sp.dinv).dot(in.res.model.s_nT_per_unit * u_dot);
+      su.noalias() = in.res.model.s_nT_per_unit * u_dot;  // fixed size: no heap temporary
+      const double g = sp.w.cwiseProduct(sp.dinv).dot(su);
       out->lag_rg += sp.r * g;
       out->lag_gg += g * g;
     }
@@ -110,6 +116,7 @@ void ScoreRange(const ScoreInputs& in, Eigen::Index begin, Eigen::Index end, Sco
       out->t_gg[c] += g * g.transpose();
     }
   }
+  *result = std::move(local);
 }
 
 /// ScoreRange over every sample, on up to `num_threads` threads (contiguous ranges, added in

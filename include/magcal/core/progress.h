@@ -19,7 +19,7 @@ struct Progress {
 };
 
 /// Called from the thread doing the work, a few times per second at most is up to the caller;
-/// the library calls it after each block of work (e.g. every 8 MiB read). Must not throw.
+/// the library calls it after each block of work (e.g. every 4 MiB read). Must not throw.
 using ProgressCallback = std::function<void(const Progress&)>;
 
 }  // namespace magcal

@@ -43,11 +43,13 @@ struct CsvOptions {
   char delimiter = ',';  ///< field separator
   char comment = '#';    ///< a line whose first non-blank character is this is skipped
   /// Read-block size, bytes: the input is read this much at a time (it grows up to
-  /// max_line_bytes only if one line is longer). 8 MiB: the block read() copies is still in the
+  /// max_line_bytes only if one line is longer). 4 MiB: the block read() copies is still in the
   /// last-level cache when the parse threads read it (32 MiB blocks cost 10% more CPU and 47 MB
-  /// more memory on a one-day file). A read-only mapping of the page cache was measured too and
-  /// is slower still: its 4 KiB pages cost the parse 0.5 s more CPU per 0.76 GB than the copy.
-  std::size_t buffer_bytes = std::size_t{8} << 20;
+  /// more memory on a one-day file), and ReadColumns, which reads the next block while it
+  /// parses one, holds two (8 MiB blocks: the same speed, 9 MB more peak memory). A read-only
+  /// mapping of the page cache was measured too and is slower still: its 4 KiB pages cost the
+  /// parse 0.5 s more CPU per 0.76 GB than the copy.
+  std::size_t buffer_bytes = std::size_t{4} << 20;
   /// Longest line accepted, bytes (header or row, without its line end): 16 MiB. A longer line
   /// is refused naming this limit.
   std::size_t max_line_bytes = std::size_t{16} << 20;
