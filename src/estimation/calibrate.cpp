@@ -59,7 +59,7 @@ double RobustSigma(const SumFunction& sums, SumRequest req, const Eigen::VectorX
 FitResult FitImpl(const DatasetView& data, const FitOptions& opt, const SampleSelection& sel) {
   if (UsesModelTerms(opt)) return FitExtended(data, opt, sel);
   const SumFunction sums = [&](const SumRequest& req) {
-    return AccumulateChunk(data, 0, req, opt.num_threads);
+    return AccumulateValidatedChunk(data, 0, req, opt.num_threads);  // Calibrate validated it
   };
   FitResult res = FitFromSums(sums, data.aux_names, opt, sel);
   // Warnings only: a left-out time shift or temperature scale (the sums do not see neighbours).
@@ -371,7 +371,7 @@ void CheckInputs(const DatasetView& data, const FitOptions& options) {
 double HoldoutRmse(const DatasetView& data, const FitOptions& options) {
   if (!estimation_detail::UsesModelTerms(options)) {  // no model term: through the sums
     const SumFunction sums = [&](const SumRequest& req) {
-      return AccumulateChunk(data, 0, req, options.num_threads);
+      return estimation_detail::AccumulateValidatedChunk(data, 0, req, options.num_threads);
     };
     return estimation_detail::HoldoutRmseFromSums(sums, data.aux_names, options, data.size());
   }

@@ -15,6 +15,12 @@ namespace magcal::estimation_detail {
 FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& channel_names,
                       const FitOptions& options, const SampleSelection& selection);
 
+/// AccumulateChunk on a data set its caller has validated (DatasetView::Validate, as Calibrate
+/// does first): the kData pass does not check every value again (a pass over all the data,
+/// once per fit and hold-out fold).
+PartialSums AccumulateValidatedChunk(const DatasetView& chunk, Eigen::Index offset,
+                                     const SumRequest& req, int num_threads);
+
 /// FitResult::holdout_rmse_nT of a model without terms (a prior and held parameters allowed) over
 /// the `num_samples` samples the sums see: each fold fitted from the sums on its blocks, its
 /// residuals summed (a kFinal pass) on the other blocks. NaN if a fold cannot be fitted.

@@ -97,8 +97,7 @@ estimation_detail::SampleSelection SelectionOf(const SumRequest& req, Eigen::Ind
   return sel;
 }
 
-void CheckChunk(const DatasetView& chunk, const SumRequest& req) {
-  chunk.Validate();
+void CheckChunkShape(const DatasetView& chunk, const SumRequest& req) {
   if (chunk.num_channels() != req.num_channels) {
     throw InputError("the chunk has " + std::to_string(chunk.num_channels()) +
                          " telemetry channels but the fit has " + std::to_string(req.num_channels),
@@ -494,6 +493,13 @@ PartialSums PartialSums::FromVector(const Eigen::Ref<const Eigen::VectorXd>& v) 
 
 PartialSums AccumulateChunk(const DatasetView& chunk, Eigen::Index offset, const SumRequest& req,
                             int num_threads) {
+  if (req.pass == SumPass::kData) chunk.Validate();  // once per fit: its first pass
+  return estimation_detail::AccumulateValidatedChunk(chunk, offset, req, num_threads);
+}
+
+PartialSums estimation_detail::AccumulateValidatedChunk(const DatasetView& chunk,
+                                                        Eigen::Index offset, const SumRequest& req,
+                                                        int num_threads) {
   CheckRequest(req);
   if (offset < 0) throw InputError("partial sums: negative chunk offset");
   PartialSums s;
@@ -502,7 +508,7 @@ PartialSums AccumulateChunk(const DatasetView& chunk, Eigen::Index offset, const
   const estimation_detail::SampleSelection sel = SelectionOf(req, offset);
   switch (req.pass) {
     case SumPass::kData:
-      CheckChunk(chunk, req);
+      CheckChunkShape(chunk, req);
       DataPass(chunk, sel, &s);
       break;
     case SumPass::kStartSample:

@@ -366,6 +366,15 @@ TEST(PartialSums, ChunkWithWrongChannelsOrNoReferenceIsRefused) {
   EXPECT_THROW(AccumulateChunk(no_ref, 0, req), InputError);
   req.reference = ReferenceMode::kUnknownConstant;
   EXPECT_NO_THROW(AccumulateChunk(no_ref, 0, req));
+  // A chunk's values are checked by its first pass (kData), naming the sample.
+  Dataset bad = pass.data;
+  bad.raw_nT(1, 41) = std::nan("");
+  try {
+    AccumulateChunk(bad, 0, req);
+    ADD_FAILURE() << "a non-finite value was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sample 42"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
