@@ -250,32 +250,20 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
   const std::size_t threads = options_.threads > 0
                                   ? static_cast<std::size_t>(options_.threads)
                                   : std::max(1u, std::thread::hardware_concurrency());
-  // Blocks the sink left (did not move from), reused for the next chunks: their pages are
-  // already mapped, so they cost no new zeroed memory and no page faults.
-  std::vector<CsvBlock> spare;
+  // A block of lines parsed, waiting for the sink: its chunks' results (whose blocks, once the
+  // sink has left them, are reused: their pages are mapped already, no fresh zeroed memory),
+  // where its lines start and the input offset at its end.
+  struct Parsed {
+    std::vector<ChunkResult> results;
+    std::size_t lines_before = 0, end_offset = 0;
+  };
+  Parsed pending, parsing;
+  bool have_pending = false;
   std::size_t rows = 0, last_row_line = line_;
-  ReadLineBlocks([&](const CsvLineBlock& lines) {
-    const char* start = lines.text.data();
-    const char* stop = start + lines.text.size();
-    const std::vector<const char*> cuts =
-        Cut(start, stop, lines.text.size() < options_.parallel_min_bytes ? 1 : threads);
-    const std::size_t n = cuts.size() - 1;
-    std::vector<ChunkResult> results(n);
-    for (std::size_t i = 0; i < n && i < spare.size(); ++i) results[i].block = std::move(spare[i]);
-    spare.resize(n);
-    auto job = [&](std::size_t i) {
-      return ChunkJob{cuts[i], cuts[i + 1], &columns, header_.size(), &options_, &source_};
-    };
-    {
-      std::vector<JoiningThread> pool(n > 0 ? n - 1 : 0);
-      for (std::size_t i = 1; i < n; ++i) {
-        pool[i - 1].thread = std::thread([&, i] { ParseChunk(job(i), &results[i]); });
-      }
-      ParseChunk(job(0), &results[0]);
-    }
-    std::size_t physical = lines.lines_before;
-    for (std::size_t i = 0; i < n; ++i) {
-      ChunkResult& r = results[i];
+  // The results of one block to the sink in file order; the first bad row throws.
+  auto deliver = [&](Parsed& p) {
+    std::size_t physical = p.lines_before;
+    for (ChunkResult& r : p.results) {
       const std::size_t base = physical;
       for (std::size_t k = 0; k < columns.size(); ++k) {
         const ChunkError& d = r.dropped[k];
@@ -293,12 +281,43 @@ CsvColumns CsvReader::ReadColumnBlocks(const std::vector<CsvColumn>& columns,
       for (std::size_t& l : r.block.lines) l += base;
       last_row_line = r.block.lines.back();
       rows += r.block.rows;
-      sink(std::move(r.block));
-      spare[i] = std::move(r.block);  // empty if the sink took it
+      sink(std::move(r.block));  // what the sink leaves stays in `r` for reuse
     }
-    report.done = lines.end_offset;
+    report.done = p.end_offset;
     if (progress) progress(report);
+  };
+  // While the chunks of one block are parsed on `threads` threads, the calling thread hands the
+  // previous block to the sink (and ReadLineBlocks reads the next): the sink's copying into its
+  // arrays overlaps the parse instead of leaving the other threads idle.
+  ReadLineBlocks([&](const CsvLineBlock& lines) {
+    const char* start = lines.text.data();
+    const char* stop = start + lines.text.size();
+    const std::vector<const char*> cuts =
+        Cut(start, stop, lines.text.size() < options_.parallel_min_bytes ? 1 : threads);
+    const std::size_t n = cuts.size() - 1;
+    parsing.results.resize(n);
+    parsing.lines_before = lines.lines_before;
+    parsing.end_offset = lines.end_offset;
+    auto job = [&](std::size_t i) {
+      return ChunkJob{cuts[i], cuts[i + 1], &columns, header_.size(), &options_, &source_};
+    };
+    {
+      const std::size_t first_worker = have_pending ? 0 : 1;  // else chunk 0 is parsed here
+      std::vector<JoiningThread> pool(n - first_worker);      // joined also if the sink throws
+      for (std::size_t i = first_worker; i < n; ++i) {
+        pool[i - first_worker].thread =
+            std::thread([&, i] { ParseChunk(job(i), &parsing.results[i]); });
+      }
+      if (have_pending) {
+        deliver(pending);
+      } else {
+        ParseChunk(job(0), &parsing.results[0]);
+      }
+    }
+    std::swap(pending, parsing);
+    have_pending = true;
   });
+  if (have_pending) deliver(pending);
   line_ = last_row_line;
   rows_ += rows;
   out.rows = rows;
