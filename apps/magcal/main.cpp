@@ -6,6 +6,7 @@
 
 #include "cli_main.h"
 #include "commands.h"
+#include "magcal/core/huge_pages.h"
 #include "magcal/version.h"
 
 namespace {
@@ -18,6 +19,7 @@ struct Command {
 }  // namespace
 
 int main(int argc, char** argv) {
+  magcal::TuneHeapForLargeArrays();
   CLI::App app{"magcal: attitude-independent magnetometer calibration"};
   app.set_version_flag("--version", std::string("magcal ") + MAGCAL_VERSION_STRING);
   app.require_subcommand(1);

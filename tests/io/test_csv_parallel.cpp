@@ -28,11 +28,11 @@ using magcal::testing::TempDir;
 TEST(CsvBlockMemory, EverySizeClassIsWritableAndFreed) {
   constexpr std::size_t kMiB = std::size_t{1} << 20;
   for (const std::size_t bytes :
-       {std::size_t{0}, std::size_t{1}, std::size_t{65535}, std::size_t{65536}, 2 * kMiB - 1,
-        2 * kMiB, 2 * kMiB + 1, 9 * kMiB + 123}) {
+       {std::size_t{0}, std::size_t{1}, std::size_t{65535}, std::size_t{65536}, kMiB - 1, kMiB,
+        2 * kMiB - 1, 2 * kMiB, 2 * kMiB + 1, 9 * kMiB + 123}) {
     char* p = static_cast<char*>(csv_detail::AllocatePages(bytes));
     ASSERT_NE(p, nullptr) << bytes;
-    if (bytes >= 2 * kMiB) {
+    if (bytes >= kMiB) {  // on whole huge pages
       EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % (2 * kMiB), 0u) << bytes;
     }
     for (std::size_t i = 0; i < bytes; i += 4096) p[i] = static_cast<char>(i);

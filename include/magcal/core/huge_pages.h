@@ -26,6 +26,13 @@ void AdviseHugePages(void* p, std::size_t bytes);
 /// in the resident size at once.
 void PopulatePages(void* p, std::size_t bytes);
 
+/// For a program's main(), before it allocates large arrays (glibc on Linux; a no-op elsewhere
+/// and in sanitizer builds): blocks of up to 32 MiB come from the heap, which grows 64 MiB at a
+/// time, keeps what is freed for reuse, and is advised for transparent huge pages. Process-wide:
+/// a library never calls it; the magcal command does, first thing. The environment variable
+/// MAGCAL_DEFAULT_MALLOC (any value) keeps glibc's defaults (for comparison).
+void TuneHeapForLargeArrays();
+
 /// AdviseHugePages on an Eigen-like array's storage (anything with data() and size()).
 template <class Array>
 void AdviseHugePagesFor(Array& a) {
