@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <variant>
 #include <vector>
@@ -35,7 +36,7 @@ struct CalibrateFlags {
   std::string loss = "squared";
   double loss_scale_nT = 0.0;
   int max_iterations = 50;
-  int threads = 1;
+  int threads = 0;  // 0: every hardware thread
   DatasetFlags data;
   ProgressFlags progress;
   // Model terms (docs/estimation.md §7).
@@ -251,7 +252,11 @@ void Run(const CalibrateFlags& f) {
   }
   fit.loss_scale_nT = f.loss_scale_nT;
   fit.max_iterations = f.max_iterations;
-  fit.num_threads = f.threads;
+  if (f.threads < 0)
+    throw CLI::ValidationError("--threads", "must be 0 (every hardware thread) or more");
+  fit.num_threads =
+      f.threads > 0 ? f.threads
+                    : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 256u));
   fit.progress = opts.progress;
   ApplyTermFlags(f, &fit);
   fit.reference = opts.reference == workflow::ReferenceSource::kUnknownConstant
@@ -376,7 +381,9 @@ void AddCalibrateCommand(CLI::App& app) {
        {"--loss-scale", &f->loss_scale_nT,
         "robust loss scale, nT (default 0: 2.5 x robust sigma of the start)"},
        {"--max-iterations", &f->max_iterations, "Levenberg-Marquardt iterations (50)"},
-       {"--threads", &f->threads, "threads for the normal equations (1)"}});
+       {"--threads", &f->threads,
+        "threads for the fit's sums (0, the default: every hardware thread; the result does not "
+        "depend on it beyond the last digits)"}});
   AddFlagGroup(  // model terms
       cmd, {{"--time-shift", &f->time_shift,
              "estimate the time shift tau (s) of the telemetry channels against the magnetometer "

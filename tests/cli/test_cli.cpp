@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -432,4 +433,31 @@ TEST_F(Cli, ProgressIsShownOnStderrOnlyWhenAsked) {
   EXPECT_EQ(quiet.out, plain.out);
   EXPECT_FALSE(Has(shown.out, "fitting, level"));
   EXPECT_NE(Run(fit + "--progress --quiet -o both.json").code, 0);  // they exclude each other
+}
+
+// The fit runs on every hardware thread unless told: one thread or three give the same
+// calibration to its last digits (the sums are split per thread), a negative count is refused.
+TEST_F(Cli, FitThreadsChangeOnlyTheLastDigits) {
+  ASSERT_EQ(Run("simulate --seed 4 --duration 20000 -o p.csv").code, 0);
+  const std::string fit = "calibrate p.csv --aux i_px,i_nx,i_py,i_ny --ref-column bref_nT ";
+  ASSERT_EQ(Run(fit + "-o all.json").code, 0);
+  ASSERT_EQ(Run(fit + "--threads 1 -o one.json").code, 0);
+  ASSERT_EQ(Run(fit + "--threads 3 -o three.json").code, 0);
+  const auto packed = [&](const std::string& file) {  // the model's parameters
+    std::ifstream in(P(file));
+    return nlohmann::json::parse(in)["levels"][0]["packed"].get<std::vector<double>>();
+  };
+  const std::vector<double> one = packed("one.json");
+  ASSERT_EQ(one.size(), 9u + 3u * 4u);
+  for (const char* other : {"all.json", "three.json"}) {
+    const std::vector<double> p = packed(other);
+    ASSERT_EQ(p.size(), one.size()) << other;
+    for (std::size_t j = 0; j < one.size(); ++j) {
+      EXPECT_NEAR(p[j], one[j], 1e-9 * std::max(1.0, std::abs(one[j]))) << other << " " << j;
+    }
+  }
+  const Result bad = Run(fit + "--threads -1 -o bad.json");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_TRUE(Has(bad.err, "--threads")) << bad.err;
+  EXPECT_FALSE(fs::exists(P("bad.json")));
 }
