@@ -43,6 +43,14 @@ std::size_t CountLines(const char* p, const char* end) {
 
 void CsvReader::ReadLineBlocks(const CsvLineSink& sink) {
   Buffer other;  // holds the block the sink reads while the next is read into buffer_
+  // The hash of a block may still be reading `other` (Refill with hash_lags joins it only after
+  // its read): joined before `other` goes, also when that read fails.
+  struct HashJoin {
+    JoiningThread& hash;
+    ~HashJoin() {
+      if (hash.thread.joinable()) hash.thread.join();
+    }
+  } hash_join{hash_thread_};
   for (;;) {
     const char* start = buffer_.data() + begin_;
     const char* stop = buffer_.data() + end_;
@@ -79,7 +87,7 @@ void CsvReader::ReadLineBlocks(const CsvLineSink& sink) {
       reader.thread = std::thread([this, &read_error, start, stop] {
         physical_line_ += CountLines(start, stop);  // the sink does not read it
         try {
-          Refill();
+          Refill(/*hash_lags=*/true);  // the last block's bytes, still hashed, are in `other`
         } catch (...) {
           read_error = std::current_exception();
         }

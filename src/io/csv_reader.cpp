@@ -152,8 +152,11 @@ void CsvReader::JoinHash() {
   if (hash_failed_) throw std::runtime_error("SHA-256: digest update failed");
 }
 
-bool CsvReader::Refill() {
-  JoinHash();
+bool CsvReader::Refill(bool hash_lags) {
+  // The running hash may still be reading the bytes a memmove or read would overwrite, unless
+  // the caller keeps them elsewhere (hash_lags: ReadLineBlocks, whose previous block is in its
+  // other buffer); then only the next hash waits for it, since the digest is sequential.
+  if (!hash_lags) JoinHash();
   if (eof_) return false;
   // Move the unread bytes to the front, grow if they fill the buffer, and read more.
   const std::size_t partial = end_ - begin_;
@@ -170,11 +173,13 @@ bool CsvReader::Refill() {
                        physical_line_ + 1);
     }
     eof_ = true;
+    if (hash_lags) JoinHash();
     return false;
   }
   const char* fresh = buffer_.data() + end_;
   end_ += got;
   bytes_read_ += got;
+  if (hash_lags) JoinHash();
   if (sha_) {
     if (got < kAsyncHashBytes) {
       sha_->Update({fresh, got});

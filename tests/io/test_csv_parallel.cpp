@@ -291,6 +291,35 @@ TEST(CsvParallel, Sha256OfTheBytesReadEqualsTheFilesAndDrainsTheRest) {
   }
 }
 
+// Blocks of a megabyte or more are hashed on their own thread, still running while the next
+// block is read and the last one parsed: the digest is that of the file, also with many
+// blocks, and a sink that throws while a hash runs ends the read cleanly (the sanitizer build
+// checks that nothing reads freed memory).
+TEST(CsvParallel, HashRunsBesideTheReadAndEndsWithIt) {
+  TempDir dir;
+  const std::string text = MessyCsv(120000);
+  ASSERT_GT(text.size(), std::size_t{5} << 20);
+  const std::string path = dir.Write("big.csv", text);
+  CsvOptions o;
+  o.buffer_bytes = std::size_t{1} << 20;
+  o.compute_sha256 = true;
+  o.threads = 2;
+  CsvReader all(path, o);
+  std::size_t blocks = 0;
+  all.ReadColumnBlocks({{1, false, 1.0, false}}, [&](CsvBlock&&) { ++blocks; });
+  EXPECT_GT(blocks, 4u);
+  EXPECT_EQ(all.Sha256Hex(), Sha256HexOfFile(path));
+  for (int stop_at : {1, 2, 3}) {
+    CsvReader stopped(path, o);
+    int calls = 0;
+    EXPECT_THROW(stopped.ReadColumnBlocks({{1, false, 1.0, false}},
+                                          [&](CsvBlock&&) {
+                                            if (++calls == stop_at) throw std::runtime_error("x");
+                                          }),
+                 std::runtime_error);
+  }
+}
+
 // A FIFO is read once: the rows and the hash of what was written into it, no hang.
 TEST(CsvParallel, FifoInputIsReadOnceAndHashed) {
   TempDir dir;

@@ -233,7 +233,9 @@ class CsvReader {
  private:
   void Init();
   bool ReadLine(std::string_view* line);  // next physical line, without line end; false at EOF
-  bool Refill();                          // reads more input after begin_; false at EOF
+  // Reads more input after begin_; false at EOF. `hash_lags`: the bytes before begin_ (and the
+  // buffer's whole old content) are not needed by the hash still running (see Refill).
+  bool Refill(bool hash_lags = false);
   void Split(std::string_view line, std::vector<std::string_view>* out);
   void CheckHeader();
   void JoinHash();
