@@ -7,8 +7,9 @@ against the goals.
 
   bench/whole_process.py [--magcal build/bin/magcal] [--work DIR] [--big] [--many] [--repeat 5]
 
-  (default)  one day at 1 Hz (86,400 rows, K = 4): calibrate, calibrate --level bias, --version,
-             and the SciPy script (python3-scipy) beside it
+  (default)  one day at 1 Hz (86,400 rows, K = 4): calibrate, calibrate --level bias, the same
+             day with only the 9 columns the fit reads, --version, and the SciPy script
+             (python3-scipy) beside it
   --big      10^7 rows (a 3 GB CSV, written once into --work; several minutes to generate)
   --many     K = 20 channels at N = 10^6 (numpy generates it)
 The files stay in --work (default: a fresh temporary directory, removed at the end).
@@ -65,6 +66,21 @@ def simulate(magcal, path, duration):
                        stdout=subprocess.DEVNULL)
 
 
+def narrow(src, path, columns=("unix_s", "bx_nT", "by_nT", "bz_nT") + tuple(AUX4.split(","))
+           + ("bref_nT",)):
+    """The columns a fit reads, from a simulated file: the shape of a logged telemetry export
+    (the simulator writes 24 columns, truth and attitude among them)."""
+    if os.path.exists(path):
+        return
+    with open(src) as f, open(path, "w") as out:
+        header = f.readline().rstrip("\n").split(",")
+        idx = [header.index(c) for c in columns]
+        out.write(",".join(columns) + "\n")
+        for line in f:
+            cells = line.rstrip("\n").split(",")
+            out.write(",".join(cells[i] for i in idx) + "\n")
+
+
 def many_channels(path, n=1_000_000, k=20, seed=1):
     """N samples with K telemetry channels: raw = T·B + b + S·u + noise, |B| as reference."""
     if os.path.exists(path):
@@ -119,6 +135,13 @@ def main():
         row(f"calibrate, 1 day at 1 Hz, K = 4 ({mb:.0f} MB)", *full, "<= 50 ms")
         bias = best(cal + ["--level", "bias"] + th, a.repeat)
         row("calibrate --level bias, same file", *bias)
+        day9 = os.path.join(work, "day9.csv")
+        narrow(day, day9)
+        mb9 = os.path.getsize(day9) / 1e6
+        cal9 = [magcal, "calibrate", day9, "--aux", AUX4, "--ref-column", "bref_nT", "-o",
+                os.path.join(work, "cal9.json")]
+        full9 = best(cal9 + th, a.repeat)
+        row(f"calibrate, same day, its 9 columns ({mb9:.0f} MB)", *full9, "<= 50 ms")
         app = best([magcal, "apply", os.path.join(work, "cal.json"), day, "-o", "-"], a.repeat)
         row("apply, same file (to stdout)", *app, "", f"  ({mb / 1e3 / app[0]:.2f} GB/s)")
         py = a.python or sys.executable
@@ -127,6 +150,10 @@ def main():
             row("scipy least_squares script, same file", *sp)
             print(f"  ratio scipy / magcal calibrate: {sp[0] / full[0]:.0f}x wall, "
                   f"{sp[2] / full[2]:.0f}x CPU (goal >= 50x)")
+            sp9 = best([py, os.path.join(HERE, "scipy_fit.py"), day9, AUX4], 1)
+            row("scipy least_squares script, 9-column file", *sp9)
+            print(f"  ratio on the 9-column file: {sp9[0] / full9[0]:.0f}x wall, "
+                  f"{sp9[2] / full9[2]:.0f}x CPU")
         else:
             print(f"  ({py} has no scipy (Debian: python3-scipy; or --python): no SciPy comparison)")
 

@@ -11,28 +11,13 @@
 #include <sstream>
 #include <string>
 
+#include "common/vm_flags.h"
 #include "magcal/core/huge_pages.h"
 
 namespace magcal {
 namespace {
 
-// The VmFlags line of the mapping that contains `address`, from /proc/self/smaps ("" if none).
-std::string VmFlagsAt(std::uintptr_t address) {
-  std::ifstream smaps("/proc/self/smaps");
-  std::string line;
-  bool inside = false;
-  while (std::getline(smaps, line)) {
-    std::uintptr_t lo = 0, hi = 0;
-    char dash = 0;
-    std::istringstream head(line);
-    if (head >> std::hex >> lo >> dash >> hi && dash == '-') {
-      inside = lo <= address && address < hi;
-    } else if (inside && line.rfind("VmFlags:", 0) == 0) {
-      return line;
-    }
-  }
-  return "";
-}
+using testing::VmFlagsAt;
 
 TEST(HeapTuning, LargeBlocksComeFromReusedHugePageHeap) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || !defined(__GLIBC__)
