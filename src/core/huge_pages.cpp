@@ -53,7 +53,8 @@ void PopulatePages(void* p, std::size_t bytes) {
 // fresh part advised for huge pages, the same memory costs one fault per 2 MiB, once. This is
 // what glibc's own tunables glibc.malloc.{mmap_threshold,top_pad,trim_threshold,hugetlb} do
 // from the environment; a program cannot set those after start-up. Measured (one day at 1 Hz,
-// 9 MB CSV, perf stat -r 15): 77 -> 60 ms wall, 100 -> 80 ms CPU, peak RSS 22 -> 25 MB.
+// 9 MB CSV, perf stat -r 15): 77 -> 60 ms wall, 100 -> 80 ms CPU, peak RSS 22 -> 25 MB; the
+// first writes to fresh blocks by each way: build/bench/first_touch.
 void TuneHeapForLargeArrays() {
 #if defined(__GLIBC__) && defined(__linux__) && defined(MADV_HUGEPAGE) && \
     !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)

@@ -41,9 +41,9 @@ std::size_t MappedBytes(std::size_t bytes) {
 // huge pages and advised for transparent huge pages (one fault per 2 MiB where the kernel
 // allows it, i.e. THP "madvise" or "always"); a smaller mapped block is populated at once
 // (MAP_POPULATE: its pages are zero-filled by the kernel in one call instead of one trap each).
-// Both come back to the system at once when freed. Measured on this project's 2-core VM, the
-// first writes to a fresh 1.45 MB block: 5.3 ms from malloc, 2.2 ms populated, 0.2 ms on a
-// huge page.
+// Both come back to the system at once when freed. Measured on this project's 2-core VM
+// (build/bench/first_touch), the first writes to a fresh 1.45 MB block: 5–8 ms from malloc,
+// 2.2 ms populated, 0.2 ms on a huge page.
 void* AllocatePages(std::size_t bytes) {
   if (bytes < kMapBytes) {
     if (void* p = std::malloc(bytes > 0 ? bytes : 1)) return p;
