@@ -26,6 +26,10 @@ bool SplitFields(std::string_view text, char delimiter, std::size_t max_fields,
                  std::vector<std::string_view>* out, std::deque<std::string>* unescaped,
                  std::string* error);
 
+/// Number of physical lines in [p, end): its line ends, and one more for a last line without
+/// one (16 bytes at a time with SSE2).
+std::size_t CountLines(const char* p, const char* end);
+
 /// One past the last field `wanted` marks (0 if none): SplitUnquotedFields only counts the
 /// fields after it.
 std::size_t SplitCount(const std::vector<char>& wanted);

@@ -109,24 +109,13 @@ struct ChunkJob {
   const std::string* source;
 };
 
-std::size_t CountLines(const char* p, const char* end) {
-  std::size_t n = 0;
-  while (p < end) {
-    const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(end - p));
-    ++n;
-    if (!nl) break;
-    p = static_cast<const char*>(nl) + 1;
-  }
-  return n;
-}
-
 void ParseChunk(const ChunkJob& job, ChunkResult* res) {
   const std::vector<CsvColumn>& cols = *job.columns;
   const std::size_t width = cols.size();
   res->dropped.assign(width, ChunkError{});
   res->block.values.clear();  // a block handed back by the sink: its memory is reused
   res->block.lines.clear();
-  const std::size_t upper = CountLines(job.begin, job.end);
+  const std::size_t upper = csv_detail::CountLines(job.begin, job.end);
   res->block.values.reserve(upper * width);
   res->block.lines.reserve(upper);
   std::vector<std::string_view> fields;

@@ -5,41 +5,11 @@
 #include <thread>
 #include <utility>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
+#include "csv_cells.h"
 #include "magcal/io/csv_reader.h"
 
 namespace magcal::io {
-namespace {
-
-// Number of physical lines in [p, end): its line ends, and one more for a last line without one.
-std::size_t CountLines(const char* p, const char* end) {
-  if (p == end) return 0;
-  std::size_t n = end[-1] == '\n' ? 0 : 1;
-  const char* q = p;
-#if defined(__SSE2__)
-  // Each match subtracts -1 from its byte of `acc`: at most 255 rounds before the bytes are
-  // summed (no popcount instruction in the baseline x86-64 ISA).
-  const __m128i nl = _mm_set1_epi8('\n');
-  const __m128i zero = _mm_setzero_si128();
-  while (q + 16 <= end) {
-    __m128i acc = zero;
-    for (int k = 0; k < 255 && q + 16 <= end; ++k, q += 16) {
-      acc = _mm_sub_epi8(acc,
-                         _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q)), nl));
-    }
-    const __m128i sums = _mm_sad_epu8(acc, zero);  // two 64-bit lanes
-    n += static_cast<std::size_t>(_mm_cvtsi128_si32(sums)) +
-         static_cast<std::size_t>(_mm_extract_epi16(sums, 4));
-  }
-#endif
-  for (; q < end; ++q) n += *q == '\n';
-  return n;
-}
-
-}  // namespace
+using csv_detail::CountLines;
 
 void CsvReader::ReadLineBlocks(const CsvLineSink& sink) {
   Buffer other;  // holds the block the sink reads while the next is read into buffer_
