@@ -14,6 +14,7 @@ add_library(magcal_io
   telemetry.cpp
   atomic_file.cpp
   sha256.cpp
+  async_sha256.cpp
   time_column.cpp
   row_order.cpp
   flight_log.cpp

@@ -1,10 +1,13 @@
 // CsvReader::ReadLineBlocks: the remaining input in blocks of whole lines, unparsed, with the
-// next block read into a second buffer while the caller works on the current one.
+// next block read into another buffer while the caller works on the current one.
+#include <array>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <thread>
 #include <utility>
 
+#include "async_sha256.h"
 #include "csv_cells.h"
 #include "magcal/io/csv_reader.h"
 
@@ -12,15 +15,39 @@ namespace magcal::io {
 using csv_detail::CountLines;
 
 void CsvReader::ReadLineBlocks(const CsvLineSink& sink) {
-  Buffer other;  // holds the block the sink reads while the next is read into buffer_
-  // The hash of a block may still be reading `other` (Refill with hash_lags joins it only after
-  // its read): joined before `other` goes, also when that read fails.
-  struct HashJoin {
-    JoiningThread& hash;
-    ~HashJoin() {
-      if (hash.thread.joinable()) hash.thread.join();
+  // The blocks read before, each kept until the hash has passed it: the sink's block, and up to
+  // kSpares - 1 earlier ones, so that the hash (sequential, on its own thread) can trail the
+  // parse by that many blocks instead of holding up each one. A spare is allocated only when
+  // every spare held is still being hashed (without a hash, one spare is all that is used).
+  constexpr std::size_t kSpares = 3;
+  struct Spare {
+    Buffer buffer;
+    std::uint64_t end = 0;  // stream offset just past the bytes it holds
+  };
+  std::array<Spare, kSpares> spares;  // the first `held` are in use
+  std::size_t held = 0;
+  // The hash may still be reading the spares: drained before they go, also on an exception.
+  struct DrainHash {
+    detail::AsyncSha256* hasher;
+    ~DrainHash() {
+      if (hasher) hasher->Drain();
     }
-  } hash_join{hash_thread_};
+  } drain{hasher_.get()};
+  // The buffer the next block is read into: the one holding the oldest block if the hash has
+  // passed it (or there is no hash), else a new one while fewer than kSpares are held, else
+  // the oldest once the hash has passed it.
+  auto next_spare = [&]() -> Spare& {
+    Spare* oldest = nullptr;
+    for (std::size_t i = 0; i < held; ++i) {
+      if (!oldest || spares[i].end < oldest->end) oldest = &spares[i];
+    }
+    const std::uint64_t hashed = hasher_ ? hasher_->hashed() : bytes_read_;
+    if (oldest && (oldest->end <= hashed || held == kSpares)) {
+      if (hasher_) hasher_->WaitFor(oldest->end);
+      return *oldest;
+    }
+    return spares[held++];
+  };
   for (;;) {
     const char* start = buffer_.data() + begin_;
     const char* stop = buffer_.data() + end_;
@@ -43,12 +70,14 @@ void CsvReader::ReadLineBlocks(const CsvLineSink& sink) {
       physical_line_ += CountLines(start, stop);
       break;
     }
-    // The partial last line goes to the front of the other buffer, which becomes the read
-    // buffer; the block stays where it is, in `other`, for the sink.
-    if (other.size() < buffer_.size()) other.Grow(buffer_.size(), 0);
-    std::memcpy(other.data(), stop, tail);
-    std::swap(buffer_.bytes, other.bytes);
-    std::swap(buffer_.capacity, other.capacity);
+    // The partial last line goes to the front of a spare, which becomes the read buffer; the
+    // block stays where it is, in the buffer that becomes that spare, for the sink.
+    Spare& spare = next_spare();
+    if (spare.buffer.size() < buffer_.size()) spare.buffer.Grow(buffer_.size(), 0);
+    std::memcpy(spare.buffer.data(), stop, tail);
+    std::swap(buffer_.bytes, spare.buffer.bytes);
+    std::swap(buffer_.capacity, spare.buffer.capacity);
+    spare.end = bytes_read_;
     begin_ = 0;
     end_ = tail;
     std::exception_ptr read_error;
@@ -57,7 +86,7 @@ void CsvReader::ReadLineBlocks(const CsvLineSink& sink) {
       reader.thread = std::thread([this, &read_error, start, stop] {
         physical_line_ += CountLines(start, stop);  // the sink does not read it
         try {
-          Refill(/*hash_lags=*/true);  // the last block's bytes, still hashed, are in `other`
+          Refill(/*hash_lags=*/true);  // next_spare waited for the hash to leave buffer_
         } catch (...) {
           read_error = std::current_exception();
         }

@@ -7,6 +7,7 @@
 #include <span>
 #include <stdexcept>
 
+#include "async_sha256.h"
 #include "csv_cells.h"
 #include "magcal/core/error.h"
 #include "magcal/io/flight_log.h"
@@ -30,10 +31,6 @@ void RefuseFlightLog(std::string_view first_line, const std::string& source) {
 
 using csv_detail::IsBlank;
 using csv_detail::Trim;
-
-// Reads smaller than this are hashed at once; larger ones on a thread of their own while the
-// bytes are parsed.
-constexpr std::size_t kAsyncHashBytes = std::size_t{1} << 20;
 
 }  // namespace
 
@@ -89,14 +86,17 @@ CsvReader::CsvReader(std::FILE* stream, std::string source, const CsvOptions& op
 }
 
 CsvReader::~CsvReader() {
-  if (hash_thread_.thread.joinable()) hash_thread_.thread.join();
+  hasher_.reset();  // hashes what it holds of buffer_ before the file goes
   if (owns_file_ && file_) std::fclose(file_);
 }
 
 void CsvReader::Init() {
   std::string why;
   if (!options_.IsValid(&why)) throw InputError("invalid CSV options: " + why, source_);
-  if (options_.compute_sha256) sha_ = std::make_unique<Sha256>();
+  if (options_.compute_sha256) {
+    sha_ = std::make_unique<Sha256>();
+    hasher_ = std::make_unique<detail::AsyncSha256>(sha_.get());
+  }
   struct stat st;
   if (::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode)) {
     input_size_ = static_cast<std::size_t>(st.st_size);
@@ -147,16 +147,14 @@ void CsvReader::CheckHeader() {
   }
 }
 
-void CsvReader::JoinHash() {
-  if (hash_thread_.thread.joinable()) hash_thread_.thread.join();
-  if (hash_failed_) throw std::runtime_error("SHA-256: digest update failed");
+void CsvReader::WaitForHash() {
+  if (hasher_) hasher_->WaitAll();
 }
 
 bool CsvReader::Refill(bool hash_lags) {
-  // The running hash may still be reading the bytes a memmove or read would overwrite, unless
-  // the caller keeps them elsewhere (hash_lags: ReadLineBlocks, whose previous block is in its
-  // other buffer); then only the next hash waits for it, since the digest is sequential.
-  if (!hash_lags) JoinHash();
+  // Large reads are hashed on the hasher's thread while they are parsed: it may still be
+  // reading the bytes a memmove or read would overwrite, unless the caller has seen to that.
+  if (!hash_lags) WaitForHash();
   if (eof_) return false;
   // Move the unread bytes to the front, grow if they fill the buffer, and read more.
   const std::size_t partial = end_ - begin_;
@@ -173,26 +171,12 @@ bool CsvReader::Refill(bool hash_lags) {
                        physical_line_ + 1);
     }
     eof_ = true;
-    if (hash_lags) JoinHash();
     return false;
   }
   const char* fresh = buffer_.data() + end_;
   end_ += got;
   bytes_read_ += got;
-  if (hash_lags) JoinHash();
-  if (sha_) {
-    if (got < kAsyncHashBytes) {
-      sha_->Update({fresh, got});
-    } else {
-      hash_thread_.thread = std::thread([this, fresh, got] {
-        try {
-          sha_->Update({fresh, got});
-        } catch (...) {
-          hash_failed_ = true;
-        }
-      });
-    }
-  }
+  if (hasher_) hasher_->Add({fresh, got});
   return true;
 }
 
@@ -260,7 +244,7 @@ std::string CsvReader::Sha256Hex() {
   if (sha_hex_.empty()) {
     begin_ = end_;  // what is left is hashed, not parsed
     while (Refill()) begin_ = end_;
-    JoinHash();
+    WaitForHash();
     sha_hex_ = sha_->FinalHex();
     fields_.clear();
     row_text_ = {};

@@ -3,6 +3,7 @@
 // the same rows, fields, line numbers and errors, with blocks as small as the reader allows.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "magcal/core/error.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/csv_row_cursor.h"
+#include "magcal/io/sha256.h"
 
 namespace magcal::io {
 namespace {
@@ -186,6 +188,48 @@ TEST(CsvLineBlocks, TheSinksExceptionEndsTheRead) {
   }),
                InputError);
   EXPECT_EQ(calls, 2);
+}
+
+// With a sink that does nothing and the input in memory, blocks are read faster than they are
+// hashed: the read runs ahead into spare buffers and must not overwrite one the hash has not
+// passed. The digest is that of the bytes (which the sink saw as they are), and a sink that
+// throws while the hash trails leaves nothing reading freed memory (the sanitizer build checks).
+TEST(CsvLineBlocks, TheHashTrailsTheReadAndSeesEveryByte) {
+  std::string text = "t,x,y\n";
+  for (int i = 0; text.size() < (std::size_t{64} << 20); ++i) {
+    text += std::to_string(i) + "," + std::to_string(i * 7 % 1000) + ".125,-3e" +
+            std::to_string(i % 9) + "\n";
+  }
+  Sha256 expected;
+  expected.Update(text);
+  const std::string digest = expected.FinalHex();
+  CsvOptions o;
+  o.buffer_bytes = std::size_t{8} << 20;  // reads of a megabyte or more are hashed on the thread
+  o.compute_sha256 = true;
+  for (int stop_at : {0, 2, 5}) {
+    std::FILE* f = ::fmemopen(text.data(), text.size(), "rb");
+    ASSERT_NE(f, nullptr);
+    {
+      CsvReader in(f, "memory", o);
+      std::size_t at = in.header_line_text().size() + 1;
+      bool same = true;
+      int calls = 0;
+      const auto sink = [&](const CsvLineBlock& b) {
+        if (++calls == stop_at) throw InputError("stop");
+        same = same && text.compare(at, b.text.size(), b.text) == 0;
+        at += b.text.size();
+      };
+      if (stop_at > 0) {
+        EXPECT_THROW(in.ReadLineBlocks(sink), InputError);
+        continue;
+      }
+      in.ReadLineBlocks(sink);
+      EXPECT_TRUE(same && at == text.size()) << "the blocks are not the input's bytes";
+      EXPECT_GT(calls, 6);
+      EXPECT_EQ(in.Sha256Hex(), digest);
+    }
+    std::fclose(f);
+  }
 }
 
 }  // namespace

@@ -20,12 +20,11 @@
 // number, with what was expected.
 
 #include <algorithm>
-#include <atomic>
 #include <cstddef>
 #include <cstdio>
+#include <deque>
 #include <functional>
 #include <memory>
-#include <deque>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -37,6 +36,9 @@
 namespace magcal::io {
 
 class Sha256;
+namespace detail {
+class AsyncSha256;
+}
 
 /// Options of a CsvReader. Plain struct with documented defaults.
 struct CsvOptions {
@@ -188,13 +190,13 @@ class CsvReader {
 
   /// Hands the remaining input to `sink` in blocks of whole lines (about buffer_bytes each),
   /// unparsed and in file order, for a caller that parses the rows itself (CsvRowCursor). While
-  /// the sink works on one block the next is read, on another thread into a second buffer, so
-  /// two buffers are held. A block's bytes are valid until the sink returns. Meanwhile the sink
-  /// may use only the reader's constant parts (header, source, options, FindColumn,
-  /// ColumnLabel, input_size), not Next, bytes_read or line. Afterwards Next() returns false;
-  /// rows_read() and line() are not advanced (the caller's cursors count the rows). A line
-  /// longer than max_line_bytes without a line end in sight is refused as by Next; an exception
-  /// from `sink` ends the read and propagates.
+  /// the sink works on one block the next is read, on another thread into another buffer: two
+  /// buffers are held, up to four while the SHA-256 (CsvOptions::compute_sha256) trails. A block's
+  /// bytes are valid until the sink returns. Meanwhile the sink may use only the reader's constant
+  /// parts (header, source, options, FindColumn, ColumnLabel, input_size), not Next, bytes_read or
+  /// line. Afterwards Next() returns false; rows_read() and line() are not advanced (the caller's
+  /// cursors count the rows). A line longer than max_line_bytes without a line end in sight is
+  /// refused as by Next; an exception from `sink` ends the read and propagates.
   void ReadLineBlocks(const CsvLineSink& sink);
 
   /// The options the reader was opened with.
@@ -233,12 +235,12 @@ class CsvReader {
  private:
   void Init();
   bool ReadLine(std::string_view* line);  // next physical line, without line end; false at EOF
-  // Reads more input after begin_; false at EOF. `hash_lags`: the bytes before begin_ (and the
-  // buffer's whole old content) are not needed by the hash still running (see Refill).
+  // Reads more input after begin_; false at EOF. `hash_lags`: the caller has made sure that the
+  // hash no longer needs buffer_'s old content (ReadLineBlocks), so it is not waited for.
   bool Refill(bool hash_lags = false);
   void Split(std::string_view line, std::vector<std::string_view>* out);
   void CheckHeader();
-  void JoinHash();
+  void WaitForHash();  // until every byte read is hashed
   [[noreturn]] void ThrowLineTooLong() const;
 
   CsvOptions options_;
@@ -276,16 +278,16 @@ class CsvReader {
   std::size_t line_ = 0;
   std::size_t rows_ = 0;
   std::unique_ptr<Sha256> sha_;
-  // Hashes the last block read while it is parsed; joined before the buffer changes and at
-  // destruction (also when a constructor throws).
+  // Feeds sha_ on a thread of its own; declared after buffer_ and sha_, so that it is gone
+  // (having hashed what it was given) before they are.
+  std::unique_ptr<detail::AsyncSha256> hasher_;
+  // A thread joined when it goes out of scope (also when an exception unwinds past it).
   struct JoiningThread {
     std::thread thread;
     ~JoiningThread() {
       if (thread.joinable()) thread.join();
     }
   };
-  JoiningThread hash_thread_;
-  std::atomic<bool> hash_failed_{false};
   std::string sha_hex_;
   std::string header_text_;
   std::vector<std::string> header_;
