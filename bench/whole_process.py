@@ -5,12 +5,13 @@ Generates the files, times each command (wall time and peak RSS of the process, 
 compares with a SciPy least_squares script on the same one-day file, and prints the ratios
 against the goals.
 
-  bench/whole_process.py [--magcal build/bin/magcal] [--work DIR] [--big] [--many] [--repeat 5]
+  bench/whole_process.py [--magcal build/bin/magcal] [--work DIR] [--big] [--many] [--repeat 5] [--repeat-big 3]
 
   (default)  one day at 1 Hz (86,400 rows, K = 4): calibrate, calibrate --level bias, the same
              day with only the 9 columns the fit reads, --version, and the SciPy script
              (python3-scipy) beside it
-  --big      10^7 rows (a 3 GB CSV, written once into --work; several minutes to generate)
+  --big      10^7 rows (a 3.8 GB CSV, written once into --work; about a minute to generate);
+             its calibration is run --repeat-big times (default 3), the best shown
   --many     K = 20 channels at N = 10^6 (numpy generates it)
 The files stay in --work (default: a fresh temporary directory, removed at the end).
 """
@@ -112,6 +113,8 @@ def main():
     ap.add_argument("--big", action="store_true")
     ap.add_argument("--many", action="store_true")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat-big", type=int, default=3,
+                    help="runs of the 10^7-row calibration (the best is shown)")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--python", default=None, help="Python with SciPy for the comparison")
     a = ap.parse_args()
@@ -161,8 +164,8 @@ def main():
             big = os.path.join(work, "big.csv")
             simulate(magcal, big, 10_000_000)
             gb = os.path.getsize(big) / 1e9
-            w, rss, cpu = run([magcal, "calibrate", big, "--aux", AUX4, "--ref-column", "bref_nT",
-                          "-o", os.path.join(work, "big.json")] + th)
+            w, rss, cpu = best([magcal, "calibrate", big, "--aux", AUX4, "--ref-column",
+                                "bref_nT", "-o", os.path.join(work, "big.json")] + th, a.repeat_big)
             arrays = 10_000_000 * 8 * 8  # raw 3 + aux 4 + reference 1 doubles per sample
             row(f"calibrate, 10^7 rows ({gb:.1f} GB)", w, rss, cpu, "<= 5 s, <= 1.2x arrays",
                 f"  ({rss / arrays:.2f}x the fit's arrays; {gb / w:.2f} GB/s whole)")
