@@ -1,5 +1,7 @@
 #include "async_sha256.h"
 
+#include <algorithm>
+
 #include "magcal/io/sha256.h"
 
 namespace magcal::io::detail {
@@ -35,7 +37,15 @@ void AsyncSha256::Add(std::string_view bytes) {
   }
   queue_.push_back(bytes);
   added_ += bytes.size();
-  if (!thread_.joinable()) thread_ = std::thread([this] { Run(); });
+  if (!thread_.joinable()) {
+    try {
+      thread_ = std::thread([this] { Run(); });
+    } catch (...) {  // no thread: the span is not queued (a wait for it would never return)
+      queue_.pop_back();
+      added_ -= bytes.size();
+      throw;
+    }
+  }
   lock.unlock();
   changed_.notify_all();
 }
@@ -46,6 +56,7 @@ std::uint64_t AsyncSha256::hashed() const {
 }
 
 void AsyncSha256::WaitFor(std::uint64_t end) {
+  end = std::min(end, added_);  // bytes never given are never hashed
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [&] { return hashed_ >= end; });
   if (error_) std::rethrow_exception(error_);

@@ -35,7 +35,8 @@ class AsyncSha256 {
   std::uint64_t added() const { return added_; }
   /// Bytes hashed so far.
   std::uint64_t hashed() const;
-  /// Returns once the first `end` bytes given are hashed; rethrows a failure of the hash.
+  /// Returns once the first `end` bytes given (at most added()) are hashed; rethrows a failure
+  /// of the hash.
   void WaitFor(std::uint64_t end);
   /// WaitFor(added()).
   void WaitAll() { WaitFor(added_); }

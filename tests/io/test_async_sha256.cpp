@@ -51,6 +51,7 @@ TEST(AsyncSha256, DigestOfTheSpansInOrderAndWaitsForEachEnd) {
       }
       async.WaitAll();
       EXPECT_EQ(async.hashed(), bytes.size());
+      async.WaitFor(bytes.size() + 1);  // past what was given: returns, no hang
     }
     EXPECT_EQ(sha.FinalHex(), OneShot(bytes)) << "trial " << trial;
   }
