@@ -14,6 +14,7 @@ pybind11_add_module(magcal_python MODULE NO_EXTRAS
   src/bind_sim.cpp
   src/bind_files.cpp
   src/bind_terms.cpp
+  src/bind_jobs.cpp
   src/array_view.cpp)
 target_include_directories(magcal_python PRIVATE ${PROJECT_BINARY_DIR}/include)
 target_link_libraries(magcal_python PRIVATE magcal::magcal magcal_warnings)

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "magcal/workflow/calibrate/calibrate_request.h"
 #include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::cli {
@@ -169,41 +170,13 @@ inline workflow::DatasetOptions DatasetFlags::Resolve(bool require_reference) co
   o.log_topic = log_topic;
   o.log_instance = log_instance;
   o.log_as_logged = log_as_logged;
-  int n = 0;
-  if (!ref_column.empty()) {
-    o.reference = workflow::ReferenceSource::kColumn;
-    o.ref_column = ref_column;
-    ++n;
-  }
-  if (ref_constant_nT != 0.0) {
-    o.reference = workflow::ReferenceSource::kConstant;
-    o.ref_constant_nT = ref_constant_nT;
-    ++n;
-  }
-  if (ref_unknown) {
-    o.reference = workflow::ReferenceSource::kUnknownConstant;
-    ++n;
-  }
-  if (!ref_model.empty()) {
-    o.reference = workflow::ReferenceSource::kModel;
-    o.ref_model = ref_model;
-    o.tle_file = tle;
-    o.position_columns = SplitList(position_columns);
-    ++n;
-  } else if (!tle.empty()) {
-    throw CLI::ValidationError("--tle", "needs --ref-model (igrf, wmm or a coefficient file)");
-  } else if (!sat.empty()) {
-    throw CLI::ValidationError("--sat", "needs --tle and --ref-model");
-  }
-  if (n > 1) {
-    throw CLI::ValidationError("--ref-*",
-                               "give only one of --ref-column, --ref-constant, --ref-unknown, "
-                               "--ref-model");
-  }
-  if (n == 0 && require_reference) {
-    throw CLI::ValidationError("--ref-*",
-                               "no reference magnitude: give --ref-column NAME, --ref-constant "
-                               "NT, --ref-unknown, or --ref-model igrf|wmm|FILE");
+  o.tle_file = tle;
+  if (!ref_model.empty()) o.position_columns = SplitList(position_columns);
+  try {
+    workflow::ChooseReference(ref_column, ref_constant_nT, ref_unknown, ref_model,
+                              require_reference, &o);
+  } catch (const workflow::RequestError& e) {
+    throw CLI::ValidationError(workflow::OptionFlag(e.option()), e.CliMessage());
   }
   std::string why;
   if (!o.IsValid(&why)) throw CLI::ValidationError("options", why);

@@ -1,12 +1,8 @@
 // magcal calibrate: CSV -> fitted calibration (JSON) + a summary a person reads.
-#include <algorithm>
-#include <cmath>
 #include <iostream>
 #include <limits>
 #include <memory>
-#include <optional>
 #include <string>
-#include <thread>
 #include <type_traits>
 #include <variant>
 #include <vector>
@@ -14,16 +10,9 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "magcal/core/error.h"
-#include "magcal/core/format.h"
-#include "magcal/estimation/binned_fit.h"
-#include "magcal/estimation/calibrate.h"
-#include "magcal/estimation/vector_calibration.h"
 #include "magcal/io/output_paths.h"
+#include "magcal/workflow/calibrate/calibrate_job.h"
 #include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/calibration_summary.h"
-#include "magcal/workflow/dataset_reader.h"
-#include "magcal/workflow/plausibility.h"
-#include "magcal/workflow/staged_fit.h"
 #include "progress_display.h"
 
 namespace magcal::cli {
@@ -60,277 +49,75 @@ struct CalibrateFlags {
   std::string per_bin = "bias";
 };
 
-/// The attitude flags into the data set options (usage errors: exit 2).
-void ApplyAttitudeFlags(const CalibrateFlags& f, workflow::DatasetOptions* o) {
-  if (!f.vector) {
-    if (!f.attitude_columns.empty()) {
-      throw CLI::ValidationError("--attitude-columns", "is used by --vector only");
-    }
-    return;
-  }
-  if (f.attitude_columns.empty()) {
-    throw CLI::ValidationError("--vector", "needs --attitude-columns (e.g. qw,qx,qy,qz)");
-  }
-  if (o->reference != workflow::ReferenceSource::kModel) {
-    throw CLI::ValidationError("--vector",
-                               "needs --ref-model (the reference is the model's field vector)");
-  }
-  o->attitude_columns = SplitList(f.attitude_columns);
-  o->attitude_convention = f.attitude_convention;
-  o->attitude_frame = f.attitude_frame;
-  std::string why;
-  if (!o->IsValid(&why)) throw CLI::ValidationError("--attitude-*", why);
-}
-
-/// The fit: the vector fit with --vector, else the scalar fit of one level or of all.
-std::vector<FitResult> Fit(const CalibrateFlags& f, const workflow::LoadedDataset& loaded,
-                           const FitOptions& fit, bool all) {
-  if (!f.vector) {
-    if (all) return CompareModelLevels(loaded.data, fit);
-    return {Calibrate(loaded.data, fit)};
-  }
-  VectorFitOptions vo;
-  vo.scalar = fit;
-  if (all) {
-    std::vector<FitResult> out;
-    for (VectorFitResult& v : CompareVectorLevels(loaded.data, loaded.attitude, vo)) {
-      out.push_back(std::move(v.fit));
-    }
-    return out;
-  }
-  return {CalibrateVector(loaded.data, loaded.attitude, vo).fit};
-}
-
-/// The bins the flags ask for (none: nullopt). Usage errors (exit 2) for contradictory flags.
-std::optional<BinSpec> BinSpecOf(const CalibrateFlags& f, const workflow::DatasetOptions& opts,
-                                 bool all) {
-  if (f.bins.empty() && f.bin_column.empty()) return std::nullopt;
-  if (!f.bins.empty() && !f.bin_column.empty()) {
-    throw CLI::ValidationError("--bins", "give --bins or --bin-column, not both");
-  }
-  if (all) throw CLI::ValidationError("--bins", "a binned fit needs one --level, not all");
-  BinSpec spec;
-  if (!f.bin_column.empty()) {
-    spec.kind = BinKind::kColumn;
-    spec.column = f.bin_column;
-    if (std::find(opts.aux_columns.begin(), opts.aux_columns.end(), f.bin_column) !=
-        opts.aux_columns.end()) {
-      throw CLI::ValidationError("--bin-column", "'" + f.bin_column + "' is also a --aux channel");
-    }
-  } else {
-    spec = BinSpec::Parse(f.bins);
-    if (spec.kind == BinKind::kColumn) {
-      throw CLI::ValidationError(
-          "--bins", "'" + f.bins + "': expected day, week, month or a number of days (bins by a "
-                    "column: --bin-column NAME)");
-    }
-  }
-  std::string why;
-  if (!spec.IsValid(&why)) throw CLI::ValidationError("--bins", why);
-  return spec;
-}
-
-/// The binned fit: the bin column taken out of the channels, the bins assigned, the joint fit.
-workflow::CalibrationBins FitBinned(const CalibrateFlags& f, const BinSpec& spec,
-                                    const FitOptions& fit, workflow::LoadedDataset* loaded,
-                                    std::vector<FitResult>* levels) {
-  BinnedFitOptions bo;
-  bo.fit = fit;
-  bo.per_bin = ParseParameterGroups(f.per_bin);
-  std::string why;
-  if (!bo.IsValid(&why)) throw CLI::ValidationError("--bins", why);
-  Eigen::VectorXd column;
-  if (spec.kind == BinKind::kColumn) column = workflow::TakeChannel(loaded, spec.column);
-  const BinAssignment bins = workflow::AssignDatasetBins(loaded->data, spec, column);
-  const BinnedFitResult r = CalibrateBinned(loaded->data, bins, bo);
-  levels->push_back(r.fit);
-  return workflow::CalibrationBins::FromFit(r);
-}
-
-/// The --fix items; a malformed value is a usage error.
-workflow::FixRequest ParseFixFlags(const CalibrateFlags& f) {
+/// The flags as a request of the calibrate job; the job validates it (RequestError names the
+/// option, reported as a usage error on its flag).
+workflow::CalibrateRequest RequestOf(const CalibrateFlags& f) {
+  workflow::CalibrateRequest r;
+  r.input = f.input;
+  r.data = f.data.Resolve(/*require_reference=*/true);
+  r.data.progress = f.progress.Callback();
+  r.data.attitude_columns = SplitList(f.attitude_columns);
+  r.data.attitude_convention = f.attitude_convention;
+  r.data.attitude_frame = f.attitude_frame;
+  r.level = f.level;
   try {
-    return workflow::ParseFixItems(f.fix);
+    r.fit.loss = ParseLossFunction(f.loss);
   } catch (const InputError& e) {
-    throw CLI::ValidationError("--fix", e.message());
+    throw CLI::ValidationError("--loss", e.message());
   }
-}
-
-/// Sets the prior, held groups and fixed parameters on `fit` for the loaded data; returns what
-/// the calibration file records. Unknown --fix names are a usage error listing the valid ones.
-workflow::StagedFitRecord ApplyStagedFlags(const CalibrateFlags& f, const workflow::FixRequest& fix,
-                                           const workflow::LoadedDataset& loaded, FitOptions* fit) {
-  if (f.prior.empty() && f.fix.empty()) return {};
-  const std::vector<std::string> unknown = workflow::UnknownFixedNames(fix, loaded.data.aux_names);
-  if (!unknown.empty()) {
-    std::string valid = "scale, angles, shape, bias, channels";
-    for (const auto& n : workflow::FixableParameterNames(loaded.data.aux_names)) valid += ", " + n;
-    throw CLI::ValidationError("--fix", "'" + unknown.front() +
-                                            "' is neither a parameter group nor a parameter of "
-                                            "this model; valid: " +
-                                            valid);
-  }
-  workflow::StagedFit st =
-      workflow::PrepareStagedFit(f.prior, fix, loaded.data, loaded.meta.channel_units, fit);
-  PrintWarnings(st.warnings);
-  std::string why;
-  if (!fit->IsValid(&why)) throw CLI::ValidationError("--prior/--fix", why);
-  return st.record;
-}
-
-void ApplyTermFlags(const CalibrateFlags& f, FitOptions* fit) {
-  fit->estimate_time_shift = f.time_shift;
-  fit->time_shift_max_s = f.time_shift_max_s;
+  r.fit.loss_scale_nT = f.loss_scale_nT;
+  r.fit.max_iterations = f.max_iterations;
+  r.fit.num_threads = f.threads;
+  r.fit.progress = r.data.progress;
+  r.fit.estimate_time_shift = f.time_shift;
+  r.fit.time_shift_max_s = f.time_shift_max_s;
   if (!f.temperature_scale.empty()) {
-    fit->temperature_channel = f.temperature_scale;
-    fit->estimate_temperature_scale = true;
+    r.fit.temperature_channel = f.temperature_scale;
+    r.fit.estimate_temperature_scale = true;
   }
-  fit->temperature_reference_degC = f.temperature_ref_degC;
-  fit->estimate_bias_drift = f.drift;
-  fit->bias_drift_reference_time_s = f.drift_t0_s;
+  r.fit.temperature_reference_degC = f.temperature_ref_degC;
+  r.fit.estimate_bias_drift = f.drift;
+  r.fit.bias_drift_reference_time_s = f.drift_t0_s;
+  r.prior = f.prior;
+  r.fix = f.fix;
+  r.bins = f.bins;
+  r.bin_column = f.bin_column;
+  r.per_bin = f.per_bin;
+  r.vector = f.vector;
+  return r;
 }
 
-/// The estimated terms, one line each (nothing when no term is on).
-void PrintTerms(const FitResult& r, std::ostream& os) {
-  if (r.time_shift_sigma_s > 0) {
-    os << "Time shift (magnetometer vs telemetry): tau = " << r.time_shift_s << " +/- "
-       << r.time_shift_sigma_s << " s\n";
-  }
-  if (r.temperature_scale_sigma_per_degC.maxCoeff() > 0) {
-    const Eigen::Vector3d k = r.temperature_scale_per_degC * 1e6;
-    const Eigen::Vector3d s = r.temperature_scale_sigma_per_degC * 1e6;
-    os << "Temperature scale (channel " << r.temperature_channel << ", theta0 "
-       << r.temperature_reference_degC << " degC): k = (" << k[0] << " +/- " << s[0] << ", " << k[1]
-       << " +/- " << s[1] << ", " << k[2] << " +/- " << s[2] << ") ppm/degC\n";
-  }
-  if (r.has_bias_drift) {
-    const Eigen::Vector3d& d = r.bias_drift_nT_per_day;
-    const Eigen::Vector3d& s = r.bias_drift_sigma_nT_per_day;
-    os << "Bias drift (t0 = " << FormatSignificant(r.bias_drift_reference_time_s, 12) << " s): ("
-       << d[0] << " +/- " << s[0] << ", " << d[1] << " +/- " << s[1] << ", " << d[2] << " +/- "
-       << s[2] << ") nT/day\n";
-  }
-}
-
-/// The combinations --vector cannot fit: usage errors (exit 2) naming why.
-void CheckVectorFlags(const CalibrateFlags& f, const FitOptions& fit) {
-  if (!f.vector) return;
-  if (!f.prior.empty() || !f.fix.empty()) {
-    throw CLI::ValidationError(
-        "--vector", "fits the plain model: no --prior or --fix (held parameters are not "
-                    "implemented in the vector refinement)");
-  }
-  if (!f.bins.empty() || !f.bin_column.empty()) {
-    throw CLI::ValidationError(
-        "--vector", "fits one model for all samples: drop --bins/--bin-column (a per-bin "
-                    "alignment is not implemented)");
-  }
-  VectorFitOptions vo;
-  vo.scalar = fit;
-  std::string why;
-  if (!vo.IsValid(&why)) throw CLI::ValidationError("--vector", why);
-}
-
-/// --drift is an alternative to bins; --drift-t0 belongs to it (usage errors, exit 2).
-void CheckDriftFlags(const CalibrateFlags& f, bool binned) {
-  if (f.drift && binned) {
-    throw CLI::ValidationError("--drift", "is an alternative to --bins/--bin-column: give one");
-  }
-  if (!f.drift && !std::isnan(f.drift_t0_s)) {
-    throw CLI::ValidationError("--drift-t0", "is used by --drift only");
+/// The job, with its request errors as usage errors (exit 2) on the flag they name.
+workflow::CalibrateOutcome RunJob(const workflow::CalibrateRequest& r) {
+  try {
+    return workflow::RunCalibrate(r);
+  } catch (const workflow::RequestError& e) {
+    throw CLI::ValidationError(workflow::OptionFlag(e.option()), e.CliMessage());
   }
 }
 
 void Run(const CalibrateFlags& f) {
-  workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/true);
-  opts.progress = f.progress.Callback();
-  FitOptions fit;
+  const workflow::CalibrateRequest request = RequestOf(f);
   try {
-    fit.loss = ParseLossFunction(f.loss);
-  } catch (const InputError& e) {
-    throw CLI::ValidationError("--loss", e.message());
+    request.Validate();
+  } catch (const workflow::RequestError& e) {
+    throw CLI::ValidationError(workflow::OptionFlag(e.option()), e.CliMessage());
   }
-  fit.loss_scale_nT = f.loss_scale_nT;
-  fit.max_iterations = f.max_iterations;
-  if (f.threads < 0)
-    throw CLI::ValidationError("--threads", "must be 0 (every hardware thread) or more");
-  fit.num_threads =
-      f.threads > 0 ? f.threads
-                    : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 256u));
-  fit.progress = opts.progress;
-  ApplyTermFlags(f, &fit);
-  fit.reference = opts.reference == workflow::ReferenceSource::kUnknownConstant
-                      ? ReferenceMode::kUnknownConstant
-                      : ReferenceMode::kGiven;
-  std::string level = f.level;
-  if (level.empty()) level = opts.aux_columns.empty() ? "constant" : "full";
-  const bool all = level == "all";
-  if (!all) {
-    try {
-      fit.level = ParseModelLevel(level);
-    } catch (const InputError& e) {
-      throw CLI::ValidationError(
-          "--level", "'" + level + "': expected bias, bias-scale, constant, full or all");
-    }
-  } else {
-    fit.level = opts.aux_columns.empty() ? ModelLevel::kConstant : ModelLevel::kFull;
-  }
-  if (fit.level == ModelLevel::kFull && opts.aux_columns.empty()) {
-    throw CLI::ValidationError("--level", "full needs telemetry channels (--aux i_px,i_nx,...)");
-  }
-  std::string why;
-  if (!fit.IsValid(&why)) throw CLI::ValidationError("options", why);
-  ApplyAttitudeFlags(f, &opts);
-  CheckVectorFlags(f, fit);
-  const std::optional<BinSpec> bin_spec = BinSpecOf(f, opts, all);
-  CheckDriftFlags(f, bin_spec.has_value());
-  if (bin_spec && bin_spec->kind == BinKind::kColumn) {
-    opts.aux_columns.push_back(f.bin_column);
-    if (!opts.aux_units.empty()) opts.aux_units.push_back("");
-  }
-  if (bin_spec) {
-    try {
-      ParseParameterGroups(f.per_bin);
-    } catch (const InputError& e) {
-      throw CLI::ValidationError("--per-bin", e.message());
-    }
-  }
-
-  const workflow::FixRequest fix = ParseFixFlags(f);
   io::CheckOutputPaths({f.output},
-                       {f.input, opts.telemetry_file, opts.tle_file, opts.ref_model, f.prior});
-  workflow::LoadedDataset loaded = workflow::LoadDataset(f.input, opts);
-  PrintDatasetNotes(loaded);
-  const workflow::StagedFitRecord staged = ApplyStagedFlags(f, fix, loaded, &fit);
-
-  std::vector<FitResult> levels;
-  std::optional<workflow::CalibrationBins> bins;
-  if (bin_spec) {
-    bins = FitBinned(f, *bin_spec, fit, &loaded, &levels);
-  } else {
-    levels = Fit(f, loaded, fit, all);
-  }
-  workflow::AddPlausibilityDiagnostics(loaded.data, loaded.meta, &levels);
-  workflow::CalibrationFile file =
-      workflow::MakeCalibrationFile(loaded.meta, std::move(levels), all ? -1 : 0);
-  file.meta.staged = staged;
-  file.bins = std::move(bins);
+                       {f.input, request.data.telemetry_file, request.data.tle_file,
+                        request.data.ref_model, f.prior});
+  const workflow::CalibrateOutcome out = RunJob(request);
+  for (const auto& n : out.notes) std::cerr << "magcal: " << out.file.meta.input_file << ": " << n << "\n";
+  PrintWarnings(out.warnings);
   const bool json_to_stdout = f.output == "-";
   std::ostream& human = json_to_stdout ? std::cerr : std::cout;
-  human << workflow::FormatCalibrationSummary(file);
-  PrintTerms(file.Selected(), human);
-  if (file.bins) human << workflow::FormatBinsTable(*file.bins, file.meta.channel_names);
+  human << out.summary;
   human.flush();
-
-  const bool usable = SelectBestLevel(file.levels) >= 0;
-  if (!usable) {
-    const FitResult& r = file.Selected();
-    throw CommandFailure("the fit was " + std::string(ToString(r.summary.status)) +
-                         (r.HasErrors() ? " with errors (see the diagnostics above)" : "") +
-                         (f.output.empty() ? "" : "; nothing written to " + f.output));
+  if (!out.usable) {
+    throw CommandFailure(out.refusal + (f.output.empty() ? "" : "; nothing written to " + f.output));
   }
   if (!f.output.empty()) {
-    workflow::WriteCalibrationJson(file, f.output);
+    workflow::WriteCalibrationJson(out.file, f.output);
     if (!json_to_stdout) std::cout << "\nCalibration written to " << f.output << "\n";
   } else {
     std::cerr << "magcal: note: no -o given, the calibration was not saved\n";

@@ -10,11 +10,11 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "magcal/core/error.h"
-#include "magcal/estimation/calibrate.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/sim/simulator.h"
 #include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibrate/calibrate_job.h"
 #include "magcal/workflow/calibration_summary.h"
 #include "magcal/workflow/simulated_csv.h"
 
@@ -37,18 +37,24 @@ void Run(const DemoFlags& f) {
             << "\n"
             << "Calibrated from |B| alone against the simulated reference magnitude.\n\n";
 
-  FitOptions fit;
-  fit.level = ModelLevel::kFull;
-  std::vector<FitResult> levels = CompareModelLevels(pass.data, fit);
-
-  workflow::CalibrationMetadata meta;
+  workflow::LoadedDataset loaded;
+  loaded.data = pass.data;
+  workflow::CalibrationMetadata& meta = loaded.meta;
   meta.input_file = f.output_dir.empty() ? "<simulated>" : f.output_dir + "/pass.csv";
   meta.channel_names = pass.data.aux_names;
   meta.channel_units.assign(meta.channel_names.size(), "A");
   meta.field_columns = {"bx_nT", "by_nT", "bz_nT"};
   meta.reference_source = workflow::ReferenceSource::kColumn;
   meta.reference_detail = "bref_nT";
-  const workflow::CalibrationFile file = workflow::MakeCalibrationFile(meta, std::move(levels));
+  workflow::CalibrateRequest request;  // every level up to full, compared; one thread
+  request.level = workflow::kAllLevels;
+  request.data.reference = workflow::ReferenceSource::kColumn;
+  request.data.ref_column = "bref_nT";
+  request.fit.num_threads = 1;
+  const std::vector<std::string> channel_units = meta.channel_units;
+  const std::vector<std::string> field_columns = meta.field_columns;
+  const workflow::CalibrateOutcome outcome = workflow::RunCalibrate(request, std::move(loaded));
+  const workflow::CalibrationFile& file = outcome.file;
   std::cout << workflow::FormatAccuracyTable(file) << "\n";
 
   // Truth against the selected fit, for the reader to judge.
@@ -81,8 +87,8 @@ void Run(const DemoFlags& f) {
       io::AtomicOutputFile csv(f.output_dir + "/pass.csv");
       workflow::WriteSimulatedCsv(pass, csv);
       workflow::CalibrationFile truth =
-          workflow::MakeTruthFile(pass.truth, pass.data.aux_names, meta.channel_units);
-      truth.meta.field_columns = meta.field_columns;
+          workflow::MakeTruthFile(pass.truth, pass.data.aux_names, channel_units);
+      truth.meta.field_columns = field_columns;
       io::AtomicOutputFile tj(f.output_dir + "/truth.json");
       tj.Write(workflow::CalibrationToJsonText(truth));
       io::AtomicOutputFile cj(f.output_dir + "/calibration.json");
@@ -94,7 +100,7 @@ void Run(const DemoFlags& f) {
     }
     std::cout << "\nWrote " << f.output_dir << "/pass.csv, truth.json, calibration.json\n";
   }
-  if (SelectBestLevel(file.levels) < 0) throw CommandFailure("no model level gave a usable fit");
+  if (!outcome.usable) throw CommandFailure("no model level gave a usable fit: " + outcome.refusal);
 }
 
 }  // namespace

@@ -22,10 +22,13 @@ from ._magcal import (  # noqa: F401  (re-exported)
     BinFit,
     BinInfo,
     BinnedFitResult,
+    CalibrateOutcome,
+    CalibrateRequest,
     CalibrationFile,
     CalibrationMetadata,
     Corrector,
     Dataset,
+    DatasetOptions,
     Diagnostic,
     FitOptions,
     FitResult,
@@ -60,9 +63,10 @@ from ._magcal import (  # noqa: F401  (re-exported)
 )
 from . import _magcal as _core
 
-LEVELS = ("bias", "bias-scale", "constant", "full")
+#: The model levels, in order (the library's names).
+LEVELS = _core.MODEL_LEVELS
 #: Channels the real-time Corrector (the C API's fixed-size struct) holds.
-MAX_CORRECTOR_CHANNELS = 16
+MAX_CORRECTOR_CHANNELS = _core.MAX_CORRECTOR_CHANNELS
 
 
 def _frame_columns(df, names, what):
@@ -242,53 +246,196 @@ def _prior_for(prior, data_channels):
     return aligned
 
 
-def calibrate(raw_nT=None, channels=None, *, data=None, level: str | None = None,
-              loss: str = "squared", loss_scale_nT: float = 0.0,
-              outlier_threshold_sigma: float = 5.0, max_iterations: int = 50,
-              function_tolerance: float = 1e-12, parameter_tolerance: float = 1e-10,
-              threads: int = 1, start_from_identity: bool = False, prior=None,
-              progress=None, **dataset_args):
-    """Fits the sensor model to raw readings from |B| alone (Calibrate() of the C++ library).
+def _fix_items(hold: str = "", fixed=None) -> list:
+    """hold (comma list of groups) and fixed (see fit_options) as the request's fix items."""
+    items = [hold] if hold else []
+    for name, value in _fixed_list(fixed):
+        items.append(name if value is None else f"{name}={value!r}")
+    return items
+
+
+def _prior_file(prior, channel_names=()):
+    """A prior (FitResult, CalibrationFile, SensorModel) as a CalibrationFile (None: none); a
+    SensorModel's S columns are taken in the data's channel order (`channel_names`)."""
+    if prior is None or isinstance(prior, CalibrationFile):
+        return prior
+    if isinstance(prior, FitResult):
+        return calibration_file([prior], selected=0)
+    if isinstance(prior, SensorModel):
+        names = list(channel_names)[:prior.num_channels]
+        names += [f"u{c}" for c in range(len(names), prior.num_channels)]
+        return _core.truth_file(prior, names, [""] * len(names))
+    raise TypeError("prior must be a FitResult, CalibrationFile or SensorModel")
+
+
+def calibrate_request(*, level: str | None = None, loss: str = "squared",
+                      loss_scale_nT: float = 0.0, outlier_threshold_sigma: float = 5.0,
+                      max_iterations: int = 50, function_tolerance: float = 1e-12,
+                      parameter_tolerance: float = 1e-10, threads: int = 1,
+                      start_from_identity: bool = False, prior=None, hold: str = "",
+                      fixed=None, estimate_time_shift: bool = False,
+                      time_shift_max_s: float = 2.0, time_shift_grid_points: int = 41,
+                      temperature_channel: str = "", estimate_temperature_scale: bool = False,
+                      temperature_reference_degC: float = float("nan"),
+                      estimate_bias_drift: bool = False,
+                      bias_drift_reference_time_s: float = float("nan"), bins=None,
+                      per_bin: str = "bias", check_units: bool = True,
+                      channel_names: Sequence[str] = ()) -> CalibrateRequest:
+    """The CalibrateRequest of calibrate()'s keywords (the same job as `magcal calibrate`)."""
+    r = CalibrateRequest()
+    r.level = "" if level is None else level
+    f = r.fit
+    f.loss = loss
+    f.loss_scale_nT = loss_scale_nT
+    f.outlier_threshold_sigma = outlier_threshold_sigma
+    f.max_iterations = max_iterations
+    f.function_tolerance = function_tolerance
+    f.parameter_tolerance = parameter_tolerance
+    f.num_threads = threads
+    f.start_from_identity = start_from_identity
+    f.estimate_time_shift = estimate_time_shift
+    f.time_shift_max_s = time_shift_max_s
+    f.time_shift_grid_points = time_shift_grid_points
+    f.temperature_channel = temperature_channel
+    f.estimate_temperature_scale = estimate_temperature_scale or bool(temperature_channel)
+    f.temperature_reference_degC = temperature_reference_degC
+    f.estimate_bias_drift = estimate_bias_drift
+    f.bias_drift_reference_time_s = bias_drift_reference_time_s
+    r.fit = f
+    r.prior_calibration = _prior_file(prior, channel_names)
+    r.fix = _fix_items(hold, fixed)
+    if isinstance(bins, str):
+        r.bins = bins
+    elif bins is not None and _np.ndim(bins) == 0:
+        r.bins = repr(float(bins))
+    elif bins is not None:
+        r.bin_values = _np.ascontiguousarray(_np.asarray(bins, dtype=_np.float64).reshape(-1))
+    r.per_bin = per_bin
+    d = r.data
+    d.check_units = check_units
+    r.data = d
+    return r
+
+
+_REQUEST_KEYS = ("level", "loss", "loss_scale_nT", "outlier_threshold_sigma", "max_iterations",
+                 "function_tolerance", "parameter_tolerance", "threads", "start_from_identity",
+                 "prior", "hold", "fixed", "estimate_time_shift", "time_shift_max_s",
+                 "time_shift_grid_points", "temperature_channel", "estimate_temperature_scale",
+                 "temperature_reference_degC", "estimate_bias_drift",
+                 "bias_drift_reference_time_s", "bins", "per_bin", "check_units")
+
+
+def _refused(outcome: CalibrateOutcome) -> CalibrateOutcome:
+    if not outcome.usable:
+        import warnings
+        warnings.warn(f"magcal: {outcome.refusal}", CalibrationRefused, stacklevel=3)
+    return outcome
+
+
+class CalibrationRefused(UserWarning):
+    """The calibrate job refused every level (CalibrateOutcome.usable is False; `refusal` and the
+    diagnostics say why): `magcal calibrate` exits 1 on the same data."""
+
+
+def _reference_source(ref, model) -> str:
+    if model is not None:
+        return "model"
+    if ref is None:
+        return "unknown-constant"
+    return "constant" if getattr(ref, "strides", (1,))[0] == 0 else "column"
+
+
+def calibrate(raw_nT=None, channels=None, *, data=None, progress=None,
+              **options) -> CalibrateOutcome:
+    """Fits the sensor model to raw readings from |B| alone: the calibrate job of the C++
+    library, the one `magcal calibrate` runs (same checks, diagnostics and refusals).
 
     Inputs as make_dataset (raw_nT (N, 3) nT sensor frame, channels (N, K), reference_nT array /
     constant / "unknown", or model + positions/tle_file + times; or data=DataFrame / Dataset).
     level: "bias", "bias-scale", "constant", "full" (default: full with channels, else
-    constant) or "all" (every level up to that, with hold-out RMSE; returns a list).
+    constant) or "all" (every level up to that, with hold-out RMSE; the best usable selected).
     loss: "squared", "huber" or "cauchy"; loss_scale_nT 0 picks 2.5 robust σ. threads: for the
-    normal equations. The GIL is released during the fit. Returns a FitResult (parameters, 1σ,
-    covariance, correlation, diagnostics, status, RMSEs in nT, BIC).
-    Staged calibration and model terms as fit_options (prior may also be a FitResult or a
-    CalibrationFile: its S columns are matched to the data's channels by name; hold, fixed,
-    estimate_time_shift, temperature_channel, ...). A fit reads the arrays in place (float64)
-    while the GIL is released: do not modify them from another thread meanwhile.
-    progress: None or a function called with a magcal.Progress (phase "fitting, level ...",
-    done = Levenberg-Marquardt steps so far, unit "iterations", finished at the end of each
-    refinement); an exception it raises is raised again when the fit ends.
+    normal equations. bins: "day", "week", "month", a number of days, or an (N,) array of bin
+    values, with per_bin (the groups fitted per bin). check_units: refuse a median |raw| or
+    reference outside the Earth's range (the CLI's --no-unit-check is check_units=False).
+    Staged calibration and model terms as fit_options (prior a FitResult, CalibrationFile or
+    SensorModel whose S columns are matched to the data's channels by name; hold, fixed,
+    estimate_time_shift, temperature_channel, estimate_bias_drift, ...).
+    Returns a CalibrateOutcome, whatever the level: .levels (every FitResult), .selected, .file
+    (the calibration file), .summary (the CLI's text), .warnings, .usable and .refusal; the
+    selected level's attributes (model, sigma, status, diagnostics, ...) read through it. A
+    refused outcome also raises a CalibrationRefused warning. The GIL is released during the fit;
+    arrays are read in place (float64): do not modify them from another thread meanwhile.
+    progress: None or a function called with a magcal.Progress after each Levenberg-Marquardt
+    step; an exception it raises is raised again when the fit ends.
     """
-    staging = {key: dataset_args.pop(key) for key in _STAGING if key in dataset_args}
+    keys = {k: options.pop(k) for k in _REQUEST_KEYS if k in options}
     if isinstance(data, Dataset):
-        k, has_ref, data_names = data.num_channels, data.has_reference, data.channel_names
+        if options:
+            raise TypeError(f"unexpected arguments with a Dataset: {', '.join(options)}")
+        request = calibrate_request(channel_names=data.channel_names, **keys)
+        source = "unknown-constant" if not data.has_reference else "column"
+        return _refused(_core.run_calibrate_dataset(request, data, source, progress=progress))
+    raw, aux, names, ref, t, source = _inputs(raw_nT, channels, data=data, **options)
+    k = _arrays.num_channels(aux, _arrays.num_rows3(raw, "raw_nT"))
+    request = calibrate_request(channel_names=names or [f"u{c}" for c in range(k)], **keys)
+    request.data = _reference_options(request.data, ref, options)
+    ref_source = _reference_source(ref, options.get("model"))
+    return _refused(_core.run_calibrate_arrays(request, raw, aux, names, ref, t, source,
+                                               ref_source, progress))
+
+
+def _reference_options(d: DatasetOptions, ref, options) -> DatasetOptions:
+    """The request's reference, for the job's unit checks: a column named as given (its unit
+    from the name: reference_nT), a constant, or a model."""
+    if options.get("model") is not None:
+        d.reference = "model"
+        d.ref_model = str(options["model"])
+    elif ref is not None and getattr(ref, "strides", (1,))[0] == 0:
+        d.reference = "constant"
+        d.ref_constant_nT = float(ref[0]) if len(ref) else 0.0
+    elif ref is not None:
+        d.reference = "column"
+        d.ref_column = options.get("reference_column") or "reference_nT"
     else:
-        raw, aux, names, ref, t, source = _inputs(raw_nT, channels, data=data, **dataset_args)
-        k = _arrays.num_channels(aux, _arrays.num_rows3(raw, "raw_nT"))
-        has_ref = ref is not None
-        data_names = names or [f"u{c}" for c in range(k)]
-    if level is None:
-        level = "full" if k > 0 else "constant"
-    fit_level = level
-    if level == "all":
-        fit_level = "full" if k > 0 else "constant"
-    opts = fit_options(fit_level, reference="given" if has_ref else "unknown", loss=loss,
-                       loss_scale_nT=loss_scale_nT,
-                       outlier_threshold_sigma=outlier_threshold_sigma,
-                       max_iterations=max_iterations, function_tolerance=function_tolerance,
-                       parameter_tolerance=parameter_tolerance, threads=threads,
-                       start_from_identity=start_from_identity,
-                       prior=_prior_for(prior, data_names), **staging)
-    if isinstance(data, Dataset):
-        return _core.calibrate_dataset(data, level, opts, progress)
-    # The arrays are read in place (no copy for float64; see calibrate_arrays).
-    return _core.calibrate_arrays(raw, aux, names, ref, t, source, level, opts, progress)
+        d.reference = "unknown-constant"
+    return d
+
+
+def calibrate_file(path: str, *, progress=None, field_columns: Sequence[str] = (),
+                   units: str = "", counts_scale_nT: float = 0.0, time_column: str = "",
+                   time_units: str = "", time_offset: str = "", aux: Sequence[str] = (),
+                   aux_units: Sequence[str] = (), telemetry_file: str = "",
+                   telemetry_time_column: str = "", max_gap_s: float = 0.0,
+                   skip_bad_rows: bool = False, ref_column: str = "", ref_constant_nT: float = 0.0,
+                   ref_unknown: bool = False, ref_model: str = "", tle_file: str = "",
+                   tle_satellite: str = "", tle_max_age_days: float = 14.0,
+                   position_columns: Sequence[str] = (), position_units: str = "",
+                   log_topic: str = "", log_instance: int = 0, log_as_logged: bool = False,
+                   bin_column: str = "", **options) -> CalibrateOutcome:
+    """The calibrate job on a file (CSV, PX4 ULog or ArduPilot DataFlash log), read as
+    `magcal calibrate PATH` reads it: the keywords are its flags (same names, '_' for '-';
+    ref_constant_nT is --ref-constant). Fit keywords as calibrate(). Returns a CalibrateOutcome.
+    """
+    request = calibrate_request(**{k: options.pop(k) for k in _REQUEST_KEYS if k in options})
+    if options:
+        raise TypeError(f"unexpected arguments: {', '.join(options)}")
+    request.input = str(path)
+    request.bin_column = bin_column
+    d = request.data
+    d.field_columns, d.units, d.counts_scale_nT = list(field_columns), units, counts_scale_nT
+    d.time_column, d.time_units, d.time_offset = time_column, time_units, time_offset
+    d.aux_columns, d.aux_units = list(aux), list(aux_units)
+    d.telemetry_file, d.telemetry_time_column = telemetry_file, telemetry_time_column
+    d.max_gap_s, d.skip_bad_rows = max_gap_s, skip_bad_rows
+    d.tle_file, d.tle_satellite, d.tle_max_age_days = tle_file, tle_satellite, tle_max_age_days
+    d.position_units = position_units
+    if ref_model:
+        d.position_columns = list(position_columns)
+    d.log_topic, d.log_instance, d.log_as_logged = log_topic, log_instance, log_as_logged
+    _core.choose_reference(d, ref_column, ref_constant_nT, ref_unknown, ref_model)
+    request.data = d
+    return _refused(_core.run_calibrate(request, progress))
 
 
 def _plain_options(level, k, has_ref, what, **kwargs):

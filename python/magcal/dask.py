@@ -190,13 +190,15 @@ def calibrate(data=None, *, raw_nT=None, channels=None, reference_nT=None, times
     reason: the time shift interpolates the channels from neighbouring samples across partition
     edges; fit them in memory.
     """
-    terms = {key: array_args.pop(key) for key in _mc._STAGING if key in array_args}
+    terms = {key: array_args.pop(key) for key in _mc._REQUEST_KEYS if key in array_args}
+    constant_reference = None
     spec: dict[str, Any] = {
         "frame_args": dict(raw_columns=raw_columns, channel_columns=channel_columns,
                            reference_column=reference_column, channel_names=channel_names),
         "array_args": dict(channel_names=channel_names, **array_args),
     }
     if reference_nT is not None and np.ndim(reference_nT) == 0 and not hasattr(reference_nT, "chunks"):
+        constant_reference = reference_nT
         spec["frame_args"]["reference_nT"] = reference_nT
         spec["array_args"]["reference_nT"] = reference_nT
         reference_nT = None
@@ -210,21 +212,23 @@ def calibrate(data=None, *, raw_nT=None, channels=None, reference_nT=None, times
     names, k, has_ref = problem.first(_first_info)
     if unknown_reference is None:
         unknown_reference = not has_ref
-    if level is None:
-        level = "full" if k > 0 else "constant"
-    every_level = level == "all"
-    if every_level:
-        level = "full" if k > 0 else "constant"
-    opts = _mc.fit_options(level, reference="unknown" if unknown_reference else "given",
-                           loss=loss, loss_scale_nT=loss_scale_nT,
-                           outlier_threshold_sigma=outlier_threshold_sigma,
-                           max_iterations=max_iterations, function_tolerance=function_tolerance,
-                           parameter_tolerance=parameter_tolerance, threads=threads,
-                           prior=_mc._prior_for(prior, names), hold=hold, fixed=fixed,
-                           **{k: v for k, v in terms.items() if k not in ("hold", "fixed")})
-    if every_level:  # the ladder of magcal.calibrate(level="all"), with its hold-out passes
-        return _mc.compare_levels_from_sums(problem.sums, list(names), opts)
-    return _mc.calibrate_from_sums(problem.sums, list(names), opts)
+    request = _mc.calibrate_request(
+        level=level, loss=loss, loss_scale_nT=loss_scale_nT,
+        outlier_threshold_sigma=outlier_threshold_sigma, max_iterations=max_iterations,
+        function_tolerance=function_tolerance, parameter_tolerance=parameter_tolerance,
+        threads=threads, prior=prior, hold=hold, fixed=fixed, channel_names=names, **terms)
+    d = request.data
+    if unknown_reference:
+        d.reference = "unknown-constant"
+    elif constant_reference is not None:
+        d.reference, d.ref_constant_nT = "constant", float(constant_reference)
+    else:
+        d.reference, d.ref_column = "column", reference_column or "reference_nT"
+    request.data = d
+    # The job's passes through the partial sums: the fit (or every level with its hold-out),
+    # the plausibility checks and the usable decision are the job's, as in memory.
+    return _mc._refused(_mc._core.run_calibrate_sums(request, problem.sums, list(names),
+                                                     d.reference))
 
 
 def _first_info(ds):

@@ -235,7 +235,56 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
         py::arg("loss_scale_nT"), py::arg("outlier_threshold_sigma"), py::arg("max_iterations"),
         py::arg("function_tolerance"), py::arg("parameter_tolerance"), py::arg("threads"),
         py::arg("start_from_identity"));
-  py::class_<FitOptions>(m, "FitOptions");
+  using F = FitOptions;
+  py::class_<F>(m, "FitOptions",
+                "Options of a fit (FitOptions in calibrate.h), every field read/write with the "
+                "library's defaults.")
+      .def(py::init<>())
+      .def_property(
+          "level", [](const F& o) { return std::string(ToString(o.level)); },
+          [](F& o, const std::string& s) { o.level = ParseModelLevel(s); },
+          "bias, bias-scale, constant or full (full)")
+      .def_property(
+          "reference",
+          [](const F& o) { return o.reference == ReferenceMode::kGiven ? "given" : "unknown"; },
+          [](F& o, const std::string& s) {
+            if (s != "given" && s != "unknown") {
+              throw InputError("reference '" + s + "': expected given or unknown");
+            }
+            o.reference = s == "given" ? ReferenceMode::kGiven : ReferenceMode::kUnknownConstant;
+          },
+          "given (a reference magnitude per sample) or unknown (constant, estimated)")
+      .def_property(
+          "loss", [](const F& o) { return std::string(ToString(o.loss)); },
+          [](F& o, const std::string& s) { o.loss = ParseLossFunction(s); },
+          "squared (default), huber or cauchy")
+      .def_readwrite("loss_scale_nT", &F::loss_scale_nT, "robust loss scale, nT (0: 2.5 robust σ)")
+      .def_readwrite("outlier_threshold_sigma", &F::outlier_threshold_sigma, "(5)")
+      .def_readwrite("max_iterations", &F::max_iterations, "(50)")
+      .def_readwrite("function_tolerance", &F::function_tolerance, "(1e-12)")
+      .def_readwrite("parameter_tolerance", &F::parameter_tolerance, "(1e-10)")
+      .def_readwrite("num_threads", &F::num_threads, "threads of the sums (1; the job: 0 = all)")
+      .def_readwrite("start_from_identity", &F::start_from_identity, "(False)")
+      .def_readwrite("prior", &F::prior, "SensorModel of the held parameters (None)")
+      .def_property(
+          "hold", [](const F& o) { return ToString(o.hold); },
+          [](F& o, const std::string& s) { o.hold = ParseParameterGroups(s); },
+          "groups held at the prior: comma list of scale, angles, shape, bias, channels")
+      .def_readwrite("estimate_time_shift", &F::estimate_time_shift, "(False)")
+      .def_readwrite("time_shift_max_s", &F::time_shift_max_s, "bound of |τ|, s (2)")
+      .def_readwrite("time_shift_grid_points", &F::time_shift_grid_points, "(41)")
+      .def_readwrite("temperature_channel", &F::temperature_channel, "channel in °C ('')")
+      .def_readwrite("estimate_temperature_scale", &F::estimate_temperature_scale, "(False)")
+      .def_readwrite("temperature_reference_degC", &F::temperature_reference_degC,
+                     "θ₀, °C (NaN: the channel's mean)")
+      .def_readwrite("estimate_bias_drift", &F::estimate_bias_drift, "(False)")
+      .def_readwrite("bias_drift_reference_time_s", &F::bias_drift_reference_time_s,
+                     "t₀, s (NaN: the mean sample time)")
+      .def("is_valid", [](const F& o) {
+        std::string why;
+        const bool ok = o.IsValid(&why);
+        return py::make_tuple(ok, why);
+      });
   m.def("_with_staging", &WithStaging, py::arg("options"), py::arg("prior"), py::arg("hold"),
         py::arg("fixed"), py::arg("estimate_time_shift"), py::arg("time_shift_max_s"),
         py::arg("time_shift_grid_points"), py::arg("temperature_channel"),

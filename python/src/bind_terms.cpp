@@ -14,10 +14,6 @@
 
 namespace magcal::python {
 
-namespace {
-
-/// The attitude of every sample: (N, 4) quaternion columns read with `convention` (attitude.h),
-/// and (N, 3) reference field vectors (nT) in `frame`.
 AttitudeReference MakeAttitude(const Array& quaternions, const std::string& convention,
                                const Array& b_ref_nT, const std::string& frame) {
   if (quaternions.ndim() != 2 || quaternions.shape(1) != 4) {
@@ -43,6 +39,9 @@ AttitudeReference MakeAttitude(const Array& quaternions, const std::string& conv
   }
   return att;
 }
+
+namespace {
+
 
 void BindResults(py::module_& m) {
   py::class_<Alignment>(m, "Alignment", R"doc(

@@ -13,6 +13,10 @@
 
 #include "magcal/core/error.h"
 
+namespace magcal {
+struct AttitudeReference;
+}  // namespace magcal
+
 namespace magcal::python {
 
 namespace py = pybind11;
@@ -74,5 +78,11 @@ void BindRealtime(py::module_& m);
 void BindSim(py::module_& m);
 void BindFiles(py::module_& m);
 void BindTerms(py::module_& m);
+void BindJobs(py::module_& m);
+
+/// The attitude of every sample: (N, 4) quaternion columns read with `convention` (attitude.h),
+/// and (N, 3) reference field vectors (nT) in `frame` (bind_terms.cpp).
+AttitudeReference MakeAttitude(const Array& quaternions, const std::string& convention,
+                               const Array& b_ref_nT, const std::string& frame);
 
 }  // namespace magcal::python

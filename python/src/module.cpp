@@ -23,4 +23,5 @@ PYBIND11_MODULE(_magcal, m) {
   magcal::python::BindSim(m);
   magcal::python::BindFiles(m);
   magcal::python::BindTerms(m);
+  magcal::python::BindJobs(m);
 }

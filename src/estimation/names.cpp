@@ -88,6 +88,10 @@ std::string_view ToString(FitStatus status) {
   return "unknown";
 }
 
+ModelLevel DefaultLevel(int num_channels) {
+  return num_channels > 0 ? ModelLevel::kFull : ModelLevel::kConstant;
+}
+
 bool FitOptions::IsValid(std::string* why) const {
   auto fail = [why](const char* reason) {
     if (why) *why = reason;

@@ -111,7 +111,7 @@ void CheckChunkShape(const DatasetView& chunk, const SumRequest& req) {
   }
 }
 
-// kData: counts, Σ|raw| and the channel moments, two passes over the chunk (mean, then the
+// kData: counts, Σ|raw|, ΣR² and the channel moments, two passes over the chunk (mean, then the
 // centred co-moment) so that one chunk reproduces the in-memory statistics exactly.
 void DataPass(const DatasetView& d, const estimation_detail::SampleSelection& sel, PartialSums* s) {
   const int k = d.num_channels();
@@ -122,6 +122,7 @@ void DataPass(const DatasetView& d, const estimation_detail::SampleSelection& se
     if (!sel.Uses(i)) continue;
     ++s->count;
     s->sum_raw_norm_nT += d.raw_nT.col(i).norm();
+    if (d.has_reference()) s->ref_ss += d.ref_nT[i] * d.ref_nT[i];
     if (k > 0) s->channel_mean += d.aux.col(i);
   }
   if (s->count == 0 || k == 0) return;
@@ -354,6 +355,7 @@ PartialSums& PartialSums::operator+=(const PartialSums& o) {
       }
       total += o.total;
       sum_raw_norm_nT += o.sum_raw_norm_nT;
+      ref_ss += o.ref_ss;
       break;
     }
     case SumPass::kStartSample: {

@@ -91,7 +91,7 @@ TrackSummary TrackDataset(const Dataset& data, const RecursivePrior* prior,
   } else {
     const Eigen::Index n = WarmupLength(data, options);
     FitOptions fit;
-    fit.level = k > 0 ? ModelLevel::kFull : ModelLevel::kConstant;
+    fit.level = DefaultLevel(k);
     const FitResult r = Calibrate(data.Slice(0, n), fit);
     if (!r.summary.IsUsable() || r.HasErrors()) {
       summary.status = TrackStatus::kFailed;

@@ -22,7 +22,9 @@ add_library(magcal_workflow
   calibration_reuse.cpp
   staged_fit.cpp
   field_table.cpp
-  orbit_table.cpp)
+  orbit_table.cpp
+  calibrate/calibrate_request.cpp
+  calibrate/calibrate_job.cpp)
 add_library(magcal::workflow ALIAS magcal_workflow)
 # `apply` corrects through the real-time Corrector so that a calibrated stream equals flight
 # code's output bit for bit.

@@ -25,7 +25,7 @@
 #include "magcal/io/units.h"
 #include "magcal/realtime/corrector.h"
 #include "magcal/workflow/apply.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 #include "magcal/workflow/level_terms.h"
 
 namespace magcal::workflow::detail {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 #include <limits>
+#include <sstream>
 
 #include "magcal/core/angles.h"
 #include "magcal/core/format.h"
@@ -254,6 +255,29 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
   }
   if (!any) s += "\nDiagnostics: none\n";
   return s;
+}
+
+std::string FormatModelTerms(const FitResult& r) {
+  std::ostringstream os;
+  if (r.time_shift_sigma_s > 0) {
+    os << "Time shift (magnetometer vs telemetry): tau = " << r.time_shift_s << " +/- "
+       << r.time_shift_sigma_s << " s\n";
+  }
+  if (r.temperature_scale_sigma_per_degC.maxCoeff() > 0) {
+    const Eigen::Vector3d k = r.temperature_scale_per_degC * 1e6;
+    const Eigen::Vector3d s = r.temperature_scale_sigma_per_degC * 1e6;
+    os << "Temperature scale (channel " << r.temperature_channel << ", theta0 "
+       << r.temperature_reference_degC << " degC): k = (" << k[0] << " +/- " << s[0] << ", " << k[1]
+       << " +/- " << s[1] << ", " << k[2] << " +/- " << s[2] << ") ppm/degC\n";
+  }
+  if (r.has_bias_drift) {
+    const Eigen::Vector3d& d = r.bias_drift_nT_per_day;
+    const Eigen::Vector3d& s = r.bias_drift_sigma_nT_per_day;
+    os << "Bias drift (t0 = " << FormatSignificant(r.bias_drift_reference_time_s, 12) << " s): ("
+       << d[0] << " +/- " << s[0] << ", " << d[1] << " +/- " << s[1] << ", " << d[2] << " +/- "
+       << s[2] << ") nT/day\n";
+  }
+  return os.str();
 }
 
 }  // namespace magcal::workflow

@@ -11,7 +11,7 @@
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/telemetry.h"
 #include "magcal/io/units.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 #include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::workflow::detail {

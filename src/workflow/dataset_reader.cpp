@@ -646,7 +646,9 @@ void Loader::Reference(Dataset& d) {
 /// Refuses a column or constant reference whose median is not an Earth-like field in nT: the
 /// unit of an unsuffixed column is taken to be the field's, and a µT column read as nT (or a
 /// constant given in µT) would otherwise be fitted into scale factors of ~1000.
-void CheckReferenceUnit(const DatasetOptions& o, const Dataset& d, const std::string& src) {
+}  // namespace
+
+void CheckReferenceUnit(const DatasetOptions& o, const DatasetView& d, const std::string& src) {
   if (o.reference == ReferenceSource::kConstant) {
     io::CheckReferenceMagnitude(o.ref_constant_nT, "--ref-constant",
                                 "give --ref-constant in nT (48 uT is 48000)", src);
@@ -666,12 +668,14 @@ void CheckReferenceUnit(const DatasetOptions& o, const Dataset& d, const std::st
   }
 }
 
-}  // namespace
-
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) return LoadLogDataset(path, options);
+  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) {
+    LoadedDataset log = LoadLogDataset(path, options);
+    if (options.check_units) CheckReferenceUnit(options, log.data, log.data.source);
+    return log;
+  }
   io::CsvOptions csv;
   csv.compute_sha256 = options.compute_checksum && path != "-";
   Loader L(path, options, csv);

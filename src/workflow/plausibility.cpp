@@ -5,7 +5,6 @@
 #include <string>
 
 #include "magcal/core/format.h"
-#include "spaced_median.h"
 
 namespace magcal::workflow {
 namespace {
@@ -94,30 +93,9 @@ void CheckResidual(const FitResult& r, double field_nT, std::vector<Diagnostic>*
            frac, error ? th::kResidualError : th::kResidualWarn));
 }
 
-// Per channel (row of `u`, K x N): mean, standard deviation and RMS, in two passes over the
-// columns (the storage order: a pass per row would stride through all of u once per channel).
-struct ChannelSpread {
-  Eigen::VectorXd mean, sd, rms;
-};
-
-ChannelSpread SpreadOfChannels(const Eigen::MatrixXd& u) {
-  ChannelSpread s;
-  const double n = static_cast<double>(std::max<Eigen::Index>(1, u.cols()));
-  s.mean = u.rowwise().sum() / n;
-  Eigen::VectorXd centred = Eigen::VectorXd::Zero(u.rows());
-  Eigen::VectorXd square = Eigen::VectorXd::Zero(u.rows());
-  for (Eigen::Index i = 0; i < u.cols(); ++i) {
-    centred.array() += (u.col(i) - s.mean).array().square();
-    square.array() += u.col(i).array().square();
-  }
-  s.sd = (centred / n).cwiseSqrt();
-  s.rms = (square / n).cwiseSqrt();
-  return s;
-}
-
-void CheckExcitation(const FitResult& r, const Dataset& data, const CalibrationMetadata& meta,
+void CheckExcitation(const FitResult& r, const DataSpread& spread, const CalibrationMetadata& meta,
                      std::vector<Diagnostic>* out) {
-  const int k = data.num_channels();
+  const int k = static_cast<int>(spread.channel_mean.size());
   const int np = r.model.num_parameters();
   const auto fitted = [&](int c) {
     const int first = param::S(c, 0);
@@ -127,11 +105,11 @@ void CheckExcitation(const FitResult& r, const Dataset& data, const CalibrationM
   bool any = false;
   for (int c = 0; c < k; ++c) any = any || fitted(c);
   if (!any) return;
-  const ChannelSpread spread = SpreadOfChannels(data.aux);
   for (int c = 0; c < k; ++c) {
     if (!fitted(c)) continue;
     const int first = param::S(c, 0);
-    const double mean = spread.mean[c], sd = spread.sd[c], rms = spread.rms[c];
+    const double mean = spread.channel_mean[c], sd = spread.channel_sd[c];
+    const double rms = spread.channel_rms[c];
     const double rel = rms > 0 ? sd / rms : 0.0;
     double best_t = 0.0;
     for (int a = 0; a < 3; ++a) {
@@ -167,24 +145,46 @@ void CheckExcitation(const FitResult& r, const Dataset& data, const CalibrationM
 
 }  // namespace
 
-void AddPlausibilityDiagnostics(const Dataset& data, const CalibrationMetadata& meta,
-                                std::vector<FitResult>* levels) {
-  double field_nT = 0.0;
-  if (data.has_reference()) {
-    field_nT = detail::MedianOfSpaced(
-        static_cast<std::size_t>(data.ref_nT.size()),
-        [&](std::size_t j) { return data.ref_nT[static_cast<Eigen::Index>(j)]; });
+DataSpread DataSpread::Of(const DatasetView& data) {
+  DataSpread s;
+  const Eigen::Index n = data.size();
+  const double count = static_cast<double>(std::max<Eigen::Index>(1, n));
+  if (data.has_reference()) s.reference_rms_nT = std::sqrt(data.ref_nT.squaredNorm() / count);
+  // Two passes over the samples (the storage order), not one per channel.
+  const Eigen::Index k = data.aux.rows();
+  s.channel_mean = data.aux.rowwise().sum() / count;
+  Eigen::VectorXd centred = Eigen::VectorXd::Zero(k), square = Eigen::VectorXd::Zero(k);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    centred.array() += (data.aux.col(i) - s.channel_mean).array().square();
+    square.array() += data.aux.col(i).array().square();
   }
+  s.channel_sd = (centred / count).cwiseSqrt();
+  s.channel_rms = (square / count).cwiseSqrt();
+  return s;
+}
+
+DataSpread DataSpread::Of(const PartialSums& data_pass) {
+  DataSpread s;
+  const double count = static_cast<double>(std::max<Eigen::Index>(1, data_pass.count));
+  s.reference_rms_nT = std::sqrt(data_pass.ref_ss / count);
+  s.channel_mean = data_pass.channel_mean;
+  s.channel_sd = (data_pass.channel_comoment.diagonal() / count).cwiseSqrt();
+  s.channel_rms = (s.channel_sd.array().square() + s.channel_mean.array().square()).sqrt();
+  return s;
+}
+
+void AddPlausibilityDiagnostics(const DataSpread& spread, const CalibrationMetadata& meta,
+                                std::vector<FitResult>* levels) {
   for (FitResult& r : *levels) {
     if (!r.summary.IsUsable()) continue;
     const bool had_errors = r.HasErrors();
     CheckScales(r, meta, &r.diagnostics);
     // With an unknown constant reference, the residual and reference_nT share the raw x axis's
     // unit, so their ratio is still the fraction of |B|.
-    const double ref =
-        r.reference == ReferenceMode::kUnknownConstant ? r.reference_nT : field_nT;
+    const double ref = r.reference == ReferenceMode::kUnknownConstant ? r.reference_nT
+                                                                       : spread.reference_rms_nT;
     CheckResidual(r, ref, &r.diagnostics);
-    CheckExcitation(r, data, meta, &r.diagnostics);
+    CheckExcitation(r, spread, meta, &r.diagnostics);
     if (!had_errors && r.HasErrors()) {
       r.summary.status = FitStatus::kRefused;
       r.summary.message = "refused: implausible result or unsupported terms (see diagnostics)";

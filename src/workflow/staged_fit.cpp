@@ -5,6 +5,7 @@
 #include "magcal/core/error.h"
 #include "magcal/io/sha256.h"
 #include "magcal/io/units.h"
+#include "magcal/workflow/calibration_json.h"
 
 namespace magcal::workflow {
 namespace {
@@ -163,15 +164,25 @@ Eigen::MatrixXd AlignPriorCovariance(const Eigen::MatrixXd& covariance,
 }
 
 StagedFit PrepareStagedFit(const std::string& prior_file, const FixRequest& request,
-                           const Dataset& data, const std::vector<std::string>& channel_units,
-                           FitOptions* fit) {
+                           const std::vector<std::string>& channels,
+                           const std::vector<std::string>& channel_units, FitOptions* fit) {
+  if (prior_file.empty()) return PrepareStagedFit(nullptr, "", request, channels, channel_units, fit);
+  const CalibrationFile prior = ReadCalibrationJson(prior_file);
+  StagedFit out = PrepareStagedFit(&prior, prior_file, request, channels, channel_units, fit);
+  out.record.prior_sha256 = prior_file == "-" ? "" : io::Sha256HexOfFile(prior_file);
+  return out;
+}
+
+StagedFit PrepareStagedFit(const CalibrationFile* prior_calibration, const std::string& prior_file,
+                           const FixRequest& request, const std::vector<std::string>& channels,
+                           const std::vector<std::string>& channel_units, FitOptions* fit) {
   StagedFit out;
   StagedFitRecord& rec = out.record;
   rec.hold = request.hold;
   rec.fixed = request.fixed;
   fit->hold = request.hold;
   fit->fixed = request.fixed;
-  if (prior_file.empty()) {
+  if (prior_calibration == nullptr) {
     if (request.hold.Any()) {
       out.warnings.push_back("--fix " + ToString(request.hold) +
                              " without --prior holds them at nominal values (scale 1, angles 0, "
@@ -180,12 +191,11 @@ StagedFit PrepareStagedFit(const std::string& prior_file, const FixRequest& requ
     return out;
   }
 
-  const CalibrationFile prior = ReadCalibrationJson(prior_file);
+  const CalibrationFile& prior = *prior_calibration;
   const FitResult& level = prior.Selected();
-  AlignedPrior aligned = AlignPrior(prior, data.aux_names, channel_units, prior_file);
+  AlignedPrior aligned = AlignPrior(prior, channels, channel_units, prior_file);
   fit->prior = aligned.model;
   rec.prior_file = prior_file;
-  rec.prior_sha256 = prior_file == "-" ? "" : io::Sha256HexOfFile(prior_file);
   rec.prior_level = std::string(ToString(level.level));
   rec.dropped_prior_channels = aligned.dropped;
   rec.channels_not_in_prior = aligned.not_in_prior;

@@ -16,7 +16,7 @@
 #include "magcal/report/report.h"
 #include "magcal/report/summary.h"
 #include "magcal/sim/simulator.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 #include "magcal/workflow/cross_validation.h"
 #include "report_test_util.h"
 

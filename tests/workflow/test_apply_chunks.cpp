@@ -15,7 +15,7 @@
 #include "magcal/sim/simulator.h"
 #include "magcal/workflow/apply.h"
 #include "magcal/workflow/calibration_bins.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 #include "magcal/workflow/simulated_csv.h"
 
 namespace magcal::workflow {

@@ -7,7 +7,7 @@
 #include "magcal/io/csv_reader.h"
 #include "magcal/sim/simulator.h"
 #include "magcal/workflow/apply.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 #include "magcal/workflow/cross_validation.h"
 #include "magcal/workflow/dataset_reader.h"
 #include "magcal/workflow/simulated_csv.h"

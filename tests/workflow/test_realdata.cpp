@@ -187,7 +187,7 @@ TEST(RealData, NearlyConstantCurrentIsFlaggedAndKeptOutOfTheSelection) {
   FitOptions fo;
   fo.level = ModelLevel::kFull;
   std::vector<FitResult> levels = CompareModelLevels(L.data, fo);
-  AddPlausibilityDiagnostics(L.data, L.meta, &levels);
+  AddPlausibilityDiagnostics(DataSpread::Of(L.data), L.meta, &levels);
   const FitResult& full = levels.back();
   ASSERT_EQ(full.level, ModelLevel::kFull);
   bool flagged = false;
@@ -220,7 +220,7 @@ TEST(RealData, ScaleFarFromOneNamesTheUnit) {
   FitOptions fo;
   fo.level = ModelLevel::kConstant;
   std::vector<FitResult> levels{Calibrate(L.data, fo)};
-  AddPlausibilityDiagnostics(L.data, L.meta, &levels);
+  AddPlausibilityDiagnostics(DataSpread::Of(L.data), L.meta, &levels);
   std::string msg;
   for (const auto& dg : levels[0].diagnostics) {
     if (dg.code == "implausible_scale") msg = dg.message;
@@ -353,7 +353,7 @@ TEST(RealData, ExportsConvertTheChannelUnitToTheAutopilots) {
     FitOptions fo;
     fo.level = ModelLevel::kFull;
     std::vector<FitResult> levels{Calibrate(L.data, fo)};
-    AddPlausibilityDiagnostics(L.data, L.meta, &levels);
+    AddPlausibilityDiagnostics(DataSpread::Of(L.data), L.meta, &levels);
     return MakeCalibrationFile(L.meta, std::move(levels), 0);
   };
   const CalibrationFile ma = fit("i_bat [mA]", 1000.0);

@@ -32,6 +32,10 @@ inline constexpr ModelLevel kModelLevels[] = {ModelLevel::kBias, ModelLevel::kBi
                                               ModelLevel::kConstant, ModelLevel::kFull};
 /// Parses the names above (throws InputError on anything else).
 ModelLevel ParseModelLevel(std::string_view name);
+/// The default level of data with `num_channels` telemetry channels: full (the bias varies with
+/// the channels) with channels, else constant. The one home of that rule (CLI, Python, Dask,
+/// validate, report, track).
+ModelLevel DefaultLevel(int num_channels);
 
 /// Where the reference magnitude R comes from.
 enum class ReferenceMode {

@@ -95,6 +95,7 @@ struct PartialSums {
   double sum_weighted_r2 = 0.0;  ///< Σρ'r² (nT²)
 
   // kFinal
+  /// ref_ss: ΣR² over the selected samples, in kData too (the plausibility checks' RMS |B|).
   double ss_all = 0.0, ss_inliers = 0.0, ss_before = 0.0, ref_ss = 0.0;  ///< nT²
   Eigen::Index num_inliers = 0;
   std::vector<Eigen::Index> outliers;  ///< global indices

@@ -11,7 +11,7 @@
 #include "magcal/core/progress.h"
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/csv_reader.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 
 namespace magcal::workflow {
 

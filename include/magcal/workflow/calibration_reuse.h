@@ -8,7 +8,7 @@
 
 #include "magcal/core/dataset.h"
 #include "magcal/estimation/calibrate.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 #include "magcal/workflow/dataset_reader.h"
 
 namespace magcal::workflow {

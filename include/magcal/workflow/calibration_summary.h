@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "magcal/estimation/model_selection.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 
 namespace magcal::workflow {
 
@@ -21,5 +21,9 @@ std::string FormatCalibrationSummary(const CalibrationFile& file);
 
 /// The accuracy table alone ("Resulting magnetometer accuracy": RMSE and the angle it subtends at 20 and 50 µT).
 std::string FormatAccuracyTable(const CalibrationFile& file);
+
+/// The estimated model terms of `level`, one line each (time shift, temperature scale, bias
+/// drift); "" when the level has none.
+std::string FormatModelTerms(const FitResult& level);
 
 }  // namespace magcal::workflow

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "magcal/core/dataset.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 
 namespace magcal::workflow {
 

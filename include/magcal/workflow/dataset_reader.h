@@ -14,7 +14,7 @@
 #include "magcal/core/progress.h"
 #include "magcal/estimation/vector_calibration.h"
 #include "magcal/io/line_numbers.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 
 namespace magcal::workflow {
 
@@ -125,6 +125,13 @@ struct LoadedDataset {
 /// one without data rows, two different rows at the same time, or a telemetry merge that leaves
 /// no sample.
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options);
+
+/// The plausibility of the reference's unit (DatasetOptions::check_units): a constant (nT) or the
+/// median of a reference column outside the range of the Earth's field (units.h) is refused
+/// (InputError naming `source` and what to do). Every reader of a data set runs it: CSV, flight
+/// logs, and the calibrate job on samples given in memory.
+void CheckReferenceUnit(const DatasetOptions& options, const DatasetView& data,
+                        const std::string& source);
 
 /// The options a calibration file records about how its data were read (columns, units,
 /// channels and their units, time base, telemetry merge, reference), for reading another data

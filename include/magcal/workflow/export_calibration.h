@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "magcal/realtime/export.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 
 namespace magcal::workflow {
 

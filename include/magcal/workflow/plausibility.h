@@ -9,7 +9,8 @@
 
 #include "magcal/core/dataset.h"
 #include "magcal/estimation/calibrate.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/estimation/partial_sums.h"
+#include "magcal/workflow/calibration_file.h"
 
 namespace magcal::workflow {
 
@@ -19,7 +20,7 @@ namespace plausibility_thresholds {
 /// kScaleWarn]: warning; outside [1/kScaleError, kScaleError]: error.
 constexpr double kScaleWarn = 1.25;
 constexpr double kScaleError = 2.0;
-/// RMSE after calibration as a fraction of the median reference |B|: warning above
+/// RMSE after calibration as a fraction of the RMS reference |B|: warning above
 /// kResidualWarn, error above kResidualError (no sensor calibrated against a right reference
 /// keeps 15 % of |B| as residual).
 constexpr double kResidualWarn = 0.03;
@@ -33,9 +34,20 @@ constexpr double kExcitationWarn = 0.2;
 constexpr double kSignificance = 3.0;
 }  // namespace plausibility_thresholds
 
-/// Adds the plausibility diagnostics to every level of `levels` fitted on `data` (read as
-/// `meta` says), and marks a level with a new error refused (FitStatus::kRefused).
-void AddPlausibilityDiagnostics(const Dataset& data, const CalibrationMetadata& meta,
+/// What the checks need of the data: the RMS reference |B| (nT; 0 without a reference) and each
+/// channel's mean, standard deviation and RMS over the samples (own units). From the samples,
+/// or from a kData pass of the partial sums (magcal.dask): the same numbers to rounding.
+struct DataSpread {
+  double reference_rms_nT = 0.0;
+  Eigen::VectorXd channel_mean, channel_sd, channel_rms;
+  static DataSpread Of(const DatasetView& data);
+  static DataSpread Of(const PartialSums& data_pass);
+};
+
+/// Adds the plausibility diagnostics to every usable level of `levels` fitted on data of
+/// `spread` (read as `meta` says), and marks a level with a new error refused
+/// (FitStatus::kRefused).
+void AddPlausibilityDiagnostics(const DataSpread& spread, const CalibrationMetadata& meta,
                                 std::vector<FitResult>* levels);
 
 }  // namespace magcal::workflow

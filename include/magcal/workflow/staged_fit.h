@@ -9,7 +9,7 @@
 
 #include "magcal/core/dataset.h"
 #include "magcal/estimation/calibrate.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/calibration_file.h"
 
 namespace magcal::workflow {
 
@@ -60,12 +60,17 @@ struct StagedFit {
   std::vector<std::string> warnings;  ///< one sentence each, for the user
 };
 /// Sets `fit`'s prior, hold and fixed from the prior calibration file `prior_file` ("" = none)
-/// and `request`, for `data` with `channel_units` (the loaded metadata's). Warns about dropped
+/// and `request`, for data with the telemetry `channels` and `channel_units` (the loaded metadata's). Warns about dropped
 /// channels, channels the prior lacks where S is held, a prior fitted with an unknown constant
 /// reference whose scale is held, and a prior nothing takes values from. Throws InputError for
 /// an unreadable prior (naming the file).
 StagedFit PrepareStagedFit(const std::string& prior_file, const FixRequest& request,
-                           const Dataset& data, const std::vector<std::string>& channel_units,
-                           FitOptions* fit);
+                           const std::vector<std::string>& channels,
+                           const std::vector<std::string>& channel_units, FitOptions* fit);
+/// As above with the prior given in memory (nullptr: none), named `prior_name` in warnings and
+/// in the record (whose prior_sha256 is left empty).
+StagedFit PrepareStagedFit(const CalibrationFile* prior, const std::string& prior_name,
+                           const FixRequest& request, const std::vector<std::string>& channels,
+                           const std::vector<std::string>& channel_units, FitOptions* fit);
 
 }  // namespace magcal::workflow

@@ -1,0 +1,281 @@
+#include "magcal/workflow/calibrate/calibrate_job.h"
+
+#include <algorithm>
+#include <optional>
+#include <thread>
+#include <utility>
+
+#include "magcal/estimation/binned_fit.h"
+#include "magcal/estimation/model_selection.h"
+#include "magcal/estimation/vector_calibration.h"
+#include "magcal/workflow/calibration_bins.h"
+#include "magcal/workflow/calibration_summary.h"
+#include "magcal/workflow/plausibility.h"
+#include "magcal/workflow/staged_fit.h"
+#include "../spaced_median.h"
+
+namespace magcal::workflow {
+namespace {
+
+/// The fit options of a request for data with `channels`, `reference` the data's reference
+/// mode; the staged fit's record and warnings beside them.
+struct PreparedFit {
+  FitOptions fit;
+  StagedFitRecord staged;
+  std::vector<std::string> warnings;
+};
+
+int ThreadsOf(int requested) {
+  if (requested > 0) return requested;
+  return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 256u));
+}
+
+FixRequest ParseFix(const CalibrateRequest& r) {
+  try {
+    return ParseFixItems(r.fix);
+  } catch (const InputError& e) {
+    throw RequestError("fix", e.message());
+  }
+}
+
+/// The prior and the held parameters; unknown names are refused listing the valid ones.
+void PrepareStaged(const CalibrateRequest& r, const std::vector<std::string>& channels,
+                   const std::vector<std::string>& channel_units, PreparedFit* p) {
+  if (!r.staged()) return;
+  const FixRequest fix = ParseFix(r);
+  const std::vector<std::string> unknown = UnknownFixedNames(fix, channels);
+  if (!unknown.empty()) {
+    std::string valid = "scale, angles, shape, bias, channels";
+    for (const auto& n : FixableParameterNames(channels)) valid += ", " + n;
+    throw RequestError("fix", "'" + unknown.front() +
+                                  "' is neither a parameter group nor a parameter of this model; "
+                                  "valid: " +
+                                  valid);
+  }
+  StagedFit st =
+      r.prior_calibration
+          ? PrepareStagedFit(&*r.prior_calibration, r.prior.empty() ? "the prior" : r.prior, fix,
+                             channels, channel_units, &p->fit)
+          : PrepareStagedFit(r.prior, fix, channels, channel_units, &p->fit);
+  p->staged = std::move(st.record);
+  p->warnings = std::move(st.warnings);
+}
+
+PreparedFit Prepare(const CalibrateRequest& r, const CalibrationMetadata& meta, int channels,
+                    bool has_reference) {
+  PreparedFit p;
+  p.fit = r.fit;
+  p.fit.prior.reset();
+  p.fit.hold = {};
+  p.fit.fixed.clear();
+  p.fit.level = r.FitLevel(channels);
+  p.fit.reference = has_reference && meta.reference_source != ReferenceSource::kUnknownConstant
+                        ? ReferenceMode::kGiven
+                        : ReferenceMode::kUnknownConstant;
+  p.fit.num_threads = ThreadsOf(r.fit.num_threads);
+  PrepareStaged(r, meta.channel_names, meta.channel_units, &p);
+  std::string why;
+  if (!p.fit.IsValid(&why)) throw RequestError(r.staged() ? "fix" : "options", why);
+  return p;
+}
+
+/// The vector fit (one level or the ladder), on a data set with its attitude.
+std::vector<FitResult> FitVector(const CalibrateRequest& r, const LoadedDataset& loaded,
+                                 const FitOptions& fit) {
+  if (loaded.attitude.size() == 0) {
+    throw RequestError("vector", "needs the attitude of each sample (`attitude_columns`)");
+  }
+  VectorFitOptions vo;
+  vo.scalar = fit;
+  vo.mismatch_ratio = r.vector_mismatch_ratio;
+  vo.noise_ratio = r.vector_noise_ratio;
+  std::string why;
+  if (!vo.IsValid(&why)) throw RequestError("vector", why);
+  if (!r.every_level()) return {CalibrateVector(loaded.data, loaded.attitude, vo).fit};
+  std::vector<FitResult> out;
+  for (VectorFitResult& v : CompareVectorLevels(loaded.data, loaded.attitude, vo)) {
+    out.push_back(std::move(v.fit));
+  }
+  return out;
+}
+
+/// The binned fit; the bin column was taken out of the channels (`column`).
+CalibrationBins FitBinned(const CalibrateRequest& r, const LoadedDataset& loaded,
+                          const Eigen::VectorXd& column, const FitOptions& fit,
+                          std::vector<FitResult>* levels) {
+  BinSpec spec;
+  if (!r.bins.empty()) {
+    spec = BinSpec::Parse(r.bins);
+  } else {
+    spec.kind = BinKind::kColumn;
+    spec.column = r.bin_column.empty() ? "bins" : r.bin_column;
+  }
+  BinnedFitOptions bo;
+  bo.fit = fit;
+  bo.per_bin = ParseParameterGroups(r.per_bin);
+  std::string why;
+  if (!bo.IsValid(&why)) throw RequestError("per_bin", why);
+  const BinAssignment bins = AssignDatasetBins(loaded.data, spec, column);
+  const BinnedFitResult result = CalibrateBinned(loaded.data, bins, bo);
+  levels->push_back(result.fit);
+  return CalibrationBins::FromFit(result);
+}
+
+/// The readers' unit checks (DatasetOptions::check_units) for samples given in memory (nT): the
+/// median |raw| and the reference.
+void CheckUnits(const CalibrateRequest& r, const DatasetView& d) {
+  if (!r.data.check_units || d.size() == 0) return;
+  const std::string source(d.source);
+  const double median = detail::MedianOfSpaced(static_cast<std::size_t>(d.size()), [&](std::size_t j) {
+    return d.raw_nT.col(static_cast<Eigen::Index>(j)).norm();
+  });
+  io::CheckFieldMagnitude(median, io::FieldUnit::kNanotesla, 0.0, source);
+  CheckReferenceUnit(r.data, d, source);
+}
+
+/// The unit checks through the sums (no median there): the mean |raw| and the RMS reference.
+void CheckUnitsFromSums(const CalibrateRequest& r, const PartialSums& data_pass,
+                        const DataSpread& spread) {
+  if (!r.data.check_units || data_pass.count == 0) return;
+  const double n = static_cast<double>(data_pass.count);
+  io::CheckFieldMagnitude(data_pass.sum_raw_norm_nT / n, io::FieldUnit::kNanotesla, 0.0,
+                          "the partitions");
+  if (r.data.reference == ReferenceSource::kColumn || r.data.reference == ReferenceSource::kConstant) {
+    io::CheckReferenceMagnitude(spread.reference_rms_nT, "the reference (" + r.data.ref_column + ")",
+                                "give the reference in nT (48 uT is 48000)", "the partitions");
+  }
+}
+
+/// Plausibility, the calibration file, the summary and the usable decision.
+CalibrateOutcome Finish(const CalibrateRequest& r, const DataSpread& spread,
+                        const CalibrationMetadata& meta, std::vector<FitResult> levels,
+                        std::optional<CalibrationBins> bins, PreparedFit prepared) {
+  AddPlausibilityDiagnostics(spread, meta, &levels);
+  CalibrateOutcome out;
+  out.file = MakeCalibrationFile(meta, std::move(levels), r.every_level() ? -1 : 0);
+  out.file.meta.staged = std::move(prepared.staged);
+  out.file.bins = std::move(bins);
+  out.warnings = std::move(prepared.warnings);
+  out.summary = FormatCalibrationSummary(out.file) + FormatModelTerms(out.file.Selected());
+  if (out.file.bins) out.summary += FormatBinsTable(*out.file.bins, out.file.meta.channel_names);
+  out.usable = SelectBestLevel(out.file.levels) >= 0;
+  if (!out.usable) {
+    const FitResult& s = out.file.Selected();
+    out.refusal = "the fit was " + std::string(ToString(s.summary.status)) +
+                  (s.HasErrors() ? " with errors (see the diagnostics)" : "");
+  }
+  return out;
+}
+
+}  // namespace
+
+CalibrateOutcome RunCalibrate(const CalibrateRequest& request) {
+  request.Validate();
+  DatasetOptions options = request.data;
+  if (!request.bin_column.empty()) {  // read as a channel, taken out before the fit
+    options.aux_columns.push_back(request.bin_column);
+    if (!options.aux_units.empty()) options.aux_units.push_back("");
+  }
+  LoadedDataset loaded = LoadDataset(request.input, options);
+  std::vector<std::string> warnings = loaded.warnings, notes = loaded.notes;
+  CalibrateOutcome out = RunCalibrate(request, std::move(loaded));
+  warnings.insert(warnings.end(), out.warnings.begin(), out.warnings.end());
+  out.warnings = std::move(warnings);
+  out.notes = std::move(notes);
+  return out;
+}
+
+CalibrateOutcome RunCalibrate(const CalibrateRequest& request, LoadedDataset loaded) {
+  request.Validate();
+  if (request.input.empty()) CheckUnits(request, loaded.data);  // a reader checked a file's
+  Eigen::VectorXd column;
+  if (!request.bin_column.empty()) column = TakeChannel(&loaded, request.bin_column);
+  if (request.bin_values) {
+    if (request.bin_values->size() != loaded.data.size()) {
+      throw RequestError("bins", "has " + std::to_string(request.bin_values->size()) +
+                                     " values for " + std::to_string(loaded.data.size()) +
+                                     " samples");
+    }
+    column = *request.bin_values;
+  }
+  loaded.meta.channel_names = loaded.data.aux_names;
+  if (loaded.meta.channel_units.size() != loaded.meta.channel_names.size()) {
+    loaded.meta.channel_units.resize(loaded.meta.channel_names.size());
+  }
+  PreparedFit p =
+      Prepare(request, loaded.meta, loaded.data.num_channels(), loaded.data.has_reference());
+  std::vector<FitResult> levels;
+  std::optional<CalibrationBins> bins;
+  if (request.vector) {
+    levels = FitVector(request, loaded, p.fit);
+  } else if (request.binned()) {
+    bins = FitBinned(request, loaded, column, p.fit, &levels);
+  } else if (request.every_level()) {
+    levels = CompareModelLevels(loaded.data, p.fit);
+  } else {
+    levels.push_back(Calibrate(loaded.data, p.fit));
+  }
+  return Finish(request, DataSpread::Of(loaded.data), loaded.meta, std::move(levels),
+                std::move(bins), std::move(p));
+}
+
+CalibrateOutcome RunCalibrate(const CalibrateRequest& request, const DatasetView& samples,
+                              const CalibrationMetadata& meta) {
+  if (request.vector || request.binned()) {
+    LoadedDataset loaded;
+    loaded.data = samples.ToDataset();
+    loaded.meta = meta;
+    return RunCalibrate(request, std::move(loaded));
+  }
+  request.Validate();
+  CheckUnits(request, samples);
+  CalibrationMetadata m = meta;
+  m.channel_names = samples.aux_names;
+  m.channel_units.resize(m.channel_names.size());
+  PreparedFit p = Prepare(request, m, samples.num_channels(), samples.has_reference());
+  std::vector<FitResult> levels;
+  if (request.every_level()) {
+    levels = CompareModelLevels(samples, p.fit);
+  } else {
+    levels.push_back(Calibrate(samples, p.fit));
+  }
+  return Finish(request, DataSpread::Of(samples), m, std::move(levels), std::nullopt,
+                std::move(p));
+}
+
+CalibrateOutcome RunCalibrateFromSums(const CalibrateRequest& request, const SumFunction& sums,
+                                      const CalibrationMetadata& meta) {
+  request.Validate();
+  const char* needs_samples = request.vector                     ? "vector"
+                              : request.binned()                 ? "bins"
+                              : request.fit.estimate_time_shift  ? "time_shift"
+                              : request.fit.estimate_temperature_scale ? "temperature_scale"
+                              : request.fit.estimate_bias_drift  ? "drift"
+                                                                 : nullptr;
+  if (needs_samples != nullptr) {
+    throw RequestError(needs_samples,
+                       "is not fitted through partial sums yet: it needs the samples in one "
+                       "process (the time shift interpolates neighbouring samples that cross "
+                       "chunk boundaries); fit it in memory (magcal.calibrate)");
+  }
+  const bool has_reference = meta.reference_source != ReferenceSource::kUnknownConstant;
+  const int k = static_cast<int>(meta.channel_names.size());
+  PreparedFit p = Prepare(request, meta, k, has_reference);
+  std::vector<FitResult> levels;
+  if (request.every_level()) {
+    levels = CompareModelLevelsFromSums(sums, meta.channel_names, p.fit);
+  } else {
+    levels.push_back(CalibrateFromSums(sums, meta.channel_names, p.fit));
+  }
+  SumRequest data_pass;
+  data_pass.pass = SumPass::kData;
+  data_pass.level = p.fit.level;
+  data_pass.reference = p.fit.reference;
+  data_pass.num_channels = k;
+  const PartialSums data_sums = sums(data_pass);
+  const DataSpread spread = DataSpread::Of(data_sums);
+  CheckUnitsFromSums(request, data_sums, spread);
+  return Finish(request, spread, meta, std::move(levels), std::nullopt, std::move(p));
+}
+
+}  // namespace magcal::workflow
