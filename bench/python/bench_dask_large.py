@@ -49,8 +49,7 @@ def main():
     t0 = time.perf_counter()
     problem = mdask.DistributedProblem(chunks, persist=not args.no_persist)
     t_gen = time.perf_counter() - t0
-    fit = magcal.calibrate_from_sums(problem.sums, [f"u{j}" for j in range(4)],
-                                     magcal.fit_options("full"))
+    fit = magcal.calibrate_sums(problem.sums, [f"u{j}" for j in range(4)], level="full")
     wall = time.perf_counter() - t0
     peaks = client.run(peak_rss_mib)
     now = client.run(rss_now_mib)
@@ -93,8 +92,7 @@ def main():
                 total = s if total is None else total + s
             return total
         t1 = time.perf_counter()
-        single = magcal.calibrate_from_sums(sums, local[0].channel_names,
-                                            magcal.fit_options("full"))
+        single = magcal.calibrate_sums(sums, local[0].channel_names, level="full")
         t_fit = time.perf_counter() - t1
         rel = np.max(np.abs(single.parameters - fit.parameters) / np.abs(fit.parameters))
         print(f"single process: generation {t_gen:.1f} s, fit {t_fit:.1f} s, "

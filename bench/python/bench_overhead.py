@@ -44,16 +44,17 @@ def peak_growth_mib(fn):
 
 
 def bench_calibrate(n: int, k: int, repeats: int, layout: str = "C (N,3)"):
-    """CPU times (s) of magcal.calibrate on the arrays and of the C++ Calibrate() on a Dataset
-    holding the same data (the engine alone), alternating the order of the two."""
+    """CPU times (s) of magcal.calibrate on the arrays and of the C++ calibrate job on a Dataset
+    holding the same data (the library alone: one copy of the Dataset, the fit, the checks),
+    alternating the order of the two."""
     raw, u, ref = synthetic.chunk(1, n, k)
     if layout == "C (3,N)":  # each axis contiguous: another memory layout than the Dataset's
         raw, u = np.ascontiguousarray(raw.T), np.ascontiguousarray(u.T)
     names = [f"u{j}" for j in range(k)]
     ds = magcal.make_dataset(raw, u, reference_nT=ref, channel_names=names)
-    opts = magcal.fit_options("full")
+    req = magcal.calibrate_request(level="full")
     a = magcal.calibrate(raw, u, reference_nT=ref, channel_names=names)  # warm-up
-    b = magcal._magcal.calibrate_dataset(ds, "full", opts)
+    b = magcal._magcal.run_calibrate_dataset(req, ds, "column")
     assert np.array_equal(a.parameters, b.parameters)  # the same fit, bit for bit
     # CPU time (process_time: this process, user + system), not wall time: the machine is
     # shared, and wall time measures the other jobs as much as this one.
@@ -65,7 +66,7 @@ def bench_calibrate(n: int, k: int, repeats: int, layout: str = "C (N,3)"):
                 magcal.calibrate(raw, u, reference_nT=ref, channel_names=names)
                 py_cpu.append(time.process_time() - t0)
             else:
-                magcal._magcal.calibrate_dataset(ds, "full", opts)  # the C++ Calibrate() alone
+                magcal._magcal.run_calibrate_dataset(req, ds, "column")  # the C++ job alone
                 cpp_cpu.append(time.process_time() - t0)
     return py_cpu, cpp_cpu
 

@@ -29,8 +29,8 @@ else:
     print(f"simulated {data.size} samples, noise floor {sim.noise_floor_nT:.1f} nT per axis")
 
 # %% 2. Calibrate every model level and pick the best by BIC
-fits = magcal.calibrate(data=data, level="all")
-best = fits[magcal.select_best_level(fits)]
+outcome = magcal.calibrate(data=data, level="all")   # the calibrate job, as `magcal calibrate`
+fits, best = outcome.levels, outcome.selected
 print(f"\n{'level':<11} {'RMSE nT':>9} {'hold-out nT':>12} {'BIC':>12}  status")
 for f in fits:
     print(f"{f.level:<11} {f.rmse_after_nT:9.1f} {f.holdout_rmse_nT:12.1f} {f.bic:12.1f}  {f.status}")
@@ -57,7 +57,7 @@ if data.reference_nT is not None:
     print(f"\n|B| residual after correction: RMS {np.sqrt(np.mean(resid ** 2)):.1f} nT")
 
 # %% 5. Save the calibration (the CLI's JSON) and export it for flight software
-magcal.write_calibration("calibration.json", fits)
+magcal.write_calibration("calibration.json", outcome)
 print(magcal.export(best, "c-header")[:200], "...")
 
 # %% 6. Optional plot

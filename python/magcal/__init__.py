@@ -46,8 +46,6 @@ from ._magcal import (  # noqa: F401  (re-exported)
     accumulate_chunk,
     angular_accuracy_deg,
     align_prior_channels,
-    calibrate_from_sums,
-    compare_levels_from_sums,
     calibration_from_json,
     decimal_year,
     default_truth,
@@ -229,23 +227,6 @@ def fit_options(level: str = "full", *, reference: str = "given", loss: str = "s
                                estimate_bias_drift, bias_drift_reference_time_s)
 
 
-_STAGING = ("hold", "fixed", "estimate_time_shift", "time_shift_max_s",
-            "time_shift_grid_points", "temperature_channel", "estimate_temperature_scale",
-            "temperature_reference_degC", "estimate_bias_drift", "bias_drift_reference_time_s")
-
-
-def _prior_for(prior, data_channels):
-    """A prior calibration (FitResult, CalibrationFile, SensorModel) aligned by channel name to
-    the data's channels."""
-    if prior is None:
-        return None
-    model, names = _model_and_names(prior)
-    if model.num_channels == 0 or (not names and model.num_channels == len(data_channels)):
-        return model
-    aligned, _dropped = align_prior_channels(model, names, list(data_channels))
-    return aligned
-
-
 def _fix_items(hold: str = "", fixed=None) -> list:
     """hold (comma list of groups) and fixed (see fit_options) as the request's fix items."""
     items = [hold] if hold else []
@@ -257,6 +238,8 @@ def _fix_items(hold: str = "", fixed=None) -> list:
 def _prior_file(prior, channel_names=()):
     """A prior (FitResult, CalibrationFile, SensorModel) as a CalibrationFile (None: none); a
     SensorModel's S columns are taken in the data's channel order (`channel_names`)."""
+    if isinstance(prior, CalibrateOutcome):
+        return prior.file
     if prior is None or isinstance(prior, CalibrationFile):
         return prior
     if isinstance(prior, FitResult):
@@ -438,14 +421,11 @@ def calibrate_file(path: str, *, progress=None, field_columns: Sequence[str] = (
     return _refused(_core.run_calibrate(request, progress))
 
 
-def _plain_options(level, k, has_ref, what, **kwargs):
-    """FitOptions of the plain model (no prior, hold, fixed or terms) for the vector and binned
-    fits; level None: full with channels, else constant."""
-    if level is None:
-        level = "full" if k > 0 else "constant"
-    if level == "all":
-        raise ValueError(f"{what} fits one level: give level, not 'all'")
-    return fit_options(level, reference="given" if has_ref else "unknown", **kwargs)
+def _as_dataset(raw_nT, channels, dataset_args) -> Dataset:
+    data = dataset_args.pop("data", None)
+    if isinstance(data, Dataset):
+        return data
+    return make_dataset(raw_nT, channels, data=data, **dataset_args)
 
 
 def calibrate_vector(raw_nT=None, channels=None, *, attitude, b_ref_nT,
@@ -453,10 +433,10 @@ def calibrate_vector(raw_nT=None, channels=None, *, attitude, b_ref_nT,
                      level: str | None = None, loss: str = "squared",
                      max_iterations: int = 50, threads: int = 1,
                      mismatch_ratio: float = 10.0, noise_ratio: float = 3.0,
-                     **dataset_args) -> VectorFitResult:
-    """Attitude-aided vector calibration (CalibrateVector(), the CLI's --vector): fits T, bias, S
-    and the alignment rotation θ (R_sensor_from_body = exp([θ]×)) to the vector residuals
-    T·R·B_body + bias + S·u − raw, B_body = R_body_from_ref·b_ref.
+                     progress=None, **dataset_args) -> CalibrateOutcome:
+    """Attitude-aided vector calibration: the calibrate job with vector=True (the CLI's
+    --vector): fits T, bias, S and the alignment rotation θ (R_sensor_from_body = exp([θ]×)) to
+    the vector residuals T·R·B_body + bias + S·u − raw, B_body = R_body_from_ref·b_ref.
 
     attitude: (N, 4) quaternion columns as the file gives them, read with attitude_convention
     (the CLI's --attitude-convention: comma list of scalar-first|scalar-last,
@@ -464,60 +444,63 @@ def calibrate_vector(raw_nT=None, channels=None, *, attitude, b_ref_nT,
     vehicle_attitude.q). b_ref_nT: (N, 3) reference field vectors (nT) in `frame` (the frame the
     attitude rotates the body into: "ned", "ecef", "teme"). The reference magnitude is |b_ref|
     unless reference_nT is given. Other inputs as make_dataset (raw, channels, times, data=...).
-    Returns a VectorFitResult: fit (FitResult; fit.alignment.rotation_rad and its 1σ),
-    misalignment_deg / misalignment_sigma_deg, the starting scalar fit; level "all": a list, one
-    per level up to full (constant without channels), compared by fit.bic.
+    Returns a CalibrateOutcome: .fit (the selected FitResult; fit.alignment.rotation_rad and its
+    1σ), .vector (its VectorFitResult: misalignment_deg, covariance_with_rotation, the scalar
+    start; also read through the outcome), .vector_levels for level "all" (one per level up to
+    full, constant without channels, compared by BIC).
     """
     b_ref = _arrays.rows3(b_ref_nT, "b_ref_nT")
     if dataset_args.get("reference_nT") is None and "model" not in dataset_args:
         dataset_args["reference_nT"] = _np.linalg.norm(b_ref, axis=1)
-    data = dataset_args.pop("data", None)
-    ds = data if isinstance(data, Dataset) else make_dataset(raw_nT, channels, data=data,
-                                                             **dataset_args)
+    ds = _as_dataset(raw_nT, channels, dataset_args)
+    request = calibrate_request(level=level, loss=loss, max_iterations=max_iterations,
+                                threads=threads, channel_names=ds.channel_names)
+    request.vector = True
+    request.vector_mismatch_ratio, request.vector_noise_ratio = mismatch_ratio, noise_ratio
     q = _np.ascontiguousarray(_np.asarray(attitude, dtype=_np.float64))
-    every = level == "all"
-    if every:
-        level = "full" if ds.num_channels > 0 else "constant"
-    opts = _plain_options(level, ds.num_channels, True, "calibrate_vector", loss=loss,
-                          max_iterations=max_iterations, threads=threads)
-    if every:
-        return _core._compare_vector_levels(ds, q, attitude_convention, b_ref, frame, opts,
-                                            mismatch_ratio, noise_ratio)
-    return _core._calibrate_vector(ds, q, attitude_convention, b_ref, frame, opts,
-                                   mismatch_ratio, noise_ratio)
+    return _refused(_core.run_calibrate_dataset(
+        request, ds, "column", attitude=q, convention=attitude_convention,
+        b_ref_nT=_np.ascontiguousarray(b_ref), frame=frame, progress=progress))
 
 
 def calibrate_binned(raw_nT=None, channels=None, *, bins="day", per_bin: str = "bias",
                      level: str | None = None, loss: str = "squared", max_iterations: int = 50,
-                     threads: int = 1, min_samples_per_parameter: float = 5.0,
-                     **dataset_args) -> BinnedFitResult:
-    """Joint fit of bins of samples (CalibrateBinned(), the CLI's --bins / --bin-column /
-    --per-bin): the per_bin groups (comma list of scale, angles, shape, bias, channels) are fitted
-    per bin, the level's other parameters shared by every bin; block elimination, never a dense
-    (bins × p)² system.
+                     threads: int = 1, progress=None, **dataset_args) -> CalibrateOutcome:
+    """Joint fit of bins of samples: the calibrate job with bins (the CLI's --bins /
+    --bin-column / --per-bin): the per_bin groups (comma list of scale, angles, shape, bias,
+    channels) are fitted per bin, the level's other parameters shared by every bin; block
+    elimination, never a dense (bins × p)² system.
 
     bins: "day", "week" (ISO), "month" (UTC), a number of days (e.g. 7 or "0.5"), all needing
     times; or an (N,) array of bin values (a pass or data-set id, the CLI's --bin-column).
-    Inputs as make_dataset. Returns a BinnedFitResult: fit (the joint FitResult), bins (each
-    bin's label, bounds, model and 1σ), bin_parameters / bin_sigma (bins, 9 + 3K).
+    Inputs as make_dataset. Returns a CalibrateOutcome: .fit (the joint FitResult), .binned (the
+    BinnedFitResult: each bin's label, bounds, model and 1σ, bin_parameters / bin_sigma (bins,
+    9 + 3K); also read through the outcome), .file (with the bins).
     """
-    data = dataset_args.pop("data", None)
-    ds = data if isinstance(data, Dataset) else make_dataset(raw_nT, channels, data=data,
-                                                             **dataset_args)
-    column = None
-    spec = ""
-    if isinstance(bins, str):
-        spec = bins
-    elif _np.ndim(bins) == 0:
-        spec = repr(float(bins))
-    else:
-        column = _np.ascontiguousarray(_np.asarray(bins, dtype=_np.float64).reshape(-1))
-    opts = _plain_options(level, ds.num_channels, ds.has_reference, "calibrate_binned", loss=loss,
-                          max_iterations=max_iterations, threads=threads)
-    return _core._calibrate_binned(ds, spec, column, per_bin, opts, min_samples_per_parameter)
+    ds = _as_dataset(raw_nT, channels, dataset_args)
+    request = calibrate_request(level=level, loss=loss, max_iterations=max_iterations,
+                                threads=threads, bins=bins, per_bin=per_bin,
+                                channel_names=ds.channel_names)
+    source = "column" if ds.has_reference else "unknown-constant"
+    return _refused(_core.run_calibrate_dataset(request, ds, source, progress=progress))
+
+
+def calibrate_sums(sums, channel_names: Sequence[str], *, reference: str = "column",
+                   **options) -> CalibrateOutcome:
+    """The calibrate job driven by `sums(SumRequest) -> PartialSums` (a map over chunks and a
+    reduction, e.g. on Dask; magcal.dask.calibrate builds one): the same outcome as
+    calibrate() on the concatenated data, to rounding. reference: "column" (each chunk has a
+    reference magnitude), "constant" or "unknown-constant". Fit keywords as calibrate()."""
+    request = calibrate_request(channel_names=channel_names, **options)
+    d = request.data
+    d.reference = reference
+    request.data = d
+    return _refused(_core.run_calibrate_sums(request, sums, list(channel_names), reference))
 
 
 def _model_and_names(calibration):
+    if isinstance(calibration, CalibrateOutcome):
+        calibration = calibration.file
     if isinstance(calibration, Corrector):
         return calibration.model, list(calibration.channel_names)
     if isinstance(calibration, CalibrationFile):
@@ -616,7 +599,13 @@ def simulate(**settings) -> SimulatedPass:
 def calibration_file(results, meta: CalibrationMetadata | None = None,
                      selected: int = -1) -> CalibrationFile:
     """A calibration file of one FitResult or a list (the best level selected unless given)."""
+    if isinstance(results, CalibrateOutcome):
+        if meta is None:
+            return results.file
+        # The job's levels with the metadata given (e.g. load_dataset's); the outcome unchanged.
+        return _core.make_calibration_file(meta, results.levels, results.selected_index)
     levels = [results] if isinstance(results, FitResult) else list(results)
+    levels = [r.selected if isinstance(r, CalibrateOutcome) else r for r in levels]
     if meta is None:
         meta = CalibrationMetadata()
         meta.channel_names = list(levels[0].channel_names) if levels else []
@@ -640,6 +629,8 @@ def export(calibration, format: str = "json", **options) -> str:
     """The calibration for flight software: "json", "c-header", "px4" or "ardupilot" (options:
     symbol_prefix, instance, compensation_channel, compensation_type, px4_battery_instance)."""
     model, names = _model_and_names(calibration)
+    if isinstance(calibration, CalibrateOutcome):
+        calibration = calibration.file
     if isinstance(calibration, CalibrationFile) and "channel_units" not in options:
         options["channel_units"] = list(calibration.meta.channel_units)  # as the CLI's export
     return _core.export_calibration(model, names, format, **options)
@@ -671,4 +662,35 @@ def _reduce_file(f: CalibrationFile):
 import copyreg as _copyreg  # noqa: E402
 
 _copyreg.pickle(FitResult, _reduce_fit)
+
+
+def _outcome_from(file_json, summary, warnings, notes, usable, refusal):
+    o = CalibrateOutcome()
+    o.file = _file_from_json(file_json)
+    o.summary, o.warnings, o.notes, o.usable, o.refusal = summary, warnings, notes, usable, refusal
+    return o
+
+
+def _reduce_outcome(o: CalibrateOutcome):
+    return _outcome_from, (o.file.to_json(), o.summary, list(o.warnings), list(o.notes),
+                           o.usable, o.refusal)
+
+
+_copyreg.pickle(CalibrateOutcome, _reduce_outcome)
+
+
+def _outcome_getattr(self, name):
+    # The estimator's result read through the outcome: a binned fit's (bin_parameters, ...), a
+    # vector fit's (misalignment_deg, ...), else the selected level's (model, sigma, status, ...).
+    if name.startswith("__"):
+        raise AttributeError(name)
+    for extra in (self.binned, self.vector):
+        if extra is not None and hasattr(extra, name):
+            return getattr(extra, name)
+    return getattr(self.selected, name)
+
+
+CalibrateOutcome.__getattr__ = _outcome_getattr
+CalibrateOutcome.fit = property(lambda self: self.selected,
+                                doc="the selected FitResult (as .selected)")
 _copyreg.pickle(CalibrationFile, _reduce_file)

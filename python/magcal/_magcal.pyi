@@ -1,7 +1,7 @@
 """Type stubs of the C++ extension magcal._magcal (units and frames in the names)."""
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -87,7 +87,127 @@ class Diagnostic:
     def to_dict(self) -> dict: ...
 
 
-class FitOptions: ...
+class FitOptions:
+    """Options of a fit (calibrate.h), read/write, the library's defaults."""
+    level: str
+    reference: str  # "given" or "unknown"
+    loss: str
+    loss_scale_nT: float
+    outlier_threshold_sigma: float
+    max_iterations: int
+    function_tolerance: float
+    parameter_tolerance: float
+    num_threads: int
+    start_from_identity: bool
+    prior: SensorModel | None
+    hold: str
+    estimate_time_shift: bool
+    time_shift_max_s: float
+    time_shift_grid_points: int
+    temperature_channel: str
+    estimate_temperature_scale: bool
+    temperature_reference_degC: float
+    estimate_bias_drift: bool
+    bias_drift_reference_time_s: float
+    def __init__(self) -> None: ...
+    def is_valid(self) -> tuple[bool, str]: ...
+
+
+class DatasetOptions:
+    """How to read a data set: the flags of `magcal calibrate` (dataset_reader.h)."""
+    field_columns: list[str]
+    units: str
+    counts_scale_nT: float
+    check_units: bool
+    time_column: str
+    time_units: str
+    time_offset: str
+    aux_columns: list[str]
+    aux_units: list[str]
+    telemetry_file: str
+    telemetry_time_column: str
+    max_gap_s: float
+    skip_bad_rows: bool
+    reference: str  # none, column, constant, unknown-constant, model
+    ref_column: str
+    ref_constant_nT: float
+    ref_model: str
+    tle_file: str
+    tle_satellite: str
+    tle_max_age_days: float
+    position_columns: list[str]
+    position_units: str
+    log_topic: str
+    log_instance: int
+    log_as_logged: bool
+    attitude_columns: list[str]
+    attitude_convention: str
+    attitude_frame: str
+    compute_checksum: bool
+    def __init__(self) -> None: ...
+    def is_valid(self) -> tuple[bool, str]: ...
+
+
+class CalibrateRequest:
+    """What the calibrate job needs besides the samples (calibrate_request.h)."""
+    input: str
+    data: DatasetOptions
+    level: str
+    fit: FitOptions
+    prior: str
+    prior_calibration: CalibrationFile | None
+    fix: list[str]
+    bins: str
+    bin_column: str
+    per_bin: str
+    bin_values: Array | None
+    vector: bool
+    vector_mismatch_ratio: float
+    vector_noise_ratio: float
+    def __init__(self) -> None: ...
+    def validate(self) -> None: ...
+
+
+class CalibrateOutcome:
+    """What the calibrate job returns (calibrate_job.h); the selected level's attributes (and a
+    vector or binned fit's) are read through it."""
+    file: CalibrationFile
+    summary: str
+    warnings: list[str]
+    notes: list[str]
+    usable: bool
+    refusal: str
+    levels: list[FitResult]
+    selected: FitResult
+    selected_index: int
+    fit: FitResult
+    vector_levels: list[VectorFitResult]
+    vector: VectorFitResult | None
+    binned: BinnedFitResult | None
+    def __getattr__(self, name: str) -> Any: ...
+
+
+MODEL_LEVELS: tuple[str, ...]
+MAX_CORRECTOR_CHANNELS: int
+def run_calibrate(request: CalibrateRequest,
+                  progress: Callable[[Progress], None] | None = None) -> CalibrateOutcome: ...
+def run_calibrate_arrays(request: CalibrateRequest, raw_nT: ArrayLike, channels: ArrayLike | None,
+                         channel_names: Sequence[str], reference_nT: ArrayLike | None,
+                         time_s: ArrayLike | None, source: str, reference_source: str,
+                         progress: Callable[[Progress], None] | None = None) -> CalibrateOutcome:
+    """The calibrate job on arrays read in place (DatasetView): float64 with non-negative
+    strides is not copied; anything else is converted once. GIL released during the fit."""
+def run_calibrate_dataset(request: CalibrateRequest, data: Dataset, reference_source: str,
+                          attitude: ArrayLike | None = None, convention: str = "",
+                          b_ref_nT: ArrayLike | None = None, frame: str = "ned",
+                          progress: Callable[[Progress], None] | None = None) -> CalibrateOutcome: ...
+def run_calibrate_sums(request: CalibrateRequest, sums: Callable[[SumRequest], PartialSums],
+                       channel_names: Sequence[str], reference_source: str) -> CalibrateOutcome: ...
+def truth_file(model: SensorModel, channels: Sequence[str],
+               channel_units: Sequence[str]) -> CalibrationFile: ...
+def choose_reference(options: DatasetOptions, ref_column: str, ref_constant_nT: float,
+                     ref_unknown: bool, ref_model: str) -> None: ...
+def default_level(num_channels: int) -> str: ...
 def _with_staging(options: FitOptions, prior: SensorModel | None, hold: str,
                   fixed: Sequence[tuple[str, float | None]], estimate_time_shift: bool,
                   time_shift_max_s: float, time_shift_grid_points: int,
@@ -171,24 +291,6 @@ class PartialSums:
 
 def accumulate_chunk(chunk: Dataset, offset: int, request: SumRequest,
                      threads: int = 1) -> PartialSums: ...
-def calibrate_from_sums(sums: Callable[[SumRequest], PartialSums], channel_names: Sequence[str],
-                        options: FitOptions) -> FitResult: ...
-def compare_levels_from_sums(sums: Callable[[SumRequest], PartialSums],
-                             channel_names: Sequence[str],
-                             options: FitOptions) -> list[FitResult]:
-    """CompareModelLevels() driven by `sums`: every level up to options' level (bias ... ),
-    each with its hold-out RMSE (nT); what calibrate(level="all") returns, from sums."""
-def calibrate_dataset(data: Dataset, level: str, options: FitOptions,
-                      progress: Callable[[Progress], None] | None = None) -> FitResult | list[FitResult]: ...
-def calibrate_arrays(raw_nT: ArrayLike, channels: ArrayLike | None, channel_names: Sequence[str],
-                     reference_nT: ArrayLike | None, time_s: ArrayLike | None, source: str,
-                     level: str, options: FitOptions,
-                     progress: Callable[[Progress], None] | None = None) -> FitResult | list[FitResult]:
-    """Calibrate() (CompareModelLevels() for level "all") on arrays read in place (the
-    library's DatasetView): raw_nT (N, 3) or (3, N) nT sensor frame, channels (N,), (N, K) or
-    (K, N) in their own units, reference_nT (N,) nT or None (unknown constant), time_s (N,)
-    Unix UTC s or None. float64 with non-negative strides (C or F order, slices, broadcast
-    constants) is not copied; anything else is converted once. GIL released during the fit."""
 def _array_layout(raw_nT: ArrayLike, channels: ArrayLike | None = None,
                   reference_nT: ArrayLike | None = None,
                   time_s: ArrayLike | None = None) -> dict[str, str]:
@@ -414,11 +516,4 @@ class BinnedFitResult:
     bin_sigma: Array  # (bins, 9 + 3K)
 
 
-def _calibrate_vector(data: Dataset, attitude: ArrayLike, convention: str, b_ref_nT: ArrayLike,
-                      frame: str, options: FitOptions, mismatch_ratio: float,
-                      noise_ratio: float) -> VectorFitResult: ...
-def _compare_vector_levels(data: Dataset, attitude: ArrayLike, convention: str,
-                           b_ref_nT: ArrayLike, frame: str, options: FitOptions,
-                           mismatch_ratio: float, noise_ratio: float) -> list[VectorFitResult]: ...
-def _calibrate_binned(data: Dataset, bins: str, column: ArrayLike | None, per_bin: str,
-                      options: FitOptions, min_samples_per_parameter: float) -> BinnedFitResult: ...
+

@@ -127,26 +127,6 @@ py::dict FitDict(const FitResult& r) {
   return out;
 }
 
-// Calibrate() (CompareModelLevels() for level "all") with the GIL released; `data` is a Dataset
-// or a DatasetView.
-template <class Data>
-py::object FitReleasingGil(const Data& data, const std::string& level, const FitOptions& options) {
-  if (level == "all") {
-    std::vector<FitResult> out;
-    {
-      py::gil_scoped_release release;
-      out = CompareModelLevels(data, options);
-    }
-    return py::cast(std::move(out));
-  }
-  FitResult r;
-  {
-    py::gil_scoped_release release;
-    r = Calibrate(data, options);
-  }
-  return py::cast(std::move(r));
-}
-
 }  // namespace
 
 void BindEstimation(py::module_& m) {
@@ -303,40 +283,6 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       "(prior with its S columns in the data's channel order, the prior channels dropped): a "
       "data channel the prior lacks gets S = 0.");
 
-  m.def(
-      "calibrate_dataset",
-      [](const Dataset& data, const std::string& level, FitOptions options,
-         const py::object& progress) -> py::object {
-        PythonProgress report(progress);
-        options.progress = report.Callback();
-        py::object out = FitReleasingGil(data, level, options);
-        report.Rethrow();
-        return out;
-      },
-      py::arg("data"), py::arg("level"), py::arg("options"), py::arg("progress") = py::none(),
-      "Calibrate() (or CompareModelLevels() for level 'all') on a Dataset; the GIL is released.");
-
-  m.def(
-      "calibrate_arrays",
-      [](const py::object& raw_nT, const py::object& channels,
-         std::vector<std::string> channel_names, const py::object& reference_nT,
-         const py::object& time_s, std::string source, const std::string& level, FitOptions options,
-         const py::object& progress) -> py::object {
-        const ArrayDataset arrays(raw_nT, channels, std::move(channel_names), reference_nT, time_s,
-                                  std::move(source));
-        PythonProgress report(progress);
-        options.progress = report.Callback();
-        py::object out = FitReleasingGil(arrays.View(), level, options);
-        report.Rethrow();
-        return out;
-      },
-      py::arg("raw_nT"), py::arg("channels"), py::arg("channel_names"), py::arg("reference_nT"),
-      py::arg("time_s"), py::arg("source"), py::arg("level"), py::arg("options"),
-      py::arg("progress") = py::none(),
-      "Calibrate() (CompareModelLevels() for level 'all') on numpy arrays read in place "
-      "(DatasetView): float64 with non-negative strides, (N, 3) or (3, N), C- or F-ordered, is "
-      "not copied; other dtypes are converted once. The GIL is released during the fit; do not "
-      "modify the arrays from another thread meanwhile.");
   m.def(
       "_array_layout",
       [](const py::object& raw_nT, const py::object& channels, const py::object& reference_nT,

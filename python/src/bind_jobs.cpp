@@ -119,6 +119,19 @@ void BindOutcome(py::module_& m) {
       .def_property_readonly(
           "selected", [](const O& o) { return o.file.Selected(); }, "the selected FitResult")
       .def_property_readonly("selected_index", [](const O& o) { return o.file.selected; })
+      .def_readwrite("vector_levels", &O::vector_levels,
+                     "each level's VectorFitResult (a vector fit; else [])")
+      .def_property_readonly(
+          "vector",
+          [](const O& o) -> py::object {
+            if (o.vector_levels.empty()) return py::none();
+            return py::cast(o.vector_levels[static_cast<std::size_t>(o.file.selected)]);
+          },
+          "the selected level's VectorFitResult (misalignment_deg, covariance_with_rotation, "
+          "the scalar start), or None")
+      .def_readwrite("binned", &O::binned,
+                     "the BinnedFitResult of a binned fit (bins, bin_parameters, bin_sigma), or "
+                     "None")
       .def("__repr__", [](const O& o) {
         const FitResult& s = o.file.Selected();
         return "<magcal.CalibrateOutcome " + std::to_string(o.file.levels.size()) +
@@ -209,8 +222,9 @@ void BindJobs(py::module_& m) {
       "run_calibrate_sums",
       [](const wf::CalibrateRequest& request, const SumFunction& sums,
          const std::vector<std::string>& channel_names, const std::string& reference_source) {
-        return wf::RunCalibrateFromSums(request, sums,
-                                        MetaOf("<partitions>", reference_source, channel_names));
+        const wf::CalibrationMetadata meta = MetaOf("<partitions>", reference_source, channel_names);
+        py::gil_scoped_release release;  // `sums` takes the GIL back while it runs
+        return wf::RunCalibrateFromSums(request, sums, meta);
       },
       py::arg("request"), py::arg("sums"), py::arg("channel_names"), py::arg("reference_source"),
       "The calibrate job through partial sums (`sums(SumRequest) -> PartialSums`, e.g. a Dask "

@@ -47,26 +47,6 @@ void BindPartialSums(py::module_& m) {
       "The sums of one chunk (first sample at global index `offset`) for a request; GIL "
       "released.");
 
-  m.def(
-      "calibrate_from_sums",
-      [](const std::function<PartialSums(const SumRequest&)>& sums,
-         const std::vector<std::string>& channel_names, const FitOptions& options) {
-        py::gil_scoped_release release;  // `sums` takes the GIL back while it runs
-        return CalibrateFromSums(sums, channel_names, options);
-      },
-      py::arg("sums"), py::arg("channel_names"), py::arg("options"),
-      "The fit Calibrate() makes, driven by `sums(request) -> PartialSums` (e.g. a Dask map "
-      "over partitions and a tree reduction).");
-  m.def(
-      "compare_levels_from_sums",
-      [](const std::function<PartialSums(const SumRequest&)>& sums,
-         const std::vector<std::string>& channel_names, const FitOptions& options) {
-        py::gil_scoped_release release;  // `sums` takes the GIL back while it runs
-        return CompareModelLevelsFromSums(sums, channel_names, options);
-      },
-      py::arg("sums"), py::arg("channel_names"), py::arg("options"),
-      "CompareModelLevels() driven by `sums`: every level up to options' level with its "
-      "hold-out RMSE (what magcal.calibrate(level='all') returns, from sums).");
 }
 
 }  // namespace magcal::python

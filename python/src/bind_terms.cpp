@@ -142,88 +142,10 @@ parameters estimated per bin.)doc")
       });
 }
 
-// The vector fit's options from the Python arguments; InputError if they are not usable.
-VectorFitOptions VectorOptions(const FitOptions& options, double mismatch_ratio,
-                               double noise_ratio) {
-  VectorFitOptions vo;
-  vo.scalar = options;
-  vo.mismatch_ratio = mismatch_ratio;
-  vo.noise_ratio = noise_ratio;
-  std::string why;
-  if (!vo.IsValid(&why)) throw InputError("vector fit options: " + why);
-  return vo;
-}
-
 }  // namespace
 
 void BindTerms(py::module_& m) {
   BindResults(m);
-  m.def(
-      "_calibrate_vector",
-      [](const Dataset& data, const Array& attitude, const std::string& convention,
-         const Array& b_ref_nT, const std::string& frame, const FitOptions& options,
-         double mismatch_ratio, double noise_ratio) {
-        const VectorFitOptions vo = VectorOptions(options, mismatch_ratio, noise_ratio);
-        const AttitudeReference att = MakeAttitude(attitude, convention, b_ref_nT, frame);
-        py::gil_scoped_release release;
-        return CalibrateVector(data, att, vo);
-      },
-      py::arg("data"), py::arg("attitude"), py::arg("convention"), py::arg("b_ref_nT"),
-      py::arg("frame"), py::arg("options"), py::arg("mismatch_ratio"), py::arg("noise_ratio"),
-      "CalibrateVector() (GIL released).");
-  m.def(
-      "_compare_vector_levels",
-      [](const Dataset& data, const Array& attitude, const std::string& convention,
-         const Array& b_ref_nT, const std::string& frame, const FitOptions& options,
-         double mismatch_ratio, double noise_ratio) {
-        const VectorFitOptions vo = VectorOptions(options, mismatch_ratio, noise_ratio);
-        const AttitudeReference att = MakeAttitude(attitude, convention, b_ref_nT, frame);
-        py::gil_scoped_release release;
-        return CompareVectorLevels(data, att, vo);
-      },
-      py::arg("data"), py::arg("attitude"), py::arg("convention"), py::arg("b_ref_nT"),
-      py::arg("frame"), py::arg("options"), py::arg("mismatch_ratio"), py::arg("noise_ratio"),
-      "CompareVectorLevels() (GIL released).");
-  m.def(
-      "_calibrate_binned",
-      [](const Dataset& data, const std::string& bins, const std::optional<Array>& column,
-         const std::string& per_bin, const FitOptions& options, double min_samples_per_parameter) {
-        BinnedFitOptions bo;
-        bo.fit = options;
-        bo.per_bin = ParseParameterGroups(per_bin);
-        bo.min_samples_per_parameter = min_samples_per_parameter;
-        std::string why;
-        if (!bo.IsValid(&why)) throw InputError("binned fit options: " + why);
-        BinAssignment assignment;
-        if (column) {
-          BinSpec spec;
-          spec.kind = BinKind::kColumn;
-          spec.column = bins.empty() ? "bin" : bins;
-          const Eigen::VectorXd values = Vec(*column, "bins");
-          if (values.size() != data.size()) {
-            throw InputError("bins has " + std::to_string(values.size()) +
-                             " values but the data have " + std::to_string(data.size()) +
-                             " samples");
-          }
-          assignment = AssignColumnBins(values, data.time_s, spec);
-        } else {
-          const BinSpec spec = BinSpec::Parse(bins);
-          if (spec.kind == BinKind::kColumn) {
-            throw InputError("bins '" + bins +
-                             "': expected day, week, month, a number of days, or an array of "
-                             "bin values (one per sample)");
-          }
-          if (data.time_s.size() != data.size()) {
-            throw InputError("time bins need the time of each sample (times)");
-          }
-          if (!spec.IsValid(&why)) throw InputError("bins: " + why);
-          assignment = AssignTimeBins(data.time_s, spec);
-        }
-        py::gil_scoped_release release;
-        return CalibrateBinned(data, assignment, bo);
-      },
-      py::arg("data"), py::arg("bins"), py::arg("column"), py::arg("per_bin"), py::arg("options"),
-      py::arg("min_samples_per_parameter"), "CalibrateBinned() (GIL released).");
 }
 
 }  // namespace magcal::python

@@ -53,7 +53,8 @@ def test_recovers_the_truth_within_3_sigma(sim_pass):
 
 def test_every_level_and_all(sim_pass):
     d = sim_pass.data
-    fits = magcal.calibrate(data=d, level="all")
+    outcome = magcal.calibrate(data=d, level="all")
+    fits = outcome.levels  # one result type whatever the level: every level inside it
     assert [f.level for f in fits] == list(magcal.LEVELS)
     assert all(f.holdout_rmse_nT > 0 for f in fits)
     assert fits[-1].rmse_after_nT < fits[0].rmse_after_nT
@@ -61,6 +62,7 @@ def test_every_level_and_all(sim_pass):
         single = magcal.calibrate(data=d, level=f.level)
         np.testing.assert_array_equal(single.parameters, f.parameters)
     assert magcal.select_best_level(fits) == 3
+    assert outcome.selected_index == 3 and outcome.selected.level == "full" and outcome.usable
 
 
 def test_constant_reference_equals_constant_array(sim_pass):
@@ -150,7 +152,7 @@ def test_gil_is_released_during_the_fit():
 
 def test_input_errors_are_value_errors_with_the_library_message(sim_pass):
     d = sim_pass.data
-    with pytest.raises(ValueError, match=r"unknown model level 'fancy' \(expected bias, bias-scale, constant or full\)"):
+    with pytest.raises(ValueError, match=r"level: 'fancy': expected bias, bias-scale, constant, full or all"):
         magcal.calibrate(d.raw_nT, reference_nT=d.reference_nT, level="fancy")
     with pytest.raises(ValueError, match="unknown loss function 'l1'"):
         magcal.calibrate(d.raw_nT, reference_nT=d.reference_nT, loss="l1")
@@ -210,5 +212,5 @@ def test_prior_hold_and_fixed_keep_their_values():
     assert fit.model.s_nT_per_unit[0, 1] == -400.0
     assert fit.estimated == [False] * 9 + [True, True, True, False, True, True]
     assert fit.sigma[:9].tolist() == [0.0] * 9
-    with pytest.raises(ValueError, match="cannot fix 'nonsense'"):
+    with pytest.raises(ValueError, match="fix: 'nonsense' is neither a parameter group nor a parameter of this model"):
         magcal.calibrate(raw, u, reference_nT=45000.0, fixed={"nonsense": 1.0})

@@ -114,8 +114,7 @@ def test_partitions_stay_on_their_workers(client, frame):
         "frame_args": dict(raw_columns=("bx_nT", "by_nT", "bz_nT"), channel_columns=CH,
                            reference_column="bref_nT", channel_names=None)})
     problem = mdask.DistributedProblem(chunks)
-    opts = magcal.fit_options("full")
-    fit = magcal.calibrate_from_sums(problem.sums, CH, opts)
+    fit = magcal.calibrate_sums(problem.sums, CH, level="full")
     assert fit.usable and problem.passes > 5 and problem.num_samples == len(frame)
     who = client.who_has(problem.futures)
     assert [list(who[f.key]) for f in problem.futures] == problem.homes  # never copied elsewhere
@@ -134,17 +133,17 @@ def same_ladder(dist, mem):
 def test_level_all_equals_in_memory(client, frame, loss):
     # Every level with its hold-out RMSE, as magcal.calibrate(level="all") fits them in memory.
     mem = magcal.calibrate(data=frame, channel_columns=CH, reference_column="bref_nT",
-                           level="all", loss=loss)
+                           level="all", loss=loss).levels
     assert len(mem) == 4 and all(np.isfinite(f.holdout_rmse_nT) for f in mem)
     dist = mdask.calibrate(dd.from_pandas(frame, npartitions=5), channel_columns=CH,
-                           reference_column="bref_nT", level="all", loss=loss)
+                           reference_column="bref_nT", level="all", loss=loss).levels
     same_ladder(dist, mem)
 
 
 def test_level_all_unknown_reference(client, frame):
     raw = frame[["bx_nT", "by_nT", "bz_nT"]].to_numpy()
-    mem = magcal.calibrate(raw, reference_nT="unknown", level="all")
-    dist = mdask.calibrate(raw_nT=da.from_array(raw, chunks=(700, 3)), level="all")
+    mem = magcal.calibrate(raw, reference_nT="unknown", level="all").levels
+    dist = mdask.calibrate(raw_nT=da.from_array(raw, chunks=(700, 3)), level="all").levels
     assert [f.level for f in mem] == ["bias", "bias-scale", "constant"]
     same_ladder(dist, mem)
 

@@ -24,8 +24,7 @@ def test_chunk_loop_equals_in_memory_fit(sim_pass):
             total = total + p
         return total
 
-    fit = magcal.calibrate_from_sums(sums, d.channel_names,
-                                     magcal.fit_options("full", loss="huber"))
+    fit = magcal.calibrate_sums(sums, d.channel_names, level="full", loss="huber")
     rel = np.abs(fit.parameters - mem.parameters) / np.abs(mem.parameters)
     assert rel.max() <= 1e-9
     assert fit.outliers == mem.outliers
@@ -34,8 +33,8 @@ def test_chunk_loop_equals_in_memory_fit(sim_pass):
 
 def test_sums_refuse_mismatch(sim_pass):
     d = sim_pass.data
-    opts = magcal.fit_options("full")
     with pytest.raises(ValueError, match="telemetry channels"):
-        magcal.calibrate_from_sums(lambda r: magcal.accumulate_chunk(d, 0, r), ["only_one"], opts)
+        magcal.calibrate_sums(lambda r: magcal.accumulate_chunk(d, 0, r), ["only_one"],
+                              level="full")
     with pytest.raises(ValueError, match="serialised"):
         magcal.PartialSums.from_vector(np.array([1.0, 2.0]))

@@ -67,7 +67,7 @@ def test_vector_fit_refuses_bad_input(misaligned):
 def test_vector_fit_at_every_level(misaligned):
     p = misaligned
     fits = magcal.calibrate_vector(data=p.data, attitude=p.q_teme_from_body,
-                                   b_ref_nT=p.b_teme_nT, frame="teme", level="all")
+                                   b_ref_nT=p.b_teme_nT, frame="teme", level="all").vector_levels
     assert [v.fit.level for v in fits] == list(magcal.LEVELS)
     assert magcal.select_best_level([v.fit for v in fits]) == 3
     rmse = [v.fit.alignment.vector_rmse_nT for v in fits]

@@ -82,8 +82,8 @@ def test_what_cannot_be_read_in_place_is_converted(pass_arrays, reference_fit):
 def test_level_all_on_arrays_equals_the_dataset_path(pass_arrays):
     raw, ch, ref, d = pass_arrays
     a = magcal.calibrate(np.asfortranarray(raw), ch, reference_nT=ref, channel_names=CHANNELS,
-                         level="all")
-    b = magcal.calibrate(data=d, level="all")
+                         level="all").levels
+    b = magcal.calibrate(data=d, level="all").levels
     assert [f.level for f in a] == [f.level for f in b]
     for x, y in zip(a, b):
         np.testing.assert_array_equal(x.parameters, y.parameters)

@@ -648,17 +648,14 @@ void Loader::Reference(Dataset& d) {
 /// constant given in µT) would otherwise be fitted into scale factors of ~1000.
 }  // namespace
 
-void CheckReferenceUnit(const DatasetOptions& o, const DatasetView& d, const std::string& src) {
+void CheckReferenceUnit(const DatasetOptions& o, double typical_nT, const std::string& src) {
   if (o.reference == ReferenceSource::kConstant) {
     io::CheckReferenceMagnitude(o.ref_constant_nT, "--ref-constant",
                                 "give --ref-constant in nT (48 uT is 48000)", src);
-  } else if (o.reference == ReferenceSource::kColumn && d.ref_nT.size() > 0) {
-    const double median =
-        MedianOfSpaced(static_cast<std::size_t>(d.ref_nT.size()),
-                       [&](std::size_t j) { return d.ref_nT[static_cast<Eigen::Index>(j)]; });
+  } else if (o.reference == ReferenceSource::kColumn) {
     const std::string base = io::StripUnitSuffix(o.ref_column);
     io::CheckReferenceMagnitude(
-        median, "the reference column '" + o.ref_column + "'",
+        typical_nT, "the reference column '" + o.ref_column + "'",
         io::UnitFromColumnName(o.ref_column)
             ? "check the column's unit suffix, or pass --no-unit-check for a weak field"
             : "the column has no unit, so it was read in the field's unit: name it with its "
@@ -666,6 +663,17 @@ void CheckReferenceUnit(const DatasetOptions& o, const DatasetView& d, const std
                   base + "_nT, " + base + "_uT)",
         src);
   }
+}
+
+void CheckReferenceUnit(const DatasetOptions& o, const DatasetView& d, const std::string& src) {
+  if (o.reference != ReferenceSource::kColumn || d.ref_nT.size() == 0) {
+    CheckReferenceUnit(o, 0.0, src);
+    return;
+  }
+  const double median =
+      MedianOfSpaced(static_cast<std::size_t>(d.ref_nT.size()),
+                     [&](std::size_t j) { return d.ref_nT[static_cast<Eigen::Index>(j)]; });
+  CheckReferenceUnit(o, median, src);
 }
 
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {

@@ -132,6 +132,10 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
 /// logs, and the calibrate job on samples given in memory.
 void CheckReferenceUnit(const DatasetOptions& options, const DatasetView& data,
                         const std::string& source);
+/// As above with the reference column's typical magnitude given (nT): the median of the
+/// samples, or the RMS through partial sums.
+void CheckReferenceUnit(const DatasetOptions& options, double typical_nT,
+                        const std::string& source);
 
 /// The options a calibration file records about how its data were read (columns, units,
 /// channels and their units, time base, telemetry merge, reference), for reading another data

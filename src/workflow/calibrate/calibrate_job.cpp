@@ -80,8 +80,8 @@ PreparedFit Prepare(const CalibrateRequest& r, const CalibrationMetadata& meta, 
 }
 
 /// The vector fit (one level or the ladder), on a data set with its attitude.
-std::vector<FitResult> FitVector(const CalibrateRequest& r, const LoadedDataset& loaded,
-                                 const FitOptions& fit) {
+std::vector<VectorFitResult> FitVector(const CalibrateRequest& r, const LoadedDataset& loaded,
+                                       const FitOptions& fit) {
   if (loaded.attitude.size() == 0) {
     throw RequestError("vector", "needs the attitude of each sample (`attitude_columns`)");
   }
@@ -91,18 +91,13 @@ std::vector<FitResult> FitVector(const CalibrateRequest& r, const LoadedDataset&
   vo.noise_ratio = r.vector_noise_ratio;
   std::string why;
   if (!vo.IsValid(&why)) throw RequestError("vector", why);
-  if (!r.every_level()) return {CalibrateVector(loaded.data, loaded.attitude, vo).fit};
-  std::vector<FitResult> out;
-  for (VectorFitResult& v : CompareVectorLevels(loaded.data, loaded.attitude, vo)) {
-    out.push_back(std::move(v.fit));
-  }
-  return out;
+  if (!r.every_level()) return {CalibrateVector(loaded.data, loaded.attitude, vo)};
+  return CompareVectorLevels(loaded.data, loaded.attitude, vo);
 }
 
 /// The binned fit; the bin column was taken out of the channels (`column`).
-CalibrationBins FitBinned(const CalibrateRequest& r, const LoadedDataset& loaded,
-                          const Eigen::VectorXd& column, const FitOptions& fit,
-                          std::vector<FitResult>* levels) {
+BinnedFitResult FitBinned(const CalibrateRequest& r, const LoadedDataset& loaded,
+                          const Eigen::VectorXd& column, const FitOptions& fit) {
   BinSpec spec;
   if (!r.bins.empty()) {
     spec = BinSpec::Parse(r.bins);
@@ -116,9 +111,7 @@ CalibrationBins FitBinned(const CalibrateRequest& r, const LoadedDataset& loaded
   std::string why;
   if (!bo.IsValid(&why)) throw RequestError("per_bin", why);
   const BinAssignment bins = AssignDatasetBins(loaded.data, spec, column);
-  const BinnedFitResult result = CalibrateBinned(loaded.data, bins, bo);
-  levels->push_back(result.fit);
-  return CalibrationBins::FromFit(result);
+  return CalibrateBinned(loaded.data, bins, bo);
 }
 
 /// The readers' unit checks (DatasetOptions::check_units) for samples given in memory (nT): the
@@ -140,10 +133,7 @@ void CheckUnitsFromSums(const CalibrateRequest& r, const PartialSums& data_pass,
   const double n = static_cast<double>(data_pass.count);
   io::CheckFieldMagnitude(data_pass.sum_raw_norm_nT / n, io::FieldUnit::kNanotesla, 0.0,
                           "the partitions");
-  if (r.data.reference == ReferenceSource::kColumn || r.data.reference == ReferenceSource::kConstant) {
-    io::CheckReferenceMagnitude(spread.reference_rms_nT, "the reference (" + r.data.ref_column + ")",
-                                "give the reference in nT (48 uT is 48000)", "the partitions");
-  }
+  CheckReferenceUnit(r.data, spread.reference_rms_nT, "the partitions");
 }
 
 /// Plausibility, the calibration file, the summary and the usable decision.
@@ -205,18 +195,31 @@ CalibrateOutcome RunCalibrate(const CalibrateRequest& request, LoadedDataset loa
   PreparedFit p =
       Prepare(request, loaded.meta, loaded.data.num_channels(), loaded.data.has_reference());
   std::vector<FitResult> levels;
+  std::vector<VectorFitResult> vector_levels;
+  std::optional<BinnedFitResult> binned;
   std::optional<CalibrationBins> bins;
   if (request.vector) {
-    levels = FitVector(request, loaded, p.fit);
+    vector_levels = FitVector(request, loaded, p.fit);
+    for (const VectorFitResult& v : vector_levels) levels.push_back(v.fit);
   } else if (request.binned()) {
-    bins = FitBinned(request, loaded, column, p.fit, &levels);
+    binned = FitBinned(request, loaded, column, p.fit);
+    levels.push_back(binned->fit);
+    bins = CalibrationBins::FromFit(*binned);
   } else if (request.every_level()) {
     levels = CompareModelLevels(loaded.data, p.fit);
   } else {
     levels.push_back(Calibrate(loaded.data, p.fit));
   }
-  return Finish(request, DataSpread::Of(loaded.data), loaded.meta, std::move(levels),
-                std::move(bins), std::move(p));
+  CalibrateOutcome out = Finish(request, DataSpread::Of(loaded.data), loaded.meta,
+                                std::move(levels), std::move(bins), std::move(p));
+  // The plausibility findings in the estimator's results too.
+  for (std::size_t i = 0; i < vector_levels.size() && i < out.file.levels.size(); ++i) {
+    vector_levels[i].fit = out.file.levels[i];
+  }
+  if (binned) binned->fit = out.file.levels.front();
+  out.vector_levels = std::move(vector_levels);
+  out.binned = std::move(binned);
+  return out;
 }
 
 CalibrateOutcome RunCalibrate(const CalibrateRequest& request, const DatasetView& samples,

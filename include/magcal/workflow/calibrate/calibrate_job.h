@@ -10,10 +10,13 @@
 // → the fit (plain, every level, vector, binned; the model terms ride on the fit options) →
 // plausibility → the calibration file → summary and the usable decision.
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "magcal/core/dataset.h"
+#include "magcal/estimation/binned_fit.h"
+#include "magcal/estimation/vector_calibration.h"
 #include "magcal/estimation/partial_sums.h"
 #include "magcal/workflow/calibrate/calibrate_request.h"
 #include "magcal/workflow/calibration_file.h"
@@ -37,6 +40,11 @@ struct CalibrateOutcome {
   /// `refusal` says why, naming the status and what to look at.
   bool usable = false;
   std::string refusal;
+  /// The estimator's full results where the fit was a vector or a binned one: each level's
+  /// vector fit (alignment covariance, the scalar start; in the order of file.levels), and the
+  /// binned fit (every bin's parameters and 1σ). Empty otherwise.
+  std::vector<VectorFitResult> vector_levels;
+  std::optional<BinnedFitResult> binned;
 
   const FitResult& Selected() const { return file.Selected(); }
 };
