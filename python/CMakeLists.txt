@@ -17,7 +17,9 @@ pybind11_add_module(magcal_python MODULE NO_EXTRAS
   src/bind_jobs.cpp
   src/array_view.cpp)
 target_include_directories(magcal_python PRIVATE ${PROJECT_BINARY_DIR}/include)
-target_link_libraries(magcal_python PRIVATE magcal::magcal magcal_warnings)
+# The application layer and the real-time corrector: not the report module (Cairo, fontconfig,
+# freetype), which the Python module does not use.
+target_link_libraries(magcal_python PRIVATE magcal::workflow magcal::realtime magcal_warnings)
 set_target_properties(magcal_python PROPERTIES
   OUTPUT_NAME _magcal
   CXX_VISIBILITY_PRESET hidden

@@ -20,9 +20,11 @@ foreach(m IN LISTS MAGCAL_MODULES)
   add_subdirectory(${m})
 endforeach()
 list(TRANSFORM MAGCAL_MODULES PREPEND magcal_ OUTPUT_VARIABLE MAGCAL_MODULE_TARGETS)
-# Installed under the names of the in-tree aliases: magcal::core, ..., magcal::magcal.
+# Installed under the names of the in-tree aliases: magcal::core, ..., magcal::magcal. Each
+# target carries its C++ standard to its users (a consumer need not set CMAKE_CXX_STANDARD).
 foreach(m IN LISTS MAGCAL_MODULES)
   set_target_properties(magcal_${m} PROPERTIES EXPORT_NAME ${m})
+  target_compile_features(magcal_${m} PUBLIC cxx_std_20)
 endforeach()
 
 add_library(magcal INTERFACE)

@@ -1,7 +1,6 @@
 # A downstream project that uses an installed magcal through find_package.
 cmake_minimum_required(VERSION 3.22)
 project(magcal_consumer LANGUAGES C CXX)
-set(CMAKE_CXX_STANDARD 20)
 find_package(magcal REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE magcal::magcal)
