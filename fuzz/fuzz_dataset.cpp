@@ -4,7 +4,7 @@
 #include <cstring>
 
 #include "fuzz_util.h"
-#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const magcal::fuzz::ScratchFile data_file("data.csv"), telemetry_file("tm.csv");

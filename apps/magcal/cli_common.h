@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "magcal/workflow/calibrate/calibrate_request.h"
-#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
 
 namespace magcal::cli {
 

@@ -7,8 +7,8 @@
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/output_paths.h"
-#include "magcal/workflow/apply.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/apply/apply.h"
+#include "magcal/workflow/file/calibration_json.h"
 #include "progress_display.h"
 
 namespace magcal::cli {

@@ -12,7 +12,7 @@
 #include "magcal/core/error.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/workflow/calibrate/calibrate_job.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 #include "progress_display.h"
 
 namespace magcal::cli {
@@ -103,18 +103,19 @@ void Run(const CalibrateFlags& f) {
   } catch (const workflow::RequestError& e) {
     throw CLI::ValidationError(workflow::OptionFlag(e.option()), e.CliMessage());
   }
-  io::CheckOutputPaths({f.output},
-                       {f.input, request.data.telemetry_file, request.data.tle_file,
-                        request.data.ref_model, f.prior});
+  io::CheckOutputPaths({f.output}, {f.input, request.data.telemetry_file, request.data.tle_file,
+                                    request.data.ref_model, f.prior});
   const workflow::CalibrateOutcome out = RunJob(request);
-  for (const auto& n : out.notes) std::cerr << "magcal: " << out.file.meta.input_file << ": " << n << "\n";
+  for (const auto& n : out.notes)
+    std::cerr << "magcal: " << out.file.meta.input_file << ": " << n << "\n";
   PrintWarnings(out.warnings);
   const bool json_to_stdout = f.output == "-";
   std::ostream& human = json_to_stdout ? std::cerr : std::cout;
   human << out.summary;
   human.flush();
   if (!out.usable) {
-    throw CommandFailure(out.refusal + (f.output.empty() ? "" : "; nothing written to " + f.output));
+    throw CommandFailure(out.refusal +
+                         (f.output.empty() ? "" : "; nothing written to " + f.output));
   }
   if (!f.output.empty()) {
     workflow::WriteCalibrationJson(out.file, f.output);

@@ -13,10 +13,10 @@
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/sim/simulator.h"
-#include "magcal/workflow/calibration_json.h"
 #include "magcal/workflow/calibrate/calibrate_job.h"
-#include "magcal/workflow/calibration_summary.h"
-#include "magcal/workflow/simulated_csv.h"
+#include "magcal/workflow/calibrate/calibration_summary.h"
+#include "magcal/workflow/file/calibration_json.h"
+#include "magcal/workflow/simulate/simulated_csv.h"
 
 namespace magcal::cli {
 namespace {

@@ -7,12 +7,12 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/output_paths.h"
 #include "magcal/io/flight_log.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/realtime/export.h"
-#include "magcal/workflow/export_calibration.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/log_dataset.h"
+#include "magcal/workflow/dataset/log_dataset.h"
+#include "magcal/workflow/export/export_calibration.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace magcal::cli {
 namespace {

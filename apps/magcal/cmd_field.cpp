@@ -13,7 +13,7 @@
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/output_paths.h"
-#include "magcal/workflow/field_table.h"
+#include "magcal/workflow/tables/field_table.h"
 
 namespace magcal::cli {
 namespace {

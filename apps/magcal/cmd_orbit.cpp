@@ -14,7 +14,7 @@
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/orbit/tle.h"
-#include "magcal/workflow/orbit_table.h"
+#include "magcal/workflow/tables/orbit_table.h"
 
 namespace magcal::cli {
 namespace {

@@ -5,16 +5,16 @@
 
 #include "cli_common.h"
 #include "commands.h"
-#include "magcal/io/output_paths.h"
 #include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/io/atomic_file.h"
+#include "magcal/io/output_paths.h"
 #include "magcal/orbit/tle.h"
 #include "magcal/sim/simulator.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/pass_config_json.h"
-#include "magcal/workflow/simulated_csv.h"
+#include "magcal/workflow/file/calibration_json.h"
+#include "magcal/workflow/simulate/pass_config_json.h"
+#include "magcal/workflow/simulate/simulated_csv.h"
 
 namespace magcal::cli {
 namespace {
@@ -142,15 +142,13 @@ void AddPassOptions(CLI::App* cmd, SimulateFlags* fp) {
       cmd->add_option("--start", fp->start_utc,
                       "start time, ISO 8601 UTC or Unix s (default 2010-12-01T00:00:00Z, the "
                       "built-in TLE's epoch; with --tle, that TLE's epoch)");
-  s.emplace_back(
-      fp->start_option,
-      [fp](sim::PassConfig& p) {
-        try {
-          p.start_unix_s = ParseTimeSeconds(fp->start_utc, "--start");
-        } catch (const InputError& e) {
-          throw CLI::ValidationError("--start", e.message());
-        }
-      });
+  s.emplace_back(fp->start_option, [fp](sim::PassConfig& p) {
+    try {
+      p.start_unix_s = ParseTimeSeconds(fp->start_utc, "--start");
+    } catch (const InputError& e) {
+      throw CLI::ValidationError("--start", e.message());
+    }
+  });
   s.emplace_back(cmd->add_option("--duration", c.duration_s, "duration, s (default 9000)"),
                  [fp](sim::PassConfig& p) { p.duration_s = fp->c.duration_s; });
   s.emplace_back(cmd->add_option("--rate", c.rate_hz, "sample rate, Hz (default 1)"),
@@ -192,9 +190,10 @@ void AddAttitudeAndCurrentOptions(CLI::App* cmd, SimulateFlags* fp) {
   s.emplace_back(cmd->add_option("--panel-current-max", c.panel_current_max_A,
                                  "panel current facing the sun, A (0.5)"),
                  [fp](sim::PassConfig& p) { p.panel_current_max_A = fp->c.panel_current_max_A; });
-  s.emplace_back(cmd->add_option("--panel-current-noise", c.panel_current_noise_A,
-                                 "current noise 1 sigma, A (0.002)"),
-                 [fp](sim::PassConfig& p) { p.panel_current_noise_A = fp->c.panel_current_noise_A; });
+  s.emplace_back(
+      cmd->add_option("--panel-current-noise", c.panel_current_noise_A,
+                      "current noise 1 sigma, A (0.002)"),
+      [fp](sim::PassConfig& p) { p.panel_current_noise_A = fp->c.panel_current_noise_A; });
   s.emplace_back(
       cmd->add_option("--noise-nT", c.noise_nT, "magnetometer white noise per axis, nT (60)"),
       [fp](sim::PassConfig& p) { p.noise_nT = fp->c.noise_nT; });

@@ -12,10 +12,10 @@
 #include "magcal/io/atomic_file.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/realtime/track.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/calibration_reuse.h"
-#include "magcal/workflow/dataset_reader.h"
-#include "magcal/workflow/staged_fit.h"
+#include "magcal/workflow/calibrate/staged_fit.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
+#include "magcal/workflow/file/calibration_json.h"
+#include "magcal/workflow/validate/calibration_reuse.h"
 
 namespace magcal::cli {
 namespace {
@@ -93,8 +93,8 @@ void Run(TrackFlags& f) {
   std::string why;
   if (!f.options.IsValid(&why)) throw CLI::ValidationError("options", why);
   workflow::DatasetOptions opts = f.data.Resolve(/*require_reference=*/f.prior.empty());
-  io::CheckOutputPaths({f.output}, {f.input, f.prior, opts.telemetry_file, opts.tle_file,
-                                   opts.ref_model});
+  io::CheckOutputPaths({f.output},
+                       {f.input, f.prior, opts.telemetry_file, opts.tle_file, opts.ref_model});
   std::optional<workflow::CalibrationFile> cal;
   if (!f.prior.empty()) {
     // Read the data as the calibration's were (columns, units, channels, reference), flags win.

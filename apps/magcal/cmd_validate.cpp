@@ -4,12 +4,12 @@
 
 #include "cli_common.h"
 #include "commands.h"
-#include "progress_display.h"
-#include "magcal/io/output_paths.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/calibration_reuse.h"
-#include "magcal/workflow/cross_validation.h"
+#include "magcal/io/output_paths.h"
+#include "magcal/workflow/file/calibration_json.h"
+#include "magcal/workflow/validate/calibration_reuse.h"
+#include "magcal/workflow/validate/cross_validation.h"
+#include "progress_display.h"
 
 namespace magcal::cli {
 namespace {

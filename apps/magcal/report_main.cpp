@@ -7,9 +7,9 @@
 #include "cli_main.h"
 #include "magcal/io/output_paths.h"
 #include "magcal/report/report.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/calibration_reuse.h"
-#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
+#include "magcal/workflow/file/calibration_json.h"
+#include "magcal/workflow/validate/calibration_reuse.h"
 #include "report_flags.h"
 
 namespace magcal::cli {
@@ -30,7 +30,8 @@ workflow::DatasetOptions ReadOptions(const ReportFlags& f, const workflow::Calib
 void Run(const ReportFlags& f) {
   {  // No input may be one of the report's files (with --force it would be replaced).
     std::vector<std::string> outputs;
-    for (const std::string& name : report::ReportFileNames()) outputs.push_back(f.output + "/" + name);
+    for (const std::string& name : report::ReportFileNames())
+      outputs.push_back(f.output + "/" + name);
     std::vector<std::string> inputs = f.inputs;
     inputs.insert(inputs.end(), {f.calibration, f.data.telemetry, f.data.tle, f.data.ref_model});
     io::CheckOutputPaths(outputs, inputs);

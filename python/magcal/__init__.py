@@ -465,7 +465,8 @@ def calibrate_vector(raw_nT=None, channels=None, *, attitude, b_ref_nT,
 
 def calibrate_binned(raw_nT=None, channels=None, *, bins="day", per_bin: str = "bias",
                      level: str | None = None, loss: str = "squared", max_iterations: int = 50,
-                     threads: int = 1, progress=None, **dataset_args) -> CalibrateOutcome:
+                     threads: int = 1, min_samples_per_parameter: float = 5.0, progress=None,
+                     **dataset_args) -> CalibrateOutcome:
     """Joint fit of bins of samples: the calibrate job with bins (the CLI's --bins /
     --bin-column / --per-bin): the per_bin groups (comma list of scale, angles, shape, bias,
     channels) are fitted per bin, the level's other parameters shared by every bin; block
@@ -481,6 +482,7 @@ def calibrate_binned(raw_nT=None, channels=None, *, bins="day", per_bin: str = "
     request = calibrate_request(level=level, loss=loss, max_iterations=max_iterations,
                                 threads=threads, bins=bins, per_bin=per_bin,
                                 channel_names=ds.channel_names)
+    request.bin_min_samples_per_parameter = min_samples_per_parameter
     source = "column" if ds.has_reference else "unknown-constant"
     return _refused(_core.run_calibrate_dataset(request, ds, source, progress=progress))
 

@@ -161,6 +161,7 @@ class CalibrateRequest:
     bin_column: str
     per_bin: str
     bin_values: Array | None
+    bin_min_samples_per_parameter: float
     vector: bool
     vector_mismatch_ratio: float
     vector_noise_ratio: float

@@ -172,23 +172,25 @@ def calibrate(data=None, *, raw_nT=None, channels=None, reference_nT=None, times
               raw_columns: Sequence[str] = ("bx_nT", "by_nT", "bz_nT"),
               channel_columns: Sequence[str] | None = None, reference_column: str | None = None,
               unknown_reference: bool | None = None, prior=None, hold: str = "", fixed=None,
-              **array_args) -> "_mc.FitResult":
-    """Calibrates data spread over a Dask cluster; the same result as magcal.calibrate on the
-    concatenated data (to rounding).
+              **array_args) -> "_mc.CalibrateOutcome":
+    """Calibrates data spread over a Dask cluster: the library's calibrate job through partial
+    sums, the same outcome as magcal.calibrate on the concatenated data (to rounding).
 
     data: a dask DataFrame (columns raw_columns, channel_columns, reference_column; one
     partition per task) or a list of dask.delayed chunks (each a magcal.Dataset, a pandas
     DataFrame with those columns, or a dict of make_dataset arguments). Or dask arrays:
     raw_nT (N, 3) nT, channels (N, K), reference_nT (N,) nT (a number for a constant), times.
     Without a reference the constant |B| is unknown (estimated). level, loss and the other
-    options as magcal.calibrate; level "all" returns the list magcal.calibrate(level="all")
-    returns (every level with its hold-out RMSE; pick one with magcal.select_best_level). Uses
-    the current Dask client (or scheduler); each pass is one Dask computation.
+    options as magcal.calibrate; returns a CalibrateOutcome (level "all": every level with its
+    hold-out RMSE in .levels, the best usable selected), with the job's diagnostics,
+    plausibility checks and usable decision. Uses the current Dask client (or scheduler); each
+    pass is one Dask computation.
     Staged calibration as magcal.calibrate: prior (a FitResult, CalibrationFile or SensorModel,
     matched to the channels by name), hold and fixed run through the sums. The model terms
-    (estimate_time_shift, estimate_temperature_scale) are refused with a ValueError naming the
-    reason: the time shift interpolates the channels from neighbouring samples across partition
-    edges; fit them in memory.
+    (estimate_time_shift, estimate_temperature_scale, estimate_bias_drift), bins and the vector
+    fit are refused with a ValueError naming the option: they need the samples in one process
+    (the time shift interpolates neighbouring samples across partition edges); fit them in
+    memory.
     """
     terms = {key: array_args.pop(key) for key in _mc._REQUEST_KEYS if key in array_args}
     constant_reference = None
@@ -258,7 +260,7 @@ def calibrate_fleet(units: Mapping[str, Any], *, raw_columns=("bx_nT", "by_nT", 
 
     units: name -> a delayed object (or callable) giving a pandas DataFrame or magcal.Dataset,
     a pandas DataFrame, a Dataset, or a list of DataFrames (one unit's files, concatenated).
-    Column and fit options as magcal.calibrate. Returns name -> FitResult.
+    Column and fit options as magcal.calibrate. Returns name -> CalibrateOutcome.
     """
     options = {
         "frame": dict(raw_columns=raw_columns, channel_columns=channel_columns,

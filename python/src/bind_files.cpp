@@ -1,10 +1,10 @@
 // Bindings of the application layer: the calibration file, its summary, reference magnitudes.
 #include "bindings.h"
 #include "magcal/estimation/model_selection.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/calibration_summary.h"
-#include "magcal/workflow/dataset_reader.h"
-#include "magcal/workflow/reference_model.h"
+#include "magcal/workflow/calibrate/calibration_summary.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
+#include "magcal/workflow/dataset/reference_model.h"
+#include "magcal/workflow/file/calibration_json.h"
 #include "progress.h"
 
 namespace magcal::python {

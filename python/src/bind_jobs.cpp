@@ -8,11 +8,11 @@
 #include <vector>
 
 #include "array_view.h"
-#include "magcal/c/magcal_corrector.h"
 #include "bindings.h"
+#include "magcal/c/magcal_corrector.h"
 #include "magcal/estimation/vector_calibration.h"
 #include "magcal/workflow/calibrate/calibrate_job.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 #include "progress.h"
 
 namespace magcal::python {
@@ -94,6 +94,7 @@ void BindRequest(py::module_& m) {
       .def_readwrite("bin_column", &R::bin_column, "bins by the values of this column")
       .def_readwrite("per_bin", &R::per_bin, "groups fitted per bin ('bias')")
       .def_readwrite("bin_values", &R::bin_values, "bin values, one per sample (None = none)")
+      .def_readwrite("bin_min_samples_per_parameter", &R::bin_min_samples_per_parameter, "(5)")
       .def_readwrite("vector", &R::vector, "attitude-aided vector fit (False)")
       .def_readwrite("vector_mismatch_ratio", &R::vector_mismatch_ratio, "(10)")
       .def_readwrite("vector_noise_ratio", &R::vector_noise_ratio, "(3)")
@@ -174,9 +175,8 @@ void BindJobs(py::module_& m) {
   m.def(
       "run_calibrate",
       [](const wf::CalibrateRequest& request, const py::object& progress) {
-        return Run(request, progress, [](const wf::CalibrateRequest& r) {
-          return wf::RunCalibrate(r);
-        });
+        return Run(request, progress,
+                   [](const wf::CalibrateRequest& r) { return wf::RunCalibrate(r); });
       },
       py::arg("request"), py::arg("progress") = py::none(),
       "The calibrate job on request.input (a CSV or a flight log), as `magcal calibrate`.");
@@ -187,8 +187,8 @@ void BindJobs(py::module_& m) {
          const py::object& time_s, std::string source, const std::string& reference_source,
          const py::object& progress) {
         const wf::CalibrationMetadata meta = MetaOf(source, reference_source, channel_names);
-        const ArrayDataset arrays(raw_nT, channels, std::move(channel_names), reference_nT,
-                                  time_s, std::move(source));
+        const ArrayDataset arrays(raw_nT, channels, std::move(channel_names), reference_nT, time_s,
+                                  std::move(source));
         return Run(request, progress, [&](const wf::CalibrateRequest& r) {
           return wf::RunCalibrate(r, arrays.View(), meta);
         });
@@ -215,14 +215,14 @@ void BindJobs(py::module_& m) {
       },
       py::arg("request"), py::arg("data"), py::arg("reference_source"),
       py::arg("attitude") = py::none(), py::arg("convention") = "",
-      py::arg("b_ref_nT") = py::none(), py::arg("frame") = "ned",
-      py::arg("progress") = py::none(),
+      py::arg("b_ref_nT") = py::none(), py::arg("frame") = "ned", py::arg("progress") = py::none(),
       "The calibrate job on a Dataset (copied), with the attitude for the vector fit.");
   m.def(
       "run_calibrate_sums",
       [](const wf::CalibrateRequest& request, const SumFunction& sums,
          const std::vector<std::string>& channel_names, const std::string& reference_source) {
-        const wf::CalibrationMetadata meta = MetaOf("<partitions>", reference_source, channel_names);
+        const wf::CalibrationMetadata meta =
+            MetaOf("<partitions>", reference_source, channel_names);
         py::gil_scoped_release release;  // `sums` takes the GIL back while it runs
         return wf::RunCalibrateFromSums(request, sums, meta);
       },
@@ -242,11 +242,12 @@ void BindJobs(py::module_& m) {
          const std::string& model) {
         wf::ChooseReference(column, constant_nT, unknown, model, /*required=*/true, &options);
       },
-      py::arg("options"), py::arg("ref_column"), py::arg("ref_constant_nT"),
-      py::arg("ref_unknown"), py::arg("ref_model"),
+      py::arg("options"), py::arg("ref_column"), py::arg("ref_constant_nT"), py::arg("ref_unknown"),
+      py::arg("ref_model"),
       "Sets options.reference from exactly one of the four (the CLI's --ref-* switch).");
-  m.def("default_level", [](int k) { return std::string(ToString(DefaultLevel(k))); },
-        py::arg("num_channels"), "full with channels, else constant: the default level.");
+  m.def(
+      "default_level", [](int k) { return std::string(ToString(DefaultLevel(k))); },
+      py::arg("num_channels"), "full with channels, else constant: the default level.");
 }
 
 }  // namespace magcal::python

@@ -46,7 +46,6 @@ void BindPartialSums(py::module_& m) {
       py::arg("chunk"), py::arg("offset"), py::arg("request"), py::arg("threads") = 1,
       "The sums of one chunk (first sample at global index `offset`) for a request; GIL "
       "released.");
-
 }
 
 }  // namespace magcal::python

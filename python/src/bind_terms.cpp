@@ -42,7 +42,6 @@ AttitudeReference MakeAttitude(const Array& quaternions, const std::string& conv
 
 namespace {
 
-
 void BindResults(py::module_& m) {
   py::class_<Alignment>(m, "Alignment", R"doc(
 The rotation from the attitude's body axes to the sensor axes (attitude-aided vector fit):
@@ -144,8 +143,6 @@ parameters estimated per bin.)doc")
 
 }  // namespace
 
-void BindTerms(py::module_& m) {
-  BindResults(m);
-}
+void BindTerms(py::module_& m) { BindResults(m); }
 
 }  // namespace magcal::python

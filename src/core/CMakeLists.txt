@@ -7,7 +7,8 @@ add_library(magcal_core
   format.cpp
   sphere_grid.cpp
   attitude.cpp
-  huge_pages.cpp)
+  huge_pages.cpp
+  statistics.cpp)
 add_library(magcal::core ALIAS magcal_core)
 target_include_directories(magcal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

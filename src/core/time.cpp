@@ -10,14 +10,13 @@
 namespace magcal {
 namespace {
 
-constexpr double kSecondsPerDay = 86400.0;
 constexpr double kUnixEpochJd = 2440587.5;
 // 0000-01-01T00:00:00Z and 10000-01-01T00:00:00Z: the range of four-digit years.
 constexpr double kMinIsoUnix_s = -62167219200.0;
 constexpr double kMaxIsoUnix_s = 253402300800.0;
 // Calendar arithmetic (days and years as integers) is exact and in range within +-1e15 s.
 constexpr double kMaxCalendarUnix_s = 1e15;
-constexpr double kSecondsPerJulianYear = 365.25 * 86400.0;
+constexpr double kSecondsPerJulianYear = 365.25 * kSecondsPerDay;
 
 bool IsLeap(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
 
@@ -143,7 +142,8 @@ double ParseIso8601Utc(std::string_view text, const std::string& context) {
 double ParseTimeSeconds(std::string_view text, const std::string& context) {
   std::string_view t = text;
   while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
-  while (!t.empty() && (t.back() == ' ' || t.back() == '\t' || t.back() == '\r')) t.remove_suffix(1);
+  while (!t.empty() && (t.back() == ' ' || t.back() == '\t' || t.back() == '\r'))
+    t.remove_suffix(1);
   double value = 0.0;
   const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
   if (ec == std::errc() && ptr == t.data() + t.size() && !t.empty()) {
@@ -157,7 +157,8 @@ double ParseDecimalYear(std::string_view text, const std::string& context, std::
                         const std::string& column) {
   std::string_view t = text;
   while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
-  while (!t.empty() && (t.back() == ' ' || t.back() == '\t' || t.back() == '\r')) t.remove_suffix(1);
+  while (!t.empty() && (t.back() == ' ' || t.back() == '\t' || t.back() == '\r'))
+    t.remove_suffix(1);
   double year = 0.0;
   const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), year);
   if (ec == std::errc() && ptr == t.data() + t.size() && !t.empty()) {
@@ -188,7 +189,8 @@ std::string FormatIso8601Utc(double unix_s, int decimals) {
   const double whole_s = std::floor(ticks / scale);
   const long long frac = static_cast<long long>(ticks - whole_s * scale);
   const std::int64_t days = static_cast<std::int64_t>(std::floor(whole_s / kSecondsPerDay));
-  const long long sod = static_cast<long long>(whole_s - static_cast<double>(days) * kSecondsPerDay);
+  const long long sod =
+      static_cast<long long>(whole_s - static_cast<double>(days) * kSecondsPerDay);
   int y, m, d;
   CivilFromDays(days, &y, &m, &d);
   char buf[64];

@@ -4,11 +4,10 @@
 #include <cmath>
 
 #include "magcal/core/error.h"
+#include "magcal/core/time.h"
 
 namespace magcal::estimation_detail {
 namespace {
-
-constexpr double kSecondsPerDay = 86400.0;
 
 /// `m` without its last `cut` rows and columns.
 Eigen::MatrixXd Shrink(const Eigen::MatrixXd& m, Eigen::Index cut) {

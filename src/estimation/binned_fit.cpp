@@ -10,6 +10,7 @@
 #include "binned_problem.h"
 #include "diagnostics.h"
 #include "magcal/core/error.h"
+#include "magcal/core/statistics.h"
 #include "magcal/estimation/magnitude_residual.h"
 
 namespace magcal {
@@ -22,32 +23,20 @@ std::string Fmt(double v) {
   return os.str();
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
 /// Residuals (nT) of every bin's samples at `st`, bin by bin.
 std::vector<double> AllResiduals(const BinnedProblem& pb, const BinnedState& st) {
   std::vector<double> out;
   for (int j = 0; j < pb.num_bins(); ++j) {
     const Dataset& d = pb.bin_data[static_cast<std::size_t>(j)];
     const Eigen::VectorXd ext = st.BinExt(pb, j);
-    const Eigen::VectorXd r =
-        MagnitudeResiduals(SensorModel::Unpack(ext.head(pb.np)), d,
-                           pb.unknown_reference ? ext[pb.np] : 0.0);
+    const Eigen::VectorXd r = MagnitudeResiduals(SensorModel::Unpack(ext.head(pb.np)), d,
+                                                 pb.unknown_reference ? ext[pb.np] : 0.0);
     out.insert(out.end(), r.data(), r.data() + r.size());
   }
   return out;
 }
 
-double RobustSigmaOf(std::vector<double> r) {
-  const double med = Median(r);
-  for (double& v : r) v = std::abs(v - med);
-  return 1.4826 * Median(std::move(r));
-}
+double RobustSigmaOf(std::vector<double> r) { return magcal::RobustSigma(std::move(r)); }
 
 /// Refuses bins with too few samples for their own parameters, and too few samples overall.
 void CheckBins(const BinnedProblem& pb, const BinAssignment& bins, const BinnedFitOptions& opt,
@@ -58,20 +47,20 @@ void CheckBins(const BinnedProblem& pb, const BinAssignment& bins, const BinnedF
     const double n = static_cast<double>(pb.bin_data[static_cast<std::size_t>(j)].size());
     const double need = std::max(1.0, opt.min_samples_per_parameter * pl);
     if (n < need) {
-      res->diagnostics.push_back(MakeDiagnostic(
-          DiagnosticSeverity::kError, "too_few_samples",
-          "bin " + bins.bins[static_cast<std::size_t>(j)].label + " has " + Fmt(n) +
-              " samples for its " + Fmt(pl) + " own parameters (need at least " + Fmt(need) +
-              "): use wider bins, fewer per-bin groups, or drop the bin",
-          n, need));
+      res->diagnostics.push_back(
+          MakeDiagnostic(DiagnosticSeverity::kError, "too_few_samples",
+                         "bin " + bins.bins[static_cast<std::size_t>(j)].label + " has " + Fmt(n) +
+                             " samples for its " + Fmt(pl) + " own parameters (need at least " +
+                             Fmt(need) + "): use wider bins, fewer per-bin groups, or drop the bin",
+                         n, need));
     }
   }
   if (res->num_samples < 2 * p_total) {
-    res->diagnostics.push_back(MakeDiagnostic(
-        DiagnosticSeverity::kError, "too_few_samples",
-        std::to_string(res->num_samples) + " samples cannot determine the " +
-            std::to_string(p_total) + " parameters of the binned fit",
-        static_cast<double>(res->num_samples), 2.0 * p_total));
+    res->diagnostics.push_back(
+        MakeDiagnostic(DiagnosticSeverity::kError, "too_few_samples",
+                       std::to_string(res->num_samples) + " samples cannot determine the " +
+                           std::to_string(p_total) + " parameters of the binned fit",
+                       static_cast<double>(res->num_samples), 2.0 * p_total));
   }
 }
 
@@ -80,7 +69,9 @@ void FillBinnedCovariance(const BinnedProblem& pb, const BlockCovariance& cov,
                           BinnedFitResult* out) {
   const int np = pb.np;
   FitResult& fit = out->fit;
-  auto shared_index = [&](std::size_t c) { return pb.free[static_cast<std::size_t>(pb.shared[c])]; };
+  auto shared_index = [&](std::size_t c) {
+    return pb.free[static_cast<std::size_t>(pb.shared[c])];
+  };
   auto local_index = [&](std::size_t c) { return pb.free[static_cast<std::size_t>(pb.local[c])]; };
   Eigen::MatrixXd css = Eigen::MatrixXd::Zero(np, np);
   for (std::size_t a = 0; a < pb.shared.size(); ++a) {
@@ -124,8 +115,8 @@ void FillBinnedCovariance(const BinnedProblem& pb, const BlockCovariance& cov,
 }
 
 /// RMSEs, BIC, outliers and coverage of the final models; the bins' RMSE.
-void FillBinnedStatistics(const BinnedProblem& pb, const BinnedState& st,
-                          const FitOptions& opt, int p_total, BinnedFitResult* out) {
+void FillBinnedStatistics(const BinnedProblem& pb, const BinnedState& st, const FitOptions& opt,
+                          int p_total, BinnedFitResult* out) {
   FitResult& fit = out->fit;
   const double limit = opt.outlier_threshold_sigma * RobustSigmaOf(AllResiduals(pb, st));
   double ss_all = 0, ss_in = 0, ss_before = 0;
@@ -154,14 +145,15 @@ void FillBinnedStatistics(const BinnedProblem& pb, const BinnedState& st,
       if (i % 7 == 0) coverage.Add(m.Correct(d.raw_nT.col(i), d.aux.col(i)));
     }
     ss_all += ss_bin;
-    out->bins[jj].rmse_nT = std::sqrt(ss_bin / static_cast<double>(std::max<Eigen::Index>(1, d.size())));
+    out->bins[jj].rmse_nT =
+        std::sqrt(ss_bin / static_cast<double>(std::max<Eigen::Index>(1, d.size())));
   }
   std::sort(fit.outliers.begin(), fit.outliers.end());
   const double nn = static_cast<double>(std::max<Eigen::Index>(1, fit.num_samples));
   fit.rmse_all_nT = std::sqrt(ss_all / nn);
   fit.rmse_after_nT = std::sqrt(ss_in / static_cast<double>(std::max<Eigen::Index>(1, n_in)));
   fit.rmse_before_nT = std::sqrt(ss_before / nn);
-  fit.bic = nn * std::log(std::max(ss_all, 1e-300) / nn) + p_total * std::log(nn);
+  fit.bic = Bic(ss_all, nn, p_total);
   CheckCoverage(coverage.Result(), &fit.diagnostics);
   if (!fit.outliers.empty()) {
     const double frac = static_cast<double>(fit.outliers.size()) / nn;
@@ -216,7 +208,8 @@ void InitBinnedResult(const Dataset& data, const BinnedProblem& pb, const Binned
     const int j = pb.free[static_cast<std::size_t>(c)];
     if (j < np) fit.estimated[static_cast<std::size_t>(j)] = true;
   }
-  for (int c : pb.local) out->per_bin[static_cast<std::size_t>(pb.free[static_cast<std::size_t>(c)])] = true;
+  for (int c : pb.local)
+    out->per_bin[static_cast<std::size_t>(pb.free[static_cast<std::size_t>(c)])] = true;
   out->per_bin_groups = opt.per_bin;
   out->spec = bins.spec;
   out->bins.resize(bins.bins.size());
@@ -312,10 +305,10 @@ BinnedFitResult CalibrateBinned(const Dataset& data, const BinAssignment& bins,
   std::vector<std::string> notes;
   const BinnedState start = BinnedStart(pb, opt, &notes);
   for (const std::string& n : notes) {
-    fit.diagnostics.push_back(MakeDiagnostic(DiagnosticSeverity::kInfo, "closed_form_start",
-                                             "the closed-form start failed in " + n +
-                                                 "; that bin starts from the other bins' mean",
-                                             0.0, 0.0));
+    fit.diagnostics.push_back(MakeDiagnostic(
+        DiagnosticSeverity::kInfo, "closed_form_start",
+        "the closed-form start failed in " + n + "; that bin starts from the other bins' mean", 0.0,
+        0.0));
   }
   if (opt.loss != LossFunction::kSquared && pb.loss_scale_nT == 0.0) {
     pb.loss_scale_nT = 2.5 * std::max(RobustSigmaOf(AllResiduals(pb, start)), 1e-9);
@@ -361,8 +354,8 @@ Eigen::VectorXd BinnedResiduals(const BinnedFitResult& fit, const Dataset& data,
     for (Eigen::Index i = 0; i < data.size(); ++i) {
       if (bin_of[static_cast<std::size_t>(i)] != static_cast<int>(j)) continue;
       const double ref = data.has_reference() ? data.ref_nT[i] : bf.reference_nT;
-      r[i] = res.Evaluate(data.raw_nT.col(i).data(), k > 0 ? data.aux.col(i).data() : nullptr,
-                          ref, nullptr);
+      r[i] = res.Evaluate(data.raw_nT.col(i).data(), k > 0 ? data.aux.col(i).data() : nullptr, ref,
+                          nullptr);
     }
   }
   return r;

@@ -14,8 +14,6 @@
 namespace magcal {
 namespace {
 
-constexpr double kSecondsPerDay = 86400.0;
-
 /// Year and month of a Unix time (UTC).
 void YearMonth(double unix_s, int* year, int* month) {
   const std::string iso = FormatIso8601Utc(std::floor(unix_s / kSecondsPerDay) * kSecondsPerDay, 0);
@@ -49,8 +47,9 @@ long long TimeKey(const BinSpec& spec, double t_s, double* begin_s, double* end_
       int y = 0, m = 0;
       YearMonth(t_s, &y, &m);
       *begin_s = static_cast<double>(DaysFromCivil(y, m, 1)) * kSecondsPerDay;
-      *end_s = static_cast<double>(m == 12 ? DaysFromCivil(y + 1, 1, 1) : DaysFromCivil(y, m + 1, 1)) *
-               kSecondsPerDay;
+      *end_s =
+          static_cast<double>(m == 12 ? DaysFromCivil(y + 1, 1, 1) : DaysFromCivil(y, m + 1, 1)) *
+          kSecondsPerDay;
       if (label) *label = FormatIso8601Utc(*begin_s, 0).substr(0, 7);
       return static_cast<long long>(y) * 12 + (m - 1);
     }
@@ -156,8 +155,8 @@ BinAssignment AssignColumnBins(const Eigen::VectorXd& values, const Eigen::Vecto
   std::map<double, std::vector<Eigen::Index>> members;
   for (Eigen::Index i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) {
-      throw InputError("bins: the value of sample " + std::to_string(i + 1) + " is not finite",
-                       "", 0, spec.column);
+      throw InputError("bins: the value of sample " + std::to_string(i + 1) + " is not finite", "",
+                       0, spec.column);
     }
     members[values[i]].push_back(i);
   }

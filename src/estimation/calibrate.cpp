@@ -20,6 +20,7 @@
 #include "levenberg_marquardt.h"
 #include "magcal/core/error.h"
 #include "magcal/core/format.h"
+#include "magcal/core/statistics.h"
 #include "magcal/estimation/closed_form.h"
 #include "magcal/estimation/magnitude_residual.h"
 #include "magcal/estimation/partial_sums.h"
@@ -44,14 +45,7 @@ double RobustSigma(const SumFunction& sums, SumRequest req, const Eigen::VectorX
   req.pass = SumPass::kResidualSample;
   req.x = ext;
   req.stride = std::max<Eigen::Index>(1, req.total_samples / kRobustSigmaSamples);
-  std::vector<double> r = sums(req).residuals_nT;
-  if (r.empty()) return 0.0;
-  auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
-  std::nth_element(r.begin(), mid, r.end());
-  const double med = *mid;
-  for (double& v : r) v = std::abs(v - med);
-  std::nth_element(r.begin(), mid, r.end());
-  return 1.4826 * *mid;
+  return magcal::RobustSigma(sums(req).residuals_nT);
 }
 
 }  // namespace
@@ -213,7 +207,7 @@ void FinalStatistics(const SumFunction& sums, const SumRequest& base, const Eige
   res->rmse_after_nT =
       std::sqrt(fin.ss_inliers / static_cast<double>(std::max<Eigen::Index>(1, fin.num_inliers)));
   res->rmse_before_nT = std::sqrt(fin.ss_before / nn);
-  res->bic = nn * std::log(std::max(fin.ss_all, 1e-300) / nn) + p * std::log(nn);
+  res->bic = Bic(fin.ss_all, nn, p);
   *field_rms_nT = std::sqrt(fin.ref_ss / nn);
 }
 

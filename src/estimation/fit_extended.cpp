@@ -16,6 +16,7 @@
 #include "fit_common.h"
 #include "magcal/core/error.h"
 #include "magcal/core/format.h"
+#include "magcal/core/statistics.h"
 #include "magcal/estimation/closed_form.h"
 #include "magcal/estimation/magnitude_residual.h"
 #include "normal_equations.h"
@@ -142,7 +143,7 @@ void FillResidualStatistics(const DatasetView& data, const SampleSelection& sel,
   res->rmse_after_nT =
       std::sqrt(st.ss_in / static_cast<double>(std::max<Eigen::Index>(1, st.n_in)));
   res->rmse_before_nT = std::sqrt(st.ss_before / nn);
-  res->bic = nn * std::log(std::max(st.ss_all, 1e-300) / nn) + p * std::log(nn);
+  res->bic = Bic(st.ss_all, nn, p);
   *field_rms_nT = std::sqrt(st.ref_ss / nn);
   *coverage = st.coverage.Result();
 }

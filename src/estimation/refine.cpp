@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "magcal/core/statistics.h"
 #include "magcal/estimation/magnitude_residual.h"
 
 namespace magcal::estimation_detail {
@@ -22,13 +23,7 @@ double RobustSigma(const SensorModel& model, double reference_nT, const DatasetV
     const double v = res.Evaluate(i, ref);
     if (std::isfinite(v)) r.push_back(v);
   }
-  if (r.empty()) return 0.0;
-  auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
-  std::nth_element(r.begin(), mid, r.end());
-  const double med = *mid;
-  for (double& v : r) v = std::abs(v - med);
-  std::nth_element(r.begin(), mid, r.end());
-  return 1.4826 * *mid;
+  return magcal::RobustSigma(std::move(r));
 }
 
 LmOutcome Refine(const Problem& problem, const Eigen::VectorXd& ext0, const FitOptions& opt) {

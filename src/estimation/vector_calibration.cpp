@@ -12,6 +12,7 @@
 #include "diagnostics.h"
 #include "magcal/core/error.h"
 #include "magcal/core/format.h"
+#include "magcal/core/statistics.h"
 #include "magcal/estimation/partial_sums.h"
 #include "normal_equations.h"
 #include "parameters.h"
@@ -96,11 +97,8 @@ void FillStatistics(const Dataset& data, const Eigen::Matrix3Xd& b_body, const F
                     int p, FitResult* res) {
   const Eigen::Matrix3d rot = res->alignment.SensorFromBody();
   const Eigen::Matrix3Xd r = VectorResiduals(res->model, rot, data, b_body);
-  std::vector<double> comp(r.data(), r.data() + r.size());
-  auto mid = comp.begin() + static_cast<std::ptrdiff_t>(comp.size() / 2);
-  for (double& v : comp) v = std::abs(v);
-  std::nth_element(comp.begin(), mid, comp.end());
-  const double limit = opt.outlier_threshold_sigma * 1.4826 * *mid;
+  const double limit =
+      opt.outlier_threshold_sigma * RobustSigmaAboutZero({r.data(), r.data() + r.size()});
   res->outliers.clear();
   const Eigen::VectorXd mag = MagnitudeResiduals(res->model, data);
   double ss_in = 0.0;
@@ -115,7 +113,7 @@ void FillStatistics(const Dataset& data, const Eigen::Matrix3Xd& b_body, const F
   const double n_in = std::max(1.0, n - static_cast<double>(res->outliers.size()));
   res->rmse_all_nT = std::sqrt(mag.squaredNorm() / n);
   res->rmse_after_nT = std::sqrt(ss_in / n_in);
-  res->bic = 3 * n * std::log(std::max(r.squaredNorm(), 1e-300) / (3 * n)) + p * std::log(3 * n);
+  res->bic = Bic(r.squaredNorm(), 3 * n, p);
   res->alignment.vector_rmse_nT = BodyRmse(res->model, rot, data, b_body);
 }
 

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "magcal/core/angles.h"
+#include "magcal/core/time.h"
 
 namespace magcal::orbit {
 namespace {
@@ -49,7 +50,7 @@ void TemeToEcef(const JulianDate& ut1, const Eigen::Vector3d& r_teme_km,
                 Eigen::Vector3d* v_ecef_km_s, const PolarMotion& polar, double lod_s) {
   const Eigen::Matrix3d st = Rot3(GmstRad(ut1));
   const Eigen::Matrix3d wt = PolarMatrix(polar).transpose();
-  const Eigen::Vector3d omega(0.0, 0.0, kEarthRotationRate_rad_s * (1.0 - lod_s / 86400.0));
+  const Eigen::Vector3d omega(0.0, 0.0, kEarthRotationRate_rad_s * (1.0 - lod_s / kSecondsPerDay));
   const Eigen::Vector3d r_pef = st * r_teme_km;
   const Eigen::Vector3d v_pef = st * v_teme_km_s - omega.cross(r_pef);
   if (r_ecef_km) *r_ecef_km = wt * r_pef;
@@ -61,7 +62,7 @@ void EcefToTeme(const JulianDate& ut1, const Eigen::Vector3d& r_ecef_km,
                 Eigen::Vector3d* v_teme_km_s, const PolarMotion& polar, double lod_s) {
   const Eigen::Matrix3d st = Rot3(GmstRad(ut1));
   const Eigen::Matrix3d w = PolarMatrix(polar);
-  const Eigen::Vector3d omega(0.0, 0.0, kEarthRotationRate_rad_s * (1.0 - lod_s / 86400.0));
+  const Eigen::Vector3d omega(0.0, 0.0, kEarthRotationRate_rad_s * (1.0 - lod_s / kSecondsPerDay));
   const Eigen::Vector3d r_pef = w * r_ecef_km;
   const Eigen::Vector3d v_pef = w * v_ecef_km_s;
   if (r_teme_km) *r_teme_km = st.transpose() * r_pef;

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "magcal/core/error.h"
+#include "magcal/core/time.h"
 
 namespace magcal::orbit {
 namespace {
@@ -16,7 +17,7 @@ namespace {
   msg << std::fixed << "SGP4 propagation of satellite " << sgp4.tle().satellite_number;
   if (!sgp4.tle().name.empty()) msg << " (" << sgp4.tle().name << ")";
   msg << " failed at " << FormatIso8601Utc(unix_s, 3) << " (Unix " << unix_s << " s, "
-      << (unix_s - sgp4.tle().epoch_unix_s) / 86400.0 << " days from the TLE epoch "
+      << (unix_s - sgp4.tle().epoch_unix_s) / kSecondsPerDay << " days from the TLE epoch "
       << FormatIso8601Utc(sgp4.tle().epoch_unix_s, 3) << "): " << Sgp4StatusMessage(status)
       << " (SGP4 error " << static_cast<int>(status) << ")";
   throw InputError(msg.str());

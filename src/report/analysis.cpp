@@ -4,6 +4,7 @@
 #include <set>
 
 #include "magcal/core/error.h"
+#include "magcal/core/time.h"
 
 namespace magcal::report {
 namespace {
@@ -22,13 +23,14 @@ Dataset ForLevel(const Dataset& data, const FitResult& level) {
   Dataset d = data;
   if (level.has_bias_drift) {
     if (data.time_s.size() != data.size()) {
-      throw InputError("the calibration's bias drifts with time (--drift): the data set needs a "
-                       "time column",
-                       data.source);
+      throw InputError(
+          "the calibration's bias drifts with time (--drift): the data set needs a "
+          "time column",
+          data.source);
     }
     for (Eigen::Index i = 0; i < d.size(); ++i) {
       d.raw_nT.col(i) -= level.bias_drift_nT_per_day *
-                         ((data.time_s[i] - level.bias_drift_reference_time_s) / 86400.0);
+                         ((data.time_s[i] - level.bias_drift_reference_time_s) / kSecondsPerDay);
     }
   }
   const int k = level.model.num_channels();

@@ -8,6 +8,7 @@
 
 #include "magcal/core/angles.h"
 #include "magcal/core/format.h"
+#include "magcal/core/time.h"
 #include "magcal/report/time_axis.h"
 
 namespace magcal::report {
@@ -44,7 +45,7 @@ TimeAxis ChooseTimeAxis(const DatasetEvaluation& ev) {
   const double span = ev.elapsed_s.size() ? ev.elapsed_s.maxCoeff() : 0.0;
   TimeAxis axis{1.0, "time since the first sample (s)", {}};
   if (span > 48 * 3600.0) {
-    axis = {86400.0, "time since the first sample (days)", {}};
+    axis = {kSecondsPerDay, "time since the first sample (days)", {}};
   } else if (span > 3 * 3600.0) {
     axis = {3600.0, "time since the first sample (h)", {}};
   } else if (span > 1200.0) {

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "magcal/core/format.h"
+#include "magcal/core/time.h"
 
 namespace magcal::report {
 namespace {
@@ -224,7 +225,7 @@ std::optional<Figure> BinParametersFigure(const ReportInput& input, const std::s
   std::vector<double> x;
   for (const BinFit& b : input.bins) {
     x.push_back(column ? b.info.column_value
-                       : (0.5 * (b.info.begin_s + b.info.end_s) - t0) / 86400.0);
+                       : (0.5 * (b.info.begin_s + b.info.end_s) - t0) / kSecondsPerDay);
   }
   Figure f(size.width_px, size.height_px);
   f.SetTitle("Per-bin " + group + " over the bins (±1σ error bars), " +

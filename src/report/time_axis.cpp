@@ -51,7 +51,7 @@ UtcAxis UtcTimeAxis(double start_unix_s, double span_s, double seconds_per_unit)
     }
   }
   // Labels: the clock to the precision of the step; dates beyond three days.
-  const bool days = span_s > 3 * 86400.0;
+  const bool days = span_s > 3 * kSecondsPerDay;
   const std::size_t from = days ? 5 : 11, length = days ? 5 : step < 60 ? 8 : 5;
   const double end = start_unix_s + span_s;
   for (double t = std::ceil(start_unix_s / step) * step; t <= end + 1e-6; t += step) {

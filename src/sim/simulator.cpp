@@ -112,8 +112,8 @@ bool PassConfig::IsValid(std::string* why) const {
   if (!(start_unix_s >= -62167219200.0 && start_unix_s + duration_s < 253402300800.0)) {
     return fail("start and end must lie within the years 0000..9999");
   }
-  for (double v : {inclination_deg, raan_deg, arg_latitude0_deg, panel_current_max_A,
-                   panel_current_noise_A}) {
+  for (double v :
+       {inclination_deg, raan_deg, arg_latitude0_deg, panel_current_max_A, panel_current_noise_A}) {
     if (!std::isfinite(v)) return fail("orbit angles and panel currents must be finite");
   }
   if (!inertia_kg_m2.allFinite() || !body_rate0_deg_s.allFinite() || !sun_eci.allFinite()) {
@@ -260,7 +260,7 @@ Eigen::Vector3d SensorReading(const PassConfig& config, const SensorModel& truth
   } else {
     y = config.truth.Distort(b_sensor, u_mag);
   }
-  y += config.bias_drift_nT_per_day * ((t - config.start_unix_s) / 86400.0);
+  y += config.bias_drift_nT_per_day * ((t - config.start_unix_s) / kSecondsPerDay);
   for (int r = 0; r < 3; ++r) {
     y[r] += config.noise_nT * (*noise)(*rng);
     if (config.quantization_nT > 0) {

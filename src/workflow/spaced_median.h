@@ -7,17 +7,12 @@
 #include <utility>
 #include <vector>
 
+#include "magcal/core/statistics.h"
+
 namespace magcal::workflow::detail {
 
 /// The median of `v` (the upper one of an even count); 0 for none. Takes `v` by value: it is
 /// reordered.
-inline double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
 /// The median of value(j) over at most 2^17 evenly spaced j in [0, n) (every j when n ≤ 2^17):
 /// what the unit and plausibility checks use. They tell a unit off by a factor of 1000, or a
 /// residual of several percent of |B|, which such a median tells as well as all samples, for a
@@ -28,7 +23,7 @@ double MedianOfSpaced(std::size_t n, const Value& value) {
   std::vector<double> v;
   v.reserve(n / step + 1);
   for (std::size_t j = 0; j < n; j += step) v.push_back(value(j));
-  return Median(std::move(v));
+  return magcal::Median(std::move(v));
 }
 
 }  // namespace magcal::workflow::detail

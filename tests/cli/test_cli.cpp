@@ -16,7 +16,7 @@
 #include "common/cli_fixture.h"
 #include "common/run_cli.h"
 #include "magcal/io/csv_reader.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace {
 
@@ -206,14 +206,8 @@ TEST_F(Cli, EveryOrbitAndFieldFlagChangesThePass) {
   const std::string ref = ReadAll(P("default.csv"));
   const std::string tle = std::string(MAGCAL_TEST_DATA_DIR) + "/iss_2008.tle";
   const std::vector<std::string> variants = {
-      "--field dipole",
-      "--field wmm",
-      "--circular-orbit",
-      "--altitude-km 700",
-      "--inclination-deg 50",
-      "--raan-deg 70",
-      "--arg-latitude0-deg 90",
-      "--tle '" + tle + "'",
+      "--field dipole",       "--field wmm",   "--circular-orbit",       "--altitude-km 700",
+      "--inclination-deg 50", "--raan-deg 70", "--arg-latitude0-deg 90", "--tle '" + tle + "'",
   };
   std::vector<std::string> outputs;
   for (std::size_t i = 0; i < variants.size(); ++i) {

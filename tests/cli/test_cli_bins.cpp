@@ -15,7 +15,7 @@
 
 #include "common/cli_fixture.h"
 #include "common/run_cli.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace {
 
@@ -31,9 +31,9 @@ class CliBins : public magcal::testing::CliFixture {
   }
   /// Three days at 0.02 Hz whose bias drifts by 20, -20, 10 nT/day.
   void SimulateThreeDays() {
-    const auto r = Run(
-        "simulate --duration 259200 --rate 0.02 --field dipole --bias-drift-nT-per-day "
-        "20,-20,10 -o sim.csv");
+    const auto r =
+        Run("simulate --duration 259200 --rate 0.02 --field dipole --bias-drift-nT-per-day "
+            "20,-20,10 -o sim.csv");
     ASSERT_EQ(r.status, 0) << r.err;
   }
 };

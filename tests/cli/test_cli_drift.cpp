@@ -14,7 +14,7 @@
 
 #include "common/cli_fixture.h"
 #include "common/run_cli.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace {
 

@@ -124,7 +124,7 @@ TEST(CliLog, CsvCommandsNameALogInsteadOfParsingIt) {
 #include "common/log_writers.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/field/reference.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace {
 

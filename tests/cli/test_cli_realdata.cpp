@@ -11,7 +11,7 @@
 #include "common/cli_fixture.h"
 #include "common/realdata_gen.h"
 #include "common/run_cli.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace {
 
@@ -33,10 +33,9 @@ class CliRealData : public magcal::testing::CliFixture {
     const magcal::testing::RigData d = magcal::testing::MakeRig(c, magcal::testing::DroneTruth());
     Write(name, Csv("TimeUS,MAG_X [uT],MAG_Y [uT],MAG_Z [uT],i_bat [mA],lat_deg,lon_deg,alt_m",
                     c.samples, [&](int i) {
-                      return Num(123456789.0 + i * 1e5) + "," + Num(d.raw_nT(0, i) / 1000) +
-                             "," + Num(d.raw_nT(1, i) / 1000) + "," +
-                             Num(d.raw_nT(2, i) / 1000) + "," + Num(d.current_A(0, i) * 1000) +
-                             ",47.4,8.5,450";
+                      return Num(123456789.0 + i * 1e5) + "," + Num(d.raw_nT(0, i) / 1000) + "," +
+                             Num(d.raw_nT(1, i) / 1000) + "," + Num(d.raw_nT(2, i) / 1000) + "," +
+                             Num(d.current_A(0, i) * 1000) + ",47.4,8.5,450";
                     }));
   }
   // The UTC of boot for DroneCsv: its first sample is at 2025-01-01T00:00:00Z.
@@ -83,7 +82,8 @@ TEST_F(CliRealData, DroneLogCalibratesAndTheCalibrationIsReused) {
   EXPECT_NEAR(xcomp, -0.35, 5e-3);
   EXPECT_TRUE(Has(r.err, "converted from nT/mA to nT/A")) << r.err;
   // A throttle compensation from a current: refused, nothing written.
-  r = Run("export cal.json --format ardupilot --comp-channel 'i_bat [mA]' --comp-type throttle "
+  r =
+      Run("export cal.json --format ardupilot --comp-channel 'i_bat [mA]' --comp-type throttle "
           "-o ap.params");
   EXPECT_EQ(r.code, 1);
   EXPECT_FALSE(fs::exists(P("ap.params")));
@@ -128,7 +128,8 @@ TEST_F(CliRealData, StaleAndMultiSatelliteTles) {
   ASSERT_EQ(r.code, 0) << r.err;
   r = Run("calibrate near.csv --aux i_px,i_nx,i_py,i_ny --ref-model igrf --tle two.tle");
   EXPECT_EQ(r.code, 1) << r.err;
-  r = Run("calibrate near.csv --aux i_px,i_nx,i_py,i_ny --ref-model igrf --tle two.tle --sat "
+  r =
+      Run("calibrate near.csv --aux i_px,i_nx,i_py,i_ny --ref-model igrf --tle two.tle --sat "
           "25544");
   EXPECT_EQ(r.code, 0) << r.err;
 }

@@ -18,7 +18,7 @@
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/sha256.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace {
 

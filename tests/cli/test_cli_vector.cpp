@@ -9,7 +9,7 @@
 #include "common/run_cli.h"
 #include "common/temp_dir.h"
 #include "magcal/io/csv_reader.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace magcal {
 namespace {
@@ -74,15 +74,15 @@ TEST(CliVector, UsageErrorsOfTheAttitudeFlags) {
   EXPECT_EQ(
       Magcal(dir, "calibrate sim.csv" + kAttitude + " --attitude-convention wxyz,left").status, 2);
   // The combinations the vector fit does not implement: usage errors naming the reason.
-  for (const char* extra : {" --loss huber", " --bins day", " --drift", " --fix bias",
-                            " --temperature-scale i_px"}) {
+  for (const char* extra :
+       {" --loss huber", " --bins day", " --drift", " --fix bias", " --temperature-scale i_px"}) {
     const testing::CliResult r = Magcal(dir, "calibrate sim.csv" + kAttitude + extra);
     EXPECT_EQ(r.status, 2) << extra << ": " << r.err;
     EXPECT_NE(r.err.find("--vector"), std::string::npos) << extra << ": " << r.err;
   }
-  EXPECT_NE(Magcal(dir, "calibrate sim.csv" + kAttitude + " --loss huber").err.find(
-                "not implemented"),
-            std::string::npos);
+  EXPECT_NE(
+      Magcal(dir, "calibrate sim.csv" + kAttitude + " --loss huber").err.find("not implemented"),
+      std::string::npos);
 }
 
 TEST(CliVector, EveryLevelWithLevelAllTheFullOneSelected) {

@@ -18,7 +18,7 @@
 #include "magcal/io/csv_writer.h"
 #include "magcal/realtime/corrector.h"
 #include "magcal/realtime/export.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace magcal {
 namespace {

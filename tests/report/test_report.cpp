@@ -16,8 +16,8 @@
 #include "magcal/report/report.h"
 #include "magcal/report/summary.h"
 #include "magcal/sim/simulator.h"
-#include "magcal/workflow/calibration_file.h"
-#include "magcal/workflow/cross_validation.h"
+#include "magcal/workflow/file/calibration_file.h"
+#include "magcal/workflow/validate/cross_validation.h"
 #include "report_test_util.h"
 
 namespace magcal::report {
@@ -97,8 +97,8 @@ void ExpectPngNotBlank(const fs::path& png) {
   EXPECT_EQ(s.width_px, 1000) << png;
   EXPECT_GT(s.distinct_colors, 30) << png;  // text, palette colours, antialiasing
   // The data add ink beyond a titled, labelled empty frame: at least 1.5 % of the figure.
-  EXPECT_GT(s.non_background_pixels, empty_ink + 8400) << png << " (empty frame: " << empty_ink
-                                                       << ")";
+  EXPECT_GT(s.non_background_pixels, empty_ink + 8400)
+      << png << " (empty frame: " << empty_ink << ")";
   EXPECT_LT(s.non_background_fraction(), 0.98) << png;  // not one colour
 }
 

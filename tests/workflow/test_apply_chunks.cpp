@@ -13,10 +13,10 @@
 #include "magcal/core/error.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/sim/simulator.h"
-#include "magcal/workflow/apply.h"
-#include "magcal/workflow/calibration_bins.h"
-#include "magcal/workflow/calibration_file.h"
-#include "magcal/workflow/simulated_csv.h"
+#include "magcal/workflow/apply/apply.h"
+#include "magcal/workflow/file/calibration_bins.h"
+#include "magcal/workflow/file/calibration_file.h"
+#include "magcal/workflow/simulate/simulated_csv.h"
 
 namespace magcal::workflow {
 namespace {

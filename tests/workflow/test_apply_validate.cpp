@@ -6,11 +6,11 @@
 #include "magcal/core/error.h"
 #include "magcal/io/csv_reader.h"
 #include "magcal/sim/simulator.h"
-#include "magcal/workflow/apply.h"
-#include "magcal/workflow/calibration_file.h"
-#include "magcal/workflow/cross_validation.h"
-#include "magcal/workflow/dataset_reader.h"
-#include "magcal/workflow/simulated_csv.h"
+#include "magcal/workflow/apply/apply.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
+#include "magcal/workflow/file/calibration_file.h"
+#include "magcal/workflow/simulate/simulated_csv.h"
+#include "magcal/workflow/validate/cross_validation.h"
 
 namespace magcal::workflow {
 namespace {

@@ -7,7 +7,7 @@
 #include "magcal/core/error.h"
 #include "magcal/estimation/binned_fit.h"
 #include "magcal/sim/simulator.h"
-#include "magcal/workflow/calibration_json.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace magcal::workflow {
 namespace {
@@ -73,7 +73,8 @@ TEST(CalibrationBins, DamagedBinsAreRefusedNamingThePath) {
   };
   expect_refused("\"by\": \"days\"", "\"by\": \"fortnight\"", "$.bins.by");
   expect_refused("\"per_bin\": \"angles,bias\"", "\"per_bin\": \"colour\"", "$.bins.per_bin");
-  expect_refused("\"per_bin_parameters\": [", "\"per_bin_parameters\": [true,", "per_bin_parameters");
+  expect_refused("\"per_bin_parameters\": [", "\"per_bin_parameters\": [true,",
+                 "per_bin_parameters");
   // The second bin starting before the first ends: overlapping bins.
   expect_refused("\"begin_s\": 1291248000.0", "\"begin_s\": 1291200000.0", "$.bins.list[1]");
   expect_refused("\"a\": ", "\"a\": -", "$.bins.list[0]");

@@ -9,8 +9,8 @@
 
 #include "common/temp_dir.h"
 #include "magcal/core/error.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/calibration_summary.h"
+#include "magcal/workflow/calibrate/calibration_summary.h"
+#include "magcal/workflow/file/calibration_json.h"
 
 namespace magcal::workflow {
 namespace {
@@ -315,7 +315,8 @@ TEST(CalibrationSummary, SelectsLowestBicAmongUsableFits) {
   v[3].summary.status = FitStatus::kFailed;
   v[2].diagnostics.push_back({DiagnosticSeverity::kError, "coverage", "no", 0, 0});
   EXPECT_EQ(SelectBestLevel(v), 1);
-  // The accuracy table's angle: 903 nT at 50 µT is 1.03°, at 20 µT 2.59° (Springmann & Cutler's 1.0–2.6°).
+  // The accuracy table's angle: 903 nT at 50 µT is 1.03°, at 20 µT 2.59° (Springmann &
+  // Cutler's 1.0–2.6°).
   EXPECT_NEAR(AngularAccuracyDeg(903, 50000), 1.0348, 1e-3);
   EXPECT_NEAR(AngularAccuracyDeg(903, 20000), 2.587, 1e-3);
 }

@@ -4,7 +4,7 @@
 
 #include "common/temp_dir.h"
 #include "magcal/core/error.h"
-#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
 
 namespace magcal::workflow {
 namespace {

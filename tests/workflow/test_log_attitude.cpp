@@ -10,7 +10,7 @@
 
 #include "magcal/core/error.h"
 #include "magcal/io/flight_log.h"
-#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
 
 namespace magcal::workflow {
 namespace {

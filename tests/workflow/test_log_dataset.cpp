@@ -12,8 +12,8 @@
 #include "magcal/field/magnetic_model.h"
 #include "magcal/field/reference.h"
 #include "magcal/io/flight_log.h"
-#include "magcal/workflow/dataset_reader.h"
-#include "magcal/workflow/log_dataset.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
+#include "magcal/workflow/dataset/log_dataset.h"
 
 namespace magcal::workflow {
 namespace {

@@ -12,10 +12,10 @@
 #include "magcal/core/time.h"
 #include "magcal/estimation/calibrate.h"
 #include "magcal/estimation/model_selection.h"
-#include "magcal/workflow/dataset_reader.h"
-#include "magcal/workflow/export_calibration.h"
-#include "magcal/workflow/calibration_summary.h"
-#include "magcal/workflow/plausibility.h"
+#include "magcal/workflow/calibrate/calibration_summary.h"
+#include "magcal/workflow/calibrate/plausibility.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
+#include "magcal/workflow/export/export_calibration.h"
 
 namespace magcal::workflow {
 namespace {
@@ -46,8 +46,8 @@ std::string DroneCsv(const testing::RigConfig& c, const testing::RigData& d,
              c.samples, [&](int i) {
                return Num(boot_us + i * 1e6 / c.rate_hz) + "," + Num(d.raw_nT(0, i) / 1000) + "," +
                       Num(d.raw_nT(1, i) / 1000) + "," + Num(d.raw_nT(2, i) / 1000) + "," +
-                      Num(d.current_A(0, i) * 1000) + "," + Num(c.lat_deg) + "," +
-                      Num(c.lon_deg) + "," + Num(c.alt_m * alt_factor);
+                      Num(d.current_A(0, i) * 1000) + "," + Num(c.lat_deg) + "," + Num(c.lon_deg) +
+                      "," + Num(c.alt_m * alt_factor);
              });
 }
 
@@ -156,13 +156,11 @@ TEST(RealData, BootRelativeTimesAreRefusedForAFieldModel) {
   EXPECT_NEAR(rel.data.time_s[1] - rel.data.time_s[0], 0.1, 1e-9);
   // Microseconds since 1970 in a column named "timestamp" read as seconds: year 5e7, refused
   // naming the unit; --time-units us reads them right.
-  const std::string ts = dir.Write("ts.csv", Csv("timestamp,bx,by,bz,lat_deg,lon_deg,alt_m", 20,
-                                                 [&](int i) {
-                                                   return Num((c.start_unix_s + i) * 1e6) + "," +
-                                                          Num(d.raw_nT(0, i)) + "," +
-                                                          Num(d.raw_nT(1, i)) + "," +
-                                                          Num(d.raw_nT(2, i)) + ",47.4,8.5,450";
-                                                 }));
+  const std::string ts =
+      dir.Write("ts.csv", Csv("timestamp,bx,by,bz,lat_deg,lon_deg,alt_m", 20, [&](int i) {
+                  return Num((c.start_unix_s + i) * 1e6) + "," + Num(d.raw_nT(0, i)) + "," +
+                         Num(d.raw_nT(1, i)) + "," + Num(d.raw_nT(2, i)) + ",47.4,8.5,450";
+                }));
   DatasetOptions t;
   t.reference = ReferenceSource::kModel;
   t.ref_model = "igrf";
@@ -310,9 +308,8 @@ TEST(RealData, MessyRowsBlankCellsDuplicatesAndDisorder) {
 
 TEST(RealData, GroundSoftwareColumnNames) {
   TempDir dir;
-  for (const std::string header :
-       {"MAG_X [uT],MAG_Y [uT],MAG_Z [uT]", "mag_x (uT),mag_y (uT),mag_z (uT)",
-        "MagX_uT,MagY_uT,MagZ_uT"}) {
+  for (const std::string header : {"MAG_X [uT],MAG_Y [uT],MAG_Z [uT]",
+                                   "mag_x (uT),mag_y (uT),mag_z (uT)", "MagX_uT,MagY_uT,MagZ_uT"}) {
     const std::string p = dir.Write("n.csv", header + "\n30,-20,10\n31,-19,11\n");
     const LoadedDataset L = LoadDataset(p, {});
     EXPECT_EQ(L.meta.field_unit, io::FieldUnit::kMicrotesla) << header;
@@ -339,12 +336,12 @@ TEST(RealData, ExportsConvertTheChannelUnitToTheAutopilots) {
   const testing::RigData d = testing::MakeRig(c, truth);
   TempDir dir;
   auto fit = [&](const std::string& header, double factor) {
-    const std::string p = dir.Write("f.csv", Csv("time_utc,bx_nT,by_nT,bz_nT," + header,
-                                                 c.samples, [&](int i) {
-      return FormatIso8601Utc(d.unix_s[static_cast<std::size_t>(i)], 3) + "," +
-             Num(d.raw_nT(0, i)) + "," + Num(d.raw_nT(1, i)) + "," + Num(d.raw_nT(2, i)) + "," +
-             Num(d.current_A(0, i) * factor);
-    }));
+    const std::string p =
+        dir.Write("f.csv", Csv("time_utc,bx_nT,by_nT,bz_nT," + header, c.samples, [&](int i) {
+                    return FormatIso8601Utc(d.unix_s[static_cast<std::size_t>(i)], 3) + "," +
+                           Num(d.raw_nT(0, i)) + "," + Num(d.raw_nT(1, i)) + "," +
+                           Num(d.raw_nT(2, i)) + "," + Num(d.current_A(0, i) * factor);
+                  }));
     DatasetOptions o;
     o.aux_columns = {header};
     o.reference = ReferenceSource::kConstant;

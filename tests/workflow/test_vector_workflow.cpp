@@ -17,12 +17,12 @@
 #include "magcal/io/csv_reader.h"
 #include "magcal/io/csv_writer.h"
 #include "magcal/sim/simulator.h"
-#include "magcal/workflow/apply.h"
-#include "magcal/workflow/calibration_json.h"
-#include "magcal/workflow/calibration_summary.h"
-#include "magcal/workflow/dataset_reader.h"
-#include "magcal/workflow/pass_config_json.h"
-#include "magcal/workflow/simulated_csv.h"
+#include "magcal/workflow/apply/apply.h"
+#include "magcal/workflow/calibrate/calibration_summary.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
+#include "magcal/workflow/file/calibration_json.h"
+#include "magcal/workflow/simulate/pass_config_json.h"
+#include "magcal/workflow/simulate/simulated_csv.h"
 
 namespace magcal::workflow {
 namespace {

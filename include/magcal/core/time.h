@@ -10,6 +10,10 @@
 
 namespace magcal {
 
+/// Seconds per day of Unix time and UTC as the models count it (no leap seconds): the one
+/// definition (bins, drift rates in nT/day, Julian dates).
+inline constexpr double kSecondsPerDay = 86400.0;
+
 /// Days from 1970-01-01 to the given proleptic Gregorian date (negative before 1970). The
 /// civil-from-days algorithm of H. Hinnant, "chrono-Compatible Low-Level Date Algorithms".
 std::int64_t DaysFromCivil(int year, int month, int day);

@@ -8,11 +8,11 @@
 #include "magcal/estimation/binned_fit.h"
 #include "magcal/estimation/model_selection.h"
 #include "magcal/estimation/vector_calibration.h"
-#include "magcal/workflow/calibration_bins.h"
-#include "magcal/workflow/calibration_summary.h"
-#include "magcal/workflow/plausibility.h"
-#include "magcal/workflow/staged_fit.h"
-#include "../spaced_median.h"
+#include "magcal/workflow/calibrate/calibration_summary.h"
+#include "magcal/workflow/calibrate/plausibility.h"
+#include "magcal/workflow/calibrate/staged_fit.h"
+#include "magcal/workflow/file/calibration_bins.h"
+#include "spaced_median.h"
 
 namespace magcal::workflow {
 namespace {
@@ -108,6 +108,7 @@ BinnedFitResult FitBinned(const CalibrateRequest& r, const LoadedDataset& loaded
   BinnedFitOptions bo;
   bo.fit = fit;
   bo.per_bin = ParseParameterGroups(r.per_bin);
+  bo.min_samples_per_parameter = r.bin_min_samples_per_parameter;
   std::string why;
   if (!bo.IsValid(&why)) throw RequestError("per_bin", why);
   const BinAssignment bins = AssignDatasetBins(loaded.data, spec, column);
@@ -119,9 +120,9 @@ BinnedFitResult FitBinned(const CalibrateRequest& r, const LoadedDataset& loaded
 void CheckUnits(const CalibrateRequest& r, const DatasetView& d) {
   if (!r.data.check_units || d.size() == 0) return;
   const std::string source(d.source);
-  const double median = detail::MedianOfSpaced(static_cast<std::size_t>(d.size()), [&](std::size_t j) {
-    return d.raw_nT.col(static_cast<Eigen::Index>(j)).norm();
-  });
+  const double median = detail::MedianOfSpaced(
+      static_cast<std::size_t>(d.size()),
+      [&](std::size_t j) { return d.raw_nT.col(static_cast<Eigen::Index>(j)).norm(); });
   io::CheckFieldMagnitude(median, io::FieldUnit::kNanotesla, 0.0, source);
   CheckReferenceUnit(r.data, d, source);
 }
@@ -242,19 +243,18 @@ CalibrateOutcome RunCalibrate(const CalibrateRequest& request, const DatasetView
   } else {
     levels.push_back(Calibrate(samples, p.fit));
   }
-  return Finish(request, DataSpread::Of(samples), m, std::move(levels), std::nullopt,
-                std::move(p));
+  return Finish(request, DataSpread::Of(samples), m, std::move(levels), std::nullopt, std::move(p));
 }
 
 CalibrateOutcome RunCalibrateFromSums(const CalibrateRequest& request, const SumFunction& sums,
                                       const CalibrationMetadata& meta) {
   request.Validate();
-  const char* needs_samples = request.vector                     ? "vector"
-                              : request.binned()                 ? "bins"
-                              : request.fit.estimate_time_shift  ? "time_shift"
+  const char* needs_samples = request.vector                           ? "vector"
+                              : request.binned()                       ? "bins"
+                              : request.fit.estimate_time_shift        ? "time_shift"
                               : request.fit.estimate_temperature_scale ? "temperature_scale"
-                              : request.fit.estimate_bias_drift  ? "drift"
-                                                                 : nullptr;
+                              : request.fit.estimate_bias_drift        ? "drift"
+                                                                       : nullptr;
   if (needs_samples != nullptr) {
     throw RequestError(needs_samples,
                        "is not fitted through partial sums yet: it needs the samples in one "

@@ -31,7 +31,7 @@ std::string RenderOptionNames(const std::string& text, bool cli) {
 
 std::string OptionFlag(const std::string& option) {
   if (option == "options") return option;  // a relation of several options, no one flag
-  if (option == "ref") return "--ref-*";      // the reference switch: one of --ref-column, ...
+  if (option == "ref") return "--ref-*";   // the reference switch: one of --ref-column, ...
   std::string flag = "--" + option;
   std::replace(flag.begin(), flag.end(), '_', '-');
   return flag;
@@ -41,8 +41,9 @@ void ChooseReference(const std::string& column, double constant_nT, bool unknown
                      const std::string& model, bool required, DatasetOptions* o) {
   const int n = int{!column.empty()} + int{constant_nT != 0.0} + int{unknown} + int{!model.empty()};
   if (n > 1) {
-    throw RequestError("ref", "give only one of `ref_column`, `ref_constant` (nT), `ref_unknown`, "
-                              "`ref_model`");
+    throw RequestError("ref",
+                       "give only one of `ref_column`, `ref_constant` (nT), `ref_unknown`, "
+                       "`ref_model`");
   }
   if (model.empty() && !o->tle_file.empty()) {
     throw RequestError("tle", "needs `ref_model` (igrf, wmm or a coefficient file)");
@@ -51,8 +52,9 @@ void ChooseReference(const std::string& column, double constant_nT, bool unknown
     throw RequestError("sat", "needs `tle` and `ref_model`");
   }
   if (n == 0 && required) {
-    throw RequestError("ref", "no reference magnitude: give `ref_column` NAME, `ref_constant` NT, "
-                              "`ref_unknown`, or `ref_model` igrf|wmm|FILE");
+    throw RequestError("ref",
+                       "no reference magnitude: give `ref_column` NAME, `ref_constant` NT, "
+                       "`ref_unknown`, or `ref_model` igrf|wmm|FILE");
   }
   if (!column.empty()) {
     o->reference = ReferenceSource::kColumn;
@@ -76,7 +78,8 @@ ModelLevel CalibrateRequest::FitLevel(int num_channels) const {
   try {
     l = ParseModelLevel(level);
   } catch (const InputError&) {
-    throw RequestError("level", "'" + level + "': expected bias, bias-scale, constant, full or all");
+    throw RequestError("level",
+                       "'" + level + "': expected bias, bias-scale, constant, full or all");
   }
   if (l == ModelLevel::kFull && num_channels == 0) {
     throw RequestError("level", "full needs telemetry channels (`aux`, e.g. i_px,i_nx)");
@@ -107,7 +110,8 @@ void ValidateFit(const CalibrateRequest& r) {
 
 void ValidateBins(const CalibrateRequest& r) {
   if (!r.binned()) return;
-  const int given = int{!r.bins.empty()} + int{!r.bin_column.empty()} + int{r.bin_values.has_value()};
+  const int given =
+      int{!r.bins.empty()} + int{!r.bin_column.empty()} + int{r.bin_values.has_value()};
   if (given > 1) throw RequestError("bins", "give `bins` or `bin_column`, not both");
   if (r.every_level()) throw RequestError("bins", "a binned fit needs one `level`, not all");
   if (!r.bins.empty()) {

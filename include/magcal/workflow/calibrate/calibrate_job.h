@@ -16,11 +16,11 @@
 
 #include "magcal/core/dataset.h"
 #include "magcal/estimation/binned_fit.h"
-#include "magcal/estimation/vector_calibration.h"
 #include "magcal/estimation/partial_sums.h"
+#include "magcal/estimation/vector_calibration.h"
 #include "magcal/workflow/calibrate/calibrate_request.h"
-#include "magcal/workflow/calibration_file.h"
-#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
+#include "magcal/workflow/file/calibration_file.h"
 
 namespace magcal::workflow {
 

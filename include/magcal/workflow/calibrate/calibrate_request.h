@@ -11,8 +11,8 @@
 
 #include "magcal/core/error.h"
 #include "magcal/estimation/calibrate.h"
-#include "magcal/workflow/calibration_file.h"
-#include "magcal/workflow/dataset_reader.h"
+#include "magcal/workflow/dataset/dataset_reader.h"
+#include "magcal/workflow/file/calibration_file.h"
 
 namespace magcal::workflow {
 
@@ -79,6 +79,8 @@ struct CalibrateRequest {
   std::string bins;
   std::string bin_column;
   std::string per_bin = "bias";
+  /// A bin needs at least this many samples per parameter fitted per bin (BinnedFitOptions).
+  double bin_min_samples_per_parameter = 5.0;
   /// Bin values given in memory, one per sample (instead of bin_column; Python's bins=array).
   std::optional<Eigen::VectorXd> bin_values;
 
