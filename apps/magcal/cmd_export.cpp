@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli_common.h"
 #include "commands.h"
@@ -22,39 +23,35 @@ struct ExportFlags {
   std::string output = "-";
   std::string format = "json";
   std::string level;
-  std::string comp_type = "current";
+  std::string comp_type;  // "" = from the channel's unit
+  bool instance_given = false;
   std::string comp_unit;
   std::string
       log;  // flight log whose CAL_MAG*/COMPASS_* are compared ("" = the calibration's input)
   ExportOptions options;
 };
 
+/// The flight log whose parameters are in use: --log, else the calibration's input if it is a
+/// log that exists; nullopt for neither.
+std::optional<io::FlightLog> InUseLog(const ExportFlags& f, const workflow::CalibrationMetadata& m) {
+  std::string path = f.log;
+  if (path.empty()) {
+    if (m.input_file.empty() || io::DetectLogFile(m.input_file) == io::LogFormat::kUnknown) {
+      return std::nullopt;
+    }
+    path = m.input_file;
+  }
+  return io::ReadFlightLog(path);
+}
+
 /// PX4 / ArduPilot: the parameters the flight log says are in use beside the exported ones and
 /// the change, in the autopilot's units (PX4 gauss, ArduPilot milligauss). On stdout when the
 /// export goes to a file, else on stderr.
-void CompareWithLogParameters(const ExportFlags& f, const workflow::CalibrationMetadata& meta,
-                              const std::string& text) {
-  const std::string& input_file = meta.input_file;
-  std::string path = f.log;
-  if (path.empty()) {
-    if (input_file.empty() || io::DetectLogFile(input_file) == io::LogFormat::kUnknown) return;
-    path = input_file;
-  }
-  const io::FlightLog log = io::ReadFlightLog(path);
+void PrintInUse(const ExportFlags& f, const io::FlightLog& log, const std::string& text) {
   const auto rows = workflow::CompareWithLog(text, log);
   std::FILE* out = f.output == "-" ? stderr : stdout;
-  if (log.format == io::LogFormat::kULog && !meta.field_columns.empty()) {
-    const int slot = workflow::Px4CalibrationSlot(log, meta.field_columns[0]);
-    if (slot >= 0 && slot != f.options.instance) {
-      std::fprintf(stderr,
-                   "magcal: warning: the log calibrates this sensor (%s) in CAL_MAG%d (its "
-                   "CAL_MAG%d_ID is the sensor's device_id), not CAL_MAG%d: export with "
-                   "--instance %d\n",
-                   meta.field_columns[0].c_str(), slot, slot, f.options.instance, slot);
-    }
-  }
   std::fprintf(out, "in use per %s (values at the start of the log) beside the exported ones:\n",
-               path.c_str());
+               log.name.c_str());
   std::fprintf(out, "  %-20s %14s %14s %14s\n", "parameter", "in use", "exported", "change");
   for (const auto& r : rows) {
     if (r.in_log) {
@@ -68,44 +65,35 @@ void CompareWithLogParameters(const ExportFlags& f, const workflow::CalibrationM
 }
 
 void Run(ExportFlags& f) {
-  ExportFormat format;
+  workflow::ExportRequest req;
   try {
-    format = ParseExportFormat(f.format);
-    f.options.compensation_type = ParseCompensationType(f.comp_type);
+    req.format = ParseExportFormat(f.format);
+    if (!f.comp_type.empty()) f.options.compensation_type = ParseCompensationType(f.comp_type);
+    if (!f.level.empty()) ParseModelLevel(f.level);
   } catch (const InputError& e) {
     throw CLI::ValidationError(e.file(), e.message());
   }
   std::string why;
   if (!f.options.IsValid(&why)) throw CLI::ValidationError("options", why);
-  if (!f.log.empty() && format != ExportFormat::kPx4 && format != ExportFormat::kArduPilot) {
+  const bool autopilot = req.format == ExportFormat::kPx4 || req.format == ExportFormat::kArduPilot;
+  if (!f.log.empty() && !autopilot) {
     throw CLI::ValidationError("--log", "only with --format px4 or ardupilot");
   }
   io::CheckOutputPaths({f.output}, {f.calibration, f.log});
   const workflow::CalibrationFile cal = workflow::ReadCalibrationJson(f.calibration);
-  const FitResult* level = &cal.Selected();
-  if (!f.level.empty()) {
-    level = nullptr;
-    try {
-      level = cal.Find(ParseModelLevel(f.level));
-    } catch (const InputError& e) {
-      throw CLI::ValidationError("--level", e.message());
-    }
-    if (!level) throw InputError("the calibration has no level '" + f.level + "'", f.calibration);
-  }
   if (f.options.source.empty()) f.options.source = f.calibration;
-  workflow::ExportRequest req;
-  req.format = format;
   req.options = f.options;
   req.compensation_unit = f.comp_unit;
-  std::vector<std::string> warnings;
-  const std::string text = workflow::ExportLevel(cal, *level, req, &warnings);
-  PrintWarnings(warnings);
-  io::AtomicOutputFile out(f.output);
-  out.Write(text);
-  out.Commit();
-  if (format == ExportFormat::kPx4 || format == ExportFormat::kArduPilot) {
-    CompareWithLogParameters(f, cal.meta, text);
-  }
+  req.level = f.level;
+  req.instance_given = f.instance_given;
+  req.compensation_type_given = !f.comp_type.empty();
+  const std::optional<io::FlightLog> log = autopilot ? InUseLog(f, cal.meta) : std::nullopt;
+  const workflow::ExportOutcome out = workflow::RunExport(cal, req, log ? &*log : nullptr);
+  PrintWarnings(out.warnings);
+  io::AtomicOutputFile file(f.output);
+  file.Write(out.text);
+  file.Commit();
+  if (log) PrintInUse(f, *log, out.text);
 }
 
 }  // namespace
@@ -125,13 +113,15 @@ void AddExportCommand(CLI::App& app) {
                   "C header: prefix of every identifier (default magcal_cal)");
   cmd->add_option("--instance", f->options.instance,
                   "PX4 CAL_MAG<n> (0..3) / ArduPilot compass 0..2 (COMPASS_OFS, OFS2, OFS3); "
-                  "default 0");
+                  "default: the slot of the flight log's magnetometer the calibration records, "
+                  "else 0")
+      ->each([f](const std::string&) { f->instance_given = true; });
   cmd->add_option("--comp-channel", f->options.compensation_channel,
                   "PX4 / ArduPilot: the one channel exported as current or throttle compensation "
-                  "(default: none)");
+                  "(default: the only channel with a fitted S; several: refused unless chosen)");
   cmd->add_option("--comp-type", f->comp_type,
-                  "current (default; the channel must be a current, converted to A) or "
-                  "throttle (the channel must be a fraction 0..1 or %)");
+                  "current (the channel must be a current, converted to A) or throttle (a "
+                  "fraction 0..1 or %); default: from the channel's unit");
   cmd->add_option("--comp-unit", f->comp_unit,
                   "unit of the --comp-channel when the calibration does not record it (A, mA, "
                   "cA; 1 or % for throttle); S is converted to per A (or per unit throttle)");

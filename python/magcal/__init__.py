@@ -627,15 +627,42 @@ def read_calibration(path: str) -> CalibrationFile:
     return _core.read_calibration_json(str(path))
 
 
-def export(calibration, format: str = "json", **options) -> str:
-    """The calibration for flight software: "json", "c-header", "px4" or "ardupilot" (options:
-    symbol_prefix, instance, compensation_channel, compensation_type, px4_battery_instance)."""
-    model, names = _model_and_names(calibration)
+def export(calibration, format: str = "json", *, level: str = "", symbol_prefix: str = "magcal_cal",
+           instance: int | None = None, compensation_channel: str = "",
+           compensation_type: str = "", compensation_unit: str = "",
+           px4_battery_instance: int = 0, source: str = "", log: str = "") -> str:
+    """The calibration for flight software, by the export job `magcal export` runs: "json",
+    "c-header", "px4" or "ardupilot". calibration: a CalibrateOutcome, CalibrationFile, FitResult
+    or SensorModel. The keywords are the CLI's flags: level (default the selected one), instance
+    (default: the slot of the flight log's magnetometer the calibration records, else 0; one
+    that contradicts it is refused), compensation_channel (default: the only channel with a
+    fitted S; several are refused unless one is chosen), compensation_type ("current" or
+    "throttle"; default from the channel's unit), compensation_unit, px4_battery_instance, log
+    (the flight log whose CAL_MAG*_ID tell PX4's slot). Refusals raise ValueError with the CLI's
+    words; the CLI's warnings are raised as UserWarning."""
+    f = _export_file(calibration)
+    text, warned = _core.run_export(f, format, level, symbol_prefix, instance,
+                                    compensation_channel, compensation_type, compensation_unit,
+                                    px4_battery_instance, source, str(log))
+    if warned:
+        import warnings
+        for w in warned:
+            warnings.warn(f"magcal: {w}", UserWarning, stacklevel=2)
+    return text
+
+
+def _export_file(calibration) -> CalibrationFile:
     if isinstance(calibration, CalibrateOutcome):
-        calibration = calibration.file
-    if isinstance(calibration, CalibrationFile) and "channel_units" not in options:
-        options["channel_units"] = list(calibration.meta.channel_units)  # as the CLI's export
-    return _core.export_calibration(model, names, format, **options)
+        return calibration.file
+    if isinstance(calibration, CalibrationFile):
+        return calibration
+    if isinstance(calibration, FitResult):
+        return calibration_file([calibration], selected=0)
+    if isinstance(calibration, SensorModel):
+        return _core.truth_file(calibration, [f"u{c}" for c in range(calibration.num_channels)],
+                                [""] * calibration.num_channels)
+    raise TypeError("calibration must be a CalibrateOutcome, CalibrationFile, FitResult or "
+                    "SensorModel")
 
 
 def to_json_dict(results) -> dict:

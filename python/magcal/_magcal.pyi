@@ -209,6 +209,11 @@ def truth_file(model: SensorModel, channels: Sequence[str],
 def choose_reference(options: DatasetOptions, ref_column: str, ref_constant_nT: float,
                      ref_unknown: bool, ref_model: str) -> None: ...
 def default_level(num_channels: int) -> str: ...
+def run_export(calibration: CalibrationFile, format: str, level: str = "",
+               symbol_prefix: str = "magcal_cal", instance: int | None = None,
+               compensation_channel: str = "", compensation_type: str = "",
+               compensation_unit: str = "", px4_battery_instance: int = 0, source: str = "",
+               log: str = "") -> tuple[str, list[str]]: ...
 def _with_staging(options: FitOptions, prior: SensorModel | None, hold: str,
                   fixed: Sequence[tuple[str, float | None]], estimate_time_shift: bool,
                   time_shift_max_s: float, time_shift_grid_points: int,
@@ -359,13 +364,6 @@ class Corrector:
     def correction_matrix(self) -> Array: ...
     def correct(self, raw_nT: ArrayLike, channels: ArrayLike | None = None) -> Array:
         """B (N, 3) nT sensor frame from raw (N, 3) nT and channels (N, K)."""
-
-
-def export_calibration(model: SensorModel, channel_names: Sequence[str], format: str,
-                       symbol_prefix: str = "magcal_cal", instance: int = 0,
-                       compensation_channel: str = "", compensation_type: str = "current",
-                       px4_battery_instance: int = 0, source: str = "",
-                       channel_units: Sequence[str] = ()) -> str: ...
 
 
 class PassConfig:

@@ -12,6 +12,8 @@
 #include "magcal/c/magcal_corrector.h"
 #include "magcal/estimation/vector_calibration.h"
 #include "magcal/workflow/calibrate/calibrate_job.h"
+#include "magcal/io/flight_log.h"
+#include "magcal/workflow/export/export_calibration.h"
 #include "magcal/workflow/file/calibration_json.h"
 #include "progress.h"
 
@@ -236,6 +238,40 @@ void BindJobs(py::module_& m) {
   m.def("truth_file", &wf::MakeTruthFile, py::arg("model"), py::arg("channels"),
         py::arg("channel_units"),
         "A calibration file of one known model (level full, zero σ), e.g. a prior.");
+  m.def(
+      "run_export",
+      [](const wf::CalibrationFile& cal, const std::string& format, const std::string& level,
+         const std::string& symbol_prefix, const std::optional<int>& instance,
+         const std::string& compensation_channel, const std::string& compensation_type,
+         const std::string& compensation_unit, int px4_battery_instance,
+         const std::string& source, const std::string& log) {
+        wf::ExportRequest r;
+        r.format = ParseExportFormat(format);
+        r.level = level;
+        r.options.symbol_prefix = symbol_prefix;
+        r.instance_given = instance.has_value();
+        r.options.instance = instance.value_or(0);
+        r.options.compensation_channel = compensation_channel;
+        r.compensation_type_given = !compensation_type.empty();
+        if (r.compensation_type_given) {
+          r.options.compensation_type = ParseCompensationType(compensation_type);
+        }
+        r.compensation_unit = compensation_unit;
+        r.options.px4_battery_instance = px4_battery_instance;
+        r.options.source = source;
+        std::string why;
+        if (!r.options.IsValid(&why)) throw InputError("export options: " + why);
+        std::optional<io::FlightLog> flight;
+        if (!log.empty()) flight = io::ReadFlightLog(log);
+        const wf::ExportOutcome out = wf::RunExport(cal, r, flight ? &*flight : nullptr);
+        return py::make_tuple(out.text, out.warnings);
+      },
+      py::arg("calibration"), py::arg("format"), py::arg("level") = "",
+      py::arg("symbol_prefix") = "magcal_cal", py::arg("instance") = py::none(),
+      py::arg("compensation_channel") = "", py::arg("compensation_type") = "",
+      py::arg("compensation_unit") = "", py::arg("px4_battery_instance") = 0,
+      py::arg("source") = "", py::arg("log") = "",
+      "The export job (`magcal export`): (text, warnings).");
   m.def(
       "choose_reference",
       [](wf::DatasetOptions& options, const std::string& column, double constant_nT, bool unknown,

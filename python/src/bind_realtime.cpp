@@ -51,30 +51,6 @@ C API (the same bits flight code computes).)doc")
           "Corrected field (N, 3) (nT, sensor frame) from raw (N, 3) (nT) and channels (N, K); "
           "the inputs are read in place (no copy for C-contiguous float64); GIL released.");
 
-  m.def(
-      "export_calibration",
-      [](const SensorModel& model, const std::vector<std::string>& channel_names,
-         const std::string& format, const std::string& symbol_prefix, int instance,
-         const std::string& compensation_channel, const std::string& compensation_type,
-         int px4_battery_instance, const std::string& source,
-         const std::vector<std::string>& channel_units) {
-        ExportOptions o;
-        o.channel_units = channel_units;
-        o.symbol_prefix = symbol_prefix;
-        o.instance = instance;
-        o.compensation_channel = compensation_channel;
-        o.compensation_type = ParseCompensationType(compensation_type);
-        o.px4_battery_instance = px4_battery_instance;
-        o.source = source;
-        return ExportCalibration(model, channel_names, ParseExportFormat(format), o);
-      },
-      py::arg("model"), py::arg("channel_names"), py::arg("format"),
-      py::arg("symbol_prefix") = "magcal_cal", py::arg("instance") = 0,
-      py::arg("compensation_channel") = "", py::arg("compensation_type") = "current",
-      py::arg("px4_battery_instance") = 0, py::arg("source") = "",
-      py::arg("channel_units") = std::vector<std::string>{},
-      "The text of a calibration for flight software: format 'json', 'c-header', 'px4' or "
-      "'ardupilot' (units converted as each expects).");
 }
 
 }  // namespace magcal::python

@@ -35,13 +35,25 @@ def test_read_cli_file_and_round_trip(sim_csv, cli_fit, tmp_path):
 # The simulated channels carry their unit (i_px_A); --comp-unit A agrees with it.
 @pytest.mark.parametrize("fmt,extra", [("json", []), ("c-header", []),
                                        ("px4", ["--comp-channel", "i_px", "--comp-unit", "A"]),
-                                       ("ardupilot", [])])
+                                       ("ardupilot", ["--comp-channel", "i_px"])])
 def test_export_same_text_as_cli(cli_fit, fmt, extra):
     cal = magcal.read_calibration(cli_fit["path"])
     cli = run_cli("export", cli_fit["path"], "--format", fmt, *extra).stdout
     opts = {"compensation_channel": "i_px"} if extra else {}
     mine = magcal.export(cal, fmt, source=str(cli_fit["path"]), **opts)
     assert mine.strip() == cli.strip()
+
+
+@pytest.mark.parametrize("fmt", ["px4", "ardupilot"])
+def test_export_refuses_like_the_cli(cli_fit, fmt):
+    """Four fitted channels and an autopilot that carries one: both front ends refuse, alike."""
+    cal = magcal.read_calibration(cli_fit["path"])
+    cli = run_cli("export", cli_fit["path"], "--format", fmt, check=False)
+    assert cli.returncode == 1
+    with pytest.raises(ValueError) as err:
+        magcal.export(cal, fmt)
+    assert str(err.value) == cli.stderr.strip().removeprefix("magcal: error: ")
+    assert "--comp-channel" in str(err.value)
 
 
 def test_pickle_fit_and_file_bit_for_bit(sim_pass):

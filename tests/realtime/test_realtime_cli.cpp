@@ -115,12 +115,22 @@ TEST_F(RealtimeCli, ExportWritesWhatTheLibraryWrites) {
   ExportOptions options;
   options.source = "pass.truth.json";
   options.channel_units = cal.meta.channel_units;  // the truth records A
-  for (const char* format : {"json", "c-header", "px4", "ardupilot"}) {
+  for (const char* format : {"json", "c-header"}) {
     ASSERT_EQ(Run(std::string("export pass.truth.json --format ") + format + " -o out.txt"), 0)
         << Err();
     EXPECT_EQ(ReadAll(dir_ / "out.txt"), ExportCalibration(level.model, cal.meta.channel_names,
                                                            ParseExportFormat(format), options))
         << format;
+  }
+  // An autopilot carries one compensation channel: with four fitted, one must be chosen (else
+  // the others' S would be dropped without a word), and nothing is written.
+  for (const char* format : {"px4", "ardupilot"}) {
+    std::filesystem::remove(dir_ / "refused.txt");
+    EXPECT_EQ(Run(std::string("export pass.truth.json --format ") + format + " -o refused.txt"),
+              1);
+    EXPECT_NE(Err().find("4 channels with a fitted S"), std::string::npos) << Err();
+    EXPECT_NE(Err().find("--comp-channel"), std::string::npos) << Err();
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "refused.txt"));
   }
   options.compensation_channel = "i_py";
   ASSERT_EQ(Run("export pass.truth.json --format px4 --comp-channel i_py -o out.txt"), 0);

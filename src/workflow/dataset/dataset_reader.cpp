@@ -786,6 +786,13 @@ DatasetOptions OptionsFromCalibration(const CalibrationMetadata& m, const Datase
   }
   if (o.time_column.empty()) o.time_column = m.time_column;
   if (o.time_units.empty() && !m.time_column.empty()) o.time_units = m.time_unit;
+  // A flight log's magnetometer: the same topic and instance (the default instance 0 gives way
+  // to the recorded one, so that an instance-2 calibration is validated on instance 2).
+  if (m.log_instance >= 0) {
+    if (o.log_topic.empty()) o.log_topic = m.log_topic;
+    if (o.log_instance == 0) o.log_instance = m.log_instance;
+    o.log_as_logged = o.log_as_logged || m.log_as_logged;
+  }
   if (o.aux_columns.empty()) {
     o.aux_columns = m.channel_names;
     if (o.aux_units.empty()) o.aux_units = m.channel_units;

@@ -553,6 +553,16 @@ LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& opti
   for (auto i : idx) out.lines.push_back(m.rows[static_cast<std::size_t>(i)] + 1);
   CalibrationMetadata& meta = out.meta;
   meta.input_file = path;
+  meta.log_topic = s.name;
+  meta.log_instance = s.instance;
+  meta.log_as_logged = options.log_as_logged && !IsPx4(log);
+  if (meta.log_as_logged) {
+    out.warnings.push_back(
+        "MAG kept as logged (--log-as-logged): the field is already corrected on board with the "
+        "COMPASS_* parameters in use, so this calibration corrects corrected data; it is "
+        "recorded, and its ArduPilot export is refused (its values would be a change to the "
+        "parameters in use, not absolute ones). Calibrate without --log-as-logged to export");
+  }
   for (int i = 0; i < 3; ++i) {
     meta.field_columns.push_back(Label(s.name, s.instance) + "." + Column(s, m, i));
   }

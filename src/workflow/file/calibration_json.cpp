@@ -612,6 +612,9 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
                {"telemetry_time_column", m.telemetry_time_column},
                {"max_gap_s", Num(m.max_gap_s)},
                {"position_columns", m.position_columns},
+               {"log_topic", m.log_topic},
+               {"log_instance", m.log_instance},
+               {"log_as_logged", m.log_as_logged},
                {"position_units", m.position_units},
                {"skipped_lines", m.skipped_lines},
                {"duplicate_rows_dropped", m.duplicate_rows_dropped},
@@ -682,6 +685,18 @@ CalibrationFile CalibrationFromJsonText(std::string_view text, const std::string
     m.time_offset = rd.OptString(rj, "time_offset");
     m.telemetry_time_column = rd.OptString(rj, "telemetry_time_column");
     m.position_units = rd.OptString(rj, "position_units");
+    m.log_topic = rd.OptString(rj, "log_topic");
+    if (auto li = rj.find("log_instance"); li != rj.end()) {
+      if (!li->is_number_integer() || li->get<std::int64_t>() < -1 ||
+          li->get<std::int64_t>() > 255) {
+        rd.Fail("$.read.log_instance", "expected an instance 0..255, or -1 (not a flight log)");
+      }
+      m.log_instance = li->get<int>();
+    }
+    if (auto la = rj.find("log_as_logged"); la != rj.end()) {
+      if (!la->is_boolean()) rd.Fail("$.read.log_as_logged", "expected true or false");
+      m.log_as_logged = la->get<bool>();
+    }
     if (auto g = rj.find("max_gap_s"); g != rj.end() && g->is_number()) {
       m.max_gap_s = g->get<double>();
     }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "magcal/io/flight_log.h"
 #include "magcal/realtime/export.h"
 #include "magcal/workflow/file/calibration_file.h"
 
@@ -21,7 +22,35 @@ struct ExportRequest {
   /// The compensation channel's unit when the calibration does not record it ("" = refuse an
   /// unknown unit). Must agree with a recorded unit.
   std::string compensation_unit;
+  /// The level to export: bias, bias-scale, constant or full; "" = the file's selected level.
+  std::string level;
+  /// options.instance was given by the user. Otherwise the slot is the calibration's: the flight
+  /// log's magnetometer instance it records (and, for PX4, the CAL_MAG<n> whose device id is that
+  /// sensor's); a given instance that contradicts it is refused.
+  bool instance_given = false;
+  /// options.compensation_type was given; otherwise it follows the channel's unit (a current:
+  /// current; a fraction 0..1 or %: throttle).
+  bool compensation_type_given = false;
 };
+
+/// The export job's result: the text, the warnings, and what was exported where.
+struct ExportOutcome {
+  std::string text;
+  std::vector<std::string> warnings;
+  std::string level;                 ///< the level exported
+  int instance = 0;                  ///< the autopilot slot written
+  std::string compensation_channel;  ///< the channel carried as compensation ("" = none)
+};
+
+/// The export job (`magcal export`, magcal.export): the level, the autopilot slot, the
+/// compensation channel, then ExportLevel. `log` is the flight log the calibration was fitted on
+/// (nullptr if none or unknown): PX4 matches calibrations to sensors by device id. Refuses
+/// (InputError naming the reason and what to do): a calibration of data kept as logged
+/// (--log-as-logged) for an autopilot; a given instance other than the calibration's; a
+/// calibration of a flight log's instance > 0 for PX4 when the log cannot tell the slot; several
+/// channels with S and none chosen for an autopilot (it carries one).
+ExportOutcome RunExport(const CalibrationFile& cal, ExportRequest request,
+                        const io::FlightLog* log = nullptr);
 
 /// The exported text of `level` of `cal` and the warnings to show. Throws InputError when the
 /// compensation channel's unit is unknown or not a current (current compensation) or a

@@ -96,6 +96,13 @@ struct CalibrationMetadata {
   std::string time_offset;  ///< --time-offset as given (not reused: each log has its own)
   std::string telemetry_time_column;
   double max_gap_s = 0.0;
+  /// A flight log's magnetometer: the topic or message read (sensor_mag, MAG), its instance
+  /// (ULog multi id, DataFlash I; -1: the data were not a flight log), and whether ArduPilot's
+  /// MAG was kept as logged (the corrections in use applied, not undone): then the calibration
+  /// corrects already-corrected data, and an autopilot export of it is refused.
+  std::string log_topic;
+  int log_instance = -1;
+  bool log_as_logged = false;
   std::vector<std::string> position_columns;  ///< the three position columns as written
   std::string position_units;                 ///< "deg,m", "km", ...
   std::string reference_model;                ///< igrf, wmm or a coefficient file
