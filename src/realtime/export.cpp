@@ -419,7 +419,8 @@ std::string ExportArduPilotParams(const SensorModel& model,
         "#   M = [DIA_X ODI_X ODI_Y; ODI_X DIA_Y ODI_Z; ODI_Y ODI_Z DIA_Z].\n"
         "# Hence OFS = -bias (mGauss), M = P (below), MOT = -P * S(:,channel) (mGauss/A, or "
         "mGauss at full throttle).\n"
-        "# COMPASS_SCALE is not set (leave it at 0 or 1: no extra scaling).\n";
+        "# COMPASS_SCALE is written as 1 (ArduPilot multiplies by it within 0.8..1.3, so a scale\n"
+        "# left in use would scale this calibration again).\n";
   os << LimitsComment(f, "ArduPilot");
   os << NotesComment(options);
   const char axes[3] = {'X', 'Y', 'Z'};
@@ -433,6 +434,7 @@ std::string ExportArduPilotParams(const SensorModel& model,
   os << "COMPASS_ODI" << n << "_X," << Float32Text(f.polar.p(0, 1)) << '\n';
   os << "COMPASS_ODI" << n << "_Y," << Float32Text(f.polar.p(0, 2)) << '\n';
   os << "COMPASS_ODI" << n << "_Z," << Float32Text(f.polar.p(1, 2)) << '\n';
+  os << "COMPASS_SCALE" << n << ",1\n";
   Eigen::Vector3d mot = Eigen::Vector3d::Zero();
   int motct = 0;
   if (f.comp_channel >= 0) {

@@ -2,7 +2,11 @@
 // Unix filter and with -o, and the refusals (exit codes, messages, no file left behind).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <iterator>
+#include <map>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -221,6 +225,133 @@ TEST_F(CliLogJobs, ArduPilotLogCalibrateAndExportBesideCompassOffsets) {
     }
   }
   EXPECT_TRUE(seen) << r.out;
+}
+
+// An ArduPilot parameter file: NAME -> value.
+std::map<std::string, double> ReadParams(const std::string& text) {
+  std::map<std::string, double> out;
+  std::istringstream lines(text);
+  for (std::string l; std::getline(lines, l);) {
+    if (l.empty() || l[0] == '#') continue;
+    const auto comma = l.find(',');
+    if (comma != std::string::npos) out[l.substr(0, comma)] = std::stod(l.substr(comma + 1));
+  }
+  return out;
+}
+
+// ArduPilot's correction (AP_Compass_Backend::correct_field, milligauss), re-implemented from its
+// published equation: field = M·(s·(raw + OFS)) + MOT·current, M from DIA/ODI (identity when
+// unset), s = COMPASS_SCALE (applied within 0.8..1.3, as ArduPilot does).
+Eigen::Vector3d CorrectField(const std::map<std::string, double>& p, const std::string& n,
+                             const Eigen::Vector3d& raw_mG, double current_A) {
+  const auto get = [&](const std::string& k, double fallback) {
+    const auto it = p.find(k);
+    return it == p.end() ? fallback : it->second;
+  };
+  const Eigen::Vector3d ofs(get("COMPASS_OFS" + n + "_X", 0), get("COMPASS_OFS" + n + "_Y", 0),
+                            get("COMPASS_OFS" + n + "_Z", 0));
+  Eigen::Matrix3d m = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d dia(get("COMPASS_DIA" + n + "_X", 0), get("COMPASS_DIA" + n + "_Y", 0),
+                            get("COMPASS_DIA" + n + "_Z", 0));
+  if (!dia.isZero()) {
+    const double ox = get("COMPASS_ODI" + n + "_X", 0), oy = get("COMPASS_ODI" + n + "_Y", 0),
+                 oz = get("COMPASS_ODI" + n + "_Z", 0);
+    m << dia.x(), ox, oy, ox, dia.y(), oz, oy, oz, dia.z();
+  }
+  double scale = get("COMPASS_SCALE" + n, 0);
+  if (!(scale > 0.8 && scale < 1.3)) scale = 1.0;
+  const Eigen::Vector3d mot(get("COMPASS_MOT" + n + "_X", 0), get("COMPASS_MOT" + n + "_Y", 0),
+                            get("COMPASS_MOT" + n + "_Z", 0));
+  const double motct = get("COMPASS_MOTCT", 0);
+  const Eigen::Vector3d motor = motct == 2 ? Eigen::Vector3d(mot * current_A) : Eigen::Vector3d::Zero();
+  return m * (scale * (raw_mG + ofs)) + motor;
+}
+
+// The largest angle (deg) between the truth field and compass `n`'s raw readings corrected by
+// the parameters `p`, over the recording.
+double WorstHeadingErrorDeg(const LogTruth& truth, double field_nT, int instance,
+                            const std::map<std::string, double>& p, const std::string& n) {
+  double worst = 0.0;
+  for (int i = 0; i < truth.samples; ++i) {
+    const double amps = LogTruth::CurrentA(LogTruth::BootS(i));
+    const Eigen::Vector3d b_true = truth.RawNT(i, field_nT) - truth.bias_nT - truth.s_nT_per_A * amps;
+    const Eigen::Vector3d raw = b_true + magcal::testing::InstanceBiasNT(truth, instance) +
+                                truth.s_nT_per_A * amps;
+    const Eigen::Vector3d c = CorrectField(p, n, raw / 100.0, amps);
+    const double cosang = c.normalized().dot(b_true.normalized());
+    worst = std::max(worst, std::acos(std::min(1.0, cosang)) * 180.0 / 3.14159265358979323846);
+  }
+  return worst;
+}
+
+TEST_F(CliLogJobs, ArduPilotInstanceTwoExportsItsOwnSlotWithItsCurrent) {
+  const LogTruth truth;
+  const double field = IgrfField(truth);
+  const std::string log =
+      Write("three.BIN", magcal::testing::SimulatedArduPilotLog(truth, field, {0, 1, 2}));
+  const std::string cal = Path("cal2.json");
+  auto r = RunCli("calibrate '" + log + "' --log-instance 2 --ref-model igrf --aux "
+                  "battery_current -o '" + cal + "'",
+                  true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto file = magcal::workflow::ReadCalibrationJson(cal);
+  EXPECT_EQ(file.meta.log_instance, 2);
+  EXPECT_EQ(file.meta.log_topic, "MAG");
+  EXPECT_NEAR((file.Selected().model.bias_nT - magcal::testing::InstanceBiasNT(truth, 2))
+                  .cwiseAbs()
+                  .maxCoeff(),
+              0.0, 60.0);
+  // The export writes compass 3's slot (COMPASS_OFS3_*) with the current compensation carried
+  // (the calibration's only channel), and the file alone reproduces the field through
+  // ArduPilot's own equation.
+  const std::string out = Path("cal2.param");
+  r = RunCli("export '" + cal + "' --format ardupilot -o '" + out + "'", true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto p = ReadParams(text);
+  ASSERT_TRUE(p.count("COMPASS_OFS3_X")) << text;
+  EXPECT_FALSE(p.count("COMPASS_OFS_X")) << text;
+  EXPECT_EQ(p.at("COMPASS_MOTCT"), 2.0) << text;
+  EXPECT_EQ(p.at("COMPASS_SCALE3"), 1.0) << text;  // a scale left in use would rescale it
+  EXPECT_LT(WorstHeadingErrorDeg(truth, field, 2, p, "3"), 1.0);
+  // The same parameters in compass 1's slot, as before, would be off by degrees.
+  EXPECT_GT(WorstHeadingErrorDeg(truth, field, 0, p, "3"), 5.0);
+  // An --instance that is not the calibration's sensor is refused, naming the right one.
+  r = RunCli("export '" + cal + "' --format ardupilot --instance 0", true);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("--instance 2"), std::string::npos) << r.out;
+  // validate re-reads instance 2 (not compass 1, whose RMSE would be thousands of nT).
+  r = RunCli("validate '" + cal + "' '" + log + "'", true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("magnetometer: MAG[2]"), std::string::npos) << r.out;
+  std::istringstream rows(r.out);
+  double after = -1;
+  for (std::string l; std::getline(rows, l);) {
+    std::istringstream w(l);
+    std::string set;
+    double n = 0, before = 0;
+    if (l.rfind(log, 0) == 0 && w >> set >> n >> before >> after) break;
+  }
+  EXPECT_GT(after, 0.0) << r.out;
+  EXPECT_LT(after, 100.0) << r.out;  // at the calibration's noise, not thousands of nT
+}
+
+TEST_F(CliLogJobs, AsLoggedIsRecordedWarnedAndNotExportedAsAbsolute) {
+  const LogTruth truth;
+  const std::string log =
+      Write("aslogged.BIN", magcal::testing::SimulatedArduPilotLog(truth, IgrfField(truth)));
+  const std::string cal = Path("aslogged.json");
+  auto r = RunCli("calibrate '" + log + "' --log-as-logged --ref-model igrf --aux "
+                  "battery_current -o '" + cal + "'",
+                  true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: MAG kept as logged"), std::string::npos) << r.out;
+  EXPECT_TRUE(magcal::workflow::ReadCalibrationJson(cal).meta.log_as_logged);
+  r = RunCli("export '" + cal + "' --format ardupilot -o '" + Path("x.param") + "'", true);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("--log-as-logged"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(Path("x.param")));
 }
 
 }  // namespace

@@ -293,30 +293,46 @@ inline Bytes SimulatedPx4Log(const LogTruth& truth, double field_nT) {
   return w.bytes();
 }
 
+/// The bias of compass `instance` in SimulatedArduPilotLog: each compass its own hard iron.
+inline Eigen::Vector3d InstanceBiasNT(const LogTruth& truth, int instance) {
+  return truth.bias_nT + instance * Eigen::Vector3d(3000.0, -2000.0, 1000.0);
+}
+
 /// The recording as an ArduPilot DataFlash log (4.x layout): MAG as ArduPilot logs it, after
 /// adding the COMPASS_OFS_* offsets in use (-bias, rounded to mG) and a motor offset MO
-/// (3, -2, 1 mG), integer milligauss; BAT; GPS with GWk/GMS; PARM COMPASS_*.
-inline Bytes SimulatedArduPilotLog(const LogTruth& truth, double field_nT) {
+/// (3, -2, 1 mG), integer milligauss; BAT; GPS with GWk/GMS; PARM COMPASS_*. With several
+/// `instances`, one MAG row per compass (I = its instance, bias InstanceBiasNT) per sample, and
+/// each compass's offsets in use (COMPASS_OFS_*, OFS2_*, OFS3_*).
+inline Bytes SimulatedArduPilotLog(const LogTruth& truth, double field_nT,
+                                   const std::vector<int>& instances = {0}) {
   DataFlashWriter w;
   w.Fmt(64, "PARM", "QNff", "TimeUS,Name,Value,Default");
   w.Fmt(100, "MAG", "QBhhhhhhhhhBI", "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S");
   w.Fmt(101, "BAT", "QBfffffcf", "TimeUS,Inst,Volt,VoltR,Curr,CurrTot,EnrgTot,Temp,Res");
   w.Fmt(102, "GPS", "QBBIHBcLLeffffB",
         "TimeUS,I,Status,GMS,GWk,NSats,HDop,Lat,Lng,Alt,Spd,GCrs,VZ,Yaw,U");
-  const Eigen::Vector3d ofs = (-truth.bias_nT / 100.0).array().round();
-  w.Message(64, {0, "COMPASS_OFS_X", ofs[0], 0});
-  w.Message(64, {0, "COMPASS_OFS_Y", ofs[1], 0});
-  w.Message(64, {0, "COMPASS_OFS_Z", ofs[2], 0});
+  std::vector<Eigen::Vector3d> ofs_of;
+  for (int inst : instances) {
+    ofs_of.push_back((-InstanceBiasNT(truth, inst) / 100.0).array().round());
+    const std::string n = inst == 0 ? "" : std::to_string(inst + 1);
+    w.Message(64, {0, "COMPASS_OFS" + n + "_X", ofs_of.back()[0], 0});
+    w.Message(64, {0, "COMPASS_OFS" + n + "_Y", ofs_of.back()[1], 0});
+    w.Message(64, {0, "COMPASS_OFS" + n + "_Z", ofs_of.back()[2], 0});
+  }
   w.Message(64, {0, "COMPASS_DEV_ID", 97539, 0});
   const Eigen::Vector3d mot(3, -2, 1);
   int next = 0;
   for (double t = 0.5; t <= 42.0 + 1e-9; t += 0.2) {
     while (next < truth.samples && LogTruth::BootS(next) < t) {
       const double us = std::round(LogTruth::BootS(next) * 1e6);
-      const Eigen::Vector3d logged =
-          (truth.RawNT(next, field_nT) / 100.0 + ofs + mot).array().round();
-      w.Message(100, {us, 0, logged[0], logged[1], logged[2], ofs[0], ofs[1], ofs[2], mot[0],
-                      mot[1], mot[2], 1, us});
+      for (std::size_t j = 0; j < instances.size(); ++j) {
+        const Eigen::Vector3d& ofs = ofs_of[j];
+        const Eigen::Vector3d raw =
+            truth.RawNT(next, field_nT) - truth.bias_nT + InstanceBiasNT(truth, instances[j]);
+        const Eigen::Vector3d logged = (raw / 100.0 + ofs + mot).array().round();
+        w.Message(100, {us, static_cast<double>(instances[j]), logged[0], logged[1], logged[2],
+                        ofs[0], ofs[1], ofs[2], mot[0], mot[1], mot[2], 1, us});
+      }
       ++next;
     }
     const double us = std::round(t * 1e6);

@@ -578,6 +578,7 @@ LoadedDataset LoadLogDataset(const std::string& path, const DatasetOptions& opti
   } else if (options.reference == ReferenceSource::kModel) {
     meta.reference_source = ReferenceSource::kModel;
     meta.reference_detail = options.ref_model + " at the log's GNSS positions";
+    meta.reference_model = options.ref_model;  // reused by validate and report
     const Eigen::Matrix3Xd p = pos(Eigen::all, idx);  // lat, lon (deg), height (km)
     d.ref_nT =
         ReferenceMagnitudes(options.ref_model, TleOptions{}, PositionColumns::Kind::kGeodetic, p,
