@@ -33,7 +33,8 @@ struct ExportFlags {
 
 /// The flight log whose parameters are in use: --log, else the calibration's input if it is a
 /// log that exists; nullopt for neither.
-std::optional<io::FlightLog> InUseLog(const ExportFlags& f, const workflow::CalibrationMetadata& m) {
+std::optional<io::FlightLog> InUseLog(const ExportFlags& f,
+                                      const workflow::CalibrationMetadata& m) {
   std::string path = f.log;
   if (path.empty()) {
     if (m.input_file.empty() || io::DetectLogFile(m.input_file) == io::LogFormat::kUnknown) {

@@ -11,9 +11,9 @@
 #include "commands.h"
 #include "magcal/core/error.h"
 #include "magcal/io/atomic_file.h"
-#include "magcal/io/output_paths.h"
 #include "magcal/io/csv_writer.h"
 #include "magcal/io/flight_log.h"
+#include "magcal/io/output_paths.h"
 
 namespace magcal::cli {
 namespace {

@@ -11,8 +11,8 @@
 #include "bindings.h"
 #include "magcal/c/magcal_corrector.h"
 #include "magcal/estimation/vector_calibration.h"
-#include "magcal/workflow/calibrate/calibrate_job.h"
 #include "magcal/io/flight_log.h"
+#include "magcal/workflow/calibrate/calibrate_job.h"
 #include "magcal/workflow/export/export_calibration.h"
 #include "magcal/workflow/file/calibration_json.h"
 #include "progress.h"
@@ -243,8 +243,8 @@ void BindJobs(py::module_& m) {
       [](const wf::CalibrationFile& cal, const std::string& format, const std::string& level,
          const std::string& symbol_prefix, const std::optional<int>& instance,
          const std::string& compensation_channel, const std::string& compensation_type,
-         const std::string& compensation_unit, int px4_battery_instance,
-         const std::string& source, const std::string& log) {
+         const std::string& compensation_unit, int px4_battery_instance, const std::string& source,
+         const std::string& log) {
         wf::ExportRequest r;
         r.format = ParseExportFormat(format);
         r.level = level;

@@ -50,7 +50,6 @@ C API (the same bits flight code computes).)doc")
           py::arg("raw_nT"), py::arg("channels") = py::none(),
           "Corrected field (N, 3) (nT, sensor frame) from raw (N, 3) (nT) and channels (N, K); "
           "the inputs are read in place (no copy for C-contiguous float64); GIL released.");
-
 }
 
 }  // namespace magcal::python

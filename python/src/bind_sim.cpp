@@ -35,8 +35,7 @@ void BindSim(py::module_& m) {
       .def_readwrite("temperature_mean_degC", &PassConfig::temperature_mean_degC)
       .def_readwrite("temperature_period_s", &PassConfig::temperature_period_s)
       .def_readwrite("temperature_scale_per_degC", &PassConfig::temperature_scale_per_degC)
-      .def_readwrite("temperature_offset_nT_per_degC",
-                     &PassConfig::temperature_offset_nT_per_degC)
+      .def_readwrite("temperature_offset_nT_per_degC", &PassConfig::temperature_offset_nT_per_degC)
       .def_readwrite("temperature_channel_name", &PassConfig::temperature_channel_name)
       .def_readwrite("misalignment_deg", &PassConfig::misalignment_deg,
                      "rotation vector (deg) of R_sensor_from_body")

@@ -209,3 +209,55 @@ def test_a_flight_log_alike(tmp_path):
     assert cli.stderr.count("magcal: ") >= 1
     for note in f.notes:
         assert note in cli.stderr
+
+
+def test_microseconds_since_boot_read_as_seconds_are_refused_alike(base):
+    """PX4's ulog2csv writes `timestamp` in µs since boot: read as seconds the samples would be
+    hours apart (and a field model evaluated years away). Refused, naming --time-units us; with
+    it the same data calibrate."""
+    def boot_us(f):
+        f["timestamp"] = (f["unix_s"] - f["unix_s"].iloc[0]) * 1e6 + 2.5e7
+        return f.drop(columns=["unix_s", "time_utc"])
+    path, _ = variant(base, "ulog2csv", boot_us)
+    start = str(base["frame"]["unix_s"].iloc[0] - 25.0)
+    flags = ["--aux", ",".join(CH), "--ref-column", "bref_nT", "--time-offset", start]
+    cli = Cli(path, *flags)
+    assert cli.rc == 1 and "--time-units us" in cli.error()
+    with pytest.raises(ValueError) as err:
+        magcal.calibrate_file(path, aux=CH, ref_column="bref_nT", time_offset=start)
+    assert str(err.value) == cli.error()
+    ok = Cli(path, *flags, "--time-units", "us")
+    assert ok.rc == 0, ok.stderr
+
+
+def test_a_throttle_in_another_unit_than_declared_is_refused_alike(base):
+    def throttle(f):
+        f["thr"] = 1000.0 * f["i_px_A"] / f["i_px_A"].max()  # 0..1000, as some logs write it
+        return f
+    path, _ = variant(base, "throttle", throttle)
+    flags = ["--aux", "thr", "--aux-units", "1", "--ref-column", "bref_nT"]
+    cli = Cli(path, *flags)
+    assert cli.rc == 1 and "declared 1" in cli.error() and "--aux-units" in cli.error()
+    with pytest.raises(ValueError) as err:
+        magcal.calibrate_file(path, aux=["thr"], aux_units=["1"], ref_column="bref_nT")
+    assert str(err.value) == cli.error()
+
+
+def test_an_unknown_field_no_surface_has_is_refused_alike(base):
+    """--ref-unknown estimating |B| = 16 µT (a scale error of the data): refused as
+    implausible_field by every front end; --no-unit-check (lab data) accepts it."""
+    def weak(f):
+        f[["bx_nT", "by_nT", "bz_nT"]] *= 0.35
+        return f
+    path, frame = variant(base, "weak", weak)
+    cli = Cli(path, "--ref-unknown", "--level", "constant", "--threads", "1")
+    with _quiet():
+        f = magcal.calibrate_file(path, ref_unknown=True, level="constant", threads=1)
+        a = magcal.calibrate(frame[["bx_nT", "by_nT", "bz_nT"]].to_numpy(), level="constant")
+        with dask.config.set(scheduler="sync"):
+            d = mdask.calibrate(dd.from_pandas(frame, npartitions=4), level="constant")
+    assert cli.rc == 1 and f.summary == cli.summary
+    for o in (f, a, d):
+        assert not o.usable and ("constant", "error", "implausible_field") in codes(o)
+    lab = Cli(path, "--ref-unknown", "--level", "constant", "--no-unit-check")
+    assert ("constant", "error", "implausible_field") not in lab.codes()

@@ -44,6 +44,7 @@ TimeBase ResolveTimeBase(const std::string& column_name, const std::string& unit
   }
   b.unit = std::string(unit.symbol);
   b.seconds_per_unit = unit.to_base;
+  b.unit_assumed = units.empty() && !from_name;
   if (!offset.empty()) {
     b.has_offset = true;
     b.offset_s = ParseTimeSeconds(offset, "--time-offset");

@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iterator>
 #include <map>
-#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -263,7 +263,8 @@ Eigen::Vector3d CorrectField(const std::map<std::string, double>& p, const std::
   const Eigen::Vector3d mot(get("COMPASS_MOT" + n + "_X", 0), get("COMPASS_MOT" + n + "_Y", 0),
                             get("COMPASS_MOT" + n + "_Z", 0));
   const double motct = get("COMPASS_MOTCT", 0);
-  const Eigen::Vector3d motor = motct == 2 ? Eigen::Vector3d(mot * current_A) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d motor =
+      motct == 2 ? Eigen::Vector3d(mot * current_A) : Eigen::Vector3d::Zero();
   return m * (scale * (raw_mG + ofs)) + motor;
 }
 
@@ -274,9 +275,10 @@ double WorstHeadingErrorDeg(const LogTruth& truth, double field_nT, int instance
   double worst = 0.0;
   for (int i = 0; i < truth.samples; ++i) {
     const double amps = LogTruth::CurrentA(LogTruth::BootS(i));
-    const Eigen::Vector3d b_true = truth.RawNT(i, field_nT) - truth.bias_nT - truth.s_nT_per_A * amps;
-    const Eigen::Vector3d raw = b_true + magcal::testing::InstanceBiasNT(truth, instance) +
-                                truth.s_nT_per_A * amps;
+    const Eigen::Vector3d b_true =
+        truth.RawNT(i, field_nT) - truth.bias_nT - truth.s_nT_per_A * amps;
+    const Eigen::Vector3d raw =
+        b_true + magcal::testing::InstanceBiasNT(truth, instance) + truth.s_nT_per_A * amps;
     const Eigen::Vector3d c = CorrectField(p, n, raw / 100.0, amps);
     const double cosang = c.normalized().dot(b_true.normalized());
     worst = std::max(worst, std::acos(std::min(1.0, cosang)) * 180.0 / 3.14159265358979323846);
@@ -290,8 +292,10 @@ TEST_F(CliLogJobs, ArduPilotInstanceTwoExportsItsOwnSlotWithItsCurrent) {
   const std::string log =
       Write("three.BIN", magcal::testing::SimulatedArduPilotLog(truth, field, {0, 1, 2}));
   const std::string cal = Path("cal2.json");
-  auto r = RunCli("calibrate '" + log + "' --log-instance 2 --ref-model igrf --aux "
-                  "battery_current -o '" + cal + "'",
+  auto r = RunCli("calibrate '" + log +
+                      "' --log-instance 2 --ref-model igrf --aux "
+                      "battery_current -o '" +
+                      cal + "'",
                   true);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto file = magcal::workflow::ReadCalibrationJson(cal);
@@ -342,8 +346,10 @@ TEST_F(CliLogJobs, AsLoggedIsRecordedWarnedAndNotExportedAsAbsolute) {
   const std::string log =
       Write("aslogged.BIN", magcal::testing::SimulatedArduPilotLog(truth, IgrfField(truth)));
   const std::string cal = Path("aslogged.json");
-  auto r = RunCli("calibrate '" + log + "' --log-as-logged --ref-model igrf --aux "
-                  "battery_current -o '" + cal + "'",
+  auto r = RunCli("calibrate '" + log +
+                      "' --log-as-logged --ref-model igrf --aux "
+                      "battery_current -o '" +
+                      cal + "'",
                   true);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("warning: MAG kept as logged"), std::string::npos) << r.out;

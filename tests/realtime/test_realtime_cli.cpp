@@ -126,8 +126,7 @@ TEST_F(RealtimeCli, ExportWritesWhatTheLibraryWrites) {
   // the others' S would be dropped without a word), and nothing is written.
   for (const char* format : {"px4", "ardupilot"}) {
     std::filesystem::remove(dir_ / "refused.txt");
-    EXPECT_EQ(Run(std::string("export pass.truth.json --format ") + format + " -o refused.txt"),
-              1);
+    EXPECT_EQ(Run(std::string("export pass.truth.json --format ") + format + " -o refused.txt"), 1);
     EXPECT_NE(Err().find("4 channels with a fitted S"), std::string::npos) << Err();
     EXPECT_NE(Err().find("--comp-channel"), std::string::npos) << Err();
     EXPECT_FALSE(std::filesystem::exists(dir_ / "refused.txt"));

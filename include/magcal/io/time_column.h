@@ -19,6 +19,8 @@ struct TimeBase {
   bool has_offset = false;  ///< an offset was given
   bool saw_iso = false;     ///< some cell was ISO 8601 (absolute UTC)
   bool saw_number = false;  ///< some cell was a number
+  /// Seconds only by default: neither the column's name nor --time-units gave the unit.
+  bool unit_assumed = false;
 
   /// One cell of `reader`'s current row as seconds (Unix seconds if the base is UTC). Throws
   /// InputError naming the place for a cell that is neither a number nor an ISO 8601 instant.

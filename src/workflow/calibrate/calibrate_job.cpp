@@ -141,7 +141,7 @@ void CheckUnitsFromSums(const CalibrateRequest& r, const PartialSums& data_pass,
 CalibrateOutcome Finish(const CalibrateRequest& r, const DataSpread& spread,
                         const CalibrationMetadata& meta, std::vector<FitResult> levels,
                         std::optional<CalibrationBins> bins, PreparedFit prepared) {
-  AddPlausibilityDiagnostics(spread, meta, &levels);
+  AddPlausibilityDiagnostics(spread, meta, &levels, r.data.check_units);
   CalibrateOutcome out;
   out.file = MakeCalibrationFile(meta, std::move(levels), r.every_level() ? -1 : 0);
   out.file.meta.staged = std::move(prepared.staged);

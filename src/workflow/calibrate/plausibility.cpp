@@ -143,6 +143,24 @@ void CheckExcitation(const FitResult& r, const DataSpread& spread, const Calibra
   }
 }
 
+/// An unknown constant |B| (in the raw x axis's unit, a = 1) outside the surface field.
+void CheckUnknownField(const FitResult& r, const CalibrationMetadata& meta,
+                       std::vector<Diagnostic>* out) {
+  if (r.reference != ReferenceMode::kUnknownConstant || !(r.reference_nT > 0)) return;
+  const double f = r.reference_nT;
+  if (f >= th::kSurfaceFieldMin_nT && f <= th::kSurfaceFieldMax_nT) return;
+  out->push_back(
+      Make(DiagnosticSeverity::kError, "implausible_field",
+           "the estimated constant |B| is " + FormatFixed(f / 1000.0, 1) +
+               " uT, but the Earth's field at the surface is about 22-67 uT: the field unit or "
+               "scale is wrong (read as " +
+               std::string(io::ToString(meta.field_unit)) +
+               "; check --units / --counts-scale), or the data are not in the Earth's field (a lab "
+               "or shielded room: --no-unit-check accepts it, or give the known field with "
+               "--ref-constant)",
+           f, f < th::kSurfaceFieldMin_nT ? th::kSurfaceFieldMin_nT : th::kSurfaceFieldMax_nT));
+}
+
 }  // namespace
 
 DataSpread DataSpread::Of(const DatasetView& data) {
@@ -174,7 +192,7 @@ DataSpread DataSpread::Of(const PartialSums& data_pass) {
 }
 
 void AddPlausibilityDiagnostics(const DataSpread& spread, const CalibrationMetadata& meta,
-                                std::vector<FitResult>* levels) {
+                                std::vector<FitResult>* levels, bool earth_field) {
   for (FitResult& r : *levels) {
     if (!r.summary.IsUsable()) continue;
     const bool had_errors = r.HasErrors();
@@ -185,6 +203,7 @@ void AddPlausibilityDiagnostics(const DataSpread& spread, const CalibrationMetad
         r.reference == ReferenceMode::kUnknownConstant ? r.reference_nT : spread.reference_rms_nT;
     CheckResidual(r, ref, &r.diagnostics);
     CheckExcitation(r, spread, meta, &r.diagnostics);
+    if (earth_field) CheckUnknownField(r, meta, &r.diagnostics);
     if (!had_errors && r.HasErrors()) {
       r.summary.status = FitStatus::kRefused;
       r.summary.message = "refused: implausible result or unsupported terms (see diagnostics)";

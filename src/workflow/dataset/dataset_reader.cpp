@@ -8,7 +8,9 @@
 #include "dataset/column_resolution.h"
 #include "magcal/core/attitude.h"
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "magcal/core/huge_pages.h"
+#include "magcal/core/statistics.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/io/columns.h"
 #include "magcal/io/csv_reader.h"
@@ -647,6 +649,36 @@ void Loader::Reference(Dataset& d) {
 /// constant given in µT) would otherwise be fitted into scale factors of ~1000.
 }  // namespace
 
+namespace {
+
+/// Numbers read as seconds only by default (no unit in the name, no --time-units) whose median
+/// step is over an hour are another unit: PX4's ulog2csv writes `timestamp` in µs since boot,
+/// many loggers ms or ns. Refused naming the unit the step suggests (a magnetometer log is
+/// sampled at 0.01..1000 Hz).
+void CheckAssumedSeconds(const io::TimeBase& base, const std::string& column,
+                         const Eigen::VectorXd& t, const std::string& src) {
+  if (!base.unit_assumed || base.saw_iso) return;
+  std::vector<double> steps;
+  const Eigen::Index stride = std::max<Eigen::Index>(1, t.size() >> 14);
+  for (Eigen::Index i = stride; i < t.size(); i += stride) {
+    const double dt = (t[i] - t[i - stride]) / static_cast<double>(stride);
+    if (dt > 0) steps.push_back(dt);
+  }
+  const double step = Median(std::move(steps));
+  if (!(step > 3600.0)) return;
+  // The first unit that puts the step at 10 s or less (a magnetometer at 0.1 Hz or faster).
+  const char* unit = step <= 1e4 ? "ms" : step <= 1e7 ? "us" : "ns";
+  throw InputError("the time column '" + column + "' has no unit and advances by a median " +
+                       FormatSignificant(step, 4) + " per sample: read as seconds that is " +
+                       FormatSignificant(step / 3600.0, 3) + " h between samples. It is probably " +
+                       unit +
+                       " (PX4's ulog2csv writes 'timestamp' in us since boot): give --time-units " +
+                       unit + " (and --time-offset for UTC), or name the column with its unit",
+                   src);
+}
+
+}  // namespace
+
 void CheckReferenceUnit(const DatasetOptions& o, double typical_nT, const std::string& src) {
   if (o.reference == ReferenceSource::kConstant) {
     io::CheckReferenceMagnitude(o.ref_constant_nT, "--ref-constant",
@@ -675,14 +707,48 @@ void CheckReferenceUnit(const DatasetOptions& o, const DatasetView& d, const std
   CheckReferenceUnit(o, median, src);
 }
 
+namespace {
+
+/// A channel declared a fraction (1, %) whose values exceed it by half is in another unit: a
+/// throttle logged 0..1000 or 0..100 declared 0..1 would export a compensation 1000 or 100
+/// times too small.
+void CheckChannelRanges(const LoadedDataset& d) {
+  const std::vector<std::string>& units = d.meta.channel_units;
+  for (int k = 0; k < d.data.num_channels() && static_cast<std::size_t>(k) < units.size(); ++k) {
+    const auto info = io::LookupUnit(units[static_cast<std::size_t>(k)]);
+    if (!info || info->quantity != io::Quantity::kFraction || d.data.size() == 0) continue;
+    const double full = 1.0 / info->to_base;  // 1 for "1", 100 for "%"
+    const double top = d.data.aux.row(k).cwiseAbs().maxCoeff();
+    if (top <= 1.5 * full) continue;
+    throw InputError("channel '" + d.data.aux_names[static_cast<std::size_t>(k)] +
+                         "' is declared " + std::string(info->symbol) +
+                         " (a fraction, full scale " + FormatSignificant(full, 3) +
+                         ") but reaches " + FormatSignificant(top, 4) +
+                         ": it is in another unit (a throttle logged 0..1000 or 0..100?); declare "
+                         "the unit it is in with --aux-units (e.g. % for 0..100), or scale it",
+                     d.data.source);
+  }
+}
+
+LoadedDataset LoadCsvDataset(const std::string& path, const DatasetOptions& options);
+
+}  // namespace
+
 LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  if (io::DetectLogFile(path) != io::LogFormat::kUnknown) {
-    LoadedDataset log = LoadLogDataset(path, options);
-    if (options.check_units) CheckReferenceUnit(options, log.data, log.data.source);
-    return log;
+  const bool log = io::DetectLogFile(path) != io::LogFormat::kUnknown;
+  LoadedDataset out = log ? LoadLogDataset(path, options) : LoadCsvDataset(path, options);
+  if (options.check_units) {
+    if (log) CheckReferenceUnit(options, out.data, out.data.source);  // the CSV reader's own
+    CheckChannelRanges(out);
   }
+  return out;
+}
+
+namespace {
+
+LoadedDataset LoadCsvDataset(const std::string& path, const DatasetOptions& options) {
   io::CsvOptions csv;
   csv.compute_sha256 = options.compute_checksum && path != "-";
   Loader L(path, options, csv);
@@ -714,6 +780,7 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   d.source = src;
   d.raw_nT = std::move(L.raw);
   if (L.cols.time >= 0) d.time_s = std::move(L.time);
+  if (d.time_s.size() > 1) CheckAssumedSeconds(L.time_base, meta.time_column, d.time_s, src);
   const Eigen::Index K = static_cast<Eigen::Index>(options.aux_columns.size());
   const Eigen::Index N = static_cast<Eigen::Index>(n);
   // Every channel read from this file: its rows are already in the order asked for.
@@ -773,6 +840,8 @@ LoadedDataset LoadDataset(const std::string& path, const DatasetOptions& options
   meta.channel_names = d.aux_names;
   return std::move(out);
 }
+
+}  // namespace
 
 DatasetOptions OptionsFromCalibration(const CalibrationMetadata& m, const DatasetOptions& flags) {
   DatasetOptions o = flags;

@@ -124,14 +124,15 @@ int CalibrationSlot(const CalibrationFile& cal, const ExportRequest& r, const io
   const CalibrationMetadata& m = cal.meta;
   if (m.log_instance < 0) return -1;
   if (r.format == ExportFormat::kArduPilot) return m.log_instance;  // MAG I: compass index
-  const int by_id = log != nullptr && log->format == io::LogFormat::kULog && !m.field_columns.empty()
-                        ? Px4CalibrationSlot(*log, m.field_columns[0])
-                        : -1;
+  const int by_id =
+      log != nullptr && log->format == io::LogFormat::kULog && !m.field_columns.empty()
+          ? Px4CalibrationSlot(*log, m.field_columns[0])
+          : -1;
   if (by_id >= 0) return by_id;
   if (m.log_instance == 0) return 0;
   if (r.instance_given) return r.options.instance;  // the user's word, nothing to check against
-  throw InputError("the calibration is of magnetometer instance " +
-                   std::to_string(m.log_instance) + " (" + m.log_topic +
+  throw InputError("the calibration is of magnetometer instance " + std::to_string(m.log_instance) +
+                   " (" + m.log_topic +
                    "), and the flight log does not say which CAL_MAG<n> slot holds that sensor "
                    "(PX4 matches them by CAL_MAG<n>_ID = the sensor's device_id): give the slot "
                    "with --instance N, or --log FLIGHT.ulg with the parameters");
@@ -156,8 +157,7 @@ void ChooseCompensation(const CalibrationFile& cal, const FitResult& level, Expo
       std::string list;
       for (std::size_t k : fitted) list += (list.empty() ? "" : ", ") + names[k];
       throw InputError("the calibration has " + std::to_string(fitted.size()) +
-                       " channels with a fitted S (" + list + "), and " +
-                       AutopilotName(r->format) +
+                       " channels with a fitted S (" + list + "), and " + AutopilotName(r->format) +
                        " carries one compensation channel: choose it with --comp-channel NAME "
                        "(the others' S are dropped), or calibrate with that channel only");
     }
@@ -206,13 +206,13 @@ ExportOutcome RunExport(const CalibrationFile& cal, ExportRequest request,
   if (autopilot) {
     const int slot = CalibrationSlot(cal, request, log);
     if (slot >= 0 && request.instance_given && request.options.instance != slot) {
-      throw InputError("--instance " + std::to_string(request.options.instance) +
-                       " is not this calibration's sensor: it was fitted on " +
-                       cal.meta.log_topic + " instance " + std::to_string(cal.meta.log_instance) +
-                       ", which " + AutopilotName(request.format) + " calibrates in slot " +
-                       std::to_string(slot) + ": export with --instance " +
-                       std::to_string(slot) + " (or leave it out)",
-                       request.options.source);
+      throw InputError(
+          "--instance " + std::to_string(request.options.instance) +
+              " is not this calibration's sensor: it was fitted on " + cal.meta.log_topic +
+              " instance " + std::to_string(cal.meta.log_instance) + ", which " +
+              AutopilotName(request.format) + " calibrates in slot " + std::to_string(slot) +
+              ": export with --instance " + std::to_string(slot) + " (or leave it out)",
+          request.options.source);
     }
     if (slot >= 0) request.options.instance = slot;
     ChooseCompensation(cal, *level, &request, &out.warnings);

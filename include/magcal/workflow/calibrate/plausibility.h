@@ -32,6 +32,10 @@ constexpr double kResidualError = 0.15;
 constexpr double kExcitationError = 0.05;
 constexpr double kExcitationWarn = 0.2;
 constexpr double kSignificance = 3.0;
+/// An unknown constant reference (ground data) estimated outside the geomagnetic field at the
+/// Earth's surface, about 22..67 µT (IGRF), with a margin: error.
+constexpr double kSurfaceFieldMin_nT = 20000.0;
+constexpr double kSurfaceFieldMax_nT = 70000.0;
 }  // namespace plausibility_thresholds
 
 /// What the checks need of the data: the RMS reference |B| (nT; 0 without a reference) and each
@@ -47,7 +51,9 @@ struct DataSpread {
 /// Adds the plausibility diagnostics to every usable level of `levels` fitted on data of
 /// `spread` (read as `meta` says), and marks a level with a new error refused
 /// (FitStatus::kRefused).
+/// `earth_field`: the data are expected in the Earth's field (DatasetOptions::check_units); off,
+/// an unknown constant |B| is not checked against the surface range (lab, shielded rooms).
 void AddPlausibilityDiagnostics(const DataSpread& spread, const CalibrationMetadata& meta,
-                                std::vector<FitResult>* levels);
+                                std::vector<FitResult>* levels, bool earth_field = true);
 
 }  // namespace magcal::workflow
