@@ -261,3 +261,32 @@ def test_an_unknown_field_no_surface_has_is_refused_alike(base):
         assert not o.usable and ("constant", "error", "implausible_field") in codes(o)
     lab = Cli(path, "--ref-unknown", "--level", "constant", "--no-unit-check")
     assert ("constant", "error", "implausible_field") not in lab.codes()
+
+
+def test_positions_over_a_whole_day_are_accepted_and_metres_as_km_refused(tmp_path):
+    """The orbital-speed check of positions uses neighbouring samples: a day of GPS positions
+    (first and last nearly coincide) is read; a drone's heights in metres named as km are still
+    refused, by the CLI and the Python reader alike."""
+    day = tmp_path / "day.csv"
+    run_cli("simulate", "--duration", 86400, "--rate", 0.05, "-o", day)
+    flags = ["--aux", "i_px,i_nx,i_py,i_ny", "--ref-model",
+             "igrf", "--position-columns", "lat_deg,lon_deg,alt_km", "--threads", "1"]
+    cli = Cli(day, *flags)
+    assert cli.rc == 0, cli.stderr
+    with _quiet():
+        f = magcal.calibrate_file(day, aux=["i_px", "i_nx", "i_py", "i_ny"], ref_model="igrf",
+                                  position_columns=["lat_deg", "lon_deg", "alt_km"], threads=1)
+    assert f.usable and f.summary == cli.summary
+    # A hovering drone at 450 m written as 450 km: orbital heights that barely move.
+    frame = pd.read_csv(day, float_precision="round_trip").iloc[:400].copy()
+    frame["alt_km"] = 450.0
+    frame["lat_deg"] = 47.4 + 1e-6 * np.arange(len(frame))
+    frame["lon_deg"] = 8.5
+    hover = tmp_path / "hover.csv"
+    frame.to_csv(hover, index=False, float_format="%.17g")
+    bad = Cli(hover, *flags)
+    assert bad.rc == 1 and "metres read as km" in bad.error()
+    with pytest.raises(ValueError) as err:
+        magcal.calibrate_file(hover, aux=["i_px", "i_nx", "i_py", "i_ny"], ref_model="igrf",
+                              position_columns=["lat_deg", "lon_deg", "alt_km"])
+    assert str(err.value) == bad.error()

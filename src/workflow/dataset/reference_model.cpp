@@ -1,11 +1,14 @@
 #include "magcal/workflow/dataset/reference_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string_view>
+#include <vector>
 
 #include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/core/format.h"
+#include "magcal/core/statistics.h"
 #include "magcal/core/time.h"
 #include "magcal/field/magnetic_model.h"
 #include "magcal/field/reference.h"
@@ -176,6 +179,31 @@ PositionColumns FindPositionColumns(const std::vector<std::string>& header,
       source);
 }
 
+namespace {
+
+/// The median speed (km/s) between neighbouring positions in time order (geodetic deg, deg, km
+/// columns), over at most ~4096 evenly spaced pairs; 0 if no two samples differ in time.
+double MedianNeighbourSpeed(const Eigen::Matrix3Xd& p, const Eigen::VectorXd& unix_s) {
+  const Eigen::Index n = p.cols();
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Eigen::Index a, Eigen::Index b) { return unix_s[a] < unix_s[b]; });
+  auto ecef = [&](Eigen::Index i) {
+    return geo::GeodeticToEcef({p(0, i) * kRadPerDeg, p(1, i) * kRadPerDeg, p(2, i)});
+  };
+  const std::size_t step = std::max<std::size_t>(1, order.size() / 4096);
+  std::vector<double> speeds;
+  for (std::size_t k = step; k < order.size(); k += step) {
+    const Eigen::Index a = order[k - 1], b = order[k];
+    const double dt = unix_s[b] - unix_s[a];
+    if (dt > 0) speeds.push_back((ecef(b) - ecef(a)).norm() / dt);
+  }
+  return Median(std::move(speeds));
+}
+
+}  // namespace
+
 Eigen::Matrix3Xd CheckedPositions(const PositionColumns& pc,
                                   const Eigen::Ref<const Eigen::Matrix3Xd>& values,
                                   const Eigen::Ref<const Eigen::VectorXd>& unix_s,
@@ -232,19 +260,13 @@ Eigen::Matrix3Xd CheckedPositions(const PositionColumns& pc,
                      source, 0, pc.names[2]);
   }
   // Above 100 km a vehicle is in orbit and moves several km/s; one that barely moves is at a
-  // height in metres read as km (a drone's 450 m as 450 km).
+  // height in metres read as km (a drone's 450 m as 450 km). The speed is the median over
+  // neighbouring samples (in time order): the first and last positions of a whole orbit or day
+  // nearly coincide.
   if (unix_s.size() == n && n > 1 && hmin > 100.0) {
     const double span_s = unix_s.maxCoeff() - unix_s.minCoeff();
     if (span_s >= 10.0) {
-      auto ecef = [&](Eigen::Index i) {
-        return geo::GeodeticToEcef({p(0, i) * kRadPerDeg, p(1, i) * kRadPerDeg, p(2, i)});
-      };
-      Eigen::Index a = 0, b = 0;
-      for (Eigen::Index i = 1; i < n; ++i) {
-        if (unix_s[i] < unix_s[a]) a = i;
-        if (unix_s[i] > unix_s[b]) b = i;
-      }
-      const double speed_km_s = (ecef(b) - ecef(a)).norm() / span_s;
+      const double speed_km_s = MedianNeighbourSpeed(p, unix_s);
       if (speed_km_s < 0.5) {
         throw InputError(
             "the heights (" + FormatSignificant(hmin) + " .. " + FormatSignificant(hmax) +
