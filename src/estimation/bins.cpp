@@ -9,6 +9,7 @@
 #include <string>
 
 #include "magcal/core/error.h"
+#include "magcal/core/format.h"
 #include "magcal/core/time.h"
 
 namespace magcal {
@@ -105,6 +106,20 @@ BinSpec BinSpec::Parse(std::string_view text) {
   return spec;
 }
 
+namespace {
+
+/// Refuses more bins than kMaxBins: each bin holds its own parameters, 1σ and block of the
+/// normal equations, so 10^5 bins would take gigabytes before the fit could say it is unsupported.
+void CheckBinCount(std::size_t bins, const std::string& what) {
+  if (bins <= static_cast<std::size_t>(kMaxBins)) return;
+  throw InputError("bins: " + std::to_string(bins) + " " + what + " exceed the limit of " +
+                   std::to_string(kMaxBins) +
+                   " bins: use wider bins, bins by a coarser column, or --drift for a slow "
+                   "linear change");
+}
+
+}  // namespace
+
 bool BinSpec::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
@@ -112,6 +127,12 @@ bool BinSpec::IsValid(std::string* why) const {
   };
   if (kind == BinKind::kDays && !(width_days > 0 && std::isfinite(width_days))) {
     return fail("the bin width must be a positive number of days");
+  }
+  if (kind == BinKind::kDays &&
+      !(width_days >= kMinBinWidthDays && width_days <= kMaxBinWidthDays)) {
+    return fail("a bin width of " + FormatSignificant(width_days, 4) +
+                " days is outside 1 s .. 100 years (" + FormatSignificant(kMinBinWidthDays, 3) +
+                " .. " + FormatSignificant(kMaxBinWidthDays, 6) + " days)");
   }
   if (kind == BinKind::kColumn && column.empty()) return fail("a column bin needs a column name");
   return true;
@@ -138,6 +159,7 @@ BinAssignment AssignTimeBins(const Eigen::VectorXd& time_s, const BinSpec& spec)
     }
     members[key].push_back(i);
   }
+  CheckBinCount(info.size(), "time bins of " + FormatSignificant(spec.width_days, 4) + " days");
   for (auto& [key, b] : info) {
     const int index = out.num_bins();
     b.num_samples = static_cast<Eigen::Index>(members[key].size());
@@ -160,6 +182,8 @@ BinAssignment AssignColumnBins(const Eigen::VectorXd& values, const Eigen::Vecto
     }
     members[values[i]].push_back(i);
   }
+  CheckBinCount(members.size(), "distinct values of " +
+                                    (spec.column.empty() ? std::string("the bins") : spec.column));
   const bool timed = time_s.size() == values.size();
   for (const auto& [value, idx] : members) {
     BinInfo b;

@@ -77,7 +77,16 @@ CsvReader::CsvReader(const std::string& path, const CsvOptions& options) : optio
     if (!file_) throw InputError(std::string("cannot open: ") + std::strerror(errno), path);
     owns_file_ = true;
   }
-  Init();
+  // A constructor that throws runs no destructor: close the file here (a refused header must not
+  // leak a descriptor per call; a fuzzer or a Python loop runs out of them).
+  try {
+    Init();
+  } catch (...) {
+    hasher_.reset();
+    if (owns_file_) std::fclose(file_);
+    file_ = nullptr;
+    throw;
+  }
 }
 
 CsvReader::CsvReader(std::FILE* stream, std::string source, const CsvOptions& options)

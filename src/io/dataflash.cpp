@@ -214,6 +214,16 @@ void DataFlashParser::DefineType(const std::uint8_t* msg, std::uint64_t at) {
       }
     }
   }
+  // Messages are series by name: a second type of the same name must have the same columns (a
+  // log whose FMTs disagree is corrupt; reading it would mix the two layouts).
+  for (std::size_t other = 0; other < types_.size(); ++other) {
+    const MessageType& o = types_[other];
+    if (other != id && o.defined && o.name == t.name && o.columns != t.columns) {
+      Fail(at, "FMT defines message " + t.name + " twice with different columns (types " +
+                   std::to_string(other) + " \"" + o.format + "\" and " + std::to_string(id) +
+                   " \"" + t.format + "\"): the log is corrupt");
+    }
+  }
   MessageType& slot = types_[id];
   if (slot.defined && (slot.format != t.format || slot.name != t.name || slot.length != t.length)) {
     Fail(at, "FMT redefines type " + std::to_string(id) + " (" + slot.name + " \"" + slot.format +
@@ -245,7 +255,7 @@ void DataFlashParser::DecodeSpecial(const MessageType& type, const std::uint8_t*
                                     std::uint64_t time_us) {
   if (type.name == "FMTU") {
     const auto id = Number(type, msg, "FmtType");
-    if (!id || *id < 0 || *id > 255) return;
+    if (!id || !(*id >= 0 && *id <= 255)) return;  // NaN too
     MessageType& target = types_[static_cast<int>(*id)];
     target.unit_ids = Text(type, msg, "UnitIds");
     target.mult_ids = Text(type, msg, "MultIds");
@@ -257,11 +267,15 @@ void DataFlashParser::DecodeSpecial(const MessageType& type, const std::uint8_t*
     }
   } else if (type.name == "UNIT") {
     const auto id = Number(type, msg, "Id");
-    if (id) unit_labels_[static_cast<char>(*id)] = Text(type, msg, "Label");
+    if (id && *id >= 0 && *id <= 255) {  // a char id; NaN and inf are not
+      unit_labels_[static_cast<char>(static_cast<unsigned char>(*id))] = Text(type, msg, "Label");
+    }
   } else if (type.name == "MULT") {
     const auto id = Number(type, msg, "Id");
     const auto mult = Number(type, msg, "Mult");
-    if (id && mult) multipliers_[static_cast<char>(*id)] = *mult;
+    if (id && mult && *id >= 0 && *id <= 255) {
+      multipliers_[static_cast<char>(static_cast<unsigned char>(*id))] = *mult;
+    }
   } else if (type.name == "PARM") {
     const std::string pname = Text(type, msg, "Name");
     const auto value = Number(type, msg, "Value");

@@ -43,6 +43,11 @@ class SeriesTable {
       it->second.units =
           units.size() == columns.size() ? units : std::vector<std::string>(columns.size());
       it->second.values.resize(columns.size());
+    } else if (it->second.columns != columns) {
+      // Rows of another layout would be written past (or beside) this series' columns.
+      throw InputError("message " + name + " appears with two different layouts (" +
+                       std::to_string(it->second.columns.size()) + " and " +
+                       std::to_string(columns.size()) + " columns): the log is corrupt");
     }
     return it->second;
   }

@@ -2,6 +2,8 @@
 // hand (2010-12-01 was a Wednesday of ISO week 48).
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "magcal/core/error.h"
 #include "magcal/core/time.h"
 #include "magcal/estimation/bins.h"
@@ -57,6 +59,27 @@ TEST(Bins, ColumnValuesAndRefusals) {
   EXPECT_THROW(AssignColumnBins(pass, t, spec), InputError);
   EXPECT_THROW(AssignTimeBins(t, BinSpec::Parse("-1")), InputError);
   EXPECT_THROW(AssignTimeBins(t, spec), InputError);
+}
+
+// Degenerate widths and bin counts are refused before any memory is spent on the bins: --bins
+// 1e-300 and 1e308 put every sample in one bin labelled 1970-01-01, and 10^5 bins took 0.9 GB.
+TEST(Bins, DegenerateWidthsAndTooManyBinsAreRefused) {
+  for (const char* w : {"1e-300", "1e308", "1e-6"}) {
+    std::string why;
+    EXPECT_FALSE(BinSpec::Parse(w).IsValid(&why)) << w;
+    EXPECT_NE(why.find("1 s .. 100 years"), std::string::npos) << why;
+  }
+  EXPECT_TRUE(BinSpec::Parse("0.5").IsValid());
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(kMaxBins + 1, 0.0, kMaxBins * 86400.0);
+  try {
+    AssignTimeBins(t, BinSpec::Parse("day"));
+    ADD_FAILURE() << "accepted " << kMaxBins + 1 << " bins";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("exceed the limit of"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(AssignTimeBins(t.head(kMaxBins), BinSpec::Parse("day")).num_bins(), kMaxBins);
+  const Eigen::VectorXd ids = Eigen::VectorXd::LinSpaced(kMaxBins + 1, 1.0, kMaxBins + 1.0);
+  EXPECT_THROW(AssignColumnBins(ids, t, BinSpec::Parse("pass_id")), InputError);
 }
 
 }  // namespace

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <iterator>
 #include <string>
+#include <vector>
 
 #include "common/temp_dir.h"
 #include "magcal/core/error.h"
@@ -158,6 +161,28 @@ TEST(CsvReader, DuplicateAndEmptyColumnNames) {
   ExpectInputError([&] { CsvReader r(dup); }, {"duplicate column name"});
   const std::string empty = dir.Write("n.csv", "bx,,bz\n1,2,3\n");
   ExpectInputError([&] { CsvReader r(empty); }, {"empty column name", "column 2"});
+}
+
+// Every refused header leaves no open file behind: a constructor that throws runs no destructor,
+// and a loop of refused files (a fuzzer, a Python script over a directory) ran out of
+// descriptors after about a thousand.
+TEST(CsvReader, RefusedHeadersCloseTheirFile) {
+  TempDir dir;
+  const std::vector<std::string> bad = {
+      dir.Write("empty.csv", ""), dir.Write("comments.csv", "# only\n\n"),
+      dir.Write("dup.csv", "a,b,a\n1,2,3\n"), dir.Write("blank.csv", "a,,c\n1,2,3\n"),
+      dir.Write("quote.csv", "a,\"b\n1,2\n")};
+  const auto open_fds = [] {
+    return std::distance(std::filesystem::directory_iterator("/proc/self/fd"),
+                         std::filesystem::directory_iterator{});
+  };
+  const auto before = open_fds();
+  for (int round = 0; round < 50; ++round) {
+    for (const std::string& path : bad) {
+      EXPECT_THROW(CsvReader r(path), InputError) << path;
+    }
+  }
+  EXPECT_EQ(open_fds(), before);
 }
 
 TEST(CsvReader, UnterminatedQuote) {

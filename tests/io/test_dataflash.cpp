@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <string>
 #include <type_traits>
@@ -242,6 +243,57 @@ TEST(DataFlash, CorruptLogRefusedWithOffset) {
   ExpectRefusedAt(b, 89, "label count");
   EXPECT_THROW(ParseDataFlash(Bytes{0xA3, 0x95}, "tiny"), InputError);
   EXPECT_THROW(ParseFlightLog(Bytes{'t', ',', 'x', '\n'}, "x.csv"), InputError);
+}
+
+// Crashes an audit found (each replayed by fuzz/corpus/flight_log too): two FMTs of one name with
+// different columns wrote rows past the first format's column array; an FMTU whose FmtType is
+// NaN indexed the 256-entry type table out of range; a UNIT / MULT id of inf was cast to char.
+Bytes TwoLayoutsOfOneName() {
+  DataFlashWriter w;
+  w.Fmt(100, "MAG", "Qhhh", "TimeUS,MagX,MagY,MagZ");
+  w.Fmt(101, "MAG", "Qhhhhhh", "TimeUS,MagX,MagY,MagZ,OfsX,OfsY,OfsZ");
+  w.Message(100, {1000, 1, 2, 3});
+  w.Message(101, {2000, 1, 2, 3, 4, 5, 6});
+  return w.bytes();
+}
+
+TEST(DataFlash, TwoFormatsOfOneNameAreRefusedNotOverrun) {
+  try {
+    ParseDataFlash(TwoLayoutsOfOneName(), "two.bin");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("MAG twice with different columns"), std::string::npos)
+        << e.what();
+  }
+  // The same name and columns under two type ids is one series (harmless).
+  DataFlashWriter w;
+  w.Fmt(100, "MAG", "Qhhh", "TimeUS,MagX,MagY,MagZ");
+  w.Fmt(101, "MAG", "Qhhh", "TimeUS,MagX,MagY,MagZ");
+  w.Message(100, {1000, 1, 2, 3});
+  w.Message(101, {2000, 4, 5, 6});
+  const FlightLog log = ParseDataFlash(w.bytes(), "same.bin");
+  ASSERT_NE(log.Find("MAG", 0), nullptr);
+  EXPECT_EQ(log.Find("MAG", 0)->rows(), 2u);
+}
+
+Bytes NonFiniteIds() {
+  DataFlashWriter w;
+  w.Fmt(kUnit, "UNIT", "Qff", "TimeUS,Id,Label");  // a float Id (a corrupt FMT)
+  w.Fmt(kMult, "MULT", "Qfd", "TimeUS,Id,Mult");
+  w.Fmt(kFmtu, "FMTU", "QfNN", "TimeUS,FmtType,UnitIds,MultIds");
+  w.Fmt(kMag, "MAG", "Qhhh", "TimeUS,MagX,MagY,MagZ");
+  w.Message(kUnit, {0, std::numeric_limits<double>::infinity(), 1.0});
+  w.Message(kMult, {0, -std::numeric_limits<double>::infinity(), 1e-3});
+  w.Message(kFmtu, {0, std::numeric_limits<double>::quiet_NaN(), "sGGG", "FCCC"});
+  w.Message(kFmtu, {0, 1e30, "sGGG", "FCCC"});
+  w.Message(kMag, {1000, 1, 2, 3});
+  return w.bytes();
+}
+
+TEST(DataFlash, NonFiniteIdsInUnitMultAndFmtuAreIgnored) {
+  const FlightLog log = ParseDataFlash(NonFiniteIds(), "ids.bin");  // no crash, no UB
+  ASSERT_NE(log.Find("MAG", 0), nullptr);
+  EXPECT_EQ(log.Find("MAG", 0)->rows(), 1u);
 }
 
 }  // namespace

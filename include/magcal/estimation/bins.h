@@ -19,6 +19,13 @@ enum class BinKind {
 };
 std::string_view ToString(BinKind kind);  ///< "days", "week", "month", "column"
 
+/// Bounds of a bin spec: widths from 1 s to 100 years (a narrower or wider bin is a mistyped
+/// flag: 1e-300 or 1e308 days), and at most kMaxBins bins per fit (each bin carries its own
+/// parameters; more would take gigabytes before the fit could refuse them).
+inline constexpr double kMinBinWidthDays = 1.0 / 86400.0;
+inline constexpr double kMaxBinWidthDays = 36525.0;
+inline constexpr int kMaxBins = 5000;
+
 /// What a binned fit bins by. Plain struct with documented defaults.
 struct BinSpec {
   BinKind kind = BinKind::kDays;
@@ -46,8 +53,8 @@ struct BinInfo {
 /// Which bin each sample belongs to.
 struct BinAssignment {
   BinSpec spec;
-  std::vector<BinInfo> bins;    ///< sorted by begin_s (time bins) or by value (column bins)
-  std::vector<int> bin_of;      ///< N bin indices, or −1 for a sample in no bin (not used)
+  std::vector<BinInfo> bins;  ///< sorted by begin_s (time bins) or by value (column bins)
+  std::vector<int> bin_of;    ///< N bin indices, or −1 for a sample in no bin (not used)
   int num_bins() const { return static_cast<int>(bins.size()); }
 };
 
