@@ -26,6 +26,7 @@ struct CalibrateFlags {
   double loss_scale_nT = 0.0;
   int max_iterations = 50;
   int threads = 0;  // 0: every hardware thread
+  bool no_noise_bias_correction = false;
   DatasetFlags data;
   ProgressFlags progress;
   // Model terms (docs/estimation.md §7).
@@ -84,6 +85,7 @@ workflow::CalibrateRequest RequestOf(const CalibrateFlags& f) {
   r.bin_column = f.bin_column;
   r.per_bin = f.per_bin;
   r.vector = f.vector;
+  r.correct_noise_bias = !f.no_noise_bias_correction;
   return r;
 }
 
@@ -169,6 +171,10 @@ void AddCalibrateCommand(CLI::App& app) {
        {"--loss-scale", &f->loss_scale_nT,
         "robust loss scale, nT (default 0: 2.5 x robust sigma of the start)"},
        {"--max-iterations", &f->max_iterations, "Levenberg-Marquardt iterations (50)"},
+       {"--no-noise-bias-correction", &f->no_noise_bias_correction,
+        "keep the noise bias of the magnitude fit (by default, when the residual's noise "
+        "shrinks the scale factors by more than a tenth of their 1 sigma, the fit is made again "
+        "against R + sigma^2/R; docs/estimation.md, \"Noise bias\")"},
        {"--threads", &f->threads,
         "threads for the fit's sums (0, the default: every hardware thread; the result does not "
         "depend on it beyond the last digits)"}});

@@ -263,6 +263,7 @@ def calibrate_request(*, level: str | None = None, loss: str = "squared",
                       estimate_bias_drift: bool = False,
                       bias_drift_reference_time_s: float = float("nan"), bins=None,
                       per_bin: str = "bias", check_units: bool = True,
+                      correct_noise_bias: bool = True,
                       channel_names: Sequence[str] = ()) -> CalibrateRequest:
     """The CalibrateRequest of calibrate()'s keywords (the same job as `magcal calibrate`)."""
     r = CalibrateRequest()
@@ -294,6 +295,7 @@ def calibrate_request(*, level: str | None = None, loss: str = "squared",
     elif bins is not None:
         r.bin_values = _np.ascontiguousarray(_np.asarray(bins, dtype=_np.float64).reshape(-1))
     r.per_bin = per_bin
+    r.correct_noise_bias = correct_noise_bias
     d = r.data
     d.check_units = check_units
     r.data = d
@@ -305,7 +307,8 @@ _REQUEST_KEYS = ("level", "loss", "loss_scale_nT", "outlier_threshold_sigma", "m
                  "prior", "hold", "fixed", "estimate_time_shift", "time_shift_max_s",
                  "time_shift_grid_points", "temperature_channel", "estimate_temperature_scale",
                  "temperature_reference_degC", "estimate_bias_drift",
-                 "bias_drift_reference_time_s", "bins", "per_bin", "check_units")
+                 "bias_drift_reference_time_s", "bins", "per_bin", "check_units",
+                 "correct_noise_bias")
 
 
 def _refused(outcome: CalibrateOutcome) -> CalibrateOutcome:

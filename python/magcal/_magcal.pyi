@@ -163,6 +163,7 @@ class CalibrateRequest:
     bin_values: Array | None
     bin_min_samples_per_parameter: float
     vector: bool
+    correct_noise_bias: bool
     vector_mismatch_ratio: float
     vector_noise_ratio: float
     def __init__(self) -> None: ...

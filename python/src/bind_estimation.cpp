@@ -170,6 +170,9 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       .def_readonly("rmse_after_nT", &FitResult::rmse_after_nT)
       .def_readonly("rmse_all_nT", &FitResult::rmse_all_nT)
       .def_readonly("bic", &FitResult::bic)
+      .def_readonly(
+          "noise_variance_nT2", &FitResult::noise_variance_nT2,
+          "σ² (nT², per axis) the reference was corrected with for the noise bias; 0: none")
       .def_readonly("holdout_rmse_nT", &FitResult::holdout_rmse_nT)
       .def_readonly("outliers", &FitResult::outliers, "indices of outlier samples, sorted")
       .def_readonly("time_shift_s", &FitResult::time_shift_s,
@@ -260,6 +263,8 @@ The result of a fit at one model level. Parameters are in SensorModel.parameter_
       .def_readwrite("estimate_bias_drift", &F::estimate_bias_drift, "(False)")
       .def_readwrite("bias_drift_reference_time_s", &F::bias_drift_reference_time_s,
                      "t₀, s (NaN: the mean sample time)")
+      .def_readwrite("noise_variance_nT2", &F::noise_variance_nT2,
+                     "σ² per axis (nT²): a given R is read as R + σ²/R (0: as given)")
       .def("is_valid", [](const F& o) {
         std::string why;
         const bool ok = o.IsValid(&why);

@@ -98,6 +98,8 @@ void BindRequest(py::module_& m) {
       .def_readwrite("bin_values", &R::bin_values, "bin values, one per sample (None = none)")
       .def_readwrite("bin_min_samples_per_parameter", &R::bin_min_samples_per_parameter, "(5)")
       .def_readwrite("vector", &R::vector, "attitude-aided vector fit (False)")
+      .def_readwrite("correct_noise_bias", &R::correct_noise_bias,
+                     "remove the magnitude fit's noise bias when it matters (True)")
       .def_readwrite("vector_mismatch_ratio", &R::vector_mismatch_ratio, "(10)")
       .def_readwrite("vector_noise_ratio", &R::vector_noise_ratio, "(3)")
       .def("validate", &R::Validate);

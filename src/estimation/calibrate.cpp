@@ -235,6 +235,7 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
 
   // --- Checks on the data before fitting ------------------------------------------------------
   SumRequest base;
+  base.noise_variance_nT2 = opt.noise_variance_nT2;
   base.level = opt.level;
   base.reference = opt.reference;
   base.loss = opt.loss;
@@ -308,6 +309,7 @@ double HoldoutRmseFromSums(const SumFunction& sums, const std::vector<std::strin
     // finite residual counts; the coverage stride skips all but sample 0).
     SumRequest req;
     req.pass = SumPass::kFinal;
+    req.noise_variance_nT2 = opt.noise_variance_nT2;
     req.level = opt.level;
     req.reference = opt.reference;
     req.loss = opt.loss;
@@ -401,6 +403,14 @@ double HoldoutRmse(const DatasetView& data, const FitOptions& options) {
 
 FitResult Calibrate(const DatasetView& data, const FitOptions& options) {
   CheckInputs(data, options);
+  if (options.noise_variance_nT2 > 0 && data.has_reference()) {  // R read as R + σ²/R
+    const estimation_detail::NoisyReference noisy(data, options.noise_variance_nT2);
+    FitOptions o = options;
+    o.noise_variance_nT2 = 0.0;
+    FitResult r = Calibrate(noisy.view(), o);
+    r.noise_variance_nT2 = options.noise_variance_nT2;
+    return r;
+  }
   if (options.estimate_bias_drift) {
     const estimation_detail::DriftProblem drift(data, options);
     const Dataset& aug = drift.augmented();
@@ -411,6 +421,14 @@ FitResult Calibrate(const DatasetView& data, const FitOptions& options) {
 
 std::vector<FitResult> CompareModelLevels(const DatasetView& data, const FitOptions& options) {
   CheckInputs(data, options);
+  if (options.noise_variance_nT2 > 0 && data.has_reference()) {  // R read as R + σ²/R
+    const estimation_detail::NoisyReference noisy(data, options.noise_variance_nT2);
+    FitOptions o = options;
+    o.noise_variance_nT2 = 0.0;
+    std::vector<FitResult> levels = CompareModelLevels(noisy.view(), o);
+    for (FitResult& r : levels) r.noise_variance_nT2 = options.noise_variance_nT2;
+    return levels;
+  }
   if (options.estimate_bias_drift) {
     const estimation_detail::DriftProblem drift(data, options);
     const Dataset& aug = drift.augmented();

@@ -21,6 +21,23 @@ FitResult FitFromSums(const SumFunction& sums, const std::vector<std::string>& c
 PartialSums AccumulateValidatedChunk(const DatasetView& chunk, Eigen::Index offset,
                                      const SumRequest& req, int num_threads);
 
+/// A view of `data` whose reference magnitudes are NoisyMagnitude(R, σ²) (FitOptions::
+/// noise_variance_nT2): a copy of the N references, every other array the caller's.
+class NoisyReference {
+ public:
+  NoisyReference(const DatasetView& data, double variance_nT2)
+      : ref_(data.ref_nT.unaryExpr(
+            [variance_nT2](double r) { return NoisyMagnitude(r, variance_nT2); })),
+        view_(data.raw_nT, data.aux, data.aux_names,
+              DatasetView::SeriesMap(ref_.data(), ref_.size(), Eigen::InnerStride<>(1)),
+              data.time_s, data.source) {}
+  const DatasetView& view() const { return view_; }
+
+ private:
+  Eigen::VectorXd ref_;
+  DatasetView view_;
+};
+
 /// FitResult::holdout_rmse_nT of a model without terms (a prior and held parameters allowed) over
 /// the `num_samples` samples the sums see: each fold fitted from the sums on its blocks, its
 /// residuals summed (a kFinal pass) on the other blocks. NaN if a fold cannot be fitted.

@@ -312,6 +312,7 @@ Eigen::VectorXd SumRequest::ToVector() const {
   w.Put(mean_raw_norm_nT);
   w.Put(static_cast<double>(block_length));
   w.Put(static_cast<double>(parity));
+  w.Put(noise_variance_nT2);
   return w.Done();
 }
 
@@ -333,6 +334,7 @@ SumRequest SumRequest::FromVector(const Eigen::Ref<const Eigen::VectorXd>& v) {
   q.mean_raw_norm_nT = r.Get();
   q.block_length = r.GetIndex();
   q.parity = static_cast<int>(r.GetIndex());
+  q.noise_variance_nT2 = r.Get();
   r.ExpectEnd();
   return q;
 }
@@ -496,6 +498,10 @@ PartialSums PartialSums::FromVector(const Eigen::Ref<const Eigen::VectorXd>& v) 
 PartialSums AccumulateChunk(const DatasetView& chunk, Eigen::Index offset, const SumRequest& req,
                             int num_threads) {
   if (req.pass == SumPass::kData) chunk.Validate();  // once per fit: its first pass
+  if (req.noise_variance_nT2 > 0 && chunk.has_reference() && req.pass != SumPass::kData) {
+    const estimation_detail::NoisyReference noisy(chunk, req.noise_variance_nT2);
+    return estimation_detail::AccumulateValidatedChunk(noisy.view(), offset, req, num_threads);
+  }
   return estimation_detail::AccumulateValidatedChunk(chunk, offset, req, num_threads);
 }
 

@@ -32,6 +32,12 @@ inline constexpr ModelLevel kModelLevels[] = {ModelLevel::kBias, ModelLevel::kBi
                                               ModelLevel::kConstant, ModelLevel::kFull};
 /// Parses the names above (throws InputError on anything else).
 ModelLevel ParseModelLevel(std::string_view name);
+/// The expected magnitude (nT) of a field of magnitude `r_nT` read through isotropic noise of
+/// variance `variance_nT2` per axis, to second order: r + σ²/r (the two components across the
+/// field add σ²/(2r) each; the one along it adds nothing on average).
+inline double NoisyMagnitude(double r_nT, double variance_nT2) {
+  return r_nT + variance_nT2 / r_nT;
+}
 /// The default level of data with `num_channels` telemetry channels: full (the bias varies with
 /// the channels) with channels, else constant. The one home of that rule (CLI, Python, Dask,
 /// validate, report, track).
@@ -145,6 +151,14 @@ struct FitOptions {
   /// t₀ (s, the data's time base); NaN (the default) = the mean time of the samples.
   double bias_drift_reference_time_s = std::numeric_limits<double>::quiet_NaN();
 
+  /// The noise bias of a magnitude fit (docs/estimation.md, "Noise bias"): with isotropic noise
+  /// of variance σ² per axis (nT²) on the calibrated field, E|B + n| = |B| + σ²/|B| to second
+  /// order, so a fit of |Â(y − c)| to R shrinks Â by about σ²/R². With σ² > 0 a given
+  /// reference R is compared as NoisyMagnitude(R, σ²) = R + σ²/R, which removes the bias to
+  /// that order. 0 (the default): R as given. The calibrate job sets it from the residual of a
+  /// first fit when the bias matters against the scale factors' 1σ.
+  double noise_variance_nT2 = 0.0;
+
   /// True if every option is in range; otherwise false with the reason in `why`.
   bool IsValid(std::string* why = nullptr) const;
 };
@@ -225,6 +239,9 @@ struct FitResult {
   double rmse_after_nT = 0.0;  ///< RMS of |A(raw − c)| − R over the samples not flagged outliers
   double rmse_all_nT = 0.0;    ///< the same over every sample
   double bic = 0.0;            ///< Bayesian information criterion N·ln(RSS/N) + p·ln(N)
+  /// σ² (nT², per axis) the reference was corrected with for the noise bias (FitOptions::
+  /// noise_variance_nT2); 0: none.
+  double noise_variance_nT2 = 0.0;
   /// Hold-out RMSE (nT), filled by CompareModelLevels (0 otherwise): the data are cut into 10
   /// blocks of consecutive samples; the model is fitted on the even blocks and evaluated on the
   /// odd ones, then the other way round, and the two RMSEs are combined (root mean square).

@@ -59,6 +59,9 @@ struct SumRequest {
   /// samples, of which those with block index % 2 == parity are used.
   Eigen::Index block_length = 0;
   int parity = 0;
+  /// FitOptions::noise_variance_nT2: every chunk's reference R is read as NoisyMagnitude(R, σ²)
+  /// (AccumulateChunk); 0 = as given.
+  double noise_variance_nT2 = 0.0;
 
   Eigen::VectorXd ToVector() const;
   static SumRequest FromVector(const Eigen::Ref<const Eigen::VectorXd>& v);

@@ -1,6 +1,8 @@
 #include "magcal/workflow/calibrate/calibrate_job.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <thread>
 #include <utility>
@@ -115,6 +117,47 @@ BinnedFitResult FitBinned(const CalibrateRequest& r, const LoadedDataset& loaded
   return CalibrateBinned(loaded.data, bins, bo);
 }
 
+/// The σ² to refit with for the noise bias, or 0 when there is nothing to correct: the residual
+/// variance of the best usable level with a given reference, if it is the data's own level
+/// (DefaultLevel: below it the residual is misfit) and the scale bias σ²/R² it implies exceeds
+/// kNoiseBiasSignificance of the smallest scale-factor 1σ.
+double NoiseVarianceToCorrect(const CalibrateRequest& r, const std::vector<FitResult>& levels,
+                              double reference_rms_nT) {
+  if (!r.correct_noise_bias || !(reference_rms_nT > 0)) return 0.0;
+  const int best = SelectBestLevel(levels);
+  if (best < 0) return 0.0;
+  const FitResult& f = levels[static_cast<std::size_t>(best)];
+  if (f.reference != ReferenceMode::kGiven || f.noise_variance_nT2 > 0) return 0.0;
+  // Below the data's own level the residual is misfit, not noise: no correction from it.
+  if (f.level != DefaultLevel(f.model.num_channels())) return 0.0;
+  double scale_sigma = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i) {
+    if (static_cast<std::size_t>(i) < f.estimated.size() &&
+        f.estimated[static_cast<std::size_t>(i)] && f.sigma.size() > i && f.sigma[i] > 0) {
+      scale_sigma = std::min(scale_sigma, f.sigma[i]);
+    }
+  }
+  if (!std::isfinite(scale_sigma)) return 0.0;  // no scale factor fitted: no scale bias
+  const double variance = f.rmse_after_nT * f.rmse_after_nT;
+  const double bias = variance / (reference_rms_nT * reference_rms_nT);
+  return bias > CalibrateRequest::kNoiseBiasSignificance * scale_sigma ? variance : 0.0;
+}
+
+/// The plain or every-level fit in memory, made again without the noise bias when it matters.
+std::vector<FitResult> FitInMemory(const CalibrateRequest& r, const DatasetView& data,
+                                   FitOptions* fit, double reference_rms_nT) {
+  const auto run = [&](const FitOptions& o) {
+    return r.every_level() ? CompareModelLevels(data, o)
+                           : std::vector<FitResult>{Calibrate(data, o)};
+  };
+  std::vector<FitResult> levels = run(*fit);
+  if (const double v = NoiseVarianceToCorrect(r, levels, reference_rms_nT); v > 0) {
+    fit->noise_variance_nT2 = v;
+    levels = run(*fit);
+  }
+  return levels;
+}
+
 /// The readers' unit checks (DatasetOptions::check_units) for samples given in memory (nT): the
 /// median |raw| and the reference.
 void CheckUnits(const CalibrateRequest& r, const DatasetView& d) {
@@ -199,20 +242,27 @@ CalibrateOutcome RunCalibrate(const CalibrateRequest& request, LoadedDataset loa
   std::vector<VectorFitResult> vector_levels;
   std::optional<BinnedFitResult> binned;
   std::optional<CalibrationBins> bins;
+  const DataSpread spread = DataSpread::Of(loaded.data);
   if (request.vector) {
     vector_levels = FitVector(request, loaded, p.fit);
     for (const VectorFitResult& v : vector_levels) levels.push_back(v.fit);
   } else if (request.binned()) {
     binned = FitBinned(request, loaded, column, p.fit);
+    if (const double v = NoiseVarianceToCorrect(request, {binned->fit}, spread.reference_rms_nT);
+        v > 0) {
+      for (Eigen::Index i = 0; i < loaded.data.ref_nT.size(); ++i) {
+        loaded.data.ref_nT[i] = NoisyMagnitude(loaded.data.ref_nT[i], v);
+      }
+      binned = FitBinned(request, loaded, column, p.fit);
+      binned->fit.noise_variance_nT2 = v;
+    }
     levels.push_back(binned->fit);
     bins = CalibrationBins::FromFit(*binned);
-  } else if (request.every_level()) {
-    levels = CompareModelLevels(loaded.data, p.fit);
   } else {
-    levels.push_back(Calibrate(loaded.data, p.fit));
+    levels = FitInMemory(request, loaded.data, &p.fit, spread.reference_rms_nT);
   }
-  CalibrateOutcome out = Finish(request, DataSpread::Of(loaded.data), loaded.meta,
-                                std::move(levels), std::move(bins), std::move(p));
+  CalibrateOutcome out =
+      Finish(request, spread, loaded.meta, std::move(levels), std::move(bins), std::move(p));
   // The plausibility findings in the estimator's results too.
   for (std::size_t i = 0; i < vector_levels.size() && i < out.file.levels.size(); ++i) {
     vector_levels[i].fit = out.file.levels[i];
@@ -237,13 +287,9 @@ CalibrateOutcome RunCalibrate(const CalibrateRequest& request, const DatasetView
   m.channel_names = samples.aux_names;
   m.channel_units.resize(m.channel_names.size());
   PreparedFit p = Prepare(request, m, samples.num_channels(), samples.has_reference());
-  std::vector<FitResult> levels;
-  if (request.every_level()) {
-    levels = CompareModelLevels(samples, p.fit);
-  } else {
-    levels.push_back(Calibrate(samples, p.fit));
-  }
-  return Finish(request, DataSpread::Of(samples), m, std::move(levels), std::nullopt, std::move(p));
+  const DataSpread spread = DataSpread::Of(samples);
+  std::vector<FitResult> levels = FitInMemory(request, samples, &p.fit, spread.reference_rms_nT);
+  return Finish(request, spread, m, std::move(levels), std::nullopt, std::move(p));
 }
 
 CalibrateOutcome RunCalibrateFromSums(const CalibrateRequest& request, const SumFunction& sums,
@@ -264,12 +310,6 @@ CalibrateOutcome RunCalibrateFromSums(const CalibrateRequest& request, const Sum
   const bool has_reference = meta.reference_source != ReferenceSource::kUnknownConstant;
   const int k = static_cast<int>(meta.channel_names.size());
   PreparedFit p = Prepare(request, meta, k, has_reference);
-  std::vector<FitResult> levels;
-  if (request.every_level()) {
-    levels = CompareModelLevelsFromSums(sums, meta.channel_names, p.fit);
-  } else {
-    levels.push_back(CalibrateFromSums(sums, meta.channel_names, p.fit));
-  }
   SumRequest data_pass;
   data_pass.pass = SumPass::kData;
   data_pass.level = p.fit.level;
@@ -278,6 +318,17 @@ CalibrateOutcome RunCalibrateFromSums(const CalibrateRequest& request, const Sum
   const PartialSums data_sums = sums(data_pass);
   const DataSpread spread = DataSpread::Of(data_sums);
   CheckUnitsFromSums(request, data_sums, spread);
+  const auto fit = [&](const FitOptions& o) {
+    return request.every_level()
+               ? CompareModelLevelsFromSums(sums, meta.channel_names, o)
+               : std::vector<FitResult>{CalibrateFromSums(sums, meta.channel_names, o)};
+  };
+  std::vector<FitResult> levels = fit(p.fit);
+  if (const double v = NoiseVarianceToCorrect(request, levels, spread.reference_rms_nT); v > 0) {
+    p.fit.noise_variance_nT2 = v;  // the chunks read R + σ²/R (AccumulateChunk)
+    levels = fit(p.fit);
+    for (FitResult& l : levels) l.noise_variance_nT2 = v;
+  }
   return Finish(request, spread, meta, std::move(levels), std::nullopt, std::move(p));
 }
 

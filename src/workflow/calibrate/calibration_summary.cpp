@@ -258,6 +258,11 @@ std::string FormatCalibrationSummary(const CalibrationFile& file) {
 
 std::string FormatModelTerms(const FitResult& r) {
   std::ostringstream os;
+  if (r.noise_variance_nT2 > 0) {
+    os << "Noise bias removed: the reference compared as R + sigma^2/R, sigma = "
+       << FormatSignificant(std::sqrt(r.noise_variance_nT2), 4)
+       << " nT (the residual's; without it the scale factors shrink by about sigma^2/R^2)\n";
+  }
   if (r.time_shift_sigma_s > 0) {
     os << "Time shift (magnetometer vs telemetry): tau = " << r.time_shift_s << " +/- "
        << r.time_shift_sigma_s << " s\n";

@@ -210,6 +210,7 @@ json LevelToJson(const FitResult& r, bool selected) {
                   {"rmse_after_nT", Num(r.rmse_after_nT)},
                   {"rmse_all_nT", Num(r.rmse_all_nT)},
                   {"bic", Num(r.bic)},
+                  {"noise_variance_nT2", Num(r.noise_variance_nT2)},
                   {"angular_accuracy_deg",
                    {{"before_at_20000_nT", Num(AngularAccuracyDeg(r.rmse_before_nT, 20000.0))},
                     {"before_at_50000_nT", Num(AngularAccuracyDeg(r.rmse_before_nT, 50000.0))},
@@ -325,6 +326,12 @@ FitResult LevelFromJson(const Reader& rd, const json& j, const std::string& path
   r.rmse_after_nT = rd.Double(m, "rmse_after_nT", path + ".metrics");
   r.rmse_all_nT = rd.Double(m, "rmse_all_nT", path + ".metrics");
   r.bic = rd.Double(m, "bic", path + ".metrics");
+  if (auto nv = m.find("noise_variance_nT2"); nv != m.end()) {  // optional: older files lack it
+    r.noise_variance_nT2 = rd.Double(m, "noise_variance_nT2", path + ".metrics");
+    if (!(r.noise_variance_nT2 >= 0)) {
+      rd.Fail(path + ".metrics.noise_variance_nT2", "expected a variance >= 0 (nT^2)");
+    }
+  }
   if (j.contains("terms")) {
     const json& t = rd.At(j, "terms", path);
     const std::string tp = path + ".terms";
@@ -606,19 +613,14 @@ std::string CalibrationToJsonText(const CalibrationFile& file) {
                     {"tle_satellite", m.tle_satellite}};
   // How the data were read (reused by apply, validate, report and track) and what was done to
   // messy rows.
-  j["read"] = {{"time_column", m.time_column},
-               {"time_unit", m.time_unit},
-               {"time_offset", m.time_offset},
-               {"telemetry_time_column", m.telemetry_time_column},
-               {"max_gap_s", Num(m.max_gap_s)},
-               {"position_columns", m.position_columns},
-               {"log_topic", m.log_topic},
-               {"log_instance", m.log_instance},
-               {"log_as_logged", m.log_as_logged},
-               {"position_units", m.position_units},
-               {"skipped_lines", m.skipped_lines},
-               {"duplicate_rows_dropped", m.duplicate_rows_dropped},
-               {"rows_sorted", m.rows_sorted}};
+  j["read"] = {
+      {"time_column", m.time_column},     {"time_unit", m.time_unit},
+      {"time_offset", m.time_offset},     {"telemetry_time_column", m.telemetry_time_column},
+      {"max_gap_s", Num(m.max_gap_s)},    {"position_columns", m.position_columns},
+      {"log_topic", m.log_topic},         {"log_instance", m.log_instance},
+      {"log_as_logged", m.log_as_logged}, {"position_units", m.position_units},
+      {"skipped_lines", m.skipped_lines}, {"duplicate_rows_dropped", m.duplicate_rows_dropped},
+      {"rows_sorted", m.rows_sorted}};
   if (m.staged.Any()) j["staged"] = StagedToJson(m.staged);
   const std::string sel = file.levels.empty() ? std::string() : EnumName(file.Selected().level);
   j["selected_level"] = sel;

@@ -90,6 +90,14 @@ struct CalibrateRequest {
   double vector_mismatch_ratio = 10.0;
   double vector_noise_ratio = 3.0;
 
+  /// Remove the noise bias of the magnitude fit (FitOptions::noise_variance_nT2): after a first
+  /// fit, σ² is taken from its residual (RMSE², the noise along the field), and when the bias
+  /// it implies in the scale factors, σ²/R², exceeds kNoiseBiasSignificance of their 1σ, the
+  /// fit is made again with R read as R + σ²/R. A given reference only (an unknown constant
+  /// absorbs it). Default on.
+  bool correct_noise_bias = true;
+  static constexpr double kNoiseBiasSignificance = 0.1;
+
   bool every_level() const { return level == kAllLevels; }
   bool binned() const { return !bins.empty() || !bin_column.empty() || bin_values.has_value(); }
   bool staged() const { return !prior.empty() || prior_calibration.has_value() || !fix.empty(); }
