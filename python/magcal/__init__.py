@@ -269,22 +269,18 @@ def calibrate_request(*, level: str | None = None, loss: str = "squared",
     r = CalibrateRequest()
     r.level = "" if level is None else level
     f = r.fit
-    f.loss = loss
-    f.loss_scale_nT = loss_scale_nT
-    f.outlier_threshold_sigma = outlier_threshold_sigma
-    f.max_iterations = max_iterations
-    f.function_tolerance = function_tolerance
-    f.parameter_tolerance = parameter_tolerance
-    f.num_threads = threads
-    f.start_from_identity = start_from_identity
-    f.estimate_time_shift = estimate_time_shift
-    f.time_shift_max_s = time_shift_max_s
-    f.time_shift_grid_points = time_shift_grid_points
-    f.temperature_channel = temperature_channel
-    f.estimate_temperature_scale = estimate_temperature_scale or bool(temperature_channel)
-    f.temperature_reference_degC = temperature_reference_degC
-    f.estimate_bias_drift = estimate_bias_drift
-    f.bias_drift_reference_time_s = bias_drift_reference_time_s
+    for name, value in dict(
+            loss=loss, loss_scale_nT=loss_scale_nT, outlier_threshold_sigma=outlier_threshold_sigma,
+            max_iterations=max_iterations, function_tolerance=function_tolerance,
+            parameter_tolerance=parameter_tolerance, num_threads=threads,
+            start_from_identity=start_from_identity, estimate_time_shift=estimate_time_shift,
+            time_shift_max_s=time_shift_max_s, time_shift_grid_points=time_shift_grid_points,
+            temperature_channel=temperature_channel,
+            estimate_temperature_scale=estimate_temperature_scale,
+            temperature_reference_degC=temperature_reference_degC,
+            estimate_bias_drift=estimate_bias_drift,
+            bias_drift_reference_time_s=bias_drift_reference_time_s).items():
+        setattr(f, name, value)
     r.fit = f
     r.prior_calibration = _prior_file(prior, channel_names)
     r.fix = _fix_items(hold, fixed)

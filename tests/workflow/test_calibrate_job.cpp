@@ -11,6 +11,23 @@
 namespace magcal::workflow {
 namespace {
 
+/// The plain and the noise-bias-corrected outcome of the job on a simulated pass (one thread).
+struct BothFits {
+  CalibrateOutcome corrected, plain;
+};
+BothFits FitBoth(const sim::SimulatedPass& pass) {
+  CalibrationMetadata meta;
+  meta.reference_source = ReferenceSource::kColumn;
+  meta.channel_names = pass.data.aux_names;
+  CalibrateRequest request;
+  request.fit.num_threads = 1;
+  BothFits out;
+  out.corrected = RunCalibrate(request, pass.data, meta);
+  request.correct_noise_bias = false;
+  out.plain = RunCalibrate(request, pass.data, meta);
+  return out;
+}
+
 // 12 passes, 1500 nT white noise per axis (no quantisation), 18,000 samples each. The bias of
 // the plain fit's scale factors, in units of beta = sigma^2/R^2 (R the RMS reference), is about
 // 2: the mean term E|B + n| - |B| = sigma^2/|B| (1 beta) and the correlation of the Jacobian with
@@ -31,14 +48,7 @@ TEST(CalibrateJob, NoiseBiasMeanTermRemovedOnAnEnsemble) {
     const double r_rms =
         std::sqrt(pass.data.ref_nT.squaredNorm() / static_cast<double>(pass.data.ref_nT.size()));
     const double beta = kNoise_nT * kNoise_nT / (r_rms * r_rms);
-    CalibrationMetadata meta;
-    meta.reference_source = ReferenceSource::kColumn;
-    meta.channel_names = pass.data.aux_names;
-    CalibrateRequest request;
-    request.fit.num_threads = 1;
-    const CalibrateOutcome corrected = RunCalibrate(request, pass.data, meta);
-    request.correct_noise_bias = false;
-    const CalibrateOutcome plain = RunCalibrate(request, pass.data, meta);
+    const auto [corrected, plain] = FitBoth(pass);
     ASSERT_TRUE(corrected.usable && plain.usable) << seed;
     EXPECT_EQ(plain.Selected().noise_variance_nT2, 0.0);
     sigma_ratio_sum += std::sqrt(corrected.Selected().noise_variance_nT2) / kNoise_nT;
@@ -60,15 +70,7 @@ TEST(CalibrateJob, NoiseBiasMeanTermRemovedOnAnEnsemble) {
 // At the seed's noise (60 nT) on 9000 samples the bias is far below the 1 sigma: no refit, and
 // the result is the plain fit's, bit for bit.
 TEST(CalibrateJob, NoRefitWhereTheNoiseBiasIsNegligible) {
-  const sim::SimulatedPass pass = sim::SimulatePass(sim::PassConfig{});
-  CalibrationMetadata meta;
-  meta.reference_source = ReferenceSource::kColumn;
-  meta.channel_names = pass.data.aux_names;
-  CalibrateRequest request;
-  request.fit.num_threads = 1;
-  const CalibrateOutcome a = RunCalibrate(request, pass.data, meta);
-  request.correct_noise_bias = false;
-  const CalibrateOutcome b = RunCalibrate(request, pass.data, meta);
+  const auto [a, b] = FitBoth(sim::SimulatePass(sim::PassConfig{}));
   EXPECT_EQ(a.Selected().noise_variance_nT2, 0.0);
   EXPECT_EQ(a.Selected().model.Pack(), b.Selected().model.Pack());
 }
