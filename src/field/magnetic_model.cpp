@@ -276,6 +276,10 @@ void MagneticModel::CheckDate(double year, DatePolicy policy, const std::string&
     msg.precision(10);
     msg << "date " << year << " is outside the validity of " << data_.name << " ("
         << data_.valid_from_year << " to " << data_.valid_to_year << ")";
+    // IGRF-14 (the compiled-in table) spans 1900-2030: name it where another model is refused.
+    if (data_.name.rfind("IGRF", 0) != 0 && year >= 1900.0 && year <= 2030.0) {
+      msg << ": IGRF-14 covers 1900 to 2030, use --ref-model igrf";
+    }
     throw InputError(msg.str(), context);
   }
 }

@@ -184,6 +184,17 @@ TEST(ModelChecks, DatesAndImpossiblePositions) {
   EXPECT_THROW(wmm.CheckDate(2031.0, DatePolicy::kError, "--date"), InputError);
   EXPECT_NO_THROW(wmm.CheckDate(2031.0, DatePolicy::kAllow));
   EXPECT_THROW(wmm.CheckDate(std::nan(""), DatePolicy::kAllow), InputError);
+  // A 2024 log refused by WMM2025 names the model that covers it; 2031 has none to name.
+  const auto why = [&](double year) {
+    try {
+      wmm.CheckDate(year, DatePolicy::kError, "log");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(why(2024.2).find("use --ref-model igrf"), std::string::npos) << why(2024.2);
+  EXPECT_EQ(why(2031.0).find("use --ref-model igrf"), std::string::npos) << why(2031.0);
   // Outside the validity the model still evaluates (linear extrapolation), like GeographicLib.
   EXPECT_TRUE(std::isfinite(wmm.Evaluate(2032.0, {0.1, 0.2, 0.0}).f_nT));
   EXPECT_THROW(wmm.Evaluate(2026.0, {91.0 * kDeg, 0.0, 0.0}), InputError);
