@@ -290,3 +290,12 @@ def test_positions_over_a_whole_day_are_accepted_and_metres_as_km_refused(tmp_pa
         magcal.calibrate_file(hover, aux=["i_px", "i_nx", "i_py", "i_ny"], ref_model="igrf",
                               position_columns=["lat_deg", "lon_deg", "alt_km"])
     assert str(err.value) == bad.error()
+
+
+def test_two_channels_of_one_name_are_refused_at_the_fit(sim_pass):
+    """A calibration file names each S column by its channel: a fit with two channels of one
+    name would write a file its own reader refuses. Refused at the fit, naming the channel."""
+    d = sim_pass.data
+    with pytest.raises(ValueError, match="channel 'i' is given twice"):
+        magcal.calibrate(d.raw_nT, d.channels[:, :2], channel_names=["i", "i"],
+                         reference_nT=d.reference_nT)

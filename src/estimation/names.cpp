@@ -119,6 +119,22 @@ bool FitOptions::IsValid(std::string* why) const {
   for (const FixedParameter& f : fixed) {
     if (f.name.empty()) return fail("a fixed parameter has no name");
     if (f.value && !std::isfinite(*f.value)) return fail("a fixed parameter's value is not finite");
+    // Values a sensor model cannot hold (SensorModel::IsValid): refused here, where they are
+    // given, not by the reader of the calibration file written with them.
+    const bool scale = f.name == "a" || f.name == "b" || f.name == "c";
+    const bool angle = f.name == "rho_rad" || f.name == "phi_rad" || f.name == "lambda_rad";
+    if (f.value && scale && !(*f.value > 0)) {
+      if (why)
+        *why =
+            "fixed " + f.name + " = " + std::to_string(*f.value) + ": a scale factor must be > 0";
+      return false;
+    }
+    if (f.value && angle && !(std::abs(*f.value) < 1.5707963267948966)) {
+      if (why)
+        *why = "fixed " + f.name + " = " + std::to_string(*f.value) +
+               ": a non-orthogonality angle must lie within +/-pi/2 rad";
+      return false;
+    }
   }
   if (!(time_shift_max_s > 0 && std::isfinite(time_shift_max_s))) {
     return fail("time_shift_max_s must be finite and > 0");

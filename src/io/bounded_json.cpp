@@ -1,5 +1,10 @@
 #include "magcal/io/bounded_json.h"
 
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
 #include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
 
@@ -70,9 +75,25 @@ class Builder {
   }
   bool string(std::string& v) { return dom_.string(v); }
   bool binary(typename json::binary_t& v) { return dom_.binary(v); }
-  bool start_object(std::size_t n) { return dom_.start_object(n); }
-  bool key(std::string& v) { return dom_.key(v); }
-  bool end_object() { return dom_.end_object(); }
+  bool start_object(std::size_t n) {
+    keys_.emplace_back();
+    return dom_.start_object(n);
+  }
+  // A key met twice in one object is refused: nlohmann keeps the last, so `"a": 1.03, "a": 500`
+  // would read as 500 without a word.
+  bool key(std::string& v) {
+    const int occurrence = ++occurrences_[v];
+    if (!keys_.empty() && !keys_.back().insert(v).second) {
+      duplicate = v;
+      duplicate_occurrence = occurrence;
+      return false;  // stops the parse
+    }
+    return dom_.key(v);
+  }
+  bool end_object() {
+    if (!keys_.empty()) keys_.pop_back();
+    return dom_.end_object();
+  }
   bool start_array(std::size_t n) { return dom_.start_array(n); }
   bool end_array() { return dom_.end_array(); }
   bool parse_error(std::size_t position, const std::string& last_token,
@@ -88,9 +109,13 @@ class Builder {
   std::string last;
   int id = 0;
   std::string what;
+  std::string duplicate;         ///< a key met twice in one object ("" = none)
+  int duplicate_occurrence = 0;  ///< which appearance of that key in the text it was
 
  private:
   nlohmann::detail::json_sax_dom_parser<json> dom_;
+  std::vector<std::set<std::string>> keys_;  ///< the keys of each open object
+  std::map<std::string, int> occurrences_;   ///< appearances of each key so far
 };
 
 // nlohmann's message without its "[json.exception...] parse error at line L, column C: " prefix
@@ -114,6 +139,21 @@ Json Parse(std::string_view text, const std::string& source, std::size_t max_dep
   Json result;
   Builder<Json> b(result);
   if (!Json::sax_parse(text.begin(), text.end(), &b)) {
+    if (!b.duplicate.empty()) {
+      // The key's n-th appearance in the text (as a quoted key) is the repeated one.
+      const std::string quoted = nlohmann::json(b.duplicate).dump();
+      std::size_t at = 0, from = 0;
+      for (int seen = 0; seen < b.duplicate_occurrence; ++seen) {
+        const std::size_t hit = text.find(quoted, from);
+        if (hit == std::string_view::npos) break;
+        at = hit;
+        from = hit + quoted.size();
+      }
+      Fail(text, at, source,
+           "duplicate key " + Excerpt(b.duplicate) +
+               " in one JSON object: a reader would keep one of the values without a word; "
+               "remove the other");
+    }
     // The parser's position is one past the byte it stopped at; a number that overflows is
     // shown where it starts.
     std::size_t at = b.error_position > 0 ? b.error_position - 1 : 0;

@@ -144,6 +144,15 @@ TEST_F(CliStaged, BadFixNamesAreRefusedListingTheValidOnes) {
   r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --fix rho_rad=abc -o c.json");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_TRUE(Has(r.err, "not a finite number")) << r.err;
+  // A value no sensor model holds is refused at the flag, not by the reader of the file written
+  // with it (apply refused "scale factors must be positive").
+  r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --fix a=-1 -o c.json");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "--fix: fixed a = -1.000000: a scale factor must be > 0")) << r.err;
+  EXPECT_FALSE(fs::exists(P("c.json")));
+  r = Run("calibrate flight.csv --aux i_bat_A --ref-constant 48000 --fix rho_rad=2 -o c.json");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(Has(r.err, "within +/-pi/2")) << r.err;
   // A prior that is not a calibration file: bad data, exit 1, naming the file.
   Write("bad.json", "{\"schema\": 3}\n");
   r =

@@ -1,11 +1,10 @@
 // JSON with limits: nesting depth, size, and errors that name the file, line and column.
-#include "magcal/io/bounded_json.h"
-
 #include <gtest/gtest.h>
 
 #include <string>
 
 #include "magcal/core/error.h"
+#include "magcal/io/bounded_json.h"
 
 namespace magcal::io {
 namespace {
@@ -62,6 +61,26 @@ TEST(BoundedJson, ErrorsNameFileLineAndColumnAndQuoteBriefly) {
     EXPECT_NE(std::string(e.what()).find("malformed JSON"), std::string::npos) << e.what();
   }
   EXPECT_THROW(ParseJsonBounded("[1] x", "trailing.json"), InputError);
+}
+
+// A key twice in one object is refused at its second place (last-wins reading changed a
+// calibration's scale factor from 1.03 to 500 with exit 0); the same key in two objects is fine.
+TEST(BoundedJson, DuplicateKeysInOneObjectAreRefused) {
+  const std::string text = "{\"levels\": [{\"a\": 1.03,\n  \"b\": 1, \"a\": 500.0}]}";
+  for (const bool ordered : {false, true}) {
+    try {
+      if (ordered) {
+        ParseOrderedJsonBounded(text, "cal.json");
+      } else {
+        ParseJsonBounded(text, "cal.json");
+      }
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("duplicate key 'a'"), std::string::npos) << e.what();
+      EXPECT_EQ(e.line(), 2u) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(ParseJsonBounded("{\"a\": {\"a\": 1}, \"b\": [{\"a\": 2}, {\"a\": 3}]}", "ok"));
 }
 
 TEST(BoundedJson, FilesAreBoundedInSize) {

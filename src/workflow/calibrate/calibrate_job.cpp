@@ -65,6 +65,16 @@ void PrepareStaged(const CalibrateRequest& r, const std::vector<std::string>& ch
 
 PreparedFit Prepare(const CalibrateRequest& r, const CalibrationMetadata& meta, int channels,
                     bool has_reference) {
+  // The calibration file names each S column by its channel: two of one name could not be read
+  // back (nor told apart by apply).
+  const std::vector<std::string>& names = meta.channel_names;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(i), names[i]) !=
+        names.begin() + static_cast<std::ptrdiff_t>(i)) {
+      throw RequestError(
+          "aux", "channel '" + names[i] + "' is given twice: each channel needs its own name");
+    }
+  }
   PreparedFit p;
   p.fit = r.fit;
   p.fit.prior.reset();
