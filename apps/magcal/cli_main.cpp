@@ -1,6 +1,10 @@
 #include "cli_main.h"
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <iostream>
+#include <string>
 
 #include "commands.h"
 #include "magcal/core/error.h"
@@ -21,7 +25,18 @@ int RunCommandLine(CLI::App& app, int argc, char** argv) {
     std::cerr << "magcal: error: " << e.what() << "\n";
     return kExitFailure;
   }
-  return kExitOk;
+  return CheckStandardOutput();
+}
+
+int CheckStandardOutput() {
+  // What could not be written (a full disk, a closed pipe) is a failure, not exit 0: the
+  // summary or table the user relies on never arrived.
+  std::cout.flush();
+  const bool lost = !std::cout.good() || std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
+  if (!lost) return kExitOk;
+  std::cerr << "magcal: error: writing to standard output failed"
+            << (errno != 0 ? std::string(": ") + std::strerror(errno) : std::string()) << "\n";
+  return kExitFailure;
 }
 
 }  // namespace magcal::cli

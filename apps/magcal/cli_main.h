@@ -9,4 +9,8 @@ namespace magcal::cli {
 /// Parses argv into `app` and runs the chosen subcommand's callback; returns the exit code.
 int RunCommandLine(CLI::App& app, int argc, char** argv);
 
+/// After a command: kExitOk if everything written to standard output reached it, else one
+/// "magcal: error: writing to standard output failed" line and kExitFailure.
+int CheckStandardOutput();
+
 }  // namespace magcal::cli

@@ -1,9 +1,11 @@
 // `magcal log` end to end on the real PX4 logs in tests/io/data/logs: the summary, --csv as a
 // Unix filter and with -o, and the refusals (exit codes, messages, no file left behind).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -119,6 +121,25 @@ TEST(CliLog, CsvCommandsNameALogInsteadOfParsingIt) {
   EXPECT_NE(r.out.find("sample.ulg: this is a PX4 ULog flight log, not CSV: `magcal log FILE`"),
             std::string::npos)
       << r.out;
+}
+
+}  // namespace
+
+namespace {
+
+// Output that never arrived is a failure: `magcal log FILE > /dev/full` exited 0.
+TEST(CliLog, AFullStandardOutputIsAFailure) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const std::string err = (fs::temp_directory_path() / "magcal_full_err.txt").string();
+  const std::string cmd = std::string("'") + MAGCAL_CLI_PATH + "' log '" + Log("sample.ulg") +
+                          "' > /dev/full 2> '" + err + "'";
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 1);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("writing to standard output failed"), std::string::npos) << text;
+  fs::remove(err);
 }
 
 }  // namespace
