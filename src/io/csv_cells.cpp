@@ -287,7 +287,10 @@ bool ParseFiniteDouble(std::string_view text, double* value) {
   const char* end = p + text.size();
   while (p < end && csv_detail::IsBlank(*p)) ++p;
   while (end > p && csv_detail::IsBlank(end[-1])) --end;
-  if (p < end && *p == '+') ++p;
+  if (p < end && *p == '+') {
+    ++p;
+    if (p < end && (*p == '-' || *p == '+')) return false;  // "+-9728": one sign only
+  }
   if (p == end) return false;
   // fast_float: correctly rounded like std::from_chars, several times faster here.
   const auto r = fast_float::from_chars(p, end, *value);

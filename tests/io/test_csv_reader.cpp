@@ -223,6 +223,8 @@ TEST(ParseFiniteDouble, AcceptsOnlyWholeFiniteNumbers) {
   EXPECT_FALSE(ParseFiniteDouble("nan", &v));
   EXPECT_FALSE(ParseFiniteDouble("inf", &v));
   EXPECT_FALSE(ParseFiniteDouble("1 2", &v));
+  EXPECT_FALSE(ParseFiniteDouble("+-9728", &v));  // one sign only
+  EXPECT_FALSE(ParseFiniteDouble("++1", &v));
 }
 
 }  // namespace
