@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "magcal/core/text.h"
 #include "magcal/workflow/calibrate/calibrate_request.h"
 #include "magcal/workflow/dataset/dataset_reader.h"
 
@@ -21,8 +22,7 @@ class CommandFailure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// "a,b,c" -> {"a","b","c"} (blanks trimmed; empty -> {}).
-std::vector<std::string> SplitList(const std::string& text);
+using magcal::SplitList;  // "a,b,c" -> {"a","b","c"} (core/text.h)
 
 /// The flags that say how to read a data set, bound to a CLI11 subcommand.
 struct DatasetFlags {
@@ -66,26 +66,6 @@ void PrintWarnings(const std::vector<std::string>& warnings);
 void PrintDatasetNotes(const workflow::LoadedDataset& d);
 
 // ---- implementation ----
-
-inline std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> out;
-  std::string cur;
-  auto flush = [&] {
-    const auto b = cur.find_first_not_of(" \t");
-    const auto e = cur.find_last_not_of(" \t");
-    if (b != std::string::npos) out.push_back(cur.substr(b, e - b + 1));
-    cur.clear();
-  };
-  for (char c : text) {
-    if (c == ',') {
-      flush();
-    } else {
-      cur.push_back(c);
-    }
-  }
-  flush();
-  return out;
-}
 
 inline void DatasetFlags::Register(CLI::App* cmd, bool reference, bool with_aux) {
   cmd->add_option("--field-columns", field_columns,

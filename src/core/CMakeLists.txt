@@ -8,7 +8,8 @@ add_library(magcal_core
   sphere_grid.cpp
   attitude.cpp
   huge_pages.cpp
-  statistics.cpp)
+  statistics.cpp
+  text.cpp)
 add_library(magcal::core ALIAS magcal_core)
 target_include_directories(magcal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

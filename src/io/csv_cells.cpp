@@ -19,12 +19,6 @@
 namespace magcal::io {
 namespace csv_detail {
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && IsBlank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && IsBlank(s.back())) s.remove_suffix(1);
-  return s;
-}
-
 std::string Quoted(std::string_view s) {
   constexpr std::size_t kMax = 40;
   std::string t(s.substr(0, kMax));
@@ -86,8 +80,8 @@ bool SplitFields(std::string_view text, char d, std::size_t max_fields,
       while (j < n && IsBlank(text[j])) ++j;
       if (j == n) return true;
       if (text[j] != d) {
-        *error = "unexpected text after a closing quote (column " + std::to_string(out->size()) +
-                 ")";
+        *error =
+            "unexpected text after a closing quote (column " + std::to_string(out->size()) + ")";
         return false;
       }
       pos = j + 1;
@@ -241,7 +235,7 @@ bool SplitUnquotedFields(std::string_view text, char delimiter, const std::vecto
 }
 
 std::string NumberProblem(std::string_view cell) {
-  const std::string_view t = Trim(cell);
+  const std::string_view t = TrimBlanks(cell);
   if (t.empty()) return "empty cell: expected a number";
   std::string_view u = t;
   if (!u.empty() && (u.front() == '+' || u.front() == '-')) u.remove_prefix(1);
@@ -264,7 +258,7 @@ std::string NumberProblem(std::string_view cell) {
 bool ParseTimeCell(std::string_view cell, const std::string& source, double* value,
                    std::string* error) {
   if (ParseFiniteDouble(cell, value)) return true;
-  const std::string_view t = Trim(cell);
+  const std::string_view t = TrimBlanks(cell);
   if (t.empty()) {
     *error = "empty cell: expected a time (seconds or ISO 8601 UTC)";
     return false;
@@ -285,8 +279,8 @@ bool ParseTimeCell(std::string_view cell, const std::string& source, double* val
 bool ParseFiniteDouble(std::string_view text, double* value) {
   const char* p = text.data();
   const char* end = p + text.size();
-  while (p < end && csv_detail::IsBlank(*p)) ++p;
-  while (end > p && csv_detail::IsBlank(end[-1])) --end;
+  while (p < end && IsBlank(*p)) ++p;
+  while (end > p && IsBlank(end[-1])) --end;
   if (p < end && *p == '+') {
     ++p;
     if (p < end && (*p == '-' || *p == '+')) return false;  // "+-9728": one sign only

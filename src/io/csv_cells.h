@@ -9,11 +9,9 @@
 #include <string_view>
 #include <vector>
 
+#include "magcal/core/text.h"
+
 namespace magcal::io::csv_detail {
-
-inline bool IsBlank(char c) { return c == ' ' || c == '\t'; }
-
-std::string_view Trim(std::string_view s);
 
 /// `s` in single quotes, cut to 40 characters, control characters shown as '?'.
 std::string Quoted(std::string_view s);

@@ -82,8 +82,6 @@ void FreePages(void* p, std::size_t bytes) {
 
 namespace {
 
-using csv_detail::IsBlank;
-
 constexpr std::size_t kNoLine = std::numeric_limits<std::size_t>::max();
 
 struct ChunkError {
@@ -94,10 +92,10 @@ struct ChunkError {
 
 // What one chunk of lines gave.
 struct ChunkResult {
-  CsvBlock block;              // lines chunk-relative until the chunk is placed in the file
+  CsvBlock block;  // lines chunk-relative until the chunk is placed in the file
   std::size_t physical_lines = 0;
-  ChunkError error;                  // the first bad row (parsing stops there)
-  std::vector<ChunkError> dropped;   // per requested column: its first unreadable optional cell
+  ChunkError error;                 // the first bad row (parsing stops there)
+  std::vector<ChunkError> dropped;  // per requested column: its first unreadable optional cell
 };
 
 struct ChunkJob {

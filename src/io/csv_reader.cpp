@@ -29,9 +29,6 @@ void RefuseFlightLog(std::string_view first_line, const std::string& source) {
                    source);
 }
 
-using csv_detail::IsBlank;
-using csv_detail::Trim;
-
 }  // namespace
 
 bool CsvOptions::IsValid(std::string* why) const {
@@ -58,7 +55,7 @@ CsvOptions CsvOptions::Peek() {
 }
 
 std::string NormalizeName(std::string_view s) {
-  s = Trim(s);
+  s = TrimBlanks(s);
   std::string out(s);
   for (char& c : out) {
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
@@ -119,18 +116,18 @@ void CsvReader::Init() {
   while (ReadLine(&text)) {
     if (!any_byte) RefuseFlightLog(text, source_);
     any_byte = true;
-    std::string_view t = Trim(text);
+    std::string_view t = TrimBlanks(text);
     if (physical_line_ == 1 && t.size() >= 3 && static_cast<unsigned char>(t[0]) == 0xEF &&
         static_cast<unsigned char>(t[1]) == 0xBB && static_cast<unsigned char>(t[2]) == 0xBF) {
       text.remove_prefix(static_cast<std::size_t>(t.data() - text.data()) + 3);  // UTF-8 BOM
-      t = Trim(text);
+      t = TrimBlanks(text);
     }
     if (t.empty() || t.front() == options_.comment) continue;
     line_ = physical_line_;
     header_text_ = std::string(text);
     Split(text, &fields_);
     header_.reserve(fields_.size());
-    for (std::string_view f : fields_) header_.emplace_back(Trim(f));
+    for (std::string_view f : fields_) header_.emplace_back(TrimBlanks(f));
     CheckHeader();
     fields_.clear();
     return;

@@ -40,7 +40,7 @@ bool CsvRowCursor::Next() {
                        source(), lines_);
     }
     std::size_t i = 0;
-    while (i < text.size() && csv_detail::IsBlank(text[i])) ++i;
+    while (i < text.size() && magcal::IsBlank(text[i])) ++i;
     if (i == text.size() || text[i] == o.comment) continue;
     row_line_ = lines_;
     row_text_ = text;

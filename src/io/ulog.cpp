@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "log_detail.h"
+#include "magcal/core/text.h"
 
 namespace magcal::io {
 namespace {
@@ -118,11 +119,10 @@ struct Subscription {
   const Layout* layout = nullptr;
 };
 
+// Blanks and the NUL padding of fixed-size fields.
 std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\0'))
-    s.remove_suffix(1);
-  return s;
+  while (!s.empty() && s.back() == '\0') s.remove_suffix(1);
+  return TrimBlanks(s);
 }
 
 /// Parses "type name" or "type[n] name" (n may be 0: "char[0] key" is an empty string); nullopt

@@ -7,6 +7,7 @@
 #include "magcal/core/angles.h"
 #include "magcal/core/error.h"
 #include "magcal/core/format.h"
+#include "magcal/core/text.h"
 #include "magcal/io/csv_reader.h"
 
 namespace magcal::io {
@@ -155,7 +156,6 @@ void CheckFieldMagnitude(double median_magnitude, FieldUnit unit, double counts_
   throw InputError(msg, source);
 }
 
-
 // ---- The vocabulary ----------------------------------------------------------------------------
 
 namespace {
@@ -248,12 +248,6 @@ bool EqualNoCase(std::string_view a, std::string_view b) {
     if (x != y) return false;
   }
   return true;
-}
-
-std::string_view TrimBlanks(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
 }
 
 }  // namespace

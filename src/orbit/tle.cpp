@@ -11,18 +11,13 @@
 #include "magcal/core/angles.h"
 #include "magcal/core/bounded_input.h"
 #include "magcal/core/error.h"
+#include "magcal/core/text.h"
 
 namespace magcal::orbit {
 namespace {
 
 std::string_view TrimRight(std::string_view s) {
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-std::string_view Trim(std::string_view s) {
-  s = TrimRight(s);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
   return s;
 }
 
@@ -63,7 +58,7 @@ class LineContext {
   /// Unsigned integer, right-aligned, blanks allowed before it; a blank field is `blank_value`
   /// if `optional`, else an error.
   int UnsignedInt(int first_col, int last_col, const char* what, bool optional) const {
-    const std::string_view f = Trim(Field(first_col, last_col));
+    const std::string_view f = TrimSpace(Field(first_col, last_col));
     if (f.empty()) {
       if (optional) return 0;
       Fail(first_col, last_col, std::string(what) + ": expected digits, found a blank field");
@@ -80,7 +75,7 @@ class LineContext {
 
   /// Decimal number "[sign]digits[.digits]" or "[sign].digits", blanks around it allowed.
   double Decimal(int first_col, int last_col, const char* what) const {
-    const std::string_view f = Trim(Field(first_col, last_col));
+    const std::string_view f = TrimSpace(Field(first_col, last_col));
     std::size_t i = 0;
     if (i < f.size() && (f[i] == '+' || f[i] == '-')) ++i;
     int digits = 0, points = 0;
@@ -104,7 +99,7 @@ class LineContext {
   /// Implied-decimal field with exponent, "[sign]ddddd[sign]d" = sign * 0.ddddd * 10^(sign d)
   /// (e.g. " 28098-4" = 0.28098e-4, "-13525-3" = -0.13525e-3). Blanks before it are allowed.
   double ImpliedDecimalExponent(int first_col, int last_col, const char* what) const {
-    const std::string_view f = Trim(Field(first_col, last_col));
+    const std::string_view f = TrimSpace(Field(first_col, last_col));
     const std::string expect = std::string(what) +
                                ": expected [sign]ddddd[sign]d (implied leading decimal point and "
                                "a power of ten, e.g. \" 12345-4\"), found " +
@@ -213,9 +208,9 @@ Tle Tle::Parse(std::string_view line1_raw, std::string_view line2_raw, std::stri
   const LineContext c1(options, 1, l1), c2(options, 2, l2);
 
   Tle t;
-  t.name = std::string(Trim(name));
+  t.name = std::string(TrimSpace(name));
   if (t.name.size() >= 2 && t.name[0] == '0' && t.name[1] == ' ')
-    t.name = std::string(Trim(t.name.substr(2)));
+    t.name = std::string(TrimSpace(t.name.substr(2)));
   t.line1 = std::string(TrimRight(line1_raw));
   t.line2 = std::string(TrimRight(line2_raw));
 
@@ -228,7 +223,7 @@ Tle Tle::Parse(std::string_view line1_raw, std::string_view line2_raw, std::stri
     c1.Fail(8, 8,
             "classification: expected 'U', 'C', 'S' or a blank, found '" +
                 std::string(1, t.classification) + "'");
-  t.international_designator = std::string(Trim(c1.Field(10, 17)));
+  t.international_designator = std::string(TrimSpace(c1.Field(10, 17)));
   const int yy = c1.UnsignedInt(19, 20, "epoch year", false);
   if (!IsDigit(l1[18]) || !IsDigit(l1[19]))
     c1.Fail(19, 20, "epoch year: expected two digits, found " + c1.Quoted(19, 20));
@@ -237,7 +232,7 @@ Tle Tle::Parse(std::string_view line1_raw, std::string_view line2_raw, std::stri
   // The fraction of the day from its own digits (exact to 1e-16 d, not 179.x - 179).
   double day_fraction = 0.0;
   {
-    const std::string_view f = Trim(c1.Field(21, 32));
+    const std::string_view f = TrimSpace(c1.Field(21, 32));
     const std::size_t point = f.find('.');
     if (point != std::string_view::npos)
       day_fraction = std::strtod(("0" + std::string(f.substr(point))).c_str(), nullptr);
@@ -266,7 +261,7 @@ Tle Tle::Parse(std::string_view line1_raw, std::string_view line2_raw, std::stri
   t.raan_rad = c2.AngleRad(18, 25, "right ascension of the ascending node", 360.0);
   {
     const std::string_view f = c2.Field(27, 33);
-    const std::string_view digits = Trim(f);
+    const std::string_view digits = TrimSpace(f);
     if (digits.empty() || !std::all_of(digits.begin(), digits.end(), IsDigit))
       c2.Fail(27, 33,
               "eccentricity: expected 7 digits (implied leading decimal point), found " +
@@ -325,14 +320,14 @@ std::vector<Tle> ReadTleStream(std::istream& in, const std::string& source,
   std::size_t pending_name_line = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const std::string_view line = TrimRight(lines[i]);
-    if (Trim(line).empty() || line.front() == '#') continue;
+    if (TrimSpace(line).empty() || line.front() == '#') continue;
     const std::size_t number = i + 1;
     if (line.size() >= 2 && line[0] == '1' && line[1] == ' ') {
       // Line 2 is the next non-blank line.
       std::size_t j = i + 1;
-      while (j < lines.size() && Trim(lines[j]).empty()) ++j;
+      while (j < lines.size() && TrimSpace(lines[j]).empty()) ++j;
       if (j >= lines.size())
-        throw InputError("TLE line 1 of satellite " + Excerpt(Trim(line.substr(2, 5))) +
+        throw InputError("TLE line 1 of satellite " + Excerpt(TrimSpace(line.substr(2, 5))) +
                              " is not followed by line 2 (end of file)",
                          source, number);
       if (j != i + 1) throw InputError("blank line between TLE line 1 and line 2", source, i + 2);
@@ -351,7 +346,7 @@ std::vector<Tle> ReadTleStream(std::istream& in, const std::string& source,
                            Excerpt(pending_name) + " (line " + std::to_string(pending_name_line) +
                            "), found another text line",
                        source, number, "1");
-    pending_name = std::string(Trim(line));
+    pending_name = std::string(TrimSpace(line));
     pending_name_line = number;
   }
   if (!pending_name.empty())
@@ -369,7 +364,7 @@ std::vector<Tle> ReadTleFile(const std::string& path, const TleParseOptions& opt
 
 const Tle& SelectTle(const std::vector<Tle>& sets, const std::string& name_or_number,
                      const std::string& context) {
-  const std::string key(Trim(name_or_number));
+  const std::string key(TrimSpace(name_or_number));
   if (sets.empty()) throw InputError("no TLE to select from", context);
   if (key.empty()) {
     if (sets.size() == 1) return sets.front();
