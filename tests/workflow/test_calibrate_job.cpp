@@ -67,7 +67,7 @@ TEST(CalibrateJob, NoiseBiasMeanTermRemovedOnAnEnsemble) {
   EXPECT_NEAR(sigma_ratio_sum / kSeeds, 1.0, 0.03);
 }
 
-// At the seed's noise (60 nT) on 9000 samples the bias is far below the 1 sigma: no refit, and
+// At the default simulation's noise (60 nT) on 9000 samples the bias is far below the 1 sigma: no refit, and
 // the result is the plain fit's, bit for bit.
 TEST(CalibrateJob, NoRefitWhereTheNoiseBiasIsNegligible) {
   const auto [a, b] = FitBoth(sim::SimulatePass(sim::PassConfig{}));
